@@ -1,0 +1,3 @@
+std_msgs/Header header
+int16 reward
+int16 iteration_num

@@ -1,0 +1,81 @@
+"""Plain sensor and command records exchanged with a robot (no rclpy).
+
+Sensor messages are converted into these once, at the edge (the ROS node or the
+simulator adapter); everything behind the edge works on numpy arrays and floats.
+Times are seconds on the robot's clock (sim time in the simulator).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+ARM_JOINTS: tuple[str, ...] = ("joint1", "joint2", "joint3", "joint4")
+GRIPPER_JOINT = "gripper_left_joint"
+
+
+@dataclass(frozen=True)
+class CameraFrame:
+    """A decoded colour image with the intrinsics it was taken with.
+
+    Args:
+        stamp: acquisition time, seconds.
+        image: HxWx3 BGR uint8 image.
+        camera_matrix: 3x3 intrinsic matrix K (as in ``CameraInfo.k``).
+    """
+
+    stamp: float
+    image: np.ndarray
+    camera_matrix: np.ndarray
+
+
+@dataclass(frozen=True)
+class LaserScan:
+    """A 2-D lidar scan in the ``sensor_msgs/LaserScan`` convention (scan frame, CCW)."""
+
+    stamp: float
+    angle_min: float
+    angle_increment: float
+    range_min: float
+    range_max: float
+    ranges: np.ndarray
+
+
+@dataclass(frozen=True)
+class Odometry:
+    """Planar pose in the odometry frame and body-frame velocities."""
+
+    stamp: float
+    x: float
+    y: float
+    yaw: float
+    linear: float
+    angular: float
+
+
+@dataclass(frozen=True)
+class JointStates:
+    """Joint positions (rad, or m for the gripper) and velocities by joint name."""
+
+    stamp: float
+    positions: dict[str, float]
+    velocities: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class TrajectoryPoint:
+    """One ``trajectory_msgs/JointTrajectoryPoint``: time from start in seconds."""
+
+    time_from_start: float
+    positions: tuple[float, ...]
+    velocities: tuple[float, ...]
+    accelerations: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class JointTrajectory:
+    """A joint trajectory; an empty ``points`` tuple means stop where you are,
+    as ros2_control's JointTrajectoryController treats an empty trajectory."""
+
+    joint_names: tuple[str, ...]
+    points: tuple[TrajectoryPoint, ...]

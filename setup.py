@@ -1,0 +1,71 @@
+"""ament_python package bt_executor.
+
+The product's folders sit at the repository root (``qtable/``, ``perception/``,
+``behaviours/``, ...) and install as sub-packages of ``bt_executor`` so that no
+generic top-level name such as ``trees`` is claimed in a user's environment.
+"""
+import glob
+import os
+
+from setuptools import setup
+
+PACKAGE = "bt_executor"
+SUBPACKAGES = ("qtable", "perception", "motion", "robot", "behaviours", "trees", "sim")
+
+EXECUTABLES = {
+    "bt_executor": "bt_executor.executor_main:main",
+    "q_learning": "bt_executor.q_learning_main:main",
+    "reward_simulator": "bt_executor.reward_simulator_main:main",
+    "world_sim": "bt_executor.world_sim_main:main",
+    "mission_sim": "bt_executor.mission_sim_main:main",
+    "render_tree": "bt_executor.render_tree_main:main",
+    "detect_image": "bt_executor.detect_image_main:main",
+    "calibrate_colour": "bt_executor.calibrate_colour_main:main",
+}
+
+
+def _existing_executables():
+    """Only modules that exist are installed, so a partial checkout still builds."""
+    found = []
+    for name, target in EXECUTABLES.items():
+        module = target.split(":")[0].split(".")[-1]
+        if os.path.exists(os.path.join(os.path.dirname(os.path.abspath(__file__)), PACKAGE, module + ".py")):
+            found.append(f"{name} = {target}")
+    return found
+
+
+def _packages():
+    packages = [PACKAGE]
+    package_dir = {PACKAGE: PACKAGE}
+    for sub in SUBPACKAGES:
+        if not os.path.isdir(sub):
+            continue
+        for root, _dirs, files in os.walk(sub):
+            if "__init__.py" in files:
+                dotted = root.replace(os.sep, ".")
+                packages.append(f"{PACKAGE}.{dotted}")
+                package_dir[f"{PACKAGE}.{dotted}"] = root
+    return packages, package_dir
+
+
+packages, package_dir = _packages()
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=packages,
+    package_dir=package_dir,
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", sorted(glob.glob("config/*.yaml"))),
+        ("share/" + PACKAGE + "/matrices", sorted(glob.glob("matrices/*.txt"))),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="bt_executor developers",
+    maintainer_email="dev@bt-executor.invalid",
+    description="Q-learning of tube-to-tag assignments and a py_trees mission executor for TurtleBot 4 + OpenMANIPULATOR-X.",
+    license="Apache-2.0",
+    entry_points={"console_scripts": _existing_executables()},
+)
