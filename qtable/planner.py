@@ -1,0 +1,90 @@
+"""The plan a Q-matrix implies: the greedy valid action, repeated to a terminal state."""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from bt_executor.qtable.world_model import (
+    COLOURS, NUM_ACTIONS, NUM_STATES, Positions, TaskModel, action_of, state_index, state_positions,
+)
+
+_DEFAULT_TASK = TaskModel()
+
+
+class PlanError(ValueError):
+    """The Q-matrix gives no usable plan (wrong shape, no way to a terminal state)."""
+
+
+class UntrainedQMatrixWarning(UserWarning):
+    """The Q-matrix has no positive value along the plan: it looks untrained."""
+
+
+@dataclass(frozen=True)
+class PlannedAction:
+    """One step of a plan: move ``colour`` from its origin to tag ``tag``."""
+
+    colour: str
+    tag: int
+    state_before: Positions
+    state_after: Positions
+    q_value: float
+
+
+def greedy_action(q_matrix: np.ndarray, positions: Positions,
+                  task: TaskModel = _DEFAULT_TASK) -> Optional[PlannedAction]:
+    """Returns the best valid action from ``positions``, or ``None`` in a terminal state.
+
+    Ties go to the lowest action number (pink before green before blue, lower tag first),
+    so the same matrix always gives the same plan.
+    """
+    q_matrix = _checked(q_matrix)
+    state = state_index(positions)
+    valid = task.valid_actions[state]
+    if not valid:
+        return None
+    best = max(valid, key=lambda a: (q_matrix[state, a], -a))
+    colour, tag = action_of(best)
+    return PlannedAction(colour=COLOURS[colour], tag=tag, state_before=tuple(positions),
+                         state_after=state_positions(int(task.next_state[state, best])),
+                         q_value=float(q_matrix[state, best]))
+
+
+def plan(q_matrix: np.ndarray, start: Positions = (0, 0, 0),
+         task: TaskModel = _DEFAULT_TASK) -> list[PlannedAction]:
+    """Returns the greedy plan from ``start`` to a terminal state.
+
+    Warns with ``UntrainedQMatrixWarning`` when no step of the plan has a positive value.
+
+    Raises:
+        PlanError: when the Q-matrix has the wrong shape or the plan does not reach a
+            terminal state within three steps (a transition table with a cycle).
+    """
+    steps: list[PlannedAction] = []
+    positions = tuple(start)
+    for _ in range(len(COLOURS) + 1):
+        step = greedy_action(q_matrix, positions, task)
+        if step is None:
+            if steps and max(s.q_value for s in steps) <= 0.0:
+                warnings.warn("the Q-matrix has no positive value along its plan; it looks untrained",
+                              UntrainedQMatrixWarning, stacklevel=2)
+            return steps
+        steps.append(step)
+        positions = step.state_after
+    raise PlanError(f"the plan from {tuple(start)} does not reach a terminal state in {len(COLOURS)} steps")
+
+
+def describe(steps: list[PlannedAction]) -> str:
+    """Returns a plan as text, e.g. ``pink->3, green->1, blue->2``."""
+    return ", ".join(f"{s.colour}->{s.tag}" for s in steps)
+
+
+def _checked(q_matrix: np.ndarray) -> np.ndarray:
+    q_matrix = np.asarray(q_matrix, dtype=float)
+    if q_matrix.shape != (NUM_STATES, NUM_ACTIONS):
+        raise PlanError(f"a Q-matrix is {NUM_STATES}x{NUM_ACTIONS}, not {'x'.join(map(str, q_matrix.shape))}")
+    if not np.all(np.isfinite(q_matrix)):
+        raise PlanError("the Q-matrix holds NaN or infinite values")
+    return q_matrix

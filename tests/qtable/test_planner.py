@@ -1,0 +1,66 @@
+"""The planner follows the greedy valid action to a terminal state."""
+import warnings
+
+import numpy as np
+import pytest
+
+from bt_executor.qtable import planner
+from bt_executor.qtable import world_model as wm
+from bt_executor.qtable.training import train_offline
+
+
+@pytest.fixture(scope="module")
+def q():
+    return train_offline(seed=0).q
+
+
+def test_plan_from_the_origin_is_the_goal_assignment(q):
+    steps = planner.plan(q)
+    assert {(s.colour, s.tag) for s in steps} == {("pink", 3), ("green", 1), ("blue", 2)}
+    assert steps[-1].state_after == (3, 1, 2)
+    assert planner.describe(steps) == "pink->3, green->1, blue->2"
+
+
+def test_plan_from_a_partly_placed_state_finishes_the_goal(q):
+    steps = planner.plan(q, start=(0, 1, 0))
+    assert [(s.colour, s.tag) for s in steps] == [("pink", 3), ("blue", 2)]
+
+
+def test_a_wrongly_placed_object_still_leads_to_a_terminal_state(q):
+    with pytest.warns(planner.UntrainedQMatrixWarning):  # no reward is reachable from there
+        steps = planner.plan(q, start=(1, 0, 0))
+    assert len(steps) == 2 and 0 not in steps[-1].state_after
+
+
+def test_ties_break_towards_the_lowest_action_number():
+    q = np.zeros((64, 9))
+    q[0, [4, 2]] = 5.0
+    assert planner.greedy_action(q, (0, 0, 0)).colour == "pink"
+
+
+def test_greedy_action_never_picks_an_invalid_action():
+    q = np.zeros((64, 9))
+    q[wm.state_index((1, 0, 0)), wm.action_index("green", 1)] = 99.0  # tag 1 is taken
+    step = planner.greedy_action(q, (1, 0, 0))
+    assert (step.colour, step.tag) != ("green", 1)
+
+
+def test_an_untrained_matrix_warns():
+    with pytest.warns(planner.UntrainedQMatrixWarning):
+        planner.plan(np.zeros((64, 9)))
+
+
+def test_a_trained_matrix_does_not_warn(q):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        planner.plan(q)
+
+
+def test_terminal_state_has_no_action(q):
+    assert planner.greedy_action(q, (3, 1, 2)) is None
+
+
+@pytest.mark.parametrize("bad", [np.zeros((64, 8)), np.full((64, 9), np.nan)])
+def test_a_bad_matrix_is_a_plan_error(bad):
+    with pytest.raises(planner.PlanError):
+        planner.plan(bad)
