@@ -58,6 +58,8 @@ def read_integer_table(path: Path, columns: int, rows: int) -> np.ndarray:
         raise CourseFileError(f"{path}: file not found") from None
     except OSError as error:
         raise CourseFileError(f"{path}: cannot be read ({error.strerror})") from None
+    except UnicodeDecodeError:
+        raise CourseFileError(f"{path}: not a text file") from None
     lines = [line for line in lines if line.strip()]
     if len(lines) != rows:
         raise CourseFileError(f"{path}: expected {rows} rows, found {len(lines)}")

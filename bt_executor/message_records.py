@@ -1,0 +1,149 @@
+"""Conversion between ROS 2 messages and the plain records behind the edge.
+
+Incoming sensor messages become ``bt_executor.robot.types`` records here, once;
+outgoing commands become messages here. A malformed message raises
+``MessageError`` naming the topic and the problem, so the node can log it and skip it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from builtin_interfaces.msg import Duration, Time
+from control_msgs.action import GripperCommand
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry as OdometryMsg
+from q_learning_interfaces.msg import RobotMoveObjectToTag
+from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import LaserScan as LaserScanMsg
+from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed
+from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
+
+
+class MessageError(ValueError):
+    """A message that cannot be used; the text names the topic and what is wrong."""
+
+
+def seconds(stamp: Time) -> float:
+    """Returns a ``builtin_interfaces/Time`` as float seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def duration(value: float) -> Duration:
+    """Returns float seconds as a ``builtin_interfaces/Duration``."""
+    whole = math.floor(value)
+    nanosec = int(round((value - whole) * 1e9))
+    if nanosec >= 1_000_000_000:
+        whole, nanosec = whole + 1, nanosec - 1_000_000_000
+    return Duration(sec=int(whole), nanosec=nanosec)
+
+
+def camera_matrix_from_info(msg: CameraInfo, topic: str) -> np.ndarray:
+    """Returns K (3x3) from a ``CameraInfo``.
+
+    Raises:
+        MessageError: when K is all zeros or has no positive focal length.
+    """
+    k = np.asarray(msg.k, dtype=float).reshape(3, 3)
+    if k[0, 0] <= 0.0 or k[1, 1] <= 0.0:
+        raise MessageError(f"{topic}: camera_info has no positive focal length in K ({list(msg.k)})")
+    return k
+
+
+def camera_frame_from_msg(msg: CompressedImage, camera_matrix: np.ndarray, topic: str) -> CameraFrame:
+    """Decodes a compressed image into a camera frame.
+
+    Raises:
+        MessageError: for an empty or corrupt image.
+    """
+    if len(msg.data) == 0:
+        raise MessageError(f"{topic}: empty image data (format {msg.format!r})")
+    try:
+        image = decode_compressed(bytes(msg.data), source=topic)
+    except ImageDecodeError as error:
+        raise MessageError(str(error)) from None
+    return CameraFrame(stamp=seconds(msg.header.stamp), image=image, camera_matrix=camera_matrix)
+
+
+def scan_from_msg(msg: LaserScanMsg, topic: str) -> LaserScan:
+    """Returns a scan record.
+
+    Raises:
+        MessageError: for an empty scan or a non-positive angle increment.
+    """
+    if len(msg.ranges) == 0:
+        raise MessageError(f"{topic}: empty scan (no ranges)")
+    if not msg.angle_increment > 0.0:
+        raise MessageError(f"{topic}: angle_increment {msg.angle_increment} is not positive")
+    return LaserScan(stamp=seconds(msg.header.stamp), angle_min=msg.angle_min,
+                     angle_increment=msg.angle_increment, range_min=msg.range_min,
+                     range_max=msg.range_max, ranges=np.asarray(msg.ranges, dtype=np.float32))
+
+
+def odometry_from_msg(msg: OdometryMsg, topic: str) -> Odometry:
+    """Returns a planar odometry record (yaw from the orientation quaternion)."""
+    q = msg.pose.pose.orientation
+    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+    if not norm > 0.0 or not math.isfinite(norm):
+        raise MessageError(f"{topic}: orientation quaternion is not normalisable")
+    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return Odometry(stamp=seconds(msg.header.stamp), x=msg.pose.pose.position.x,
+                    y=msg.pose.pose.position.y, yaw=yaw, linear=msg.twist.twist.linear.x,
+                    angular=msg.twist.twist.angular.z)
+
+
+def joint_states_from_msg(msg: JointState, topic: str) -> JointStates:
+    """Returns joint positions and velocities by name.
+
+    Raises:
+        MessageError: when names and positions differ in length.
+    """
+    if len(msg.name) != len(msg.position):
+        raise MessageError(f"{topic}: {len(msg.name)} joint names but {len(msg.position)} positions")
+    velocities = dict(zip(msg.name, msg.velocity)) if len(msg.velocity) == len(msg.name) else {}
+    return JointStates(stamp=seconds(msg.header.stamp), positions=dict(zip(msg.name, msg.position)),
+                       velocities=velocities)
+
+
+def velocity_msg(linear: float, angular: float, stamped: bool, stamp: Time,
+                 frame_id: str = "base_link") -> Twist | TwistStamped:
+    """Returns a ``TwistStamped`` (Jazzy's cmd_vel) or a plain ``Twist``."""
+    twist = Twist()
+    twist.linear.x = float(linear)
+    twist.angular.z = float(angular)
+    if not stamped:
+        return twist
+    msg = TwistStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.twist = twist
+    return msg
+
+
+def joint_trajectory_msg(trajectory: JointTrajectory) -> JointTrajectoryMsg:
+    """Returns a ``trajectory_msgs/JointTrajectory``; stamp 0 means start now."""
+    msg = JointTrajectoryMsg()
+    msg.joint_names = list(trajectory.joint_names)
+    for point in trajectory.points:
+        msg.points.append(JointTrajectoryPoint(
+            positions=[float(v) for v in point.positions],
+            velocities=[float(v) for v in point.velocities],
+            accelerations=[float(v) for v in point.accelerations],
+            time_from_start=duration(point.time_from_start)))
+    return msg
+
+
+def gripper_goal(position: float, max_effort: float) -> GripperCommand.Goal:
+    """Returns a ``control_msgs/action/GripperCommand`` goal."""
+    goal = GripperCommand.Goal()
+    goal.command.position = float(position)
+    goal.command.max_effort = float(max_effort)
+    return goal
+
+
+def robot_action_msg(robot_object: str, tag_id: int) -> RobotMoveObjectToTag:
+    """Returns the course's ``RobotMoveObjectToTag`` message."""
+    return RobotMoveObjectToTag(robot_object=robot_object, tag_id=int(tag_id))

@@ -1,0 +1,180 @@
+"""The robot interface over ROS 2: TurtleBot 4 and OpenMANIPULATOR-X topics.
+
+Sensor callbacks convert each message once into a plain record and keep the newest;
+a malformed message is logged once per topic and skipped. Commands go out as the
+robot expects them: ``cmd_vel`` repeated at a steady rate while a motion is
+commanded (the Create 3 stops without fresh commands) and zero for a short while
+after, arm trajectories on the reliable ``arm_controller/joint_trajectory`` topic,
+gripper goals on the ``gripper_controller/gripper_cmd`` action.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+from control_msgs.action import GripperCommand
+from nav_msgs.msg import Odometry as OdometryMsg
+from q_learning_interfaces.msg import RobotMoveObjectToTag
+from rclpy.action import ActionClient
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from geometry_msgs.msg import Twist, TwistStamped
+from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import LaserScan as LaserScanMsg
+from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
+
+from bt_executor import message_records as records
+from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
+
+
+@dataclass(frozen=True)
+class RobotTopics:
+    """Topic and action names, relative to the robot namespace."""
+
+    camera: str = "oakd/rgb/preview/image_raw/compressed"
+    camera_info: str = "oakd/rgb/preview/camera_info"
+    scan: str = "scan"
+    odom: str = "odom"
+    joint_states: str = "joint_states"
+    cmd_vel: str = "cmd_vel"
+    arm_trajectory: str = "arm_controller/joint_trajectory"
+    gripper_action: str = "gripper_controller/gripper_cmd"
+    robot_action: str = "q_learning/robot_action"
+
+
+class RosRobot:
+    """Implements ``RobotInterface`` on a node, under the robot namespace.
+
+    Args:
+        node: the node that owns the subscriptions, publishers and timers.
+        namespace: robot namespace such as ``tb09`` (topics become ``/tb09/...``).
+        topics: topic names relative to the namespace.
+        cmd_vel_stamped: publish ``TwistStamped`` (Jazzy) or ``Twist``.
+        cmd_vel_rate_hz: rate at which the latest velocity command is repeated.
+        command_hold_s: how long a command stays in force without a fresh one.
+        zero_after_stop_s: how long zero velocity keeps being published after a stop.
+    """
+
+    def __init__(self, node: Node, namespace: str, topics: RobotTopics = RobotTopics(),
+                 cmd_vel_stamped: bool = True, cmd_vel_rate_hz: float = 20.0,
+                 command_hold_s: float = 0.3, zero_after_stop_s: float = 1.0) -> None:
+        self._node = node
+        self._prefix = "/" + namespace.strip("/") + "/" if namespace.strip("/") else "/"
+        self._stamped = cmd_vel_stamped
+        self._hold = command_hold_s
+        self._zero_after_stop = zero_after_stop_s
+        self._camera_matrix: Optional[np.ndarray] = None
+        self._camera: Optional[CameraFrame] = None
+        self._scan: Optional[LaserScan] = None
+        self._odometry: Optional[Odometry] = None
+        self._joint_states: Optional[JointStates] = None
+        self._velocity = (0.0, 0.0)
+        self._velocity_time = -float("inf")
+        self._moving = False
+        self._reported_topics: set[str] = set()
+        self.announced: list[tuple[str, int]] = []
+
+        sensor_qos = qos_profile_sensor_data
+        self._subscribe(CompressedImage, topics.camera, self._on_camera, sensor_qos)
+        self._subscribe(CameraInfo, topics.camera_info, self._on_camera_info, sensor_qos)
+        self._subscribe(LaserScanMsg, topics.scan, self._on_scan, sensor_qos)
+        self._subscribe(OdometryMsg, topics.odom, self._on_odometry, sensor_qos)
+        self._subscribe(JointState, topics.joint_states, self._on_joint_states, sensor_qos)
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.cmd_vel_topic = self.topic(topics.cmd_vel)
+        self._cmd_vel = node.create_publisher(TwistStamped if cmd_vel_stamped else Twist,
+                                              self.cmd_vel_topic, reliable)
+        self._arm = node.create_publisher(JointTrajectoryMsg, self.topic(topics.arm_trajectory), reliable)
+        self._gripper = ActionClient(node, GripperCommand, self.topic(topics.gripper_action))
+        self._robot_action = node.create_publisher(RobotMoveObjectToTag, self.topic(topics.robot_action),
+                                                   reliable)
+        self._timer = node.create_timer(1.0 / cmd_vel_rate_hz, self._repeat_velocity)
+
+    def topic(self, name: str) -> str:
+        """Returns the absolute name of a topic under the robot namespace."""
+        return self._prefix + name
+
+    def latest_camera(self) -> Optional[CameraFrame]:
+        return self._camera
+
+    def latest_scan(self) -> Optional[LaserScan]:
+        return self._scan
+
+    def latest_odometry(self) -> Optional[Odometry]:
+        return self._odometry
+
+    def latest_joint_states(self) -> Optional[JointStates]:
+        return self._joint_states
+
+    def send_velocity(self, linear: float, angular: float) -> None:
+        self._velocity = (float(linear), float(angular))
+        self._velocity_time = self._now()
+        self._moving = linear != 0.0 or angular != 0.0
+        self._publish_velocity(*self._velocity)
+
+    def send_arm_trajectory(self, trajectory: JointTrajectory) -> None:
+        self._arm.publish(records.joint_trajectory_msg(trajectory))
+
+    def send_gripper(self, position: float, max_effort: float) -> None:
+        if not self._gripper.server_is_ready():
+            self._report_once(self.topic("gripper_controller/gripper_cmd"),
+                              "gripper action server is not available; goal dropped")
+            return
+        self._gripper.send_goal_async(records.gripper_goal(position, max_effort))
+
+    def announce_action(self, robot_object: str, tag_id: int) -> None:
+        self.announced.append((robot_object, tag_id))
+        self._robot_action.publish(records.robot_action_msg(robot_object, tag_id))
+
+    def stop(self) -> None:
+        """Publishes zero velocity at once and stops the arm where it is."""
+        self.send_velocity(0.0, 0.0)
+        self._arm.publish(records.joint_trajectory_msg(JointTrajectory(joint_names=(), points=())))
+
+    def _now(self) -> float:
+        return self._node.get_clock().now().nanoseconds * 1e-9
+
+    def _publish_velocity(self, linear: float, angular: float) -> None:
+        self._cmd_vel.publish(records.velocity_msg(linear, angular, self._stamped,
+                                                   self._node.get_clock().now().to_msg()))
+
+    def _repeat_velocity(self) -> None:
+        age = self._now() - self._velocity_time
+        if self._moving and age <= self._hold:
+            self._publish_velocity(*self._velocity)
+        elif age <= self._hold + self._zero_after_stop:
+            self._publish_velocity(0.0, 0.0)
+
+    def _subscribe(self, msg_type, name: str, convert: Callable, qos) -> None:
+        topic = self.topic(name)
+
+        def callback(msg) -> None:
+            try:
+                convert(msg, topic)
+            except records.MessageError as error:
+                self._report_once(topic, str(error))
+
+        self._node.create_subscription(msg_type, topic, callback, qos)
+
+    def _report_once(self, topic: str, text: str) -> None:
+        if topic not in self._reported_topics:
+            self._reported_topics.add(topic)
+            self._node.get_logger().warning(f"{text} (further problems on {topic} are not logged)")
+
+    def _on_camera_info(self, msg: CameraInfo, topic: str) -> None:
+        self._camera_matrix = records.camera_matrix_from_info(msg, topic)
+
+    def _on_camera(self, msg: CompressedImage, topic: str) -> None:
+        if self._camera_matrix is None:
+            return
+        self._camera = records.camera_frame_from_msg(msg, self._camera_matrix, topic)
+
+    def _on_scan(self, msg: LaserScanMsg, topic: str) -> None:
+        self._scan = records.scan_from_msg(msg, topic)
+
+    def _on_odometry(self, msg: OdometryMsg, topic: str) -> None:
+        self._odometry = records.odometry_from_msg(msg, topic)
+
+    def _on_joint_states(self, msg: JointState, topic: str) -> None:
+        self._joint_states = records.joint_states_from_msg(msg, topic)

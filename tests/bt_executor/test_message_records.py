@@ -1,0 +1,105 @@
+"""Messages become plain records at the edge, and bad messages are named, not crashed on."""
+import math
+
+import cv2
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
+
+from bt_executor import message_records as records
+from bt_executor.robot.types import JointTrajectory, TrajectoryPoint
+
+TOPIC = "/tb01/some_topic"
+
+
+def test_seconds_and_duration_round_trip():
+    assert records.seconds(Time(sec=12, nanosec=500_000_000)) == pytest.approx(12.5)
+    d = records.duration(1.9999999999)
+    assert (d.sec, d.nanosec) == (2, 0)
+    d = records.duration(0.25)
+    assert (d.sec, d.nanosec) == (0, 250_000_000)
+
+
+def test_camera_info_without_focal_length_is_refused():
+    with pytest.raises(records.MessageError, match=f"{TOPIC}: camera_info has no positive focal length"):
+        records.camera_matrix_from_info(CameraInfo(), TOPIC)
+
+
+def test_compressed_jpeg_decodes_to_the_image_sent():
+    image = np.zeros((250, 250, 3), np.uint8)
+    image[:, 125:] = (200, 90, 30)
+    ok, data = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, 95])
+    msg = CompressedImage(format="jpeg", data=data.tobytes())
+    msg.header.stamp = Time(sec=3, nanosec=0)
+    k = np.array([[180.0, 0, 125], [0, 180.0, 125], [0, 0, 1]])
+    frame = records.camera_frame_from_msg(msg, k, TOPIC)
+    assert frame.stamp == 3.0 and frame.image.shape == (250, 250, 3)
+    assert np.abs(frame.image[125, 200].astype(int) - (200, 90, 30)).max() < 12
+    assert np.abs(frame.image[125, 20].astype(int)).max() < 12
+
+
+@pytest.mark.parametrize("data, message", [(b"", "empty image data"), (b"\xff\xd8garbage", TOPIC)])
+def test_empty_or_corrupt_images_name_the_topic(data, message):
+    with pytest.raises(records.MessageError, match=message):
+        records.camera_frame_from_msg(CompressedImage(format="jpeg", data=data), np.eye(3), TOPIC)
+
+
+def test_scan_converts_and_bad_scans_are_named():
+    msg = LaserScan(angle_min=-math.pi, angle_increment=0.01, range_min=0.15, range_max=12.0,
+                    ranges=[1.0, float("inf"), 0.5])
+    scan = records.scan_from_msg(msg, TOPIC)
+    assert scan.ranges.shape == (3,) and math.isinf(scan.ranges[1])
+    with pytest.raises(records.MessageError, match="empty scan"):
+        records.scan_from_msg(LaserScan(angle_increment=0.01), TOPIC)
+    with pytest.raises(records.MessageError, match="angle_increment"):
+        records.scan_from_msg(LaserScan(angle_increment=0.0, ranges=[1.0]), TOPIC)
+
+
+def test_odometry_yaw_comes_from_the_quaternion():
+    msg = Odometry()
+    msg.pose.pose.orientation.z = math.sin(0.6 / 2)
+    msg.pose.pose.orientation.w = math.cos(0.6 / 2)
+    msg.pose.pose.position.x = 1.5
+    msg.twist.twist.angular.z = 0.3
+    odom = records.odometry_from_msg(msg, TOPIC)
+    assert odom.yaw == pytest.approx(0.6) and odom.x == 1.5 and odom.angular == pytest.approx(0.3)
+    msg.pose.pose.orientation.w = 0.0
+    msg.pose.pose.orientation.z = 0.0
+    with pytest.raises(records.MessageError, match="quaternion"):
+        records.odometry_from_msg(msg, TOPIC)
+
+
+def test_joint_states_map_names_to_positions():
+    msg = JointState(name=["joint1", "gripper_left_joint"], position=[0.5, 0.01], velocity=[0.1, 0.0])
+    states = records.joint_states_from_msg(msg, TOPIC)
+    assert states.positions == {"joint1": 0.5, "gripper_left_joint": 0.01}
+    assert states.velocities["joint1"] == 0.1
+    with pytest.raises(records.MessageError, match="2 joint names but 1 positions"):
+        records.joint_states_from_msg(JointState(name=["a", "b"], position=[0.0]), TOPIC)
+
+
+def test_velocity_message_is_stamped_or_plain():
+    stamped = records.velocity_msg(0.2, -0.5, True, Time(sec=1))
+    assert stamped.twist.linear.x == 0.2 and stamped.twist.angular.z == -0.5 and stamped.header.stamp.sec == 1
+    plain = records.velocity_msg(0.2, -0.5, False, Time(sec=1))
+    assert not hasattr(plain, "header") and plain.linear.x == 0.2
+
+
+def test_joint_trajectory_keeps_points_and_times():
+    trajectory = JointTrajectory(joint_names=("joint1", "joint2"), points=(
+        TrajectoryPoint(0.02, (0.1, 0.2), (1.0, 0.0), (0.0, 0.0)),
+        TrajectoryPoint(1.5, (0.3, 0.4), (0.0, 0.0), (0.0, 0.0))))
+    msg = records.joint_trajectory_msg(trajectory)
+    assert msg.joint_names == ["joint1", "joint2"]
+    assert [(p.time_from_start.sec, p.time_from_start.nanosec) for p in msg.points] == [(0, 20_000_000), (1, 500_000_000)]
+    assert list(msg.points[1].positions) == [0.3, 0.4]
+    assert msg.header.stamp.sec == 0 and msg.header.stamp.nanosec == 0  # start now
+
+
+def test_gripper_goal_and_robot_action():
+    goal = records.gripper_goal(0.019, 1.0)
+    assert goal.command.position == 0.019 and goal.command.max_effort == 1.0
+    action = records.robot_action_msg("blue", 2)
+    assert action.robot_object == "blue" and action.tag_id == 2
