@@ -5,12 +5,11 @@ starter code wrote them.
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from bt_executor.atomic_files import atomic_write_text
 from bt_executor.qtable import world_model
 
 ACTIONS_FILE = "actions.txt"
@@ -104,20 +103,3 @@ def load_task_model(folder: Path) -> world_model.TaskModel:
             f"{folder / ACTION_MATRIX_FILE} line {row + 1}: value {matrix[row, column]} in column "
             f"{column + 1} is not an action 0..8 or -1")
     return world_model.TaskModel(matrix)
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Writes ``text`` to ``path`` so a reader sees the old file or the new one, never half."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w") as stream:
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
