@@ -10,7 +10,7 @@ stamp="$venv/.bt_executor_setup_stamp"
 
 inputs_hash() {
   (cd "$root" && { cat requirements.txt pyproject.toml setup.py setup.cfg package.xml tools/setup_env.sh \
-     $(find interfaces -type f | sort); ls -d */; } | sha256sum | cut -d' ' -f1)
+     $(find interfaces -type f | sort); ls -d */ bt_executor/*_main.py; } | sha256sum | cut -d' ' -f1)
 }
 
 want="$(inputs_hash)"

@@ -1,0 +1,154 @@
+"""The ``q_learning`` executable: trains the Q-matrix over ROS 2, or in-process with ``--offline``.
+
+Exit codes: 0 converged and saved, 1 did not converge or the simulator timed out,
+2 bad arguments or parameters. The last line on stdout is a JSON summary.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Optional
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.utilities import remove_ros_args
+
+from bt_executor.parameter_file import parameter_defaults
+from bt_executor.q_learning_node import NODE_NAME, PARAMETER_FILE, QLearningNode
+from bt_executor.qtable.course_files import load_task_model
+from bt_executor.qtable.planner import describe, plan
+from bt_executor.qtable.q_learning import EXPLORATION_MODES, NotConvergedError
+from bt_executor.qtable.q_matrix_io import save_q_matrix
+from bt_executor.qtable.reward_model import parse_goal
+from bt_executor.qtable.training import train_offline
+from bt_executor.qtable.world_model import TaskModel
+from bt_executor.reward_simulator_node import NODE_NAME as SIMULATOR_NODE_NAME
+
+PROGRAM = "q_learning"
+EXIT_CONVERGED, EXIT_FAILED, EXIT_BAD_ARGUMENTS, EXIT_INTERRUPTED = 0, 1, 2, 130
+OFFLINE_OPTIONS = ("gamma", "alpha", "seed", "mode", "out", "goal", "max_episodes", "matrices")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Returns the parser of the non-ROS arguments; every offline option defaults to None."""
+    parser = argparse.ArgumentParser(
+        prog=PROGRAM,
+        description="Learn which tube goes to which tag. Without --offline, runs the q_learning ROS 2 node "
+                    "(parameters via --ros-args -p name:=value); with --offline, trains in-process.")
+    parser.add_argument("--offline", action="store_true", help="train in-process against the course's reward rule")
+    parser.add_argument("--gamma", type=float, help="discount factor in [0, 1)")
+    parser.add_argument("--alpha", type=float, help="learning rate in (0, 1]")
+    parser.add_argument("--seed", type=int, help="seed of the action generator")
+    parser.add_argument("--mode", choices=EXPLORATION_MODES, help="exploration mode")
+    parser.add_argument("--out", type=Path, help="Q-matrix file to write")
+    parser.add_argument("--goal", help="goal tags, e.g. pink:3,green:1,blue:2")
+    parser.add_argument("--max-episodes", type=int, help="episode cap")
+    parser.add_argument("--matrices", type=Path, help="folder with the course's actions.txt, states.txt, "
+                                                        "action_matrix.txt (default: generated from the rules)")
+    return parser
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    """Runs the executable.
+
+    Args:
+        argv: the arguments after the program name (default: ``sys.argv[1:]``).
+
+    Returns:
+        The exit code.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        own_arguments = remove_ros_args([PROGRAM, *argv])[1:]
+    except RuntimeError as error:
+        return _error(_ros_arguments_error(error), EXIT_BAD_ARGUMENTS)
+    try:
+        options = build_parser().parse_args(own_arguments)
+    except SystemExit as exit_request:
+        return EXIT_BAD_ARGUMENTS if exit_request.code else EXIT_CONVERGED
+    if options.offline:
+        return run_offline(options)
+    given = [name for name in OFFLINE_OPTIONS if getattr(options, name) is not None]
+    if given:
+        flags = ", ".join("--" + name.replace("_", "-") for name in given)
+        verb = "applies" if len(given) == 1 else "apply"
+        return _error(f"{flags} {verb} only with --offline; the node takes ROS parameters, "
+                      "e.g. --ros-args -p gamma:=0.8", EXIT_BAD_ARGUMENTS)
+    return run_online(argv)
+
+
+def run_offline(options: argparse.Namespace) -> int:
+    """Trains in-process with the node's defaults where an option is not given."""
+    try:
+        defaults = parameter_defaults(NODE_NAME, PARAMETER_FILE)
+        goal = parse_goal(options.goal or parameter_defaults(SIMULATOR_NODE_NAME, PARAMETER_FILE)["goal"])
+        matrices = options.matrices or (Path(defaults["matrices_dir"]) if defaults["matrices_dir"] else None)
+        task = load_task_model(matrices) if matrices else None
+        out = options.out or Path(defaults["q_matrix_path"])
+        result = train_offline(
+            gamma=_given(options.gamma, defaults["gamma"]), alpha=_given(options.alpha, defaults["alpha"]),
+            seed=_given(options.seed, defaults["seed"]), mode=options.mode or defaults["exploration"], goal=goal,
+            max_episodes=_given(options.max_episodes, defaults["max_episodes"]), task=task)
+    except NotConvergedError as error:
+        return _error(str(error), EXIT_FAILED)
+    except ValueError as error:
+        return _error(str(error), EXIT_BAD_ARGUMENTS)
+    try:
+        save_q_matrix(out, result.q)
+    except OSError as error:
+        return _error(f"{out}: the Q-matrix cannot be saved ({error.strerror})", EXIT_BAD_ARGUMENTS)
+    steps = describe(plan(result.q, task=task or TaskModel()))
+    print(f"Converged after {result.episodes} episodes ({result.actions} actions) in "
+          f"{result.seconds * 1000:.1f} ms; saved {out}; plan {steps}")
+    print(json.dumps({"episodes": result.episodes, "actions": result.actions, "converged": result.converged,
+                      "seconds": result.seconds, "path": str(out), "plan": steps}))
+    return EXIT_CONVERGED
+
+
+def run_online(argv: list[str]) -> int:
+    """Runs the node until it converges, fails or is interrupted."""
+    try:
+        rclpy.init(args=[PROGRAM, *argv])
+    except RuntimeError as error:
+        return _error(_ros_arguments_error(error), EXIT_BAD_ARGUMENTS)
+    try:
+        node = QLearningNode()
+    except ValueError as error:
+        rclpy.try_shutdown()
+        return _error(str(error), EXIT_BAD_ARGUMENTS)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        executor.spin_until_future_complete(node.outcome)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return _error("interrupted before convergence; nothing saved", EXIT_INTERRUPTED)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    outcome = node.outcome.result()
+    if outcome.error is not None:
+        return _error(outcome.error, EXIT_FAILED)
+    print(json.dumps(outcome.summary))
+    return EXIT_CONVERGED
+
+
+def _ros_arguments_error(error: RuntimeError) -> str:
+    """Returns rcl's complaint about the ROS arguments without its source locations."""
+    reason = str(error).split(", at ")[0].removeprefix("Failed to parse ROS arguments: ")
+    return f"the ROS arguments are not valid: {reason}"
+
+
+def _given(value: object, default: object) -> object:
+    return default if value is None else value
+
+
+def _error(message: str, code: int) -> int:
+    print(f"{PROGRAM}: error: {message}", file=sys.stderr)
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
