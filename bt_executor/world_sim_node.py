@@ -1,0 +1,194 @@
+"""The ``world_sim`` node: the embedded simulator on TurtleBot 4 topics.
+
+Under the robot namespace it publishes the OAK-D preview (compressed JPEG and
+camera_info), ``scan``, ``odom``, ``joint_states`` and ``q_learning/reward`` (when the
+tubes' placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``,
+``arm_controller/joint_trajectory`` and the ``gripper_controller/gripper_cmd`` action.
+The world is plain Python (:class:`bt_executor.sim.world.SimWorld`); this node only steps
+it on a wall-clock timer, scaled by ``real_time_factor``, and converts at the edge.
+"""
+from __future__ import annotations
+
+import time
+from typing import Optional
+
+from control_msgs.action import GripperCommand
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry as OdometryMsg
+from q_learning_interfaces.msg import QLearningReward
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.action.server import ServerGoalHandle
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.clock import Clock, ClockType
+from rclpy.context import Context
+from rclpy.exceptions import InvalidParameterTypeException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import LaserScan as LaserScanMsg
+from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
+
+from bt_executor.namespace import default_robot_namespace, topic
+from bt_executor.ros_conversions import (
+    camera_info_msg, clock_msg, compressed_image_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg,
+    trajectory_from_msg, velocity_from_msg,
+)
+from bt_executor.sim.config import SimConfig
+from bt_executor.sim.faults import FaultSet
+from bt_executor.sim.gripper import GripperGoal
+from bt_executor.sim.reward import PlacementRewards
+from bt_executor.sim.world import SimWorld
+
+NODE_NAME = "world_sim"
+RELIABLE = QoSProfile(depth=10)
+
+
+class WorldSimNode(Node):
+    """Runs a :class:`SimWorld` and serves it as a TurtleBot 4.
+
+    Parameters: ``robot_namespace`` (default ``tbNN`` from ``ROS_DOMAIN_ID``, else ``tb10``),
+    ``seed``, ``faults`` (``none``, ``all`` or a comma list), ``real_time_factor``,
+    ``cmd_vel_stamped``, ``sim_config`` (a sim YAML file; empty for the shipped one).
+
+    Args:
+        context: the rclpy context to create the node in.
+
+    Raises:
+        ValueError: for a bad parameter or configuration file (the message names it).
+    """
+
+    def __init__(self, *, context: Optional[Context] = None) -> None:
+        super().__init__(NODE_NAME, context=context)
+        try:
+            config_path = self.declare_parameter("sim_config", "").value
+            config = SimConfig.load(config_path or None)
+            defaults = config.node
+            namespace = self.declare_parameter("robot_namespace", "").value or default_robot_namespace()
+            seed = self.declare_parameter("seed", defaults.seed).value
+            faults_text = self.declare_parameter("faults", defaults.faults).value
+            self._rate = self.declare_parameter("real_time_factor", defaults.real_time_factor).value
+            stamped = self.declare_parameter("cmd_vel_stamped", defaults.cmd_vel_stamped).value
+        except InvalidParameterTypeException as error:
+            raise ValueError(f"parameter {error.parameter.name}: {error}") from None
+        if not self._rate > 0.0:
+            raise ValueError(f"parameter real_time_factor must be positive, got {self._rate}")
+        if seed < 0:
+            raise ValueError(f"parameter seed must be non-negative, got {seed}")
+        try:
+            faults = FaultSet.parse(faults_text)
+        except ValueError as error:
+            raise ValueError(f"parameter faults: {error}") from None
+        self.world = SimWorld(config, seed=seed, faults=faults)
+        self._config = config
+        self._rewards = PlacementRewards(config.tubes.names, config.reward)
+        self._rewards.update(self.world.placement())
+        self.topics = {name: topic(namespace, name) for name in (
+            "oakd/rgb/preview/image_raw/compressed", "oakd/rgb/preview/camera_info", "scan", "odom", "joint_states",
+            "cmd_vel", "arm_controller/joint_trajectory", "gripper_controller/gripper_cmd", "q_learning/reward")}
+        t = self.topics
+        self._image_pub = self.create_publisher(CompressedImage, t["oakd/rgb/preview/image_raw/compressed"],
+                                                qos_profile_sensor_data)
+        self._info_pub = self.create_publisher(CameraInfo, t["oakd/rgb/preview/camera_info"], RELIABLE)
+        self._scan_pub = self.create_publisher(LaserScanMsg, t["scan"], qos_profile_sensor_data)
+        self._odom_pub = self.create_publisher(OdometryMsg, t["odom"], RELIABLE)
+        self._joint_pub = self.create_publisher(JointState, t["joint_states"], RELIABLE)
+        self._reward_pub = self.create_publisher(QLearningReward, t["q_learning/reward"], RELIABLE)
+        self._clock_pub = self.create_publisher(ClockMsg, "/clock", RELIABLE)
+        self.create_subscription(TwistStamped if stamped else Twist, t["cmd_vel"], self._on_cmd_vel, RELIABLE)
+        self.create_subscription(JointTrajectoryMsg, t["arm_controller/joint_trajectory"], self._on_trajectory,
+                                 RELIABLE)
+        self._gripper_waits: list[tuple[GripperGoal, ServerGoalHandle, Future]] = []
+        self._gripper_server = ActionServer(
+            self, GripperCommand, t["gripper_controller/gripper_cmd"], self._execute_gripper,
+            goal_callback=lambda _request: GoalResponse.ACCEPT,
+            cancel_callback=lambda _goal: CancelResponse.ACCEPT, callback_group=ReentrantCallbackGroup())
+        self._sent: dict[str, float] = {}
+        self._last_wall = time.monotonic()
+        self._max_lag = defaults.max_lag
+        # A steady wall clock paces the world: this node is the source of /clock itself.
+        self._timer = self.create_timer(defaults.step_period, self._on_tick,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(
+            f"world_sim: seed {seed}, faults {faults}, real-time factor {self._rate:g}, robot /{namespace.strip('/')}")
+
+    def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
+        try:
+            self.world.command_velocity(*velocity_from_msg(msg, self.topics["cmd_vel"]))
+        except ValueError as error:
+            self.get_logger().warning(str(error))
+
+    def _on_trajectory(self, msg: JointTrajectoryMsg) -> None:
+        name = self.topics["arm_controller/joint_trajectory"]
+        try:
+            self.world.command_arm(trajectory_from_msg(msg, name))
+        except ValueError as error:
+            self.get_logger().error(f"{name}: trajectory rejected: {error}")
+
+    async def _execute_gripper(self, goal_handle: ServerGoalHandle) -> GripperCommand.Result:
+        command = goal_handle.request.command
+        goal = self.world.command_gripper(command.position, command.max_effort)
+        done = Future()
+        self._gripper_waits.append((goal, goal_handle, done))
+        await done
+        outcome = goal.result
+        result = GripperCommand.Result(position=outcome.position, effort=outcome.effort, stalled=outcome.stalled,
+                                       reached_goal=outcome.reached_goal)
+        if goal_handle.is_cancel_requested:
+            goal_handle.canceled()
+        elif goal.preempted:
+            goal_handle.abort()
+        else:
+            goal_handle.succeed()
+        return result
+
+    def _on_tick(self) -> None:
+        now = time.monotonic()
+        elapsed, self._last_wall = now - self._last_wall, now
+        world = self.world
+        # After a stall of the host the world slows down rather than jumping ahead.
+        world.step(min(elapsed, self._max_lag) * self._rate)
+        self._clock_pub.publish(clock_msg(world.time))
+        self._publish_sensors()
+        self._serve_gripper_goals()
+        change = self._rewards.update(world.placement())
+        if change is not None:
+            reward, iteration = change
+            self._reward_pub.publish(reward_msg(world.time, reward, iteration))
+            self.get_logger().info(f"placement {world.placement()}: published reward {reward}")
+
+    def _fresh(self, name: str, stamp: float) -> bool:
+        if self._sent.get(name) == stamp:
+            return False
+        self._sent[name] = stamp
+        return True
+
+    def _publish_sensors(self) -> None:
+        world, config = self.world, self._config
+        frame = world.latest_camera_jpeg()
+        if frame is not None and self._fresh("camera", frame[0]):
+            stamp, jpeg = frame
+            self._image_pub.publish(compressed_image_msg(stamp, jpeg, config.camera.frame_id))
+            self._info_pub.publish(camera_info_msg(stamp, world.camera_matrix, config.camera.width,
+                                                   config.camera.height, config.camera.frame_id))
+        scan = world.latest_scan()
+        if scan is not None and self._fresh("scan", scan.stamp):
+            self._scan_pub.publish(laser_scan_msg(scan, config.lidar.frame_id, 1.0 / config.lidar.rate_hz))
+        odometry = world.latest_odometry()
+        if odometry is not None and self._fresh("odom", odometry.stamp):
+            self._odom_pub.publish(odometry_msg(odometry, config.odometry.frame_id, config.odometry.child_frame_id))
+        joints = world.latest_joint_states()
+        if joints is not None and self._fresh("joints", joints.stamp):
+            self._joint_pub.publish(joint_state_msg(joints))
+
+    def _serve_gripper_goals(self) -> None:
+        waiting = []
+        for goal, handle, done in self._gripper_waits:
+            if not goal.done and handle.is_cancel_requested:
+                self.world.stop_gripper()
+            if goal.done:
+                done.set_result(True)
+            else:
+                waiting.append((goal, handle, done))
+        self._gripper_waits = waiting

@@ -1,0 +1,145 @@
+# Embedded simulator defaults (issue 4): a TurtleBot 4 + OpenMANIPULATOR-X world.
+# Metres, radians, seconds; colours are BGR. The behaviour tree is tuned against the
+# geometry below (see the geometry contract), so change it with care.
+# Arm joint limits and named poses are read from arm.yaml (the motion config).
+
+physics_dt: 0.01            # fixed physics sub-step
+
+arena:
+  size: [3.0, 3.0]          # x, y extent; the world origin is the arena centre
+  wall_height: 0.5
+  wall_bgr: [205, 205, 200]
+  floor_bgr: [120, 132, 140]
+  room_bgr: [150, 160, 165]   # what the camera sees above the walls
+
+base:
+  body_radius: 0.17
+  max_linear: 0.306          # Create 3 with safety on
+  max_angular: 1.9
+  max_linear_acceleration: 1.0
+  max_angular_acceleration: 4.0
+  command_timeout: 0.5       # the Create 3 stops without fresh cmd_vel
+  start_offset_max: 0.2      # start spot within this of the arena centre (each axis)
+  tube_knock_probability: 0.5  # a tube the body runs into falls over, else it is pushed
+
+tubes:
+  diameter: 0.045
+  height: 0.25
+  clearance: 0.5             # start spots keep this from walls, boards, tubes, robot start
+  colours_bgr:
+    pink: [180, 80, 230]
+    green: [60, 170, 50]
+    blue: [200, 90, 30]
+
+tags:
+  ids: [1, 2, 3]
+  board_width: 0.30
+  board_height: 0.50
+  board_thickness: 0.02
+  board_bgr: [238, 238, 238]
+  board_back_bgr: [170, 175, 180]
+  marker_side: 0.20
+  marker_centre_height: 0.35
+  min_spacing: 0.8           # between board centres
+  free_standing_probability: 0.3
+  wall_corner_margin: 0.45   # board centre to the nearest corner, along the wall
+  free_standing_wall_clearance: 0.9  # free-standing board to the walls in front of it
+  free_standing_facing_jitter: 0.5   # free-standing boards face the centre within this
+  placement_box:             # a standing tube inside it counts as placed at the tag
+    near: 0.03               # out from the board face
+    far: 0.35
+    half_width: 0.20         # along the board
+
+camera:
+  width: 250
+  height: 250
+  fov_x: 1.2
+  fov_y: 1.2
+  mount_forward: 0.10        # ahead of the robot centre
+  mount_height: 0.25         # level: pitch 0
+  rate_hz: 15.0
+  jpeg_quality: 80
+  noise_sigma: 3.0           # grey levels
+  blur_sigma: 0.6            # optics, pixels
+  frame_id: oakd_rgb_camera_optical_frame
+
+lighting:
+  ambient: 0.7
+  diffuse: 0.3
+  azimuth: 0.8               # world-frame direction the light comes from
+  gain_range: [0.9, 1.1]     # each world's room brightness, drawn from the seed
+
+lidar:
+  height: 0.18
+  angle_min: -3.1241390705108643
+  angle_increment: 0.017453292519943295
+  beams: 360
+  range_min: 0.15
+  range_max: 12.0
+  rate_hz: 7.5
+  noise_sigma: 0.004
+  frame_id: rplidar_link
+  mount_yaw: 1.5707963267948966   # scan frame rotated +pi/2: robot front is -pi/2
+
+odometry:
+  rate_hz: 20.0
+  frame_id: odom
+  child_frame_id: base_link
+
+arm:
+  base_height: 0.10          # arm base above the floor, at the robot centre
+  joint2_height: 0.077       # joint2 axis above the arm base
+  link2: [0.024, 0.128]      # joint2 to joint3 (forward, up) at joint2 = 0
+  link3: 0.124               # joint3 to joint4
+  link4: 0.126               # joint4 to the gripper centre
+  start_pose: stow           # a named pose of arm.yaml
+  joint_state_rate_hz: 50.0
+
+gripper:
+  start_position: 0.019
+  stall_opening: 0.004       # where the fingers stop on a 4.5 cm tube
+  grasp_radius: 0.018        # gripper centre to tube axis for a grasp
+  contact_radius: 0.045      # nearer than this (but outside grasp_radius) the tube is hit
+  knock_probability: 0.5     # a hit tube falls over, else it is pushed
+  standing_release_height: 0.2   # opened below this, a held tube is set down standing
+
+faults:
+  grasp_slip:
+    probability: 0.5         # per grasp
+    after_s: [1.5, 5.0]      # time from the grasp to the slip
+  tube_nudge:
+    at_s: [20.0, 60.0]
+    distance: [0.15, 0.30]
+  camera_drop:
+    probability: 0.25        # per frame
+  camera_delay:
+    delay_s: 0.3
+  lidar_spikes:
+    fraction: 0.03           # of the beams in each scan
+    range: [0.15, 1.0]
+  tag_occlusion:
+    at_s: [10.0, 60.0]
+    duration_s: [8.0, 20.0]
+    cover_fraction: 0.6      # of the marker side covered
+    cover_bgr: [95, 105, 115]   # the sheet over it
+  lighting_change:
+    at_s: [10.0, 60.0]
+    dim_gain: [0.5, 0.7]
+    bright_gain: [1.3, 1.5]
+    tint: 0.12               # largest per-channel colour shift
+
+world_sim:                   # defaults of the world_sim node's parameters
+  seed: 0
+  faults: none
+  real_time_factor: 1.0
+  cmd_vel_stamped: true      # TwistStamped on Jazzy; false for Twist
+  step_period: 0.01          # wall seconds between world steps
+  max_lag: 0.1               # most wall seconds one step makes up when the host falls behind
+
+topdown:                     # the top-down picture for reports
+  pixels_per_metre: 160
+  margin: 24
+
+reward:                      # the course's world: 100 when every tube is at its goal tag
+  goal: {pink: 3, green: 1, blue: 2}
+  value: 100

@@ -1,0 +1,143 @@
+"""The OpenMANIPULATOR-X arm: forward kinematics to the gripper centre and a joint
+trajectory follower that behaves like ros2_control's JointTrajectoryController (points
+followed in time, an empty trajectory stops the arm where it is), within the joint limits.
+"""
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bt_executor.robot.types import ARM_JOINTS, JointTrajectory
+from bt_executor.sim.config import ArmConfig
+
+
+@dataclass(frozen=True)
+class GripperPose:
+    """Gripper centre in the robot frame (x forward, y left, z up from the floor) and the
+    horizontal direction the arm points in."""
+
+    x: float
+    y: float
+    z: float
+    heading: float
+
+
+def gripper_pose(positions: np.ndarray | tuple[float, ...], arm: ArmConfig) -> GripperPose:
+    """Forward kinematics of joint1..joint4 to the gripper centre.
+
+    Args:
+        positions: joint1..joint4 in rad; positive joint2..4 pitch the arm forward/down.
+        arm: arm geometry.
+
+    Returns:
+        The gripper centre in the robot frame.
+    """
+    q1, q2, q3, q4 = (float(q) for q in positions)
+    reach = arm.link2_forward * math.cos(q2) + arm.link2_up * math.sin(q2)
+    z = arm.base_height + arm.joint2_height + arm.link2_up * math.cos(q2) - arm.link2_forward * math.sin(q2)
+    pitch = q2 + q3
+    reach += arm.link3 * math.cos(pitch)
+    z -= arm.link3 * math.sin(pitch)
+    pitch += q4
+    reach += arm.link4 * math.cos(pitch)
+    z -= arm.link4 * math.sin(pitch)
+    return GripperPose(x=reach * math.cos(q1), y=reach * math.sin(q1), z=z, heading=q1)
+
+
+class ArmModel:
+    """Joint positions of joint1..joint4 following the latest trajectory.
+
+    Args:
+        config: arm geometry, limits and start pose.
+    """
+
+    def __init__(self, config: ArmConfig):
+        self._config = config
+        self._low = np.array(config.position_min, dtype=float)
+        self._high = np.array(config.position_max, dtype=float)
+        self._max_velocity = np.array(config.max_velocity, dtype=float)
+        self.positions = np.clip(np.array(config.start_positions, dtype=float), self._low, self._high)
+        self.velocities = np.zeros(len(ARM_JOINTS))
+        self._times: list[float] = []
+        self._knots: list[np.ndarray] = []
+        self._knot_velocities: list[np.ndarray] | None = None
+        self._hold = self.positions.copy()
+
+    def command(self, trajectory: JointTrajectory, now: float) -> None:
+        """Replaces the trajectory being followed, starting now.
+
+        Args:
+            trajectory: joint names must be joint1..joint4 (any order); points strictly
+                increasing in time. Positions outside the limits are clamped.
+            now: the current time.
+
+        Raises:
+            ValueError: the trajectory names other joints or is malformed.
+        """
+        names = tuple(trajectory.joint_names)
+        if sorted(names) != sorted(ARM_JOINTS):
+            raise ValueError(f"arm trajectory must name exactly {', '.join(ARM_JOINTS)}, "
+                             f"got {', '.join(names) or 'none'}")
+        order = [names.index(joint) for joint in ARM_JOINTS]
+        if not trajectory.points:
+            self._hold = self.positions.copy()
+            self._times, self._knots, self._knot_velocities = [], [], None
+            return
+        times = [now]
+        knots = [self.positions.copy()]
+        with_velocities = all(len(p.velocities) == len(names) for p in trajectory.points)
+        velocities = [self.velocities.copy()]
+        previous = 0.0
+        for index, point in enumerate(trajectory.points):
+            if len(point.positions) != len(names):
+                raise ValueError(f"arm trajectory point {index} has {len(point.positions)} positions "
+                                 f"for {len(names)} joints")
+            if point.time_from_start < previous or (index > 0 and point.time_from_start == previous):
+                raise ValueError(f"arm trajectory point {index}: times from start must increase strictly")
+            previous = point.time_from_start
+            position = np.clip(np.array([point.positions[i] for i in order], dtype=float), self._low, self._high)
+            velocity = (np.array([point.velocities[i] for i in order], dtype=float) if with_velocities
+                        else np.zeros(len(names)))
+            if point.time_from_start <= 0.0:
+                knots[0], velocities[0] = position, velocity
+                continue
+            times.append(now + point.time_from_start)
+            knots.append(position)
+            velocities.append(velocity)
+        self._times, self._knots = times, knots
+        self._knot_velocities = velocities if with_velocities else None
+        self._hold = knots[-1]
+
+    def setpoint(self, now: float) -> np.ndarray:
+        """The commanded joint positions at time ``now``."""
+        times = self._times
+        if not times or now >= times[-1]:
+            return self._hold
+        if now <= times[0]:
+            return self._knots[0]
+        i = bisect.bisect_right(times, now) - 1
+        t0, t1 = times[i], times[i + 1]
+        h = t1 - t0
+        u = (now - t0) / h
+        p0, p1 = self._knots[i], self._knots[i + 1]
+        if self._knot_velocities is None:
+            return p0 + (p1 - p0) * u
+        v0, v1 = self._knot_velocities[i], self._knot_velocities[i + 1]
+        u2, u3 = u * u, u * u * u
+        return ((2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * h * v0
+                + (-2 * u3 + 3 * u2) * p1 + (u3 - u2) * h * v1)
+
+    def step(self, dt: float, now: float) -> None:
+        """Moves the joints towards the setpoint at ``now + dt`` within their velocity limits."""
+        target = np.clip(self.setpoint(now + dt), self._low, self._high)
+        limit = self._max_velocity * dt
+        move = np.clip(target - self.positions, -limit, limit)
+        self.positions = self.positions + move
+        self.velocities = move / dt
+
+    def gripper(self) -> GripperPose:
+        """The gripper centre for the current joint positions."""
+        return gripper_pose(self.positions, self._config)

@@ -1,0 +1,62 @@
+"""The Create 3 differential-drive base: velocity limits, acceleration limits and the
+command timeout (without fresh ``cmd_vel`` it brakes to a stop)."""
+from __future__ import annotations
+
+import math
+
+from bt_executor.sim.config import BaseConfig
+from bt_executor.sim.geometry import wrap_angle
+
+
+class DiffDriveBase:
+    """Planar pose and body velocities of the base.
+
+    Args:
+        config: base limits.
+        x, y, yaw: start pose in the world frame.
+    """
+
+    def __init__(self, config: BaseConfig, x: float, y: float, yaw: float):
+        self._config = config
+        self.x, self.y, self.yaw = x, y, yaw
+        self.linear = 0.0
+        self.angular = 0.0
+        self._command = (0.0, 0.0)
+        self._command_time = -math.inf
+
+    def command(self, linear: float, angular: float, now: float) -> None:
+        """Takes a velocity command (clamped to the limits) received at time ``now``."""
+        limits = self._config
+        self._command = (max(-limits.max_linear, min(limits.max_linear, float(linear))),
+                         max(-limits.max_angular, min(limits.max_angular, float(angular))))
+        self._command_time = now
+
+    def target(self, now: float) -> tuple[float, float]:
+        """The velocities the base steers to: the last command, or zero once it is stale."""
+        if now - self._command_time > self._config.command_timeout:
+            return (0.0, 0.0)
+        return self._command
+
+    def step(self, dt: float, now: float) -> None:
+        """Ramps the velocities towards the target and integrates the pose over ``dt``."""
+        linear, angular = self.target(now)
+        dv = self._config.max_linear_acceleration * dt
+        dw = self._config.max_angular_acceleration * dt
+        self.linear += max(-dv, min(dv, linear - self.linear))
+        self.angular += max(-dw, min(dw, angular - self.angular))
+        heading = self.yaw + 0.5 * self.angular * dt
+        self.x += self.linear * math.cos(heading) * dt
+        self.y += self.linear * math.sin(heading) * dt
+        self.yaw = wrap_angle(self.yaw + self.angular * dt)
+
+    def stop_at(self, x: float, y: float) -> None:
+        """Puts the base back at ``(x, y)`` with no forward speed (it ran into something)."""
+        self.x, self.y = x, y
+        self.linear = 0.0
+
+    def teleport(self, x: float, y: float, yaw: float) -> None:
+        """Sets the pose and stops the base (scenario set-up)."""
+        self.x, self.y, self.yaw = x, y, wrap_angle(yaw)
+        self.linear = self.angular = 0.0
+        self._command = (0.0, 0.0)
+        self._command_time = -math.inf

@@ -1,0 +1,332 @@
+"""The OAK-D preview camera: a level pinhole camera rendering floor, walls, tag boards
+and tubes by casting one ray per image column, then blur, lighting, sensor noise and
+JPEG compression.
+
+Everything in the world is vertical and the camera has no pitch, so each column of the
+image is a stack of vertical spans (floor, wall, board, tube) whose rows follow from the
+depth the column's ray hits them at. Rays are ``position + t * (forward + a_u * right)``
+with ``a_u = (u - cx) / fx``, so ``t`` is the depth along the optical axis.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Iterable
+
+import cv2
+import numpy as np
+
+from bt_executor.sim.board_texture import board_texture
+from bt_executor.sim.config import SimConfig
+from bt_executor.sim.geometry import ray_box_exit, ray_circle, ray_segments
+from bt_executor.sim.layout import WorldLayout
+from bt_executor.sim.tubes import Tube
+
+_NEAR = 0.03
+_NOISE_FRAMES = 8
+
+
+@dataclass(frozen=True)
+class Lighting:
+    """Room light as the camera sees it: overall gain and per-channel (BGR) tint."""
+
+    gain: float = 1.0
+    tint: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+
+class CameraRenderer:
+    """Renders camera images of one world layout.
+
+    Args:
+        config: simulator configuration (camera, arena, tags, tubes, lighting).
+        layout: the world's static layout.
+        rng: random stream for sensor noise.
+    """
+
+    def __init__(self, config: SimConfig, layout: WorldLayout, rng: np.random.Generator):
+        cam = config.camera
+        self._config = config
+        self._layout = layout
+        self._width, self._height = cam.width, cam.height
+        self._fx, self._fy, self._cx, self._cy = cam.fx, cam.fy, cam.cx, cam.cy
+        self.camera_matrix = np.array([[cam.fx, 0.0, cam.cx], [0.0, cam.fy, cam.cy], [0.0, 0.0, 1.0]])
+        self._column_slope = (np.arange(cam.width) - cam.cx) / cam.fx
+        self._row_offset = (np.arange(cam.height, dtype=np.float64) - cam.cy)[:, None]
+        self._light = (math.cos(config.lighting.azimuth), math.sin(config.lighting.azimuth))
+        self._rng = rng
+        self._base = self._background()
+        self._wall_colours = np.array([self._shaded(config.arena.wall_bgr, normal)
+                                       for normal in ((-1, 0), (1, 0), (0, -1), (0, 1))], dtype=np.uint8)
+        self._build_boards()
+        self._noise = self._noise_bank(cam.noise_sigma)
+        self._blur = cam.blur_sigma
+        self._jpeg_params = [int(cv2.IMWRITE_JPEG_QUALITY), cam.jpeg_quality]
+        self._lut_key: Lighting | None = None
+        self._lut = np.zeros((1, 256, 3), dtype=np.uint8)
+
+    # --- static set-up -------------------------------------------------------------
+    def _shade(self, normal: tuple[float, float]) -> float:
+        lighting = self._config.lighting
+        lam = max(0.0, normal[0] * self._light[0] + normal[1] * self._light[1])
+        return lighting.ambient + lighting.diffuse * lam
+
+    def _shaded(self, bgr: tuple[int, int, int], normal: tuple[float, float]) -> np.ndarray:
+        return np.clip(np.array(bgr, dtype=np.float64) * self._shade(normal), 0, 255)
+
+    def _background(self) -> np.ndarray:
+        """Room above the horizon, floor below, a little darker with distance."""
+        cam, arena = self._config.camera, self._config.arena
+        image = np.empty((cam.height, cam.width, 3), dtype=np.uint8)
+        below = self._row_offset[:, 0] > 0
+        with np.errstate(divide="ignore"):
+            depth = np.where(below, cam.mount_height * cam.fy / np.maximum(self._row_offset[:, 0], 1e-9), np.inf)
+        floor_shade = 0.8 + 0.2 * np.clip(1.0 - depth / 4.0, 0.0, 1.0)
+        floor = np.array(arena.floor_bgr, dtype=np.float64)[None, :] * floor_shade[:, None]
+        room = np.array(arena.room_bgr, dtype=np.float64)[None, :].repeat(cam.height, axis=0)
+        rows = np.where(below[:, None], floor, room)
+        image[:] = np.clip(rows, 0, 255).astype(np.uint8)[:, None, :]
+        return image
+
+    def _build_boards(self) -> None:
+        """Board faces as segments and a pre-shaded texture atlas: each board's front (plain
+        and covered), and one solid column per back and side face."""
+        tags = self._config.tags
+        faults = self._config.faults
+        segments, tiles, offsets, widths, boards = [], [], [], [], []
+        self._front_segment: dict[int, int] = {}
+        self._covered_offset: dict[int, int] = {}
+        atlas_width = 0
+        textures = []
+        for board in self._layout.boards:
+            plain = board_texture(board.tag_id, tags)
+            covered = board_texture(board.tag_id, tags, cover_fraction=faults.tag_occlusion_cover_fraction,
+                                    cover_bgr=faults.tag_occlusion_cover_bgr)
+            textures.append((board, plain, covered))
+        height = textures[0][1].image.shape[0]
+        self._texture_ppm = textures[0][1].pixels_per_metre
+        for board, plain, covered in textures:
+            shade = self._shade(board.normal)
+            front = np.clip(plain.image.astype(np.float64) * shade, 0, 255).astype(np.uint8)
+            front_covered = np.clip(covered.image.astype(np.float64) * shade, 0, 255).astype(np.uint8)
+            self._front_segment[board.tag_id] = len(segments)
+            segments.append(board.face_segment())
+            offsets.append(atlas_width)
+            widths.append(front.shape[1])
+            boards.append(board.tag_id)
+            tiles.append(front)
+            atlas_width += front.shape[1]
+            self._covered_offset[board.tag_id] = atlas_width
+            tiles.append(front_covered)
+            atlas_width += front_covered.shape[1]
+            (flx, fly), (frx, fry), (brx, bry), (blx, bly) = board.corners()
+            nx, ny = board.normal
+            ax, ay = board.along
+            for segment, normal in (((brx, bry, blx, bly), (-nx, -ny)), ((flx, fly, blx, bly), (-ax, -ay)),
+                                    ((frx, fry, brx, bry), (ax, ay))):
+                segments.append(segment)
+                offsets.append(atlas_width)
+                widths.append(1)
+                boards.append(board.tag_id)
+                column = np.empty((height, 1, 3), dtype=np.uint8)
+                column[:] = self._shaded(tags.board_back_bgr, normal).astype(np.uint8)
+                tiles.append(column)
+                atlas_width += 1
+        atlas = np.concatenate(tiles, axis=1)
+        self._atlas_width = atlas.shape[1]
+        self._atlas_height = atlas.shape[0]
+        self._atlas = atlas.reshape(-1, 3)
+        self._segments = np.array(segments, dtype=np.float64)
+        self._segment_offset = np.array(offsets, dtype=np.int64)
+        self._segment_width = np.array(widths, dtype=np.int64)
+        self._segment_board = np.array(boards, dtype=np.int64)
+
+    def _noise_bank(self, sigma: float) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Pre-drawn sensor noise, split into the parts that brighten and that darken, so a
+        frame adds it with two saturating OpenCV calls."""
+        if sigma <= 0.0:
+            return []
+        shape = (self._height, self._width, 3)
+        bank = []
+        for _ in range(_NOISE_FRAMES):
+            noise = np.rint(self._rng.normal(0.0, sigma, size=shape))
+            bank.append((np.clip(noise, 0, 255).astype(np.uint8), np.clip(-noise, 0, 255).astype(np.uint8)))
+        return bank
+
+    # --- per frame -----------------------------------------------------------------
+    def render(self, pose: tuple[float, float, float], tubes: Iterable[Tube], lighting: Lighting = Lighting(),
+               covered_tags: frozenset[int] = frozenset()) -> np.ndarray:
+        """Renders one BGR frame.
+
+        Args:
+            pose: robot pose ``(x, y, yaw)`` in the world frame.
+            tubes: the tubes (standing, held or fallen).
+            lighting: the room light at this moment.
+            covered_tags: tags whose marker is under a sheet (``tag_occlusion`` fault).
+
+        Returns:
+            The image, HxWx3 uint8.
+        """
+        cam = self._config.camera
+        x, y, yaw = pose
+        fwd = (math.cos(yaw), math.sin(yaw))
+        right = (math.sin(yaw), -math.cos(yaw))
+        px, py = x + fwd[0] * cam.mount_forward, y + fwd[1] * cam.mount_forward
+        dx = fwd[0] + right[0] * self._column_slope
+        dy = fwd[1] + right[1] * self._column_slope
+        image = self._base.copy()
+
+        wall_depth, wall = ray_box_exit(px, py, dx, dy, self._layout.half_x, self._layout.half_y)
+        self._draw_walls(image, wall_depth, wall)
+        depth_limit = self._draw_boards(image, px, py, dx, dy, wall_depth, covered_tags)
+        camera = (px, py, fwd, right)
+        ordered = sorted(tubes, key=lambda tube: -((tube.x - px) * fwd[0] + (tube.y - py) * fwd[1]))
+        for tube in ordered:
+            if tube.standing:
+                self._draw_upright_tube(image, camera, dx, dy, tube, depth_limit)
+            else:
+                self._draw_fallen_tube(image, camera, tube, depth_limit)
+        return self._finish(image, lighting)
+
+    def _draw_walls(self, image: np.ndarray, depth: np.ndarray, wall: np.ndarray) -> None:
+        cam, arena = self._config.camera, self._config.arena
+        inv = self._fy / depth
+        top = -(arena.wall_height - cam.mount_height) * inv
+        bottom = cam.mount_height * inv
+        rows = self._row_offset
+        mask = (rows >= top[None, :]) & (rows < bottom[None, :])
+        np.copyto(image, self._wall_colours[wall][None, :, :], where=mask[:, :, None])
+
+    def _draw_boards(self, image: np.ndarray, px: float, py: float, dx: np.ndarray, dy: np.ndarray,
+                     wall_depth: np.ndarray, covered_tags: frozenset[int]) -> np.ndarray:
+        """Draws board faces hit before the wall; returns each column's nearest depth."""
+        depth, along = ray_segments(px, py, dx, dy, self._segments)
+        nearest = np.argmin(depth, axis=0)
+        columns = np.arange(depth.shape[1])
+        board_depth = depth[nearest, columns]
+        hit = board_depth < wall_depth
+        if not hit.any():
+            return wall_depth
+        cols = np.nonzero(hit)[0]
+        seg = nearest[cols]
+        t = board_depth[cols]
+        s = along[seg, cols]
+        cam, tags = self._config.camera, self._config.tags
+        height = tags.board_height
+        row_top = max(0, int(math.floor(self._cy + np.min((cam.mount_height - height) * self._fy / t))))
+        row_end = min(self._height, int(math.ceil(self._cy + np.max(cam.mount_height * self._fy / t))) + 1)
+        if row_top >= row_end:
+            return np.minimum(wall_depth, board_depth)
+        rows = self._row_offset[row_top:row_end]
+        z = cam.mount_height - rows * (t / self._fy)[None, :]
+        mask = (z >= 0.0) & (z <= height)
+        tex_row = np.clip(((height - z) * self._texture_ppm).astype(np.int64), 0, self._atlas_height - 1)
+        widths = self._segment_width[seg]
+        offsets = self._segment_offset[seg].copy()
+        if covered_tags:
+            for tag_id in covered_tags:
+                front = self._front_segment.get(tag_id)
+                if front is not None:
+                    offsets[seg == front] = self._covered_offset[tag_id]
+        tex_col = offsets + np.clip((s * widths).astype(np.int64), 0, widths - 1)
+        pixels = self._atlas[tex_row * self._atlas_width + tex_col[None, :]]
+        block = image[row_top:row_end, cols]
+        np.copyto(block, pixels, where=mask[:, :, None])
+        image[row_top:row_end, cols] = block
+        return np.minimum(wall_depth, board_depth)
+
+    def _tube_colour(self, tube: Tube) -> np.ndarray:
+        return np.array(self._config.tubes.colours_bgr[tube.name], dtype=np.float64)
+
+    def _draw_upright_tube(self, image: np.ndarray, camera: tuple, dx: np.ndarray, dy: np.ndarray,
+                           tube: Tube, depth_limit: np.ndarray) -> None:
+        px, py, fwd, right = camera
+        radius = self._config.tubes.radius
+        rx, ry = tube.x - px, tube.y - py
+        depth = rx * fwd[0] + ry * fwd[1]
+        if depth <= radius + _NEAR:
+            return
+        lateral = rx * right[0] + ry * right[1]
+        centre = self._cx + self._fx * lateral / depth
+        half = self._fx * radius / (depth - radius) + 2.0
+        col0, col1 = max(0, int(centre - half)), min(self._width, int(centre + half) + 2)
+        if col0 >= col1:
+            return
+        t = ray_circle(px, py, dx[col0:col1], dy[col0:col1], tube.x, tube.y, radius)
+        visible = t < depth_limit[col0:col1]
+        if not visible.any():
+            return
+        t = np.where(visible, t, 1.0)
+        nx = (px + t * dx[col0:col1] - tube.x) / radius
+        ny = (py + t * dy[col0:col1] - tube.y) / radius
+        lighting = self._config.lighting
+        shade = lighting.ambient + lighting.diffuse * np.maximum(0.0, nx * self._light[0] + ny * self._light[1])
+        colours = np.clip(self._tube_colour(tube)[None, :] * shade[:, None], 0, 255).astype(np.uint8)
+        cam = self._config.camera
+        top = -(tube.z + self._config.tubes.height - cam.mount_height) * self._fy / t
+        bottom = (cam.mount_height - tube.z) * self._fy / t
+        row0 = max(0, int(math.floor(self._cy + np.min(top[visible]))))
+        row1 = min(self._height, int(math.ceil(self._cy + np.max(bottom[visible]))) + 1)
+        if row0 >= row1:
+            return
+        rows = self._row_offset[row0:row1]
+        mask = (rows >= top[None, :]) & (rows < bottom[None, :]) & visible[None, :]
+        np.copyto(image[row0:row1, col0:col1], colours[None, :, :], where=mask[:, :, None])
+
+    def _draw_fallen_tube(self, image: np.ndarray, camera: tuple, tube: Tube, depth_limit: np.ndarray) -> None:
+        """A tube lying on the floor, drawn as the outline of its bounding box."""
+        px, py, fwd, right = camera
+        cam, tubes = self._config.camera, self._config.tubes
+        radius, half_length = tubes.radius, tubes.height / 2.0
+        ax, ay = math.cos(tube.fallen_heading), math.sin(tube.fallen_heading)
+        points = []
+        depths = []
+        for end in (-half_length, half_length):
+            for side in (-radius, radius):
+                wx = tube.x + ax * end - ay * side - px
+                wy = tube.y + ay * end + ax * side - py
+                depth = wx * fwd[0] + wy * fwd[1]
+                depths.append(depth)
+                lateral = wx * right[0] + wy * right[1]
+                depth = max(depth, _NEAR)
+                for z in (0.0, 2.0 * radius):
+                    points.append((self._cx + self._fx * lateral / depth,
+                                   self._cy + self._fy * (cam.mount_height - z) / depth))
+        if max(depths) <= _NEAR:
+            return
+        polygon = np.array(points, dtype=np.float64)
+        if np.all(polygon[:, 0] < 0) or np.all(polygon[:, 0] >= self._width) or np.all(polygon[:, 1] >= self._height):
+            return
+        polygon = np.clip(polygon, -4 * self._width, 4 * self._width)
+        hull = cv2.convexHull(np.rint(polygon).astype(np.int32))
+        mask = np.zeros((self._height, self._width), dtype=np.uint8)
+        cv2.fillConvexPoly(mask, hull, 1)
+        centre_depth = (tube.x - px) * fwd[0] + (tube.y - py) * fwd[1]
+        mask &= (depth_limit > centre_depth).astype(np.uint8)[None, :]
+        side_normal = (-ay, ax)
+        shade = self._shade(side_normal) if (side_normal[0] * fwd[0] + side_normal[1] * fwd[1]) < 0 \
+            else self._shade((ay, -ax))
+        colour = np.clip(self._tube_colour(tube) * shade, 0, 255).astype(np.uint8)
+        image[mask.astype(bool)] = colour
+
+    def _finish(self, image: np.ndarray, lighting: Lighting) -> np.ndarray:
+        if self._blur > 0.0:
+            image = cv2.GaussianBlur(image, (3, 3), self._blur)
+        if lighting != Lighting():
+            if lighting != self._lut_key:
+                levels = np.arange(256, dtype=np.float64)
+                for channel in range(3):
+                    self._lut[0, :, channel] = np.clip(levels * lighting.gain * lighting.tint[channel], 0, 255)
+                self._lut_key = lighting
+            image = cv2.LUT(image, self._lut)
+        if self._noise:
+            brighten, darken = self._noise[int(self._rng.integers(len(self._noise)))]
+            cv2.add(image, brighten, dst=image)
+            cv2.subtract(image, darken, dst=image)
+        return image
+
+    def encode_jpeg(self, image: np.ndarray) -> bytes:
+        """Compresses a frame as the camera driver does."""
+        ok, buffer = cv2.imencode(".jpg", image, self._jpeg_params)
+        if not ok:
+            raise RuntimeError("JPEG encoding of a camera frame failed")
+        return buffer.tobytes()

@@ -1,0 +1,567 @@
+"""The simulator's parameters, loaded from ``config/sim.yaml`` (and the arm's limits and
+named poses from ``config/arm.yaml``).
+
+Every number the world uses lives in those files; this module only reads and checks
+them. A missing or malformed value raises :class:`SimConfigError` naming the file and
+the key, never a deep traceback.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from bt_executor.paths import config_file
+
+Colour = tuple[int, int, int]
+Range = tuple[float, float]
+
+
+class SimConfigError(ValueError):
+    """A simulator configuration file is missing, unreadable or holds a bad value."""
+
+
+@dataclass(frozen=True)
+class ArenaConfig:
+    size_x: float
+    size_y: float
+    wall_height: float
+    wall_bgr: Colour
+    floor_bgr: Colour
+    room_bgr: Colour
+
+
+@dataclass(frozen=True)
+class BaseConfig:
+    body_radius: float
+    max_linear: float
+    max_angular: float
+    max_linear_acceleration: float
+    max_angular_acceleration: float
+    command_timeout: float
+    start_offset_max: float
+    tube_knock_probability: float
+
+
+@dataclass(frozen=True)
+class TubeConfig:
+    diameter: float
+    height: float
+    clearance: float
+    colours_bgr: dict[str, Colour]
+
+    @property
+    def radius(self) -> float:
+        return self.diameter / 2.0
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.colours_bgr)
+
+
+@dataclass(frozen=True)
+class TagConfig:
+    ids: tuple[int, ...]
+    board_width: float
+    board_height: float
+    board_thickness: float
+    board_bgr: Colour
+    board_back_bgr: Colour
+    marker_side: float
+    marker_centre_height: float
+    min_spacing: float
+    free_standing_probability: float
+    wall_corner_margin: float
+    free_standing_wall_clearance: float
+    free_standing_facing_jitter: float
+    place_near: float
+    place_far: float
+    place_half_width: float
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    width: int
+    height: int
+    fov_x: float
+    fov_y: float
+    mount_forward: float
+    mount_height: float
+    rate_hz: float
+    jpeg_quality: int
+    noise_sigma: float
+    blur_sigma: float
+    frame_id: str
+
+    @property
+    def fx(self) -> float:
+        return (self.width / 2.0) / math.tan(self.fov_x / 2.0)
+
+    @property
+    def fy(self) -> float:
+        return (self.height / 2.0) / math.tan(self.fov_y / 2.0)
+
+    @property
+    def cx(self) -> float:
+        return self.width / 2.0
+
+    @property
+    def cy(self) -> float:
+        return self.height / 2.0
+
+
+@dataclass(frozen=True)
+class LightingConfig:
+    ambient: float
+    diffuse: float
+    azimuth: float
+    gain_range: Range
+
+
+@dataclass(frozen=True)
+class LidarConfig:
+    height: float
+    angle_min: float
+    angle_increment: float
+    beams: int
+    range_min: float
+    range_max: float
+    rate_hz: float
+    noise_sigma: float
+    frame_id: str
+    mount_yaw: float
+
+    @property
+    def angle_max(self) -> float:
+        return self.angle_min + (self.beams - 1) * self.angle_increment
+
+
+@dataclass(frozen=True)
+class OdometryConfig:
+    rate_hz: float
+    frame_id: str
+    child_frame_id: str
+
+
+@dataclass(frozen=True)
+class ArmConfig:
+    """Arm geometry (sim.yaml) with the joint limits and named poses of arm.yaml."""
+
+    base_height: float
+    joint2_height: float
+    link2_forward: float
+    link2_up: float
+    link3: float
+    link4: float
+    start_positions: tuple[float, ...]
+    joint_state_rate_hz: float
+    position_min: tuple[float, ...]
+    position_max: tuple[float, ...]
+    max_velocity: tuple[float, ...]
+    poses: dict[str, tuple[float, ...]]
+
+
+@dataclass(frozen=True)
+class GripperConfig:
+    position_min: float
+    position_max: float
+    max_velocity: float
+    start_position: float
+    stall_opening: float
+    grasp_radius: float
+    contact_radius: float
+    knock_probability: float
+    standing_release_height: float
+
+
+@dataclass(frozen=True)
+class FaultConfig:
+    grasp_slip_probability: float
+    grasp_slip_after_s: Range
+    tube_nudge_at_s: Range
+    tube_nudge_distance: Range
+    camera_drop_probability: float
+    camera_delay_s: float
+    lidar_spike_fraction: float
+    lidar_spike_range: Range
+    tag_occlusion_at_s: Range
+    tag_occlusion_duration_s: Range
+    tag_occlusion_cover_fraction: float
+    tag_occlusion_cover_bgr: Colour
+    lighting_change_at_s: Range
+    lighting_dim_gain: Range
+    lighting_bright_gain: Range
+    lighting_tint: float
+
+
+@dataclass(frozen=True)
+class NodeConfig:
+    """Defaults of the ``world_sim`` node's parameters and its stepping."""
+
+    seed: int
+    faults: str
+    real_time_factor: float
+    cmd_vel_stamped: bool
+    step_period: float
+    max_lag: float
+
+
+@dataclass(frozen=True)
+class TopdownConfig:
+    pixels_per_metre: float
+    margin: int
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    goal: dict[str, int]
+    value: int
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """All simulator parameters. Sections are frozen; use ``dataclasses.replace`` to vary one."""
+
+    physics_dt: float
+    arena: ArenaConfig
+    base: BaseConfig
+    tubes: TubeConfig
+    tags: TagConfig
+    camera: CameraConfig
+    lighting: LightingConfig
+    lidar: LidarConfig
+    odometry: OdometryConfig
+    arm: ArmConfig
+    gripper: GripperConfig
+    faults: FaultConfig
+    node: NodeConfig
+    topdown: TopdownConfig
+    reward: RewardConfig
+
+    @classmethod
+    def load(cls, path: str | Path | None = None, arm_path: str | Path | None = None) -> "SimConfig":
+        """Reads the simulator configuration.
+
+        Args:
+            path: the sim YAML file; ``None`` for the shipped ``config/sim.yaml``.
+            arm_path: the arm YAML file (limits, named poses); ``None`` for ``config/arm.yaml``.
+
+        Returns:
+            The checked configuration.
+
+        Raises:
+            SimConfigError: a file is missing or unreadable, or a value is missing or bad.
+        """
+        sim = _Reader(_read_yaml(Path(path) if path is not None else config_file("sim.yaml")))
+        arm = _Reader(_read_yaml(Path(arm_path) if arm_path is not None else config_file("arm.yaml")))
+        return cls(
+            physics_dt=sim.number("physics_dt", positive=True),
+            arena=_arena(sim.section("arena")),
+            base=_base(sim.section("base")),
+            tubes=_tubes(sim.section("tubes")),
+            tags=_tags(sim.section("tags")),
+            camera=_camera(sim.section("camera")),
+            lighting=_lighting(sim.section("lighting")),
+            lidar=_lidar(sim.section("lidar")),
+            odometry=_odometry(sim.section("odometry")),
+            arm=_arm(sim.section("arm"), arm),
+            gripper=_gripper(sim.section("gripper"), arm.section("gripper")),
+            faults=_faults(sim.section("faults")),
+            node=_node(sim.section("world_sim")),
+            topdown=_topdown(sim.section("topdown")),
+            reward=_reward(sim.section("reward"), sim.section("tubes"), sim.section("tags")),
+        )
+
+
+def _read_yaml(path: Path) -> "_Source":
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise SimConfigError(f"{path}: cannot read the simulator configuration ({error.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise SimConfigError(f"{path}: not valid YAML ({error})") from None
+    if not isinstance(data, dict):
+        raise SimConfigError(f"{path}: expected a mapping at the top level")
+    return _Source(path, data)
+
+
+@dataclass(frozen=True)
+class _Source:
+    path: Path
+    data: Mapping[str, Any]
+
+
+class _Reader:
+    """Typed, checked access to one mapping of a YAML file; errors name file and key."""
+
+    def __init__(self, source: _Source, data: Mapping[str, Any] | None = None, prefix: str = ""):
+        self._path = source.path
+        self._source = source
+        self._data = source.data if data is None else data
+        self._prefix = prefix
+
+    def _fail(self, key: str, problem: str) -> SimConfigError:
+        return SimConfigError(f"{self._path}: {self._prefix}{key} {problem}")
+
+    def _raw(self, key: str) -> Any:
+        if key not in self._data:
+            raise self._fail(key, "is missing")
+        return self._data[key]
+
+    def section(self, key: str) -> "_Reader":
+        value = self._raw(key)
+        if not isinstance(value, dict):
+            raise self._fail(key, "must be a mapping")
+        return _Reader(self._source, value, f"{self._prefix}{key}.")
+
+    def keys(self) -> tuple[str, ...]:
+        return tuple(str(key) for key in self._data)
+
+    def number(self, key: str, *, positive: bool = False, minimum: float | None = None,
+               maximum: float | None = None) -> float:
+        return self._check_number(key, self._raw(key), positive, minimum, maximum)
+
+    def _check_number(self, key: str, value: Any, positive: bool, minimum: float | None,
+                      maximum: float | None) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise self._fail(key, f"must be a number, got {value!r}")
+        if positive and value <= 0:
+            raise self._fail(key, f"must be positive, got {value!r}")
+        if minimum is not None and value < minimum:
+            raise self._fail(key, f"must be at least {minimum}, got {value!r}")
+        if maximum is not None and value > maximum:
+            raise self._fail(key, f"must be at most {maximum}, got {value!r}")
+        return float(value)
+
+    def probability(self, key: str) -> float:
+        return self.number(key, minimum=0.0, maximum=1.0)
+
+    def integer(self, key: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
+        value = self._raw(key)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self._fail(key, f"must be an integer, got {value!r}")
+        if minimum is not None and value < minimum:
+            raise self._fail(key, f"must be at least {minimum}, got {value!r}")
+        if maximum is not None and value > maximum:
+            raise self._fail(key, f"must be at most {maximum}, got {value!r}")
+        return value
+
+    def numbers(self, key: str, length: int | None = None, *, positive: bool = False) -> tuple[float, ...]:
+        value = self._raw(key)
+        if not isinstance(value, list) or (length is not None and len(value) != length):
+            wanted = f"a list of {length} numbers" if length is not None else "a list of numbers"
+            raise self._fail(key, f"must be {wanted}, got {value!r}")
+        return tuple(self._check_number(key, item, positive, None, None) for item in value)
+
+    def range(self, key: str, *, minimum: float | None = None) -> Range:
+        low, high = self.numbers(key, 2)
+        if low > high or (minimum is not None and low < minimum):
+            bound = f" and at least {minimum}" if minimum is not None else ""
+            raise self._fail(key, f"must be [low, high] with low <= high{bound}, got {[low, high]!r}")
+        return (low, high)
+
+    def colour(self, key: str) -> Colour:
+        value = self._raw(key)
+        if (not isinstance(value, list) or len(value) != 3
+                or not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in value)):
+            raise self._fail(key, f"must be a BGR triple of integers 0..255, got {value!r}")
+        return (value[0], value[1], value[2])
+
+    def boolean(self, key: str) -> bool:
+        value = self._raw(key)
+        if not isinstance(value, bool):
+            raise self._fail(key, f"must be true or false, got {value!r}")
+        return value
+
+    def string(self, key: str) -> str:
+        value = self._raw(key)
+        if not isinstance(value, str) or not value:
+            raise self._fail(key, f"must be a non-empty string, got {value!r}")
+        return value
+
+
+def _arena(r: _Reader) -> ArenaConfig:
+    size_x, size_y = r.numbers("size", 2, positive=True)
+    return ArenaConfig(size_x=size_x, size_y=size_y, wall_height=r.number("wall_height", positive=True),
+                       wall_bgr=r.colour("wall_bgr"), floor_bgr=r.colour("floor_bgr"),
+                       room_bgr=r.colour("room_bgr"))
+
+
+def _base(r: _Reader) -> BaseConfig:
+    return BaseConfig(
+        body_radius=r.number("body_radius", positive=True),
+        max_linear=r.number("max_linear", positive=True),
+        max_angular=r.number("max_angular", positive=True),
+        max_linear_acceleration=r.number("max_linear_acceleration", positive=True),
+        max_angular_acceleration=r.number("max_angular_acceleration", positive=True),
+        command_timeout=r.number("command_timeout", positive=True),
+        start_offset_max=r.number("start_offset_max", minimum=0.0),
+        tube_knock_probability=r.probability("tube_knock_probability"),
+    )
+
+
+def _tubes(r: _Reader) -> TubeConfig:
+    colours = r.section("colours_bgr")
+    names = colours.keys()
+    if not names:
+        raise r._fail("colours_bgr", "must name at least one tube")
+    return TubeConfig(diameter=r.number("diameter", positive=True), height=r.number("height", positive=True),
+                      clearance=r.number("clearance", positive=True),
+                      colours_bgr={name: colours.colour(name) for name in names})
+
+
+def _tags(r: _Reader) -> TagConfig:
+    ids = r.numbers("ids")
+    if not ids or any(i != int(i) or not 0 <= i < 50 for i in ids) or len(set(ids)) != len(ids):
+        raise r._fail("ids", f"must be distinct DICT_4X4_50 ids (0..49), got {list(ids)!r}")
+    box = r.section("placement_box")
+    tags = TagConfig(
+        ids=tuple(int(i) for i in ids),
+        board_width=r.number("board_width", positive=True),
+        board_height=r.number("board_height", positive=True),
+        board_thickness=r.number("board_thickness", positive=True),
+        board_bgr=r.colour("board_bgr"),
+        board_back_bgr=r.colour("board_back_bgr"),
+        marker_side=r.number("marker_side", positive=True),
+        marker_centre_height=r.number("marker_centre_height", positive=True),
+        min_spacing=r.number("min_spacing", positive=True),
+        free_standing_probability=r.probability("free_standing_probability"),
+        wall_corner_margin=r.number("wall_corner_margin", positive=True),
+        free_standing_wall_clearance=r.number("free_standing_wall_clearance", positive=True),
+        free_standing_facing_jitter=r.number("free_standing_facing_jitter", minimum=0.0),
+        place_near=box.number("near", minimum=0.0),
+        place_far=box.number("far", positive=True),
+        place_half_width=box.number("half_width", positive=True),
+    )
+    if tags.marker_side >= tags.board_width:
+        raise r._fail("marker_side", f"must be smaller than board_width {tags.board_width} (quiet zone)")
+    half = tags.marker_side / 2.0
+    if not half < tags.marker_centre_height < tags.board_height - half:
+        raise r._fail("marker_centre_height", "must keep the marker on the board")
+    if tags.place_far <= tags.place_near:
+        raise box._fail("far", "must be larger than near")
+    return tags
+
+
+def _camera(r: _Reader) -> CameraConfig:
+    return CameraConfig(
+        width=r.integer("width", minimum=16), height=r.integer("height", minimum=16),
+        fov_x=r.number("fov_x", positive=True, maximum=3.0), fov_y=r.number("fov_y", positive=True, maximum=3.0),
+        mount_forward=r.number("mount_forward"), mount_height=r.number("mount_height", positive=True),
+        rate_hz=r.number("rate_hz", positive=True), jpeg_quality=r.integer("jpeg_quality", minimum=1, maximum=100),
+        noise_sigma=r.number("noise_sigma", minimum=0.0), blur_sigma=r.number("blur_sigma", minimum=0.0),
+        frame_id=r.string("frame_id"),
+    )
+
+
+def _lighting(r: _Reader) -> LightingConfig:
+    return LightingConfig(ambient=r.number("ambient", minimum=0.0), diffuse=r.number("diffuse", minimum=0.0),
+                          azimuth=r.number("azimuth"), gain_range=r.range("gain_range", minimum=0.0))
+
+
+def _lidar(r: _Reader) -> LidarConfig:
+    lidar = LidarConfig(
+        height=r.number("height", positive=True), angle_min=r.number("angle_min"),
+        angle_increment=r.number("angle_increment", positive=True), beams=r.integer("beams", minimum=2),
+        range_min=r.number("range_min", minimum=0.0), range_max=r.number("range_max", positive=True),
+        rate_hz=r.number("rate_hz", positive=True), noise_sigma=r.number("noise_sigma", minimum=0.0),
+        frame_id=r.string("frame_id"), mount_yaw=r.number("mount_yaw"),
+    )
+    if lidar.range_max <= lidar.range_min:
+        raise r._fail("range_max", "must be larger than range_min")
+    return lidar
+
+
+def _odometry(r: _Reader) -> OdometryConfig:
+    return OdometryConfig(rate_hz=r.number("rate_hz", positive=True), frame_id=r.string("frame_id"),
+                          child_frame_id=r.string("child_frame_id"))
+
+
+def _arm(r: _Reader, arm_file: _Reader) -> ArmConfig:
+    limits = arm_file.section("arm")
+    joints = len(limits.numbers("position_min"))
+    poses_section = limits.section("poses")
+    poses = {name: poses_section.numbers(name, joints) for name in poses_section.keys()}
+    start = r.string("start_pose")
+    if start not in poses:
+        raise r._fail("start_pose", f"names no pose of the arm configuration; known: {', '.join(poses)}")
+    link2_forward, link2_up = r.numbers("link2", 2)
+    return ArmConfig(
+        base_height=r.number("base_height", minimum=0.0), joint2_height=r.number("joint2_height", minimum=0.0),
+        link2_forward=link2_forward, link2_up=link2_up, link3=r.number("link3", positive=True),
+        link4=r.number("link4", positive=True), start_positions=poses[start],
+        joint_state_rate_hz=r.number("joint_state_rate_hz", positive=True),
+        position_min=limits.numbers("position_min", joints), position_max=limits.numbers("position_max", joints),
+        max_velocity=limits.numbers("max_velocity", joints, positive=True), poses=poses,
+    )
+
+
+def _gripper(r: _Reader, limits: _Reader) -> GripperConfig:
+    gripper = GripperConfig(
+        position_min=limits.number("position_min"), position_max=limits.number("position_max"),
+        max_velocity=limits.number("max_velocity", positive=True),
+        start_position=r.number("start_position"), stall_opening=r.number("stall_opening"),
+        grasp_radius=r.number("grasp_radius", positive=True), contact_radius=r.number("contact_radius", positive=True),
+        knock_probability=r.probability("knock_probability"),
+        standing_release_height=r.number("standing_release_height", positive=True),
+    )
+    if not gripper.position_min < gripper.stall_opening < gripper.position_max:
+        raise r._fail("stall_opening", "must lie inside the gripper's position limits")
+    if gripper.contact_radius <= gripper.grasp_radius:
+        raise r._fail("contact_radius", "must be larger than grasp_radius")
+    return gripper
+
+
+def _faults(r: _Reader) -> FaultConfig:
+    slip, nudge = r.section("grasp_slip"), r.section("tube_nudge")
+    drop, delay = r.section("camera_drop"), r.section("camera_delay")
+    spikes, occlusion, light = r.section("lidar_spikes"), r.section("tag_occlusion"), r.section("lighting_change")
+    return FaultConfig(
+        grasp_slip_probability=slip.probability("probability"),
+        grasp_slip_after_s=slip.range("after_s", minimum=0.0),
+        tube_nudge_at_s=nudge.range("at_s", minimum=0.0),
+        tube_nudge_distance=nudge.range("distance", minimum=0.0),
+        camera_drop_probability=drop.probability("probability"),
+        camera_delay_s=delay.number("delay_s", minimum=0.0),
+        lidar_spike_fraction=spikes.probability("fraction"),
+        lidar_spike_range=spikes.range("range", minimum=0.0),
+        tag_occlusion_at_s=occlusion.range("at_s", minimum=0.0),
+        tag_occlusion_duration_s=occlusion.range("duration_s", minimum=0.0),
+        tag_occlusion_cover_fraction=occlusion.probability("cover_fraction"),
+        tag_occlusion_cover_bgr=occlusion.colour("cover_bgr"),
+        lighting_change_at_s=light.range("at_s", minimum=0.0),
+        lighting_dim_gain=light.range("dim_gain", minimum=0.0),
+        lighting_bright_gain=light.range("bright_gain", minimum=0.0),
+        lighting_tint=light.probability("tint"),
+    )
+
+
+def _node(r: _Reader) -> NodeConfig:
+    faults = r._raw("faults")
+    return NodeConfig(seed=r.integer("seed", minimum=0), faults=str(faults),
+                      real_time_factor=r.number("real_time_factor", positive=True),
+                      cmd_vel_stamped=r.boolean("cmd_vel_stamped"), step_period=r.number("step_period", positive=True),
+                      max_lag=r.number("max_lag", positive=True))
+
+
+def _topdown(r: _Reader) -> TopdownConfig:
+    return TopdownConfig(pixels_per_metre=r.number("pixels_per_metre", positive=True),
+                         margin=r.integer("margin", minimum=0))
+
+
+def _reward(r: _Reader, tubes: _Reader, tags: _Reader) -> RewardConfig:
+    goal_section = r.section("goal")
+    tube_names = set(tubes.section("colours_bgr").keys())
+    tag_ids = {int(i) for i in tags.numbers("ids")}
+    goal = {name: goal_section.integer(name) for name in goal_section.keys()}
+    if set(goal) != tube_names:
+        raise r._fail("goal", f"must give a tag for each tube ({', '.join(sorted(tube_names))})")
+    for name, tag in goal.items():
+        if tag not in tag_ids:
+            raise goal_section._fail(name, f"is {tag}, not one of the tag ids {sorted(tag_ids)}")
+    return RewardConfig(goal=goal, value=r.integer("value"))

@@ -1,0 +1,92 @@
+"""The gripper finger (``gripper_left_joint``) and its GripperCommand goals.
+
+The fingers move at their velocity limit towards the goal. Closing on a tube they stall
+at the tube's opening: the goal then ends with ``stalled=True`` and the joint stays there,
+as ros2_control's GripperActionController reports it. Whether a tube is between the
+fingers is the world's call (see :mod:`bt_executor.sim.grasp`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from bt_executor.sim.config import GripperConfig
+
+
+@dataclass(frozen=True)
+class GripperResult:
+    """The ``GripperCommand`` action result."""
+
+    position: float
+    effort: float
+    stalled: bool
+    reached_goal: bool
+
+
+class GripperGoal:
+    """One gripper goal; ``result`` is set when it ends (reached, stalled or preempted)."""
+
+    def __init__(self, position: float, max_effort: float):
+        self.position = position
+        self.max_effort = max_effort
+        self.result: GripperResult | None = None
+        self.preempted = False
+
+    @property
+    def done(self) -> bool:
+        return self.result is not None
+
+
+class GripperModel:
+    """Finger position, the active goal and the stall on a held tube.
+
+    Args:
+        config: gripper limits and grasp geometry.
+    """
+
+    _TOLERANCE = 1e-4
+
+    def __init__(self, config: GripperConfig):
+        self._config = config
+        self.position = config.start_position
+        self.velocity = 0.0
+        self.target = config.start_position
+        self.blocked_at: float | None = None
+        self.goal: GripperGoal | None = None
+
+    def command(self, position: float, max_effort: float) -> GripperGoal:
+        """Starts a new goal; an unfinished earlier goal ends as preempted.
+
+        Args:
+            position: finger opening in m (clamped to the joint limits).
+            max_effort: effort limit, reported back when the fingers stall.
+
+        Returns:
+            The goal, whose ``result`` appears when it ends.
+        """
+        if self.goal is not None and not self.goal.done:
+            self.goal.preempted = True
+            self.goal.result = GripperResult(self.position, 0.0, stalled=False, reached_goal=False)
+        self.target = max(self._config.position_min, min(self._config.position_max, float(position)))
+        self.goal = GripperGoal(self.target, float(max_effort))
+        return self.goal
+
+    def step(self, dt: float) -> None:
+        """Moves the fingers towards the target, stopping at ``blocked_at`` if set."""
+        target = self.target
+        if self.blocked_at is not None and target < self.blocked_at:
+            target = self.blocked_at
+        limit = self._config.max_velocity * dt
+        move = max(-limit, min(limit, target - self.position))
+        self.position += move
+        self.velocity = move / dt
+        self._finish_goal()
+
+    def _finish_goal(self) -> None:
+        goal = self.goal
+        if goal is None or goal.done:
+            return
+        if abs(self.position - self.target) <= self._TOLERANCE:
+            goal.result = GripperResult(self.position, 0.0, stalled=False, reached_goal=True)
+        elif self.blocked_at is not None and self.target < self.blocked_at \
+                and abs(self.position - self.blocked_at) <= self._TOLERANCE:
+            goal.result = GripperResult(self.position, goal.max_effort, stalled=True, reached_goal=False)

@@ -1,0 +1,135 @@
+"""The base drives and turns as commanded within the Create 3 limits, stops after the
+command timeout, stops against walls and boards and pushes or knocks over tubes."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from bt_executor.sim.geometry import wrap_angle
+from bt_executor.sim.world import SimWorld
+
+
+def _drive(world: SimWorld, linear: float, angular: float, seconds: float, period: float = 0.05) -> None:
+    """Repeats a velocity command every ``period`` for ``seconds``, as a tree ticking at 20 Hz does."""
+    for _ in range(int(round(seconds / period))):
+        world.command_velocity(linear, angular)
+        world.step(period)
+
+
+def test_driving_forward_covers_speed_times_time_less_the_ramp(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    lane = tools.clear_lane(world)
+    world.set_robot_pose(-1.0, lane, 0.0)
+    tools.park_tubes_behind(world)
+    _drive(world, 0.2, 0.0, 2.0)
+    x, y, yaw = world.robot_pose()
+    ramp = 0.2 ** 2 / (2 * sim_config.base.max_linear_acceleration)
+    assert x - (-1.0) == pytest.approx(0.2 * 2.0 - ramp, abs=0.01)
+    assert abs(y - lane) < 1e-6 and abs(yaw) < 1e-6
+    odometry = world.latest_odometry()
+    assert odometry.linear == pytest.approx(0.2)
+    start_x, start_y, start_yaw = world.layout.robot_start
+    c, s = math.cos(start_yaw), math.sin(start_yaw)
+    assert odometry.x == pytest.approx(c * (x - start_x) + s * (y - start_y), abs=0.01)
+
+
+def test_turning_turns_by_rate_times_time_less_the_ramp(sim_config):
+    world = SimWorld(sim_config, seed=0)
+    start_yaw = world.robot_pose()[2]
+    _drive(world, 0.0, 1.0, 1.5)
+    ramp = 1.0 ** 2 / (2 * sim_config.base.max_angular_acceleration)
+    assert wrap_angle(world.robot_pose()[2] - start_yaw) == pytest.approx(1.5 - ramp, abs=0.02)
+    assert world.latest_odometry().angular == pytest.approx(1.0)
+
+
+def test_commands_beyond_the_create3_limits_are_clamped(sim_config):
+    world = SimWorld(sim_config, seed=0)
+    world.set_robot_pose(-1.0, 0.0, 0.0)
+    _drive(world, 2.0, 0.0, 1.0)
+    assert world.latest_odometry().linear == pytest.approx(0.306)
+    _drive(world, 0.0, -9.0, 1.5)
+    assert world.latest_odometry().angular == pytest.approx(-1.9)
+
+
+def test_the_base_stops_once_commands_stop_for_the_timeout(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    world.set_robot_pose(-1.0, 0.0, 0.0)
+    tools.park_tubes_behind(world)
+    _drive(world, 0.2, 0.0, 1.0)
+    world.step(sim_config.base.command_timeout - 0.05)
+    assert world.latest_odometry().linear == pytest.approx(0.2)
+    world.step(0.4)
+    stopped_at = world.robot_pose()
+    assert world.latest_odometry().linear == 0.0
+    world.step(2.0)
+    assert world.robot_pose() == stopped_at
+
+
+def test_the_robot_stops_against_a_wall_and_counts_one_collision(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    world.set_robot_pose(0.0, 0.3, math.pi)
+    tools.park_tubes_behind(world)
+    half = world.layout.half_x
+    _drive(world, 0.3, 0.0, 8.0)
+    x = world.robot_pose()[0]
+    assert x == pytest.approx(-half + sim_config.base.body_radius, abs=0.01)
+    assert x >= -half + sim_config.base.body_radius - 1e-9
+    assert world.collisions == 1
+    _drive(world, -0.2, 0.0, 1.0)
+    assert world.robot_pose()[0] > x + 0.1
+
+
+def test_the_robot_stops_against_a_board(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    board = world.layout.boards[0]
+    nx, ny = board.normal
+    world.set_robot_pose(board.x + nx * 0.8, board.y + ny * 0.8, board.facing + math.pi)
+    tools.park_tubes_behind(world)
+    _drive(world, 0.25, 0.0, 6.0)
+    x, y, _ = world.robot_pose()
+    assert board.face_coordinates(x, y)[0] == pytest.approx(sim_config.base.body_radius, abs=0.01)
+    assert world.collisions == 1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_tube_in_the_robots_way_is_pushed_or_knocked_over(sim_config, tools, seed):
+    world = SimWorld(sim_config, seed=seed)
+    lane = tools.clear_lane(world)
+    world.set_robot_pose(-1.0, lane, 0.0)
+    tools.park_tubes_behind(world, keep=("pink",))
+    world.set_tube("pink", -0.3, lane + 0.02)
+    _drive(world, 0.25, 0.0, 4.0)
+    pink = world.tube_states()["pink"]
+    robot_x, robot_y, _ = world.robot_pose()
+    assert world.collisions >= 1
+    if pink.standing:
+        reach = sim_config.base.body_radius + sim_config.tubes.radius
+        assert math.hypot(pink.x - robot_x, pink.y - robot_y) >= reach
+        assert any(e.kind == "tube_pushed" for e in world.events)
+    else:
+        assert any(e.kind == "tube_knocked" for e in world.events)
+    assert math.hypot(pink.x + 0.3, pink.y - lane - 0.02) > 0.05
+
+
+def test_both_outcomes_of_running_into_a_tube_happen(sim_config, tools):
+    outcomes = set()
+    for seed in range(12):
+        world = SimWorld(sim_config, seed=seed)
+        lane = tools.clear_lane(world)
+        world.set_robot_pose(-1.0, lane, 0.0)
+        tools.park_tubes_behind(world, keep=("pink",))
+        world.set_tube("pink", -0.3, lane)
+        _drive(world, 0.25, 0.0, 4.0)
+        outcomes.add(world.tube_states()["pink"].standing)
+    assert outcomes == {True, False}
+
+
+def test_the_world_records_the_path_it_drove(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    world.set_robot_pose(-1.0, 0.0, 0.0)
+    tools.park_tubes_behind(world)
+    _drive(world, 0.2, 0.5, 3.0)
+    x, y, _ = world.robot_pose()
+    assert len(world.path) > 20
+    assert math.hypot(world.path[-1][0] - x, world.path[-1][1] - y) < 0.02
