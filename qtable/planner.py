@@ -59,12 +59,16 @@ def plan(q_matrix: np.ndarray, start: Positions = (0, 0, 0),
     Warns with ``UntrainedQMatrixWarning`` when no step of the plan has a positive value.
 
     Raises:
-        PlanError: when the Q-matrix has the wrong shape or the plan does not reach a
-            terminal state within three steps (a transition table with a cycle).
+        PlanError: when the Q-matrix has the wrong shape; when a state on the way prefers
+            an invalid action to every valid one (a policy that follows the matrix, as the
+            course's code did, never reaches a terminal state from there); or when the plan
+            does not reach a terminal state within three steps (a transition table with a cycle).
     """
+    q_matrix = _checked(q_matrix)
     steps: list[PlannedAction] = []
     positions = tuple(start)
     for _ in range(len(COLOURS) + 1):
+        _check_prefers_valid(q_matrix, positions, task)
         step = greedy_action(q_matrix, positions, task)
         if step is None:
             if steps and max(s.q_value for s in steps) <= 0.0:
@@ -74,6 +78,22 @@ def plan(q_matrix: np.ndarray, start: Positions = (0, 0, 0),
         steps.append(step)
         positions = step.state_after
     raise PlanError(f"the plan from {tuple(start)} does not reach a terminal state in {len(COLOURS)} steps")
+
+
+def _check_prefers_valid(q_matrix: np.ndarray, positions: Positions, task: TaskModel) -> None:
+    state = state_index(positions)
+    valid = task.valid[state]
+    if not valid.any():
+        return
+    best_valid = q_matrix[state][valid].max()
+    invalid = np.flatnonzero(~valid)
+    if len(invalid) and q_matrix[state, invalid].max() > best_valid:
+        worst = int(invalid[np.argmax(q_matrix[state, invalid])])
+        colour, tag = action_of(worst)
+        raise PlanError(
+            f"in state {tuple(positions)} the Q-matrix prefers {COLOURS[colour]}->{tag} "
+            f"(Q={q_matrix[state, worst]:g}), which is not a valid action there, to every valid action "
+            f"(best Q={best_valid:g}); a policy following it never reaches a terminal state")
 
 
 def describe(steps: list[PlannedAction]) -> str:

@@ -38,6 +38,14 @@ def test_ties_break_towards_the_lowest_action_number():
     assert planner.greedy_action(q, (0, 0, 0)).colour == "pink"
 
 
+def test_a_matrix_preferring_an_invalid_action_never_reaches_a_terminal_state(q):
+    bad = q.copy()
+    state = wm.state_index((3, 0, 0))
+    bad[state, wm.action_index("green", 3)] = 500.0  # tag 3 is taken by pink
+    with pytest.raises(planner.PlanError, match=r"in state \(3, 0, 0\) .* green->3 .* never reaches a terminal state"):
+        planner.plan(bad)
+
+
 def test_greedy_action_never_picks_an_invalid_action():
     q = np.zeros((64, 9))
     q[wm.state_index((1, 0, 0)), wm.action_index("green", 1)] = 99.0  # tag 1 is taken
