@@ -1,0 +1,43 @@
+# Perception defaults (bt_executor.perception). Retune the colours for a room with
+#   calibrate_colour FRAME.jpg --colour pink [--roi x,y,w,h]
+# which rewrites that colour's line below and keeps the rest of this file.
+#
+# HSV on OpenCV's scale: hue 0..180, saturation and value 0..255, ranges inclusive.
+# A hue range whose low end is above its high end wraps through 180/0 ([170, 5]).
+# The defaults sit inside the ranges seen for the course's tubes (pink 140-170,
+# green 30-85, blue 85-125, S and V at least 50-100); pink stops short of red
+# (hue 175..5), so red and orange objects are not taken for pink tubes.
+colours:
+  pink: {hue: [140, 171], saturation: [80, 255], value: [50, 255]}
+  green: {hue: [38, 85], saturation: [95, 255], value: [50, 255]}
+  blue: {hue: [90, 128], saturation: [95, 255], value: [50, 255]}
+
+# Mask clean-up. The kernels are in pixels because what they remove (sensor
+# speckle, JPEG colour fringes) has a size in pixels at any resolution; the
+# smallest tube is a share of the frame because a tube at a given distance covers
+# the same share at any resolution.
+blobs:
+  open_kernel_px: 3          # removes speckles and colour fringes thinner than this
+  close_kernel_px: 5         # fills small holes (labels, noise) inside a tube
+  min_area_fraction: 0.00064 # 40 px of the 250x250 preview; a tube at 2 m covers ~90 px
+
+tags:
+  side_m: 0.20         # black square of the simulator's tag boards; measure real ones
+  accepted_ids: [1, 2, 3]
+
+camera:
+  # Used only where no CameraInfo is at hand (detect_image on saved frames).
+  # OAK-D RGB: about 69 degrees across; the 250x250 preview keeps the full width.
+  horizontal_fov_deg: 69.0
+
+lidar:
+  front_angle_rad: -1.5707963267948966   # RPLIDAR turned +pi/2: robot front at -pi/2
+  window_rad: 0.0873                     # +-5 degrees around the bearing
+
+calibration:
+  min_saturation: 60     # the tube's blob: pixels at least this saturated ...
+  min_value: 40          # ... and at least this bright
+  trim_percent: 2.0      # ignore the extreme 2 % of the blob's pixels per channel
+  hue_margin: 4          # widen the observed hue spread by this either side
+  saturation_margin: 25  # lower the observed low saturation by this
+  value_margin: 30       # lower the observed low value by this (shadows, dimmer light)

@@ -1,0 +1,201 @@
+"""ArUco tags of ``DICT_4X4_50``: which accepted ids are in view, where, and how far.
+
+Two OpenCV APIs exist: 4.7 and later (PyPI, 5.x) have ``cv2.aruco.ArucoDetector``;
+4.6 (Ubuntu 24.04's ``python3-opencv``, the course handout) has the free function
+``cv2.aruco.detectMarkers``. The detector picks the one this OpenCV has by looking
+for the class, not by parsing version strings. Distance comes from ``solvePnP``
+with the tag's side length: the camera-to-tag-centre distance, in metres.
+"""
+from __future__ import annotations
+
+import functools
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from bt_executor.perception.bgr_image import require_bgr_image
+from bt_executor.perception.camera_model import bearing_from_pixel
+
+ARUCO_DETECTOR_API = "ArucoDetector"
+LEGACY_API = "detectMarkers"
+
+# Detector tuning measured on the generated suites (tests/perception), against
+# OpenCV's defaults. One adaptive-threshold window of 7 px instead of three (3, 13,
+# 23) costs a third less and finds as many tags, also under lighting that changes
+# by 30-45 % across a board; larger single windows lose small tags in uneven
+# light. The default minimum distance between candidates (0.125 of the perimeter)
+# lets the inner outline of a marker whose first row of bits is black (id 1)
+# displace the marker itself; 0.05 keeps the marker.
+DETECTOR_TUNING = {
+    "adaptiveThreshWinSizeMin": 7,
+    "adaptiveThreshWinSizeMax": 7,
+    "minMarkerDistanceRate": 0.05,
+}
+
+# ArUco's corners come from the contour of the thresholded marker, which runs
+# through the centres of its outermost pixels: half a pixel inside its true edges.
+# Left alone, that shrinks a 20-pixel tag by 5 % and puts it 5 % too far away.
+EDGE_OFFSET_PX = 0.5
+
+
+@dataclass(frozen=True)
+class TagDetection:
+    """One accepted tag.
+
+    Args:
+        tag_id: the ArUco id.
+        cx: column of the tag's centre (where its diagonals cross), pixels.
+        cy: row of the tag's centre, pixels.
+        corners: 4x2 float array, the tag's corners clockwise from its top-left.
+        bearing_rad: bearing of the centre, positive to the left.
+        distance_m: distance from the camera to the tag's centre.
+    """
+
+    tag_id: int
+    cx: float
+    cy: float
+    corners: np.ndarray
+    bearing_rad: float
+    distance_m: float
+
+
+def aruco_api() -> str:
+    """Returns which OpenCV ArUco API this process uses: ``ARUCO_DETECTOR_API`` or ``LEGACY_API``."""
+    return ARUCO_DETECTOR_API if hasattr(cv2.aruco, "ArucoDetector") else LEGACY_API
+
+
+class TagDetector:
+    """A ``DICT_4X4_50`` detector built once and reused frame after frame.
+
+    Args:
+        accepted_ids: the ids reported; every other id (other groups' tags) is ignored.
+    """
+
+    def __init__(self, accepted_ids: Iterable[int] = (1, 2, 3)) -> None:
+        self.accepted_ids = frozenset(int(tag_id) for tag_id in accepted_ids)
+        self.api = aruco_api()
+        dictionary = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
+        if self.api == ARUCO_DETECTOR_API:
+            parameters = cv2.aruco.DetectorParameters()
+        else:
+            parameters = cv2.aruco.DetectorParameters_create()
+        for name, value in DETECTOR_TUNING.items():
+            setattr(parameters, name, value)
+        if self.api == ARUCO_DETECTOR_API:
+            self._detect = cv2.aruco.ArucoDetector(dictionary, parameters).detectMarkers
+        else:
+            self._detect = functools.partial(cv2.aruco.detectMarkers, dictionary=dictionary, parameters=parameters)
+
+    def detect(self, image_bgr: np.ndarray, camera_matrix: np.ndarray, tag_size_m: float) -> list[TagDetection]:
+        """Finds the accepted tags in a frame.
+
+        Args:
+            image_bgr: HxWx3 uint8 BGR image.
+            camera_matrix: 3x3 intrinsics (no lens distortion assumed).
+            tag_size_m: side length of the black square of a tag, metres.
+
+        Returns:
+            One detection per accepted tag seen, nearest first.
+        """
+        require_bgr_image(image_bgr)
+        if not tag_size_m > 0.0:
+            raise ValueError(f"tag side length must be positive, got {tag_size_m} m")
+        gray = cv2.cvtColor(image_bgr, cv2.COLOR_BGR2GRAY)
+        corner_sets, ids, _rejected = self._detect(gray)
+        if ids is None:
+            return []
+        found = []
+        for corners, tag_id in zip(corner_sets, ids.ravel()):
+            if int(tag_id) not in self.accepted_ids:
+                continue
+            quad = _offset_edges(corners.reshape(4, 2).astype(np.float64), EDGE_OFFSET_PX)
+            distance = _distance_by_pnp(quad, camera_matrix, tag_size_m)
+            if distance is None:
+                continue
+            cx, cy = _diagonal_crossing(quad)
+            found.append(TagDetection(int(tag_id), cx, cy, quad, bearing_from_pixel(cx, camera_matrix), distance))
+        found.sort(key=lambda detection: detection.distance_m)
+        return found
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_detector(accepted_ids: tuple[int, ...]) -> TagDetector:
+    return TagDetector(accepted_ids)
+
+
+def detect_tags(
+    image_bgr: np.ndarray,
+    camera_matrix: np.ndarray,
+    tag_size_m: float,
+    accepted_ids: Iterable[int] = (1, 2, 3),
+) -> list[TagDetection]:
+    """Finds the accepted tags in a frame with a detector cached per set of ids.
+
+    Args:
+        image_bgr: HxWx3 uint8 BGR image.
+        camera_matrix: 3x3 intrinsics.
+        tag_size_m: side length of a tag's black square, metres.
+        accepted_ids: ids to report.
+
+    Returns:
+        One detection per accepted tag seen, nearest first.
+    """
+    return _cached_detector(tuple(sorted(set(int(i) for i in accepted_ids)))).detect(
+        image_bgr, camera_matrix, tag_size_m
+    )
+
+
+def _tag_model_points(tag_size_m: float) -> np.ndarray:
+    """The tag's corners in its own frame, in the order ArUco reports them
+    (top-left, top-right, bottom-right, bottom-left), as ``SOLVEPNP_IPPE_SQUARE`` needs."""
+    half = tag_size_m / 2.0
+    return np.array([[-half, half, 0.0], [half, half, 0.0], [half, -half, 0.0], [-half, -half, 0.0]])
+
+
+def _distance_by_pnp(quad: np.ndarray, camera_matrix: np.ndarray, tag_size_m: float) -> float | None:
+    """Returns the camera-to-centre distance, or None when no pose puts the tag in front."""
+    solved, _rotation, translation = cv2.solvePnP(
+        _tag_model_points(tag_size_m),
+        quad,
+        np.asarray(camera_matrix, dtype=np.float64),
+        None,
+        flags=cv2.SOLVEPNP_IPPE_SQUARE,
+    )
+    if not solved or translation[2, 0] <= 0.0:
+        return None
+    return float(np.linalg.norm(translation))
+
+
+def _offset_edges(quad: np.ndarray, offset_px: float) -> np.ndarray:
+    """Moves each edge of a convex quad outward by ``offset_px`` and returns the new corners."""
+    centre = quad.mean(axis=0)
+    anchors, directions = [], []
+    for start, end in zip(quad, np.roll(quad, -1, axis=0)):
+        direction = end - start
+        normal = np.array([direction[1], -direction[0]]) / np.linalg.norm(direction)
+        if np.dot(normal, start - centre) < 0.0:
+            normal = -normal
+        anchors.append(start + offset_px * normal)
+        directions.append(direction)
+    corners = []
+    for index in range(4):
+        # Corner ``index`` is where edge ``index - 1`` (ending at it) meets edge ``index``.
+        p, d = anchors[index - 1], directions[index - 1]
+        q, e = anchors[index], directions[index]
+        along = np.linalg.solve(np.column_stack([d, -e]), q - p)[0]
+        corners.append(p + along * d)
+    return np.array(corners)
+
+
+def _diagonal_crossing(quad: np.ndarray) -> tuple[float, float]:
+    """The projected centre of a square is where the images of its diagonals cross
+    (ArUco's quads are convex, so they always do)."""
+    p0, p1, p2, p3 = quad
+    d02 = p2 - p0
+    d13 = p3 - p1
+    denominator = d02[0] * d13[1] - d02[1] * d13[0]
+    t = ((p1[0] - p0[0]) * d13[1] - (p1[1] - p0[1]) * d13[0]) / denominator
+    centre = p0 + t * d02
+    return float(centre[0]), float(centre[1])

@@ -1,0 +1,289 @@
+"""Colour segmentation of the pink, green and blue tubes.
+
+Each colour is a box in HSV (OpenCV scale: hue 0..180, saturation and value
+0..255) read from ``config/perception.yaml``. A hue range whose low end is above
+its high end wraps through 180/0, as a pink that leans towards red needs. All
+three colours are classified in one pass of lookup tables; each colour's mask is
+cleaned by a morphological opening (speckles, JPEG colour fringes) and closing
+(small holes), the halves of a near tube split by its highlight are joined, and
+blobs under a minimum share of the frame are dropped.
+"""
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from bt_executor.perception.bgr_image import require_bgr_image
+from bt_executor.perception.camera_model import bearing_from_pixel
+from bt_executor.perception.config_fields import Fields, read_yaml_mapping
+
+TUBE_COLOURS: tuple[str, ...] = ("pink", "green", "blue")
+# A specular highlight splitting a near tube's mask spans at most this share of the
+# tube's width; two tubes standing closer than that are taken for one.
+HIGHLIGHT_GAP_SHARE = 0.3
+
+
+@dataclass(frozen=True)
+class HsvRange:
+    """The HSV box of one colour; ``hue`` with low > high wraps through 180/0.
+
+    Args:
+        colour: 'pink', 'green' or 'blue'.
+        hue: (low, high), inclusive, each in 0..180.
+        saturation: (low, high), inclusive, each in 0..255.
+        value: (low, high), inclusive, each in 0..255.
+    """
+
+    colour: str
+    hue: tuple[int, int]
+    saturation: tuple[int, int]
+    value: tuple[int, int]
+
+    @property
+    def hue_wraps(self) -> bool:
+        """True when the hue range runs through 180 back to 0."""
+        return self.hue[0] > self.hue[1]
+
+    def contains_hue(self, hue: np.ndarray) -> np.ndarray:
+        """Returns a boolean array: which of the OpenCV hues ``hue`` fall in the range."""
+        low, high = self.hue
+        if self.hue_wraps:
+            return (hue >= low) | (hue <= high)
+        return (hue >= low) & (hue <= high)
+
+
+@dataclass(frozen=True)
+class HsvConfig:
+    """Colour ranges and blob clean-up for ``detect_tubes``.
+
+    Args:
+        ranges: one ``HsvRange`` per tube colour.
+        open_kernel_px: side of the opening's elliptical kernel (1 disables it).
+        close_kernel_px: side of the closing's elliptical kernel (1 disables it).
+        min_area_fraction: blobs covering less of the frame than this are not tubes.
+    """
+
+    ranges: tuple[HsvRange, ...]
+    open_kernel_px: int
+    close_kernel_px: int
+    min_area_fraction: float
+
+    def range_for(self, colour: str) -> HsvRange:
+        """Returns the range of ``colour``; KeyError if it has none."""
+        for hsv_range in self.ranges:
+            if hsv_range.colour == colour:
+                return hsv_range
+        raise KeyError(colour)
+
+
+@dataclass(frozen=True)
+class TubeDetection:
+    """One coloured blob taken for a tube.
+
+    Args:
+        colour: 'pink', 'green' or 'blue'.
+        cx: centroid column, pixels.
+        cy: centroid row, pixels.
+        area: blob size, pixels.
+        bbox: (x, y, w, h) of the blob, pixels.
+        bearing_rad: bearing of the centroid, positive to the left.
+    """
+
+    colour: str
+    cx: float
+    cy: float
+    area: float
+    bbox: tuple[int, int, int, int]
+    bearing_rad: float
+
+
+def load_hsv_config(path: Path | str) -> HsvConfig:
+    """Reads the ``colours`` and ``blobs`` sections of a perception YAML file.
+
+    Args:
+        path: the YAML file (``config/perception.yaml`` or a user's copy).
+
+    Returns:
+        The checked configuration.
+
+    Raises:
+        PerceptionConfigError: naming the file and key, for a missing file, an unknown
+            or missing colour, a hue outside 0..180 or a saturation/value outside 0..255.
+    """
+    top = Fields(path, read_yaml_mapping(path))
+    return hsv_config_from_fields(top)
+
+
+def hsv_config_from_fields(top: Fields) -> HsvConfig:
+    """Builds an ``HsvConfig`` from the top level of an already read file."""
+    colours = top.section("colours")
+    colours.reject_unknown(TUBE_COLOURS, what="colour")
+    ranges = []
+    for colour in TUBE_COLOURS:
+        if colour not in colours.keys():
+            raise colours.error(colour, f"missing; every tube colour needs a range ({', '.join(TUBE_COLOURS)})")
+        entry = colours.section(colour)
+        entry.reject_unknown(("hue", "saturation", "value"))
+        saturation = entry.integer_pair("saturation", 0, 255)
+        value = entry.integer_pair("value", 0, 255)
+        for key, (low, high) in (("saturation", saturation), ("value", value)):
+            if low > high:
+                raise entry.error(key, f"low {low} is above high {high}")
+        ranges.append(HsvRange(colour, entry.integer_pair("hue", 0, 180), saturation, value))
+    blobs = top.section("blobs")
+    blobs.reject_unknown(("open_kernel_px", "close_kernel_px", "min_area_fraction"))
+    return HsvConfig(
+        ranges=tuple(ranges),
+        open_kernel_px=blobs.integer("open_kernel_px", 1, 31),
+        close_kernel_px=blobs.integer("close_kernel_px", 1, 31),
+        min_area_fraction=blobs.number("min_area_fraction", 0.0, 1.0),
+    )
+
+
+def detect_tubes(image_bgr: np.ndarray, camera_matrix: np.ndarray, config: HsvConfig) -> list[TubeDetection]:
+    """Finds the blobs of the tube colours in a frame.
+
+    Blobs of one colour standing side by side with the same top and bottom (to a
+    tenth of their height), a gap under ``HIGHLIGHT_GAP_SHARE`` of their joint
+    width, and each at least as wide as the closing kernel are taken as one near
+    tube split by a specular highlight too wide for the closing to bridge.
+
+    Args:
+        image_bgr: HxWx3 uint8 BGR image.
+        camera_matrix: 3x3 intrinsics, for the bearings.
+        config: colour ranges and clean-up (``load_hsv_config``).
+
+    Returns:
+        Every blob covering at least ``config.min_area_fraction`` of the frame, largest first.
+    """
+    classes = _classify(image_bgr, config)
+    min_area = config.min_area_fraction * classes.shape[0] * classes.shape[1]
+    found = []
+    for index, hsv_range in enumerate(config.ranges):
+        for blob in _join_split_tubes(_blobs(classes, index, config), config.close_kernel_px):
+            if blob.area < min_area:
+                continue
+            cx, cy = blob.centroid
+            found.append(
+                TubeDetection(hsv_range.colour, cx, cy, blob.area, blob.bbox, bearing_from_pixel(cx, camera_matrix))
+            )
+    found.sort(key=lambda detection: detection.area, reverse=True)
+    return found
+
+
+@functools.lru_cache(maxsize=16)
+def _lookup_tables(ranges: tuple[HsvRange, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One 256-entry table per HSV channel whose bit ``k`` says 'inside colour k's range'.
+
+    ANDing the three looked-up planes classifies every pixel for all colours at
+    once, which is cheaper than one ``inRange`` per colour and wrap.
+    """
+    levels = np.arange(256)
+    tables = [np.zeros(256, np.uint8) for _ in range(3)]
+    for index, hsv_range in enumerate(ranges):
+        bit = np.uint8(1 << index)
+        tables[0][hsv_range.contains_hue(levels)] |= bit
+        for table, (low, high) in ((tables[1], hsv_range.saturation), (tables[2], hsv_range.value)):
+            table[(levels >= low) & (levels <= high)] |= bit
+    return tables[0], tables[1], tables[2]
+
+
+@functools.lru_cache(maxsize=16)
+def _kernel(size: int) -> np.ndarray:
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+
+
+def _classify(image_bgr: np.ndarray, config: HsvConfig) -> np.ndarray:
+    """Returns an HxW uint8 image whose bit ``k`` is set where colour ``k``'s range holds."""
+    require_bgr_image(image_bgr)
+    hue, saturation, value = cv2.split(cv2.cvtColor(image_bgr, cv2.COLOR_BGR2HSV))
+    hue_table, saturation_table, value_table = _lookup_tables(config.ranges)
+    return cv2.bitwise_and(
+        cv2.bitwise_and(cv2.LUT(hue, hue_table), cv2.LUT(saturation, saturation_table)),
+        cv2.LUT(value, value_table),
+    )
+
+
+def _blobs(classes: np.ndarray, index: int, config: HsvConfig) -> list[_Blob]:
+    """The cleaned blobs of colour ``index``, found within the box around its pixels.
+
+    The clean-up runs on that box grown by the larger kernel, which gives what it
+    would give on the whole frame (the mask is empty outside the box) at a fraction
+    of the cost: a tube covers a few percent of a frame.
+    """
+    mask = np.bitwise_and(classes, np.uint8(1 << index))
+    x, y, w, h = cv2.boundingRect(mask)
+    if w == 0:
+        return []
+    pad = max(config.open_kernel_px, config.close_kernel_px)
+    x0, y0 = max(x - pad, 0), max(y - pad, 0)
+    x1, y1 = min(x + w + pad, mask.shape[1]), min(y + h + pad, mask.shape[0])
+    mask = mask[y0:y1, x0:x1]
+    if config.open_kernel_px > 1:
+        mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _kernel(config.open_kernel_px))
+    if config.close_kernel_px > 1:
+        mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, _kernel(config.close_kernel_px))
+    count, _labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    return [_Blob.of(stats[label], centroids[label], (x0, y0)) for label in range(1, count)]
+
+
+@dataclass(frozen=True)
+class _Blob:
+    """A connected component: pixel count, area-weighted centroid and box (x0, y0, x1, y1), ends exclusive."""
+
+    area: float
+    centroid: tuple[float, float]
+    box: tuple[int, int, int, int]
+
+    @classmethod
+    def of(cls, stats_row: np.ndarray, centroid: np.ndarray, offset: tuple[int, int]) -> _Blob:
+        """The blob of one ``connectedComponentsWithStats`` row, found in a crop at ``offset``."""
+        x, y, w, h, area = (int(v) for v in stats_row[:5])
+        x, y = x + offset[0], y + offset[1]
+        centre = (float(centroid[0]) + offset[0], float(centroid[1]) + offset[1])
+        return cls(float(area), centre, (x, y, x + w, y + h))
+
+    @property
+    def bbox(self) -> tuple[int, int, int, int]:
+        x0, y0, x1, y1 = self.box
+        return x0, y0, x1 - x0, y1 - y0
+
+    def beside(self, other: _Blob, min_width: int) -> bool:
+        """True when the two blobs look like the halves of one upright tube: each at
+        least ``min_width`` wide (a narrower tube's highlight is bridged by the closing)."""
+        ax0, ay0, ax1, ay1 = self.box
+        bx0, by0, bx1, by1 = other.box
+        if min(ax1 - ax0, bx1 - bx0) < min_width:
+            return False
+        tolerance = 0.1 * max(ay1 - ay0, by1 - by0)
+        same_rows = abs(ay0 - by0) <= tolerance and abs(ay1 - by1) <= tolerance
+        gap = max(ax0, bx0) - min(ax1, bx1)
+        return same_rows and gap <= HIGHLIGHT_GAP_SHARE * (max(ax1, bx1) - min(ax0, bx0))
+
+    def joined(self, other: _Blob) -> _Blob:
+        area = self.area + other.area
+        centroid = tuple((a * self.area + b * other.area) / area for a, b in zip(self.centroid, other.centroid))
+        box = (min(self.box[0], other.box[0]), min(self.box[1], other.box[1]),
+               max(self.box[2], other.box[2]), max(self.box[3], other.box[3]))
+        return _Blob(area, centroid, box)
+
+
+def _join_split_tubes(blobs: list[_Blob], min_width: int) -> list[_Blob]:
+    """Joins blobs pairwise until no two are beside each other (a handful per frame)."""
+    blobs = list(blobs)
+    joined = True
+    while joined:
+        joined = False
+        for i in range(len(blobs)):
+            for j in range(i + 1, len(blobs)):
+                if blobs[i].beside(blobs[j], min_width):
+                    blobs[i] = blobs[i].joined(blobs.pop(j))
+                    joined = True
+                    break
+            if joined:
+                break
+    return blobs

@@ -1,0 +1,66 @@
+"""The whole perception YAML file loads into one checked record; any bad key is
+reported with the file and its dotted name."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from bt_executor.paths import config_file
+from bt_executor.perception.config_fields import PerceptionConfigError, write_text_atomically
+from bt_executor.perception.perception_config import load_perception_config
+
+
+def test_the_shipped_file_holds_the_simulator_tag_size_the_course_ids_and_the_turtlebot_mounting(perception_config):
+    assert perception_config.tags.side_m == 0.20
+    assert perception_config.tags.accepted_ids == (1, 2, 3)
+    assert perception_config.lidar.front_angle_rad == pytest.approx(-math.pi / 2)
+    assert 0.0 < perception_config.lidar.window_rad < 0.5
+    assert perception_config.horizontal_fov_rad == pytest.approx(math.radians(69.0))
+
+
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ("lidar:", "lidra:", r"unknown section lidra in the top level; expected colours, blobs, tags, camera, lidar"),
+        ("  side_m: 0.20", "  side_m: -0.20", r"tags\.side_m: -0\.2 is outside"),
+        ("  accepted_ids: [1, 2, 3]", "  accepted_ids: [1, 99]", r"tags\.accepted_ids: expected integers in 0\.\.49"),
+        ("  accepted_ids: [1, 2, 3]", "  accepted_ids: []", r"tags\.accepted_ids: expected a non-empty list"),
+        ("  horizontal_fov_deg: 69.0", "  horizontal_fov_deg: 250", r"camera\.horizontal_fov_deg: 250 is outside"),
+        ("  window_rad: 0.0873", "  window_rad: fast", r"lidar\.window_rad: expected a number, got 'fast'"),
+        ("  trim_percent: 2.0", "  trim_percent: 40", r"calibration\.trim_percent: 40 is outside"),
+    ],
+)
+def test_a_bad_key_is_reported_with_the_file_and_its_name(tmp_path, shipped_yaml_text, old, new, message):
+    assert old in shipped_yaml_text
+    path = tmp_path / "perception.yaml"
+    path.write_text(shipped_yaml_text.replace(old, new, 1))
+    with pytest.raises(PerceptionConfigError, match=rf"^{path}: {message}"):
+        load_perception_config(path)
+
+
+def test_a_file_whose_top_level_is_not_a_mapping_is_reported(tmp_path):
+    path = tmp_path / "perception.yaml"
+    path.write_text("- pink\n- green\n")
+    with pytest.raises(PerceptionConfigError, match=rf"^{path}: expected a mapping"):
+        load_perception_config(path)
+
+
+def test_files_are_replaced_whole_and_keep_their_permissions(tmp_path):
+    path = tmp_path / "perception.yaml"
+    path.write_text("old\n")
+    path.chmod(0o600)
+    write_text_atomically(path, "new\n")
+    assert path.read_text() == "new\n"
+    assert path.stat().st_mode & 0o777 == 0o600
+    assert [p.name for p in tmp_path.iterdir()] == ["perception.yaml"]
+
+
+def test_sections_a_file_leaves_out_come_from_the_fallback(tmp_path, perception_config):
+    path = tmp_path / "tags_only.yaml"
+    path.write_text("tags: {side_m: 0.1, accepted_ids: [4, 5]}\n")
+    with pytest.raises(PerceptionConfigError, match=rf"^{path}: [a-z]+: missing"):
+        load_perception_config(path)
+    merged = load_perception_config(path, fallback=config_file("perception.yaml"))
+    assert (merged.tags.side_m, merged.tags.accepted_ids) == (0.1, (4, 5))
+    assert merged.hsv == perception_config.hsv and merged.lidar == perception_config.lidar
