@@ -41,7 +41,7 @@ def board_texture(tag_id: int, tags: TagConfig, cover_fraction: float = 0.0,
     image = np.empty((height, width, 3), dtype=np.uint8)
     image[:] = tags.board_bgr
     dictionary = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
-    marker = cv2.aruco.generateImageMarker(dictionary, tag_id, marker_px, borderBits=1)
+    marker = _marker_bitmap(dictionary, tag_id, marker_px)
     top = int(round((tags.board_height - tags.marker_centre_height - tags.marker_side / 2.0) * ppm))
     left = (width - marker_px) // 2
     image[top:top + marker_px, left:left + marker_px] = marker[:, :, None]
@@ -50,3 +50,10 @@ def board_texture(tag_id: int, tags: TagConfig, cover_fraction: float = 0.0,
         margin = _PIXELS_PER_CELL
         image[top - margin:top + marker_px + margin, left - margin:left + covered] = cover_bgr
     return BoardTexture(image=image, pixels_per_metre=ppm)
+
+
+def _marker_bitmap(dictionary, tag_id: int, side_px: int) -> np.ndarray:
+    """The marker's real bitmap; OpenCV 4.7 renamed ``drawMarker`` (Ubuntu 24.04 ships 4.6)."""
+    if hasattr(cv2.aruco, "generateImageMarker"):
+        return cv2.aruco.generateImageMarker(dictionary, tag_id, side_px, borderBits=1)
+    return cv2.aruco.drawMarker(dictionary, tag_id, side_px, borderBits=1)

@@ -14,12 +14,6 @@ from bt_executor.perception.colour_blobs import detect_tubes
 from bt_executor.perception.image_decode import decode_compressed
 from bt_executor.sim.world import SimWorld
 
-# The simulator draws its markers with cv2.aruco.generateImageMarker (OpenCV 4.7+), so
-# the OpenCV 4.6 run (tools/test_opencv46.sh) cannot render these frames.
-pytestmark = pytest.mark.skipif(
-    not hasattr(cv2.aruco, "generateImageMarker"), reason="the simulator's renderer needs OpenCV 4.7 or later"
-)
-
 SEEDS = (1, 2, 3)
 DISTANCES_M = (0.6, 1.0, 1.5, 2.0)
 VIEW_ANGLES_RAD = (0.0, 0.5, -0.5)  # where the camera stands, off the board's normal
