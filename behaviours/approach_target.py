@@ -1,0 +1,173 @@
+"""Approach a target by visual servoing on its bearing, stopping at a lidar range."""
+from __future__ import annotations
+
+import math
+
+import py_trees
+
+from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.base_motion import BaseMotionBehaviour
+from bt_executor.behaviours.detections import (
+    FrameDetections, Target, TubeTarget, sight_target, standing_tube, tag_by_id, tag_floor_position,
+    tube_foot_position,
+)
+from bt_executor.behaviours.mission_config import ApproachConfig
+from bt_executor.behaviours.parameters import Parameters
+from bt_executor.behaviours.path_check import CorridorObstacle, corridor_obstacle, detour_bearing, pass_side
+from bt_executor.behaviours.pose_history import Pose2D, wrap_angle
+
+
+class ApproachTarget(BaseMotionBehaviour):
+    """Drives towards ``target`` until the lidar reads ``stop_range`` to it with the
+    target centred in the image.
+
+    The bearing seen in a frame is corrected by the turn made since the frame was
+    taken, and the lidar range by the distance driven since the scan, so camera and
+    lidar lag do not make the robot overshoot. Forward speed ramps down near the stop;
+    the robot only turns while the target is far off-centre, and backs up slowly if
+    it ends up too close. Something in the way (nearer than the camera puts the
+    target) is passed on the side nearer the target. Fails when the target has been
+    out of view too long, or when the base does not move although commanded to.
+
+    Args:
+        name: the behaviour's name.
+        parameters: the mission's parameters.
+        target: the tube or tag to approach.
+        approach: the stop range, speeds and gains for this kind of target.
+    """
+
+    def __init__(self, name: str, parameters: Parameters, target: Target, approach: ApproachConfig) -> None:
+        super().__init__(name=name, parameters=parameters, reads=(keys.DETECTIONS,), close_approach=True)
+        self.target = target
+        self.approach = approach
+        self.avoidance = parameters.mission.avoidance
+        self._bearing_at_frame: float | None = None
+        self._yaw_at_frame = 0.0
+        self._target_point: tuple[float, float] | None = None
+        self._last_seen = 0.0
+        self._last_frame: float | None = None
+        self._progress: tuple[float, Pose2D] | None = None
+        self._side: float | None = None
+        self._obstacle: CorridorObstacle | None = None
+        self._clear_since = 0.0
+        self._detour_heading = 0.0
+        self._best_remaining: tuple[float, float] = (math.inf, 0.0)
+
+    def initialise(self) -> None:
+        super().initialise()
+        self._bearing_at_frame = None
+        self._target_point = None
+        self._last_seen = self.now()
+        self._last_frame = None
+        self._progress = None
+        self._side = None
+        self._obstacle = None
+        self._best_remaining = (math.inf, self.now())
+
+    def update(self) -> py_trees.common.Status:
+        pose = self.pose_now()
+        if pose is None:
+            return self.fail("no odometry")
+        self._take_new_sighting(pose)
+        now = self.now()
+        what = self.target.describe()
+        if self._bearing_at_frame is None and now - self._last_seen > self.approach.lost_after_s:
+            return self.fail(f"{what} is not in view")
+        if now - self._last_seen > self.approach.lost_after_s:
+            return self.fail(f"lost sight of {what} for {now - self._last_seen:.1f} s")
+        if self._bearing_at_frame is None:
+            self.stop_base()
+            return py_trees.common.Status.RUNNING
+        if self._stuck(pose, now):
+            return self.fail(f"blocked on the way to {what}: commanded forward but not moving")
+        bearing = wrap_angle(self._bearing_at_frame - (pose.yaw - self._yaw_at_frame))
+        remaining = self.range_towards(bearing, self.approach.lidar_window) - self.approach.stop_range
+        if self._no_progress(remaining, now):
+            return self.fail(f"no progress towards {what} in {self.avoidance.progress_window_s:.0f} s")
+        if abs(remaining) <= self.approach.range_tolerance and abs(bearing) <= self.approach.bearing_tolerance:
+            self.stop_base()
+            self.feedback_message = f"at {what}"
+            return py_trees.common.Status.SUCCESS
+        heading = self._detour(bearing, pose)
+        linear = 0.0
+        if self._obstacle is not None and self._obstacle.ahead < self.avoidance.min_pass_distance:
+            linear = -self.approach.final_speed
+        elif abs(heading) <= self.approach.forward_bearing_limit:
+            if self._obstacle is not None:
+                linear = self.avoidance.pass_speed
+            elif remaining > self.approach.range_tolerance:
+                ramp = min(1.0, remaining / self.approach.slowdown_distance)
+                linear = self.approach.final_speed + (self.approach.cruise_speed - self.approach.final_speed) * ramp
+            elif remaining < -self.approach.range_tolerance:
+                linear = -self.approach.final_speed
+        self.drive(linear, self.approach.bearing_gain * heading)
+        self.feedback_message = (f"{what}: {remaining:+.3f} m to go, bearing {bearing:+.3f} rad"
+                                 + ("" if self._obstacle is None else f", passing an obstacle at {heading:+.2f} rad"))
+        return py_trees.common.Status.RUNNING
+
+    def _take_new_sighting(self, pose: Pose2D) -> None:
+        detections: FrameDetections | None = self.read(keys.DETECTIONS)
+        if detections is None or detections.stamp == self._last_frame:
+            return
+        self._last_frame = detections.stamp
+        config = self.parameters.mission.tubes
+        sighting = sight_target(detections, self.target, config)
+        if sighting is None:
+            return
+        frame_pose = detections.pose if detections.pose is not None else pose
+        self._bearing_at_frame = sighting.bearing_rad
+        self._yaw_at_frame = frame_pose.yaw
+        self._last_seen = self.now()
+        if isinstance(self.target, TubeTarget):
+            point = tube_foot_position(standing_tube(detections, self.target.colour, config), detections, config)
+        else:
+            point = tag_floor_position(tag_by_id(detections, self.target.tag_id), detections, config)
+        self._target_point = None if point is None else frame_pose.to_odometry(point)
+
+    def _detour(self, bearing: float, pose: Pose2D) -> float:
+        """The bearing to steer for: the target's, or one passing what is in the way."""
+        scan = self.read(keys.SCAN)
+        if scan is None or self._target_point is None:
+            self._obstacle = None
+            return bearing
+        distance = math.hypot(self._target_point[0] - pose.x, self._target_point[1] - pose.y)
+        avoidance = self.avoidance
+        # Once passing, the corridor must stay clear a while (and narrower) before the
+        # detour ends, so an obstacle at its edge does not switch it on and off.
+        half_width = avoidance.corridor_half_width - (avoidance.exit_narrowing if self._side else 0.0)
+        self._obstacle = corridor_obstacle(scan, self.parameters.perception.lidar.front_angle_rad,
+                                           distance - avoidance.target_margin, avoidance, half_width)
+        now = self.now()
+        if self._obstacle is None:
+            if self._side is not None and now - self._clear_since < avoidance.clear_for_s:
+                return wrap_angle(self._detour_heading - pose.yaw)
+            self._side = None
+            return bearing
+        self._clear_since = now
+        if self._side is None:
+            # Keep to one side until past, or the robot dithers between the two.
+            self._side = pass_side(self._obstacle, bearing, avoidance.pass_clearance)
+        heading = detour_bearing(self._obstacle, self._side, bearing, avoidance.pass_clearance, avoidance.max_detour)
+        self._detour_heading = wrap_angle(pose.yaw + heading)
+        return heading
+
+    def _no_progress(self, remaining: float, now: float) -> bool:
+        best, since = self._best_remaining
+        if remaining < best - self.avoidance.progress_min or abs(remaining) <= 2.0 * self.approach.range_tolerance:
+            self._best_remaining = (remaining, now)
+            return False
+        return now - since > self.avoidance.progress_window_s
+
+    def _stuck(self, pose: Pose2D, now: float) -> bool:
+        linear, _angular = self.shaper.last_command
+        if linear <= self.parameters.mission.safety.moving_speed:
+            self._progress = None
+            return False
+        if self._progress is None:
+            self._progress = (now, pose)
+            return False
+        since, where = self._progress
+        if math.hypot(pose.x - where.x, pose.y - where.y) > self.avoidance.stuck_distance:
+            self._progress = (now, pose)
+            return False
+        return now - since > self.avoidance.stuck_after_s

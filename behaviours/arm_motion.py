@@ -1,0 +1,100 @@
+"""Move the arm to a named pose along a ruckig trajectory and watch it get there."""
+from __future__ import annotations
+
+import py_trees
+
+from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.mission_behaviour import MissionBehaviour
+from bt_executor.behaviours.parameters import Parameters
+from bt_executor.motion.arm_trajectory import ArmMotion, JointKinematicState, plan_arm_motion
+from bt_executor.robot.types import JointStates, JointTrajectory
+
+
+def measured_arm_state(parameters: Parameters, joint_states: JointStates) -> JointKinematicState:
+    """Returns the arm's measured state, positions clamped into the joint limits
+    (a reading a hair outside a limit must not stop the planner)."""
+    arm = parameters.arm
+    state = JointKinematicState.from_joint_states(joint_states, arm.joints)
+    clamped = tuple(min(max(p, low), high)
+                    for p, low, high in zip(state.positions, arm.position_min, arm.position_max))
+    return JointKinematicState(clamped, state.velocities)
+
+
+def plan_to_pose(parameters: Parameters, joint_states: JointStates, pose: str) -> ArmMotion:
+    """Plans the motion from the measured joint states to the named pose.
+
+    Raises:
+        ValueError: an unknown pose, a missing joint, or a target outside the limits.
+    """
+    return plan_arm_motion(parameters.arm, measured_arm_state(parameters, joint_states), parameters.arm.pose(pose))
+
+
+def stop_arm_trajectory(parameters: Parameters) -> JointTrajectory:
+    """The empty trajectory that stops the arm where it is."""
+    return JointTrajectory(joint_names=parameters.arm.joints, points=())
+
+
+class MoveArmToPose(MissionBehaviour):
+    """Plans from the latest joint states to a named pose, sends the sampled trajectory
+    once, then watches the joint states until every joint is within tolerance.
+
+    Fails when the pose is not reached within ruckig's duration plus a margin. When
+    interrupted it stops the arm with an empty trajectory; started again, it plans
+    afresh from wherever the arm is.
+
+    Args:
+        name: the behaviour's name.
+        parameters: the mission's parameters.
+        pose: a named pose of ``arm.yaml`` (``stow``, ``pre_grasp``, ``grasp``, ...).
+    """
+
+    def __init__(self, name: str, parameters: Parameters, pose: str) -> None:
+        super().__init__(name=name, reads=(keys.JOINT_STATES,), needs_robot=True)
+        self.parameters = parameters
+        self.pose = pose
+        self.target = parameters.arm.pose(pose)
+        self.motion: ArmMotion | None = None
+        self._deadline = 0.0
+        self._problem: str | None = None
+
+    def initialise(self) -> None:
+        self.motion = None
+        self._problem = None
+        joint_states: JointStates | None = self.read(keys.JOINT_STATES)
+        if joint_states is None:
+            self._problem = "no joint states"
+            return
+        if self._within_tolerance(joint_states):
+            return
+        try:
+            self.motion = plan_to_pose(self.parameters, joint_states, self.pose)
+        except ValueError as error:
+            self._problem = f"cannot plan to {self.pose}: {error}"
+            return
+        self.robot.send_arm_trajectory(self.motion.to_joint_trajectory())
+        self._deadline = self.now() + self.motion.duration + self.parameters.mission.arm.timeout_margin_s
+
+    def update(self) -> py_trees.common.Status:
+        if self._problem is not None:
+            return self.fail(self._problem)
+        joint_states: JointStates | None = self.read(keys.JOINT_STATES)
+        if joint_states is not None and self._within_tolerance(joint_states):
+            self.motion = None
+            self.feedback_message = f"at {self.pose}"
+            return py_trees.common.Status.SUCCESS
+        if self.motion is None or self.now() > self._deadline:
+            return self.fail(f"the arm did not reach {self.pose} in time")
+        self.feedback_message = f"moving to {self.pose}"
+        return py_trees.common.Status.RUNNING
+
+    def terminate(self, new_status: py_trees.common.Status) -> None:
+        """Stops the arm in place when the motion did not complete."""
+        if self.motion is not None and new_status != py_trees.common.Status.SUCCESS and self.robot is not None:
+            self.robot.send_arm_trajectory(stop_arm_trajectory(self.parameters))
+        self.motion = None
+
+    def _within_tolerance(self, joint_states: JointStates) -> bool:
+        tolerance = self.parameters.mission.arm.joint_tolerance
+        positions = joint_states.positions
+        return all(joint in positions and abs(positions[joint] - goal) <= tolerance
+                   for joint, goal in zip(self.parameters.arm.joints, self.target))

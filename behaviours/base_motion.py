@@ -1,0 +1,136 @@
+"""The base of behaviours that drive the base: shaped commands every tick, a stop on exit.
+
+The Create 3 stops by itself without fresh commands, so a moving behaviour sends one
+on every tick, shaped within the base's speed and acceleration limits, and records
+it on the blackboard (the safety guard judges the direction of travel from it).
+``terminate`` sends a zero command whatever the reason the behaviour ends.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import py_trees
+
+from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.mission_behaviour import MissionBehaviour
+from bt_executor.behaviours.parameters import Parameters
+from bt_executor.behaviours.pose_history import OdometryHistory, Pose2D, forward_travel, pose_of
+from bt_executor.motion.base_velocity import BaseVelocityShaper
+from bt_executor.perception.lidar_range import range_at_bearing
+from bt_executor.robot.types import LaserScan
+
+
+@dataclass(frozen=True)
+class BaseCommand:
+    """The last velocity command sent to the base and when.
+
+    Args:
+        linear: m/s, forward positive.
+        angular: rad/s, counter-clockwise positive.
+        stamp: the tree's clock when it was sent.
+        close_approach: sent by a deliberate approach to a tube or a board, which
+            stops at its own short range (the obstacle guard leaves it alone).
+    """
+
+    linear: float
+    angular: float
+    stamp: float
+    close_approach: bool = False
+
+
+class BaseMotionBehaviour(MissionBehaviour):
+    """A behaviour that moves the base.
+
+    Args:
+        name: the behaviour's name.
+        parameters: the mission's parameters.
+        reads: further blackboard keys to read (odometry and the scan always are).
+        writes: further blackboard keys to write.
+        close_approach: mark commands as a deliberate approach (see ``BaseCommand``).
+    """
+
+    def __init__(self, name: str, parameters: Parameters, reads: tuple[str, ...] = (),
+                 writes: tuple[str, ...] = (), close_approach: bool = False) -> None:
+        super().__init__(name=name, reads=(keys.ODOMETRY_HISTORY, keys.SCAN, *reads),
+                         writes=(keys.BASE_COMMAND, *writes), needs_robot=True)
+        self.parameters = parameters
+        self.close_approach = close_approach
+        self.shaper = BaseVelocityShaper(parameters.base)
+        self._last_sent: float | None = None
+
+    def initialise(self) -> None:
+        """Ramps from the measured velocity, so a new behaviour does not jerk the base."""
+        odometry = self.odometry_history().latest() if self.odometry_history() else None
+        if odometry is not None:
+            self.shaper.reset(odometry.linear, odometry.angular)
+        else:
+            self.shaper.reset()
+        self._last_sent = None
+
+    def terminate(self, new_status: py_trees.common.Status) -> None:
+        """Stops the base, whether the behaviour finished, failed or was interrupted."""
+        if self.robot is not None:
+            self.stop_base()
+
+    def drive(self, linear: float, angular: float) -> tuple[float, float]:
+        """Sends the shaped command for a wanted velocity and records it.
+
+        Returns:
+            The (linear, angular) command actually sent.
+        """
+        now = self.now()
+        dt = self.parameters.mission.tick_period if self._last_sent is None else now - self._last_sent
+        if dt <= 0.0:
+            dt = self.parameters.mission.tick_period
+        command = self.shaper.shape(linear, angular, dt)
+        self._send(command, now)
+        return command
+
+    def stop_base(self) -> None:
+        """Sends a zero command at once (no ramp) and records it."""
+        self._send(self.shaper.stop_command(), self.now())
+
+    def _send(self, command: tuple[float, float], now: float) -> None:
+        self.robot.send_velocity(command[0], command[1])
+        self._last_sent = now
+        self.write(keys.BASE_COMMAND, BaseCommand(command[0], command[1], now, self.close_approach))
+
+    def turn_rate(self, error: float, top_speed: float) -> float:
+        """The signed turn rate that closes ``error`` radians: proportional to it, at
+        least the minimum turn speed and at most ``top_speed``."""
+        control = self.parameters.mission.motion_control
+        return math.copysign(max(control.min_turn_speed, min(top_speed, control.heading_gain * abs(error))), error)
+
+    def drive_speed(self, remaining: float, top_speed: float) -> float:
+        """The signed speed that closes ``remaining`` metres: proportional to it, at
+        least the minimum drive speed and at most ``top_speed``."""
+        control = self.parameters.mission.motion_control
+        return math.copysign(max(control.min_drive_speed, min(top_speed, control.distance_gain * abs(remaining))),
+                             remaining)
+
+    def odometry_history(self) -> OdometryHistory | None:
+        """The odometry history the data gathering keeps, or ``None`` before any odometry."""
+        return self.read(keys.ODOMETRY_HISTORY)
+
+    def pose_now(self) -> Pose2D | None:
+        """The newest odometry pose, or ``None`` before any odometry."""
+        history = self.odometry_history()
+        latest = history.latest() if history is not None else None
+        return None if latest is None else pose_of(latest)
+
+    def range_towards(self, bearing_rad: float, window_rad: float) -> float:
+        """The lidar range at a robot-frame bearing, corrected for the distance driven
+        since the scan was taken; ``math.inf`` without a scan or a reading."""
+        scan: LaserScan | None = self.read(keys.SCAN)
+        if scan is None:
+            return math.inf
+        measured = range_at_bearing(scan, bearing_rad, window_rad,
+                                    self.parameters.perception.lidar.front_angle_rad)
+        history = self.odometry_history()
+        if history is None or not math.isfinite(measured):
+            return measured
+        then, now = history.pose_at(scan.stamp), self.pose_now()
+        if then is None or now is None:
+            return measured
+        return measured - forward_travel(then, now) * math.cos(bearing_rad)

@@ -1,0 +1,108 @@
+"""The data gathering branch's leaves: the robot's sensors onto the blackboard,
+perception once per new camera frame, and the camera's memory of the world.
+
+They run first on every tick and always succeed; the behaviours after them read
+what they wrote (py_trees_ros calls these "topics to blackboard").
+"""
+from __future__ import annotations
+
+import py_trees
+
+from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.detections import FrameDetections
+from bt_executor.behaviours.mission_behaviour import MissionBehaviour
+from bt_executor.behaviours.parameters import Parameters
+from bt_executor.behaviours.pose_history import OdometryHistory
+from bt_executor.behaviours.world_sightings import WorldSightings
+from bt_executor.perception.aruco_tags import TagDetector
+from bt_executor.perception.colour_blobs import detect_tubes
+from bt_executor.robot.types import CameraFrame
+
+
+class SensorsToBlackboard(MissionBehaviour):
+    """Copies the robot's newest camera frame, scan, odometry and joint states to the
+    blackboard, and keeps a few seconds of odometry.
+
+    Args:
+        name: the behaviour's name.
+        parameters: the mission's parameters (the odometry history's span).
+    """
+
+    def __init__(self, name: str, parameters: Parameters) -> None:
+        super().__init__(name=name, writes=(keys.CAMERA, keys.SCAN, keys.ODOMETRY, keys.JOINT_STATES,
+                                            keys.ODOMETRY_HISTORY), needs_robot=True)
+        self.history = OdometryHistory(parameters.mission.sensors.odometry_history_s)
+
+    def setup(self, **kwargs) -> None:
+        super().setup(**kwargs)
+        self.write(keys.ODOMETRY_HISTORY, self.history)
+
+    def update(self) -> py_trees.common.Status:
+        odometry = self.robot.latest_odometry()
+        if odometry is not None:
+            self.history.add(odometry)
+        self.write(keys.CAMERA, self.robot.latest_camera())
+        self.write(keys.SCAN, self.robot.latest_scan())
+        self.write(keys.ODOMETRY, odometry)
+        self.write(keys.JOINT_STATES, self.robot.latest_joint_states())
+        return py_trees.common.Status.SUCCESS
+
+
+class DetectObjects(MissionBehaviour):
+    """Runs tube and tag detection on each new camera frame (once per frame).
+
+    Args:
+        name: the behaviour's name.
+        parameters: colour ranges, tag size and accepted ids.
+    """
+
+    def __init__(self, name: str, parameters: Parameters) -> None:
+        super().__init__(name=name, reads=(keys.CAMERA, keys.ODOMETRY_HISTORY), writes=(keys.DETECTIONS,))
+        self.perception = parameters.perception
+        self.tag_detector = TagDetector(parameters.perception.tags.accepted_ids)
+        self._last_stamp: float | None = None
+
+    def update(self) -> py_trees.common.Status:
+        frame: CameraFrame | None = self.read(keys.CAMERA)
+        if frame is None or frame.stamp == self._last_stamp:
+            return py_trees.common.Status.SUCCESS
+        self._last_stamp = frame.stamp
+        history: OdometryHistory | None = self.read(keys.ODOMETRY_HISTORY)
+        tubes = detect_tubes(frame.image, frame.camera_matrix, self.perception.hsv)
+        tags = self.tag_detector.detect(frame.image, frame.camera_matrix, self.perception.tags.side_m)
+        self.write(keys.DETECTIONS, FrameDetections(
+            stamp=frame.stamp,
+            tubes=tuple(tubes),
+            tags=tuple(tags),
+            camera_matrix=frame.camera_matrix,
+            image_height=int(frame.image.shape[0]),
+            pose=None if history is None else history.pose_at(frame.stamp),
+        ))
+        self.feedback_message = f"{len(tubes)} tube blob(s), {len(tags)} tag(s) at {frame.stamp:.2f} s"
+        return py_trees.common.Status.SUCCESS
+
+
+class ObserveWorld(MissionBehaviour):
+    """Adds each new frame's detections to the camera's memory of the world
+    (landmarks, tubes standing at tags, tags seen without their tube, fallen tubes).
+
+    Args:
+        name: the behaviour's name.
+        parameters: the placement-judging parameters.
+    """
+
+    def __init__(self, name: str, parameters: Parameters) -> None:
+        super().__init__(name=name, reads=(keys.DETECTIONS,), writes=(keys.WORLD_SIGHTINGS,))
+        self.sightings = WorldSightings(parameters.mission.tubes)
+        self._last_stamp: float | None = None
+
+    def setup(self, **kwargs) -> None:
+        super().setup(**kwargs)
+        self.write(keys.WORLD_SIGHTINGS, self.sightings)
+
+    def update(self) -> py_trees.common.Status:
+        detections: FrameDetections | None = self.read(keys.DETECTIONS)
+        if detections is not None and detections.stamp != self._last_stamp:
+            self._last_stamp = detections.stamp
+            self.sightings.update(detections)
+        return py_trees.common.Status.SUCCESS

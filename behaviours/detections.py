@@ -1,0 +1,144 @@
+"""What perception found in one camera frame, and the geometry the behaviours need of it.
+
+Positions are in the robot frame at the moment of the frame: x forward from the
+robot centre (the lidar's origin), y to the left. The camera is level, so the foot
+of a standing tube (where it meets the floor) gives its distance.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Union
+
+import numpy as np
+
+from bt_executor.behaviours.mission_config import TubeConfig
+from bt_executor.behaviours.pose_history import Pose2D
+from bt_executor.perception.aruco_tags import TagDetection
+from bt_executor.perception.colour_blobs import TubeDetection
+
+
+@dataclass(frozen=True)
+class FrameDetections:
+    """Perception's findings in one camera frame.
+
+    Args:
+        stamp: the frame's time.
+        tubes: tube blobs, largest first.
+        tags: accepted ArUco tags.
+        camera_matrix: the frame's intrinsics.
+        image_height: rows of the frame (a blob touching the bottom row is cut off).
+        pose: the robot's odometry pose when the frame was taken, if known.
+    """
+
+    stamp: float
+    tubes: tuple[TubeDetection, ...]
+    tags: tuple[TagDetection, ...]
+    camera_matrix: np.ndarray
+    image_height: int
+    pose: Pose2D | None
+
+
+@dataclass(frozen=True)
+class TubeTarget:
+    """The tube of one colour, standing."""
+
+    colour: str
+
+    def describe(self) -> str:
+        return f"the {self.colour} tube"
+
+
+@dataclass(frozen=True)
+class TagTarget:
+    """The board carrying one ArUco tag."""
+
+    tag_id: int
+
+    def describe(self) -> str:
+        return f"tag {self.tag_id}"
+
+
+Target = Union[TubeTarget, TagTarget]
+
+
+@dataclass(frozen=True)
+class TargetSighting:
+    """A target seen in a frame: its bearing then (positive left) and blob size."""
+
+    bearing_rad: float
+    area_px: float
+
+
+def is_standing(tube: TubeDetection, config: TubeConfig) -> bool:
+    """True when the blob is tall and narrow, as a standing tube is."""
+    _x, _y, width, height = tube.bbox
+    return height >= config.standing_min_aspect * max(width, 1)
+
+
+def standing_tube(detections: FrameDetections, colour: str, config: TubeConfig) -> TubeDetection | None:
+    """Returns the largest standing blob of ``colour`` big enough to trust, or ``None``."""
+    for tube in detections.tubes:
+        if tube.colour == colour and tube.area >= config.min_area_px and is_standing(tube, config):
+            return tube
+    return None
+
+
+def lying_tube(detections: FrameDetections, colour: str, config: TubeConfig) -> TubeDetection | None:
+    """Returns the largest blob of ``colour`` big enough to trust that is not standing."""
+    for tube in detections.tubes:
+        if tube.colour == colour and tube.area >= config.min_area_px and not is_standing(tube, config):
+            return tube
+    return None
+
+
+def tag_by_id(detections: FrameDetections, tag_id: int) -> TagDetection | None:
+    """Returns the detection of tag ``tag_id``, or ``None``."""
+    for tag in detections.tags:
+        if tag.tag_id == tag_id:
+            return tag
+    return None
+
+
+def sight_target(detections: FrameDetections, target: Target, config: TubeConfig) -> TargetSighting | None:
+    """Returns where ``target`` appears in the frame, or ``None`` when it does not."""
+    if isinstance(target, TubeTarget):
+        tube = standing_tube(detections, target.colour, config)
+        return None if tube is None else TargetSighting(tube.bearing_rad, tube.area)
+    tag = tag_by_id(detections, target.tag_id)
+    if tag is None:
+        return None
+    quad = np.asarray(tag.corners, dtype=float).reshape(4, 2)
+    x, y = quad[:, 0], quad[:, 1]
+    area = 0.5 * abs(float(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1))))
+    return TargetSighting(tag.bearing_rad, area)
+
+
+def tube_foot_position(
+    tube: TubeDetection, detections: FrameDetections, config: TubeConfig
+) -> tuple[float, float] | None:
+    """Returns the robot-frame floor point under a standing tube, or ``None`` when its
+    foot is out of the frame (the tube is too near) or at the horizon."""
+    _x, top, _w, height = tube.bbox
+    foot_row = top + height
+    if foot_row >= detections.image_height - 1:
+        return None
+    fy = float(detections.camera_matrix[1, 1])
+    cy = float(detections.camera_matrix[1, 2])
+    below_horizon = foot_row - cy
+    if below_horizon <= 1.0:
+        return None
+    ahead = config.camera_height * fy / below_horizon
+    return (config.camera_forward_offset + ahead, ahead * math.tan(tube.bearing_rad))
+
+
+def tag_floor_position(
+    tag: TagDetection, detections: FrameDetections, config: TubeConfig
+) -> tuple[float, float]:
+    """Returns the robot-frame floor point under a tag's centre (on the board's face)."""
+    fy = float(detections.camera_matrix[1, 1])
+    cy = float(detections.camera_matrix[1, 2])
+    elevation = math.atan2(cy - tag.cy, fy)
+    horizontal = tag.distance_m * math.cos(elevation)
+    return (config.camera_forward_offset + horizontal * math.cos(tag.bearing_rad),
+            horizontal * math.sin(tag.bearing_rad))

@@ -1,0 +1,65 @@
+"""Drive the base straight ahead or back by a given distance, measured with odometry,
+stopping short of anything in the way."""
+from __future__ import annotations
+
+import math
+
+import py_trees
+
+from bt_executor.behaviours.base_motion import BaseMotionBehaviour
+from bt_executor.behaviours.parameters import Parameters
+from bt_executor.behaviours.pose_history import Pose2D, forward_travel
+
+class DriveStraight(BaseMotionBehaviour):
+    """Drives ``distance`` metres (negative: backwards) at ``speed``.
+
+    Stops when the lidar reads less than ``clearance`` in the direction of travel:
+    success when at least half the distance was covered by then, else failure.
+
+    Args:
+        name: the behaviour's name.
+        parameters: the mission's parameters.
+        distance: metres to drive, negative to back up.
+        speed: m/s (magnitude).
+        clearance: the free range needed in the direction of travel, m.
+    """
+
+    def __init__(self, name: str, parameters: Parameters, distance: float, speed: float,
+                 clearance: float) -> None:
+        super().__init__(name=name, parameters=parameters)
+        self.distance = distance
+        self.speed = speed
+        self.clearance = clearance
+        self._start: Pose2D | None = None
+        self._started = 0.0
+
+    def initialise(self) -> None:
+        super().initialise()
+        self._start = self.pose_now()
+        self._started = self.now()
+
+    def update(self) -> py_trees.common.Status:
+        pose = self.pose_now()
+        if pose is None:
+            return self.fail("no odometry to measure the drive")
+        if self._start is None:
+            self._start = pose
+        travelled = forward_travel(self._start, pose)
+        remaining = self.distance - travelled
+        if remaining * math.copysign(1.0, self.distance) <= self.parameters.mission.motion_control.drive_tolerance:
+            self.stop_base()
+            return py_trees.common.Status.SUCCESS
+        ahead = self.range_towards(0.0 if self.distance > 0 else math.pi,
+                                   self.parameters.mission.safety.obstacle_window)
+        if ahead < self.clearance:
+            self.stop_base()
+            if abs(travelled) >= 0.5 * abs(self.distance):
+                self.feedback_message = f"stopped {ahead:.2f} m short of an obstacle"
+                return py_trees.common.Status.SUCCESS
+            way = "ahead" if self.distance > 0 else "behind"
+            return self.fail(f"blocked {ahead:.2f} m {way} after {abs(travelled):.2f} of {abs(self.distance):.2f} m")
+        if self.now() - self._started > 2.0 * abs(self.distance) / self.speed + 3.0:
+            return self.fail(f"drove only {abs(travelled):.2f} of {abs(self.distance):.2f} m")
+        self.drive(self.drive_speed(remaining, self.speed), 0.0)
+        self.feedback_message = f"{abs(travelled):.2f} of {abs(self.distance):.2f} m"
+        return py_trees.common.Status.RUNNING

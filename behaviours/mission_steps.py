@@ -1,0 +1,312 @@
+"""The mission's bookkeeping: start from the plan, announce actions, skip what is done,
+compare what the camera saw with the plan and re-plan with the Q-matrix, give up."""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import py_trees
+
+from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.mission_behaviour import MissionBehaviour
+from bt_executor.behaviours.mission_state import Action, MissionState, RecoveryRecord, describe_action
+from bt_executor.behaviours.world_sightings import WorldSightings, observed_state
+from bt_executor.qtable.planner import PlanError, greedy_action
+from bt_executor.qtable.world_model import COLOURS, Positions, TaskModel, action_of, state_index
+
+_TASK = TaskModel()
+
+_SUCCESS = py_trees.common.Status.SUCCESS
+_FAILURE = py_trees.common.Status.FAILURE
+
+
+def next_action_from(q_matrix: np.ndarray, positions: Positions,
+                     skip_colours: frozenset[str] = frozenset()) -> Action | None:
+    """The Q-matrix's greedy action from ``positions``, leaving out the tubes in
+    ``skip_colours`` (given up on); ``None`` when no action is left.
+
+    Raises:
+        PlanError: the Q-matrix has the wrong shape or holds NaN.
+    """
+    if not skip_colours:
+        step = greedy_action(q_matrix, positions)
+        return None if step is None else (step.colour, step.tag)
+    best: tuple[float, int] | None = None
+    for action in _TASK.valid_actions[state_index(positions)]:
+        colour, tag = action_of(action)
+        if COLOURS[colour] not in skip_colours:
+            candidate = (float(q_matrix[state_index(positions), action]), -action)
+            best = candidate if best is None or candidate > best else best
+    if best is None:
+        return None
+    colour, tag = action_of(-best[1])
+    return COLOURS[colour], tag
+
+
+class StartMission(MissionBehaviour):
+    """On the first tick, writes the initial mission state (the Q-matrix's first action
+    from ``start``) and empty records; succeeds at once on every tick.
+
+    Args:
+        name: the behaviour's name.
+        q_matrix: the trained 64x9 Q-matrix.
+        start: the believed starting positions.
+    """
+
+    def __init__(self, name: str, q_matrix: np.ndarray, start: Positions = (0, 0, 0)) -> None:
+        super().__init__(name=name, writes=(keys.MISSION_STATE, keys.RECOVERIES, keys.STOP_REQUESTED))
+        self.q_matrix = q_matrix
+        self.start = start
+        self._started = False
+
+    def setup(self, **kwargs) -> None:
+        super().setup(**kwargs)
+        self._started = False
+        self.write(keys.MISSION_STATE, MissionState(positions=self.start,
+                                                    next_action=next_action_from(self.q_matrix, self.start)))
+        self.write(keys.RECOVERIES, ())
+        self.write(keys.LAST_FAILURE, None)
+        if self.read(keys.STOP_REQUESTED) is None:
+            self.write(keys.STOP_REQUESTED, False)
+
+    def update(self) -> py_trees.common.Status:
+        return _SUCCESS
+
+
+class _StateCondition(MissionBehaviour):
+    """A condition on the mission state: succeeds when ``holds(state)``, else fails
+    quietly (a condition failing is flow, not an error)."""
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name=name, reads=(keys.MISSION_STATE,))
+
+    def holds(self, state: MissionState) -> bool:
+        raise NotImplementedError
+
+    def update(self) -> py_trees.common.Status:
+        return _SUCCESS if self.holds(self.read(keys.MISSION_STATE)) else _FAILURE
+
+
+class IsNextAction(_StateCondition):
+    """Succeeds when ``action`` is the one the Q-matrix picked last."""
+
+    def __init__(self, name: str, action: Action) -> None:
+        super().__init__(name=name)
+        self.action = action
+
+    def holds(self, state: MissionState) -> bool:
+        return state.next_action == self.action
+
+
+class IsActionDone(_StateCondition):
+    """Succeeds when the tube is at the tag and the camera confirmed it."""
+
+    def __init__(self, name: str, action: Action) -> None:
+        super().__init__(name=name)
+        self.action = action
+
+    def holds(self, state: MissionState) -> bool:
+        return state.is_done(*self.action)
+
+
+class HasTubeFor(_StateCondition):
+    """Succeeds when the robot carries the action's tube or already released it at the tag."""
+
+    def __init__(self, name: str, action: Action) -> None:
+        super().__init__(name=name)
+        self.action = action
+
+    def holds(self, state: MissionState) -> bool:
+        colour, tag = self.action
+        return state.carrying == colour or state.position_of(colour) == tag
+
+
+class IsCarrying(_StateCondition):
+    """Succeeds when the robot holds the ``colour`` tube (gripped or carrying)."""
+
+    def __init__(self, name: str, colour: str) -> None:
+        super().__init__(name=name)
+        self.colour = colour
+
+    def holds(self, state: MissionState) -> bool:
+        return self.colour in (state.carrying, state.gripped)
+
+
+class IsSeenAtTag(MissionBehaviour):
+    """Succeeds when the camera has seen the action's tube standing at its tag since the
+    mission last placed it (someone put it there, or an earlier placement stuck after
+    all): the state records the placement, verified, and the re-plan is recorded;
+    fails quietly otherwise.
+
+    Args:
+        name: the behaviour's name.
+        action: ``(colour, tag)``.
+    """
+
+    def __init__(self, name: str, action: Action) -> None:
+        super().__init__(name=name, reads=(keys.WORLD_SIGHTINGS,), writes=(keys.MISSION_STATE, keys.RECOVERIES))
+        self.action = action
+
+    def update(self) -> py_trees.common.Status:
+        state: MissionState = self.read(keys.MISSION_STATE)
+        sightings: WorldSightings = self.read(keys.WORLD_SIGHTINGS)
+        colour, tag = self.action
+        if colour in (state.carrying, state.gripped) or not sightings.seen_at(colour, tag, state.changed_since(colour)):
+            return _FAILURE
+        now = self.now()
+        placed = state.with_position(colour, tag, now)
+        self.write(keys.MISSION_STATE, replace(placed, verified=placed.verified | {colour}))
+        recoveries = self.read(keys.RECOVERIES) or ()
+        self.write(keys.RECOVERIES, (*recoveries, RecoveryRecord("re-plan", self.name, now,
+                                                                 f"{colour} is already at tag {tag}")))
+        self.feedback_message = f"the {colour} tube already stands at tag {tag}"
+        return _SUCCESS
+
+
+class IsReleasedAt(_StateCondition):
+    """Succeeds when the action's tube was released at its tag (verified or not)."""
+
+    def __init__(self, name: str, action: Action) -> None:
+        super().__init__(name=name)
+        self.action = action
+
+    def holds(self, state: MissionState) -> bool:
+        colour, tag = self.action
+        return state.position_of(colour) == tag and state.carrying != colour
+
+
+class IsMissionComplete(_StateCondition):
+    """Succeeds when every tube is believed at a tag and each placement was seen."""
+
+    def holds(self, state: MissionState) -> bool:
+        return all(state.positions) and state.verified == frozenset(COLOURS)
+
+
+class AnnounceAction(MissionBehaviour):
+    """Announces the action to the robot interface as it starts (once per start) and
+    marks it under way; fails when the action was already started too often (its
+    placements keep failing to stick).
+
+    Args:
+        name: the behaviour's name.
+        action: ``(colour, tag)``.
+        max_starts: how many times the action may be started in one mission.
+    """
+
+    def __init__(self, name: str, action: Action, max_starts: int) -> None:
+        super().__init__(name=name, writes=(keys.MISSION_STATE,), needs_robot=True)
+        self.action = action
+        self.max_starts = max_starts
+
+    def update(self) -> py_trees.common.Status:
+        state: MissionState = self.read(keys.MISSION_STATE)
+        if state.active_action != self.action:
+            starts = state.starts_of(self.action)
+            if starts >= self.max_starts:
+                return self.fail(f"{describe_action(self.action)} was started {starts} times without success")
+            self.robot.announce_action(*self.action)
+            self.write(keys.MISSION_STATE, state.with_start(self.action))
+        self.feedback_message = f"{describe_action(self.action)} under way"
+        return _SUCCESS
+
+
+class CheckWorldAndReplan(MissionBehaviour):
+    """Compares the world the camera saw with the state the plan expects; when they
+    differ (a tube already at a tag, a dropped or moved tube, a placement not seen)
+    records a re-plan, then picks the next action with the Q-matrix from the observed
+    state.
+
+    Args:
+        name: the behaviour's name.
+        q_matrix: the trained 64x9 Q-matrix.
+        finished_action: the action just carried out, whose placement must have been
+            seen to count.
+    """
+
+    def __init__(self, name: str, q_matrix: np.ndarray, finished_action: Action) -> None:
+        super().__init__(name=name, reads=(keys.WORLD_SIGHTINGS,), writes=(keys.MISSION_STATE, keys.RECOVERIES))
+        self.q_matrix = q_matrix
+        self.finished_action = finished_action
+
+    def update(self) -> py_trees.common.Status:
+        state: MissionState = self.read(keys.MISSION_STATE)
+        sightings: WorldSightings = self.read(keys.WORLD_SIGHTINGS)
+        now = self.now()
+        observation = observed_state(state, sightings, now)
+        observed, changes = observation.state, list(observation.changes)
+        colour, tag = self.finished_action
+        if observed.position_of(colour) == tag and colour not in observed.verified:
+            observed = observed.with_position(colour, 0, now)
+            changes.append(f"{colour} is not seen standing at tag {tag} after its release")
+        if changes:
+            cause = "; ".join(changes)
+            recoveries = self.read(keys.RECOVERIES) or ()
+            self.write(keys.RECOVERIES, (*recoveries, RecoveryRecord("re-plan", self.name, now, cause)))
+            observed = replace(observed, replans=observed.replans + 1)
+        try:
+            next_action = next_action_from(self.q_matrix, observed.positions, observed.abandoned_colours)
+        except (PlanError, ValueError) as error:
+            return self.fail(f"cannot re-plan from {observed.positions}: {error}")
+        self.write(keys.MISSION_STATE, replace(observed, next_action=next_action, active_action=None))
+        self.feedback_message = ("next: " + describe_action(next_action)) if next_action else "all tubes placed"
+        return _SUCCESS
+
+
+class AbandonAction(MissionBehaviour):
+    """The last resort of an action: records that it was given up on (with the reason
+    of the last failure) and picks the next action among the other tubes, so the
+    mission goes on with what it can still do; always succeeds.
+
+    Args:
+        name: the behaviour's name.
+        q_matrix: the trained 64x9 Q-matrix.
+        action: ``(colour, tag)``.
+    """
+
+    def __init__(self, name: str, q_matrix: np.ndarray, action: Action) -> None:
+        super().__init__(name=name, writes=(keys.MISSION_STATE, keys.RECOVERIES))
+        self.q_matrix = q_matrix
+        self.action = action
+
+    def update(self) -> py_trees.common.Status:
+        state: MissionState = self.read(keys.MISSION_STATE)
+        reason = self.read(keys.LAST_FAILURE) or f"{describe_action(self.action)} failed"
+        colour, tag = self.action
+        abandoned = replace(state, abandoned=(*state.abandoned, (self.action, reason)), active_action=None,
+                            carrying=None if state.carrying == colour else state.carrying)
+        if abandoned.position_of(colour) == tag and colour not in abandoned.verified:
+            abandoned = abandoned.with_position(colour, 0, self.now())
+        next_action = next_action_from(self.q_matrix, abandoned.positions, abandoned.abandoned_colours)
+        self.write(keys.MISSION_STATE, replace(abandoned, next_action=next_action))
+        recoveries = self.read(keys.RECOVERIES) or ()
+        self.write(keys.RECOVERIES, (*recoveries, RecoveryRecord("give up", describe_action(self.action),
+                                                                 self.now(), reason)))
+        self.feedback_message = f"gave up on {describe_action(self.action)}: {reason}"
+        return _SUCCESS
+
+
+class NoSubtreeFor(MissionBehaviour):
+    """The last resort of the action selector: fails quietly when the next action is
+    one of the tree's (that action's subtree failed and said why), and with the
+    reason when the Q-matrix picked an action the tree has no subtree for.
+
+    Args:
+        name: the behaviour's name.
+        actions: the actions the mission tree has subtrees for.
+    """
+
+    def __init__(self, name: str, actions: tuple[Action, ...]) -> None:
+        super().__init__(name=name, reads=(keys.MISSION_STATE,))
+        self.actions = actions
+
+    def update(self) -> py_trees.common.Status:
+        state: MissionState = self.read(keys.MISSION_STATE)
+        if state.next_action in self.actions:
+            return _FAILURE
+        if state.next_action is None and state.abandoned:
+            given_up = "; ".join(f"{describe_action(action)} ({reason})" for action, reason in state.abandoned)
+            return self.fail(f"placed what could be placed, but gave up on {given_up}")
+        if state.next_action is None:
+            return self.fail(f"the Q-matrix has no action from {state.positions}, yet not every placement was seen")
+        return self.fail(f"the Q-matrix picks {describe_action(state.next_action)} from {state.positions}, "
+                         f"which the mission tree has no subtree for")

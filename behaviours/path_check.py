@@ -1,0 +1,85 @@
+"""What the lidar shows in the robot's path: obstacles in a corridor ahead, and the
+bearing that steers past them."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bt_executor.behaviours.mission_config import AvoidanceConfig
+from bt_executor.robot.types import LaserScan
+
+
+
+@dataclass(frozen=True)
+class CorridorObstacle:
+    """Lidar points in the corridor ahead: the nearest one's distance ahead, and the
+    lateral extent of all of them (robot frame, y positive to the left)."""
+
+    ahead: float
+    left: float
+    right: float
+
+
+def corridor_obstacle(scan: LaserScan, front_angle_rad: float, ahead_max: float, avoidance: AvoidanceConfig,
+                      half_width: float | None = None) -> CorridorObstacle | None:
+    """Returns the lidar points straight ahead nearer than ``ahead_max`` and within the
+    corridor's half width (``avoidance.corridor_half_width`` unless given) of the
+    robot's centre line, or ``None`` when the corridor is clear. Readings from the
+    robot itself and lone spikes are left out."""
+    half_width = avoidance.corridor_half_width if half_width is None else half_width
+    points = scan_points(scan, front_angle_rad, avoidance.spike_gap)
+    x, y = points[:, 0], points[:, 1]
+    inside = (x > avoidance.min_reading_ahead) & (x < ahead_max) & (np.abs(y) < half_width)
+    if not np.any(inside):
+        return None
+    return CorridorObstacle(float(x[inside].min()), float(y[inside].max()), float(y[inside].min()))
+
+
+def scan_points(scan: LaserScan, front_angle_rad: float, spike_gap: float) -> np.ndarray:
+    """Returns the valid readings that have a neighbouring beam within ``spike_gap`` of
+    their range (lone spikes dropped: real things return several neighbouring beams)
+    as robot-frame points, an Nx2 array."""
+    ranges = np.asarray(scan.ranges, dtype=np.float64)
+    bearings = scan.angle_min + scan.angle_increment * np.arange(ranges.size) - front_angle_rad
+    with np.errstate(invalid="ignore"):
+        valid = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges <= scan.range_max)
+        filled = np.where(valid, ranges, np.inf)
+        near_previous = np.abs(filled - np.roll(filled, 1)) <= spike_gap
+        near_next = np.abs(filled - np.roll(filled, -1)) <= spike_gap
+    keep = valid & (near_previous | near_next)
+    return np.column_stack((ranges[keep] * np.cos(bearings[keep]), ranges[keep] * np.sin(bearings[keep])))
+
+
+def surface_normal(points: np.ndarray, spot: tuple[float, float], radius: float,
+                   min_points: int) -> tuple[float, float] | None:
+    """Fits a line to the points within ``radius`` of ``spot`` and returns its unit normal
+    pointing towards the robot (the origin), or ``None`` with too few points."""
+    near = points[np.hypot(points[:, 0] - spot[0], points[:, 1] - spot[1]) <= radius]
+    if len(near) < min_points:
+        return None
+    centred = near - near.mean(axis=0)
+    _values, vectors = np.linalg.eigh(centred.T @ centred)
+    direction = vectors[:, -1]
+    normal = np.array([-direction[1], direction[0]])
+    if float(np.dot(normal, -near.mean(axis=0))) < 0.0:
+        normal = -normal
+    return float(normal[0]), float(normal[1])
+
+
+def pass_side(obstacle: CorridorObstacle, target_bearing: float, clearance: float) -> float:
+    """Returns +1 to pass ``obstacle`` on its left, -1 on its right: the side whose
+    passing bearing is nearer the target's."""
+    left = math.atan2(obstacle.left + clearance, obstacle.ahead)
+    right = math.atan2(obstacle.right - clearance, obstacle.ahead)
+    return 1.0 if abs(left - target_bearing) <= abs(right - target_bearing) else -1.0
+
+
+def detour_bearing(obstacle: CorridorObstacle, side: float, target_bearing: float, clearance: float,
+                   max_detour: float) -> float:
+    """Returns the bearing that passes ``obstacle`` on ``side`` (+1 left, -1 right) with
+    ``clearance``, at most ``max_detour`` off the target's bearing."""
+    edge = obstacle.left + clearance if side > 0 else obstacle.right - clearance
+    bearing = math.atan2(edge, obstacle.ahead)
+    return min(max(bearing, target_bearing - max_detour), target_bearing + max_detour)

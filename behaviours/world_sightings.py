@@ -1,0 +1,178 @@
+"""What the camera has seen of the world: where tags and tubes were, which tubes stood
+in front of which tags, which tags were seen without their tube, which tubes lay down.
+
+Only the observer in the data gathering branch updates a ``WorldSightings``; the
+mission compares it with its belief after each action (``observed_state``).
+Positions are kept in the odometry frame.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from bt_executor.behaviours.detections import (
+    FrameDetections, is_standing, tag_floor_position, tube_foot_position,
+)
+from bt_executor.behaviours.mission_config import TubeConfig
+from bt_executor.behaviours.mission_state import MissionState
+from bt_executor.behaviours.pose_history import Pose2D
+from bt_executor.perception.aruco_tags import TagDetection
+from bt_executor.perception.colour_blobs import TubeDetection
+from bt_executor.qtable.world_model import COLOURS
+
+Landmark = tuple[str, int | str]  # ("tag", 3) or ("tube", "pink")
+
+
+@dataclass(frozen=True)
+class Seen:
+    """Where something was seen (odometry frame) and when."""
+
+    x: float
+    y: float
+    stamp: float
+
+
+class WorldSightings:
+    """The camera's memory of the world.
+
+    Args:
+        config: the tube and placement-judging parameters.
+    """
+
+    def __init__(self, config: TubeConfig) -> None:
+        self.config = config
+        self.landmarks: dict[Landmark, Seen] = {}
+        self.present: dict[tuple[str, int], float] = {}
+        self.absent: dict[tuple[str, int], float] = {}
+        self.lying: dict[str, float] = {}
+        self.lying_frames: dict[str, int] = {}
+        self._present_streak: dict[tuple[str, int], int] = {}
+        self._absent_streak: dict[tuple[str, int], int] = {}
+
+    def update(self, detections: FrameDetections) -> None:
+        """Adds what one frame shows."""
+        config = self.config
+        stamp = detections.stamp
+        standing: list[tuple[str, tuple[float, float]]] = []
+        near: list[TubeDetection] = []
+        for tube in detections.tubes:
+            if tube.area < config.min_area_px:
+                continue
+            if not is_standing(tube, config):
+                self.lying[tube.colour] = stamp
+                self.lying_frames[tube.colour] = self.lying_frames.get(tube.colour, 0) + 1
+                continue
+            self.lying_frames[tube.colour] = 0
+            foot = tube_foot_position(tube, detections, config)
+            if foot is None:
+                near.append(tube)
+            else:
+                standing.append((tube.colour, foot))
+                self._remember(("tube", tube.colour), foot, detections.pose, stamp)
+        for tag in detections.tags:
+            spot = tag_floor_position(tag, detections, config)
+            self._remember(("tag", tag.tag_id), spot, detections.pose, stamp)
+            here = self._colours_at(spot, standing) | self._colours_just_below(tag, spot, near)
+            for colour in here:
+                self._count(self._present_streak, self._absent_streak, self.present,
+                            (colour, tag.tag_id), config.present_frames, stamp)
+            distance = math.hypot(*spot)
+            in_clear_view = (config.at_tag_view_min <= distance <= config.at_tag_view_max
+                             and abs(tag.bearing_rad) <= config.at_tag_view_bearing)
+            if in_clear_view:
+                for colour in COLOURS:
+                    if colour not in here:
+                        self._count(self._absent_streak, self._present_streak, self.absent,
+                                    (colour, tag.tag_id), config.absent_frames, stamp)
+
+    def seen_fallen(self, colour: str, frames: int) -> bool:
+        """True when ``colour`` was seen lying in at least ``frames`` frames since it was
+        last seen standing."""
+        return self.lying_frames.get(colour, 0) >= frames
+
+    def seen_at(self, colour: str, tag: int, since: float) -> bool:
+        """True when ``colour`` was last judged standing at ``tag`` (not gone), at or after ``since``."""
+        present = self.present.get((colour, tag))
+        return present is not None and present >= since and present > self.absent.get((colour, tag), -math.inf)
+
+    def gone_from(self, colour: str, tag: int, since: float) -> bool:
+        """True when ``tag`` was last seen clearly without ``colour``, at or after ``since``."""
+        absent = self.absent.get((colour, tag))
+        return absent is not None and absent >= since and absent > self.present.get((colour, tag), -math.inf)
+
+    def _colours_at(self, spot: tuple[float, float], standing: list[tuple[str, tuple[float, float]]]) -> set[str]:
+        board_distance = math.hypot(*spot)
+        return {
+            colour for colour, foot in standing
+            if math.hypot(foot[0] - spot[0], foot[1] - spot[1]) <= self.config.at_tag_radius
+            and math.hypot(*foot) < board_distance
+        }
+
+    def _colours_just_below(self, tag: TagDetection, spot: tuple[float, float],
+                            near: list[TubeDetection]) -> set[str]:
+        # Right after a release the tube stands too near for its foot to be in view;
+        # a standing blob under a near tag is then taken as standing in front of it.
+        if math.hypot(*spot) > self.config.near_tag_distance:
+            return set()
+        return {tube.colour for tube in near if abs(tube.bearing_rad - tag.bearing_rad) <= self.config.near_tag_bearing}
+
+    def _remember(self, landmark: Landmark, robot_frame: tuple[float, float], pose: Pose2D | None,
+                  stamp: float) -> None:
+        if pose is None:
+            return
+        self.landmarks[landmark] = Seen(*pose.to_odometry(robot_frame), stamp)
+
+    @staticmethod
+    def _count(streaks: dict, opposite: dict, record: dict, key: tuple[str, int], needed: int, stamp: float) -> None:
+        streaks[key] = streaks.get(key, 0) + 1
+        opposite[key] = 0
+        if streaks[key] >= needed:
+            record[key] = stamp
+
+
+@dataclass(frozen=True)
+class Observation:
+    """The belief corrected by the sightings, and what changed, in words."""
+
+    state: MissionState
+    changes: tuple[str, ...]
+
+
+def observed_state(state: MissionState, sightings: WorldSightings, now: float) -> Observation:
+    """Corrects the believed positions with what the camera saw since each belief was formed.
+
+    A tube believed at a tag whose box was then seen without it is back to 0 (moved or
+    dropped); a tube believed elsewhere but seen standing at a free tag is put there;
+    a placement seen is marked verified. A tube being carried is left alone.
+
+    Args:
+        state: the belief.
+        sightings: the camera's memory.
+        now: the clock time, stamped on the positions that change.
+
+    Returns:
+        The corrected state and one sentence per change.
+    """
+    corrected = state
+    changes = []
+    for colour in COLOURS:
+        if colour == state.carrying:
+            continue
+        tag = corrected.position_of(colour)
+        since = state.changed_since(colour)
+        if tag and sightings.gone_from(colour, tag, since):
+            corrected = corrected.with_position(colour, 0, now)
+            changes.append(f"{colour} is no longer at tag {tag}")
+        elif tag and sightings.seen_at(colour, tag, since) and colour not in corrected.verified:
+            corrected = _verified(corrected, colour)
+        elif not tag:
+            for candidate in (1, 2, 3):
+                if candidate not in corrected.positions and sightings.seen_at(colour, candidate, since):
+                    corrected = _verified(corrected.with_position(colour, candidate, now), colour)
+                    changes.append(f"{colour} is already at tag {candidate}")
+                    break
+    return Observation(corrected, tuple(changes))
+
+
+def _verified(state: MissionState, colour: str) -> MissionState:
+    return replace(state, verified=state.verified | {colour})

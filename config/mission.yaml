@@ -1,0 +1,226 @@
+# Behaviour-tree mission parameters (bt_executor.behaviours, bt_executor.trees).
+# Distances in metres, angles in radians, speeds in m/s and rad/s, times in seconds
+# of the robot's clock (sim time in the simulator). Arm poses and limits live in
+# arm.yaml, base limits in base.yaml, colours and tag size in perception.yaml.
+
+# The tree is ticked at this rate; base commands go out on every tick because the
+# Create 3 stops without fresh commands (its timeout is 0.5 s).
+tick_rate_hz: 20.0
+
+sensors:
+  # A sensor is stale when its newest record is older than this. Moving on a stale
+  # camera, scan or odometry, or with stale joint states, trips the safety guard.
+  camera_stale_s: 1.0
+  scan_stale_s: 0.6
+  odometry_stale_s: 0.5
+  joint_states_stale_s: 0.5
+  # A sensor silent for this long (or never heard from) ends the mission.
+  lost_after_s: 10.0
+  # Odometry kept to look up where the robot was when a frame or scan was taken,
+  # so lagging camera frames do not make the robot turn past its target.
+  odometry_history_s: 3.0
+
+tubes:
+  # Tube detections are trusted from this many pixels of blob up.
+  min_area_px: 40.0
+  # A standing tube (25 cm tall, 4.5 cm across) is a tall blob; a fallen one is not.
+  standing_min_aspect: 2.0
+  # Seen lying in this many frames since last seen standing, a tube counts as fallen
+  # over (it cannot be grasped, so its action is given up on and the rest goes on).
+  fallen_frames: 5
+  # Placement is judged from the camera: a standing tube of the colour whose foot
+  # lies within this distance of the tag's spot on the floor is "at the tag".
+  at_tag_radius: 0.35
+  # A tag's placement box is judged only when the tag is seen this near, this far
+  # and this close to the image centre (so the box is in view), over this many
+  # frames in a row: present after present_frames, gone after absent_frames.
+  at_tag_view_min: 0.6
+  at_tag_view_max: 1.8
+  at_tag_view_bearing: 0.3
+  present_frames: 2
+  absent_frames: 5
+  # Nearer than near_tag_distance (from the robot centre), a standing blob too near
+  # for its foot to show, within near_tag_bearing of the tag's bearing, stands at it.
+  near_tag_distance: 1.0
+  near_tag_bearing: 0.15
+  # The camera's height above the floor, for the distance to a tube's foot.
+  camera_height: 0.25
+  # The camera sits this far ahead of the robot centre (the lidar's origin).
+  camera_forward_offset: 0.10
+
+motion_control:
+  # Turning: done within turn_tolerance of the goal; the turn rate is heading_gain
+  # times the angle to go, at least min_turn_speed, at most the step's turn speed.
+  turn_tolerance: 0.05
+  heading_gain: 1.5
+  min_turn_speed: 0.25
+  # Driving a distance: done within drive_tolerance; the speed is distance_gain
+  # times the distance to go, at least min_drive_speed, at most the step's speed.
+  drive_tolerance: 0.01
+  distance_gain: 2.0
+  min_drive_speed: 0.04
+  # A heading error above this is turned away on the spot before driving on.
+  turn_first_above: 0.3
+
+search:
+  turn_speed: 0.9
+  # A look-around gives up after turning this far (a full turn and a little).
+  turn_angle: 6.6
+  # Consecutive frames with the target in view before it counts as found; while it
+  # is glimpsed the turn slows to this fraction of the turn speed.
+  confirm_frames: 2
+  glimpse_turn_fraction: 0.4
+  # Moving to a new vantage point: drive this far along the most open direction.
+  vantage_distance: 0.6
+  vantage_speed: 0.25
+  # Free range needed beyond the vantage move, and the window it is measured in.
+  vantage_clearance: 0.35
+  vantage_window: 0.35
+  vantage_turn_tolerance: 0.08
+  # Directions examined for it; ranges beyond vantage_open_range count as equally
+  # open; points within vantage_visited_radius of an earlier one are avoided; a
+  # move shorter than vantage_min_move does not change the view.
+  vantage_candidates: 16
+  vantage_open_range: 2.0
+  vantage_visited_radius: 0.4
+  vantage_min_move: 0.15
+
+approach_tube:
+  # Lidar range to the tube's surface to stop at. On its way to pre-grasp the
+  # gripper comes down past the tube's top 0.326 m ahead of the robot centre, and it
+  # grasps 0.339 m ahead; both must be within 18 mm of the tube's axis, so the axis
+  # is aimed at about 0.33 m (surface 0.3075 m). The lidar's near-range reading runs
+  # about 4 mm short, and the approach stops as soon as it is within tolerance.
+  stop_range: 0.303
+  range_tolerance: 0.004
+  # Speed ramps down to final_speed over the last slowdown_distance, so the
+  # lidar's rate does not make the robot overshoot the stop.
+  slowdown_distance: 0.5
+  cruise_speed: 0.25
+  final_speed: 0.03
+  bearing_gain: 1.6
+  # Centred enough to grasp: the gripper's envelope is +-18 mm at 0.34 m.
+  bearing_tolerance: 0.02
+  # Forward motion only while the target is within this bearing.
+  forward_bearing_limit: 0.20
+  lidar_window: 0.04
+  lost_after_s: 2.0
+
+approach_tag:
+  stop_range: 0.46
+  range_tolerance: 0.01
+  slowdown_distance: 0.5
+  cruise_speed: 0.25
+  final_speed: 0.05
+  bearing_gain: 1.6
+  bearing_tolerance: 0.04
+  forward_bearing_limit: 0.25
+  lidar_window: 0.05
+  lost_after_s: 2.0
+
+line_up:
+  # Before approaching a tag the robot lines up in front of its board: the board's
+  # face is fitted to the lidar points within fit_radius of the tag's spot, and when
+  # the robot sees it more than max_off_normal off its normal it first drives to the
+  # point standoff in front of the board, then turns to face the tag.
+  standoff: 0.75
+  max_off_normal: 0.4
+  fit_radius: 0.25
+  min_points: 5
+  speed: 0.25
+  goal_tolerance: 0.05
+  facing_tolerance: 0.08
+
+avoidance:
+  # An approach checks the lidar for something between the robot and its target (a
+  # corridor as wide as the body, with a margin) and steers past it on the side
+  # nearer the target, keeping this lateral clearance, by at most max_detour off
+  # the target's bearing so the camera keeps it in view.
+  corridor_half_width: 0.22
+  # Readings nearer than min_reading_ahead ahead of the centre are the robot's own;
+  # a reading with no neighbouring beam within spike_gap of its range is a lidar
+  # spike, not a surface (real things return several neighbouring beams).
+  min_reading_ahead: 0.12
+  spike_gap: 0.05
+  pass_clearance: 0.25
+  max_detour: 0.5
+  # Obstacles nearer the target than this belong to it (a board, the tube itself).
+  target_margin: 0.15
+  # Passing speed; an obstacle nearer than min_pass_distance is backed away from first.
+  pass_speed: 0.12
+  min_pass_distance: 0.35
+  # A detour ends once the corridor, narrowed by exit_narrowing, stayed clear this long.
+  exit_narrowing: 0.04
+  clear_for_s: 1.0
+  # An approach whose distance to go did not shrink by progress_min within
+  # progress_window_s fails, so a recovery can try from elsewhere.
+  progress_min: 0.05
+  progress_window_s: 10.0
+  # Commanded forward this long without moving this far: blocked.
+  stuck_after_s: 2.0
+  stuck_distance: 0.02
+
+arm:
+  # The named pose (arm.yaml) a tube is carried in between grasp and place.
+  carry_pose: stow
+  # A pose is reached when every joint is within this of its target.
+  joint_tolerance: 0.03
+  # An arm motion gets ruckig's duration plus this before it counts as failed.
+  timeout_margin_s: 2.0
+
+gripper:
+  position_tolerance: 0.002
+  timeout_margin_s: 1.0
+  # Between two joint-state readings the gripper moving less than this has stopped.
+  still_change: 0.0002
+  # Holding a tube: the closed gripper stalls on it (about 0.004 m) instead of
+  # reaching its closed position (-0.01 m).
+  holding_min_opening: -0.003
+  # The camera sees the lifted tube as a large blob of its colour near the centre,
+  # reaching above the horizon: a tube standing on the floor is as tall as the
+  # camera is high, so its top is at the horizon, while a lifted one rises above it.
+  held_min_area_px: 1500.0
+  held_max_bearing: 0.25
+  held_min_rise_px: 15.0
+  # Frames to wait for that view after the lift, seconds.
+  held_check_s: 1.0
+
+place:
+  back_away_distance: 0.30
+  back_away_speed: 0.15
+  # After backing away the tag must be in view within this turn either side, swept
+  # at this fraction of the search turn speed.
+  verify_turn_angle: 1.0
+  verify_turn_fraction: 0.5
+  # Looking for the tube at the tag gives up after this long.
+  verify_s: 8.0
+
+recovery:
+  back_up_distance: 0.25
+  back_up_speed: 0.15
+  turn_angle: 1.57
+  # Range behind the robot needed to back up.
+  rear_clearance: 0.35
+  # An action whose placement keeps failing to stick is started at most this often.
+  max_action_starts: 3
+
+safety:
+  # Moving with something nearer than this (from the robot centre; the body's radius
+  # is 0.17 m) within the window around the direction of travel trips the guard.
+  obstacle_range: 0.22
+  obstacle_window: 0.6
+  # Commands slower than these do not count as travel.
+  moving_speed: 0.005
+  turning_speed: 0.05
+  # After a trip the robot stays stopped at least this long.
+  hold_s: 0.5
+
+timeouts:
+  # Per step (each one also bounded by its own logic), per action, per mission.
+  look_around_s: 15.0
+  approach_s: 45.0
+  vantage_s: 15.0
+  grasp_s: 30.0
+  place_s: 30.0
+  action_s: 400.0
+  mission_s: 1500.0

@@ -1,0 +1,88 @@
+"""ApproachTarget: visual servoing on the bearing, stopping at the lidar range with the
+target centred; fails with the reason when the target stays out of view."""
+import math
+
+import pytest
+
+from bt_executor.behaviours.approach_target import ApproachTarget
+from bt_executor.behaviours.detections import TagTarget, TubeTarget
+from scripted_robot import TUBE_RADIUS, Scene, SceneTag, SceneTube
+from tick_harness import Harness, Status
+
+
+def _tube_approach(parameters, scene):
+    return Harness(ApproachTarget(name="Approach pink", parameters=parameters, target=TubeTarget("pink"),
+                                  approach=parameters.mission.approach_tube), parameters, scene)
+
+
+def test_stops_at_the_stop_range_with_the_tube_centred(parameters):
+    scene = Scene(tubes=[SceneTube("pink", 1.2, 0.25)])
+    harness = _tube_approach(parameters, scene)
+
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.SUCCESS
+    x, y = harness.robot.robot_frame(1.2, 0.25)
+    approach = parameters.mission.approach_tube
+    assert math.hypot(x, y) - TUBE_RADIUS == pytest.approx(approach.stop_range, abs=approach.range_tolerance + 0.002)
+    assert abs(math.atan2(y, x)) <= approach.bearing_tolerance + 0.005
+    assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
+def test_never_drives_faster_than_the_cruise_speed_and_slows_near_the_stop(parameters):
+    scene = Scene(tubes=[SceneTube("pink", 1.5, 0.0)])
+    harness = _tube_approach(parameters, scene)
+
+    harness.tick_until(lambda: False)
+
+    approach = parameters.mission.approach_tube
+    speeds = [linear for _t, linear, _a in harness.robot.velocity_commands]
+    assert max(speeds) <= approach.cruise_speed + 1e-9
+    last_moving = [speed for speed in speeds if speed != 0.0][-1]
+    assert 0.0 < last_moving <= approach.final_speed + 0.02
+
+
+def test_backs_up_when_too_close(parameters):
+    approach = parameters.mission.approach_tube
+    scene = Scene(tubes=[SceneTube("pink", approach.stop_range + TUBE_RADIUS - 0.04, 0.0)])
+    harness = _tube_approach(parameters, scene)
+
+    harness.tick()
+    harness.tick()
+
+    assert harness.robot.last_velocity()[0] < 0.0
+
+
+def test_fails_when_the_tube_is_not_in_view(parameters):
+    harness = _tube_approach(parameters, Scene(tubes=[SceneTube("pink", -1.0, 0.0)]))
+
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.FAILURE
+    assert harness.last_failure == "Approach pink: the pink tube is not in view"
+    assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
+def test_fails_when_sight_is_lost_for_too_long(parameters):
+    harness = _tube_approach(parameters, Scene(tubes=[SceneTube("pink", 1.5, 0.0)]))
+    harness.tick(5)
+    harness.eyes.blind = True
+
+    ticks = harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.FAILURE
+    assert harness.last_failure.startswith("Approach pink: lost sight of the pink tube for 2.")
+    assert ticks == pytest.approx(parameters.mission.approach_tube.lost_after_s / 0.05, abs=2)
+
+
+def test_marks_its_commands_as_a_deliberate_close_approach(parameters):
+    harness = Harness(ApproachTarget(name="Approach tag 2", parameters=parameters, target=TagTarget(2),
+                                     approach=parameters.mission.approach_tag), parameters,
+                      Scene(tags=[SceneTag(2, 1.0, 0.1)]))
+
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert harness.blackboard.get("/command/base").close_approach
+    x, y = harness.robot.robot_frame(1.0, 0.1)
+    assert math.hypot(x, y) == pytest.approx(parameters.mission.approach_tag.stop_range, abs=0.015)

@@ -1,0 +1,123 @@
+"""VerifyGrasp, StillHolding and ReleaseTube: a grasp judged by gripper and camera, a
+slip noticed in transport, a release recorded in the mission state."""
+from dataclasses import replace
+
+import pytest
+
+from bt_executor.behaviours.grasp_checks import IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp
+from bt_executor.behaviours.mission_state import MissionState
+from bt_executor.robot.types import GRIPPER_JOINT
+from scripted_robot import GRIPPER_AHEAD, Scene, SceneTube
+from tick_harness import Harness, Status
+
+
+def _holding(parameters, colour="pink"):
+    scene = Scene(tubes=[SceneTube(colour, GRIPPER_AHEAD, 0.0)])
+    harness = Harness(VerifyGrasp(name="Check pink held", parameters=parameters, colour="pink"), parameters, scene)
+    harness.robot.holding = colour
+    harness.robot.joints[GRIPPER_JOINT] = 0.004
+    harness.robot.joints["joint1"] = 0.0
+    return harness
+
+
+def test_a_stalled_gripper_with_the_lifted_tube_in_view_holds_it(parameters):
+    harness = _holding(parameters)
+
+    assert harness.tick() == Status.SUCCESS
+    assert harness.state.gripped == "pink" and harness.state.carrying is None
+
+
+def test_a_gripper_closed_past_the_tube_is_empty(parameters):
+    harness = _holding(parameters)
+    harness.robot.joints[GRIPPER_JOINT] = -0.01
+
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == "Check pink held: the gripper closed empty (opening -0.0100 m)"
+    assert harness.state.gripped is None
+
+
+def test_a_tube_still_standing_on_the_floor_is_not_held(parameters):
+    # The fingers stalled, but the camera sees the tube's top at the horizon: not lifted.
+    harness = _holding(parameters)
+    harness.robot.holding = None
+
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.FAILURE
+    assert harness.last_failure == "Check pink held: the pink tube is not seen in the gripper"
+
+
+def test_a_verified_grip_is_remembered_while_the_gripper_still_stalls(parameters):
+    harness = Harness(IsGripping(name="Gripping pink?", parameters=parameters, colour="pink"), parameters,
+                      state=MissionState(gripped="pink"))
+    harness.robot.joints[GRIPPER_JOINT] = 0.004
+    assert harness.tick() == Status.SUCCESS
+
+    harness.robot.joints[GRIPPER_JOINT] = -0.01
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure is None
+
+
+def test_in_the_carry_pose_a_gripped_tube_becomes_carried_unless_it_slipped(parameters):
+    harness = Harness(RecordCarrying(name="Carry pink", parameters=parameters, colour="pink"), parameters,
+                      state=MissionState(gripped="pink"))
+    harness.robot.joints[GRIPPER_JOINT] = 0.004
+    assert harness.tick() == Status.SUCCESS
+    assert (harness.state.gripped, harness.state.carrying) == (None, "pink")
+
+    harness.state = MissionState(gripped="pink")
+    harness.robot.joints[GRIPPER_JOINT] = -0.01
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == "Carry pink: the pink tube slipped from the gripper"
+    assert (harness.state.gripped, harness.state.carrying) == (None, None)
+
+
+def test_a_slip_in_transport_fails_the_watch_and_drops_the_tube_from_the_state(parameters):
+    harness = Harness(StillHolding(name="Still holding pink?", parameters=parameters, colour="pink"), parameters,
+                      state=MissionState(carrying="pink"))
+    harness.robot.joints[GRIPPER_JOINT] = 0.004
+    assert harness.tick() == Status.SUCCESS
+
+    harness.robot.joints[GRIPPER_JOINT] = -0.01
+
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == "Still holding pink?: the pink tube slipped from the gripper"
+    assert harness.state.carrying is None
+
+
+def test_watching_is_moot_when_not_carrying_that_tube(parameters):
+    harness = Harness(StillHolding(name="Still holding pink?", parameters=parameters, colour="pink"), parameters,
+                      state=MissionState(carrying=None))
+    harness.robot.joints[GRIPPER_JOINT] = -0.01
+
+    assert harness.tick() == Status.SUCCESS
+
+
+def test_a_release_records_the_tube_at_the_tag_unverified_then_opens(parameters):
+    state = replace(MissionState(carrying="pink", verified=frozenset({"pink"})))
+    harness = Harness(ReleaseTube(name="Release pink", parameters=parameters, colour="pink", tag=3), parameters,
+                      state=state)
+    harness.robot.joints[GRIPPER_JOINT] = 0.004
+
+    assert harness.tick() == Status.RUNNING
+    assert harness.state.carrying is None
+    assert harness.state.position_of("pink") == 3
+    assert "pink" not in harness.state.verified
+    assert harness.state.changed_since("pink") == pytest.approx(harness.clock())
+    assert harness.robot.gripper_goals[-1][1] == parameters.arm.gripper.open
+    harness.tick_until(lambda: False)
+    assert harness.subject.status == Status.SUCCESS
+
+
+def test_a_tube_seen_lying_in_enough_frames_is_fallen_and_cannot_be_fetched(parameters):
+    scene = Scene(tubes=[SceneTube("pink", 1.0, 0.0, standing=False)])
+    harness = Harness(IsNotFallen(name="Not fallen?", parameters=parameters, colour="pink"), parameters, scene)
+    frame_ticks = 2  # FakeEyes takes a frame every 1/15 s, the tree ticks every 1/20 s
+
+    statuses = [harness.tick() for _ in range(parameters.mission.tubes.fallen_frames * frame_ticks)]
+
+    assert statuses[0] == Status.SUCCESS and statuses[-1] == Status.FAILURE
+    assert harness.last_failure == "Not fallen?: the pink tube lies fallen over on the floor; it cannot be grasped"
+    scene.tubes[0].standing = True
+    harness.tick(2)
+    assert harness.subject.status == Status.SUCCESS

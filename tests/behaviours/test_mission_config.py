@@ -1,0 +1,56 @@
+"""mission.yaml: the shipped file loads; bad files are refused naming the file and key."""
+import pytest
+
+from bt_executor.behaviours.mission_config import MissionConfigError, load_mission_config
+from bt_executor.paths import config_file
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "mission.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_the_shipped_file_loads():
+    config = load_mission_config()
+    assert config.tick_period == pytest.approx(1.0 / config.tick_rate_hz)
+    assert config.approach_tube.stop_range < config.approach_tag.stop_range
+    assert isinstance(config.search.confirm_frames, int)
+
+
+def test_a_missing_file_is_named(tmp_path):
+    with pytest.raises(MissionConfigError, match="nope.yaml: cannot read"):
+        load_mission_config(tmp_path / "nope.yaml")
+
+
+def test_a_missing_key_is_named(tmp_path):
+    text = config_file("mission.yaml").read_text().replace("  stop_range: 0.46\n", "")
+    with pytest.raises(MissionConfigError, match=r"mission.yaml: missing key approach_tag.stop_range"):
+        load_mission_config(_write(tmp_path, text))
+
+
+def test_an_unknown_key_is_named(tmp_path):
+    text = config_file("mission.yaml").read_text() + "\nspeed_of_light: 3.0e8\n"
+    with pytest.raises(MissionConfigError, match="unknown key speed_of_light"):
+        load_mission_config(_write(tmp_path, text))
+
+
+@pytest.mark.parametrize("value, problem", [("-1.0", "must be positive"), ("fast", "must be a number"),
+                                            ("2.5", "must be a whole number")])
+def test_a_bad_value_is_named(tmp_path, value, problem):
+    text = config_file("mission.yaml").read_text().replace("  confirm_frames: 2\n", f"  confirm_frames: {value}\n")
+    with pytest.raises(MissionConfigError, match=f"search.confirm_frames {problem}"):
+        load_mission_config(_write(tmp_path, text))
+
+
+def test_invalid_yaml_is_reported(tmp_path):
+    with pytest.raises(MissionConfigError, match="not valid YAML"):
+        load_mission_config(_write(tmp_path, "tick_rate_hz: [1, 2\n"))
+
+
+def test_a_carry_pose_the_arm_does_not_know_is_refused(tmp_path):
+    from bt_executor.behaviours.parameters import load_parameters
+
+    text = config_file("mission.yaml").read_text().replace("  carry_pose: stow\n", "  carry_pose: juggle\n")
+    with pytest.raises(MissionConfigError, match="arm.carry_pose 'juggle' is not a pose of the arm config"):
+        load_parameters(mission_path=_write(tmp_path, text))

@@ -1,0 +1,126 @@
+"""The mission's bookkeeping: announce once per start, skip what is done, compare what
+the camera saw with the plan and re-plan with the Q-matrix."""
+import pytest
+
+from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.mission_state import MissionState
+from bt_executor.behaviours.mission_steps import (
+    AbandonAction, AnnounceAction, CheckWorldAndReplan, HasTubeFor, IsActionDone, IsMissionComplete, NoSubtreeFor,
+    StartMission, next_action_from,
+)
+from bt_executor.qtable.training import train_offline
+from tick_harness import Harness, Status
+
+
+@pytest.fixture(scope="module")
+def q_matrix():
+    return train_offline().q
+
+
+def test_the_mission_starts_from_the_q_matrix_first_action(parameters, q_matrix):
+    harness = Harness(StartMission(name="Start", q_matrix=q_matrix), parameters)
+
+    assert harness.tick() == Status.SUCCESS
+    assert harness.state == MissionState(next_action=("pink", 3))
+    assert harness.recoveries == ()
+
+
+def test_an_action_is_announced_once_per_start_and_refused_after_too_many(parameters):
+    harness = Harness(AnnounceAction(name="Announce", action=("pink", 3), max_starts=2), parameters)
+
+    harness.tick(3)
+    assert harness.robot.announced == [("pink", 3)]
+    assert harness.state.active_action == ("pink", 3)
+
+    harness.state = MissionState(starts=((("pink", 3), 2),))
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == "Announce: pink to tag 3 was started 2 times without success"
+    assert harness.robot.announced == [("pink", 3)]
+
+
+@pytest.mark.parametrize("state, done, has_tube", [
+    (MissionState(), False, False),
+    (MissionState(carrying="pink"), False, True),
+    (MissionState(positions=(3, 0, 0)), False, True),
+    (MissionState(positions=(3, 0, 0), verified=frozenset({"pink"})), True, True),
+])
+def test_conditions_read_the_mission_state(parameters, state, done, has_tube):
+    for condition, expected in ((IsActionDone(name="Done?", action=("pink", 3)), done),
+                                (HasTubeFor(name="Has?", action=("pink", 3)), has_tube)):
+        harness = Harness(condition, parameters, state=state)
+        assert harness.tick() == (Status.SUCCESS if expected else Status.FAILURE)
+        assert harness.last_failure is None
+
+
+def test_the_mission_is_complete_only_when_every_placement_was_seen(parameters):
+    placed = MissionState(positions=(3, 1, 2), verified=frozenset({"pink", "green"}))
+    harness = Harness(IsMissionComplete(name="Complete?"), parameters, state=placed)
+    assert harness.tick() == Status.FAILURE
+
+    harness.state = MissionState(positions=(3, 1, 2), verified=frozenset({"pink", "green", "blue"}))
+    assert harness.tick() == Status.SUCCESS
+
+
+def test_a_placement_not_seen_is_undone_and_re_planned(parameters, q_matrix):
+    harness = Harness(CheckWorldAndReplan(name="Compare", q_matrix=q_matrix, finished_action=("pink", 3)),
+                      parameters, state=MissionState(positions=(3, 0, 0), active_action=("pink", 3)))
+
+    assert harness.tick() == Status.SUCCESS
+
+    assert harness.state.positions == (0, 0, 0)
+    assert harness.state.next_action == ("pink", 3)
+    assert harness.state.active_action is None
+    assert harness.state.replans == 1
+    (record,) = harness.recoveries
+    assert record.kind == "re-plan" and record.cause == "pink is not seen standing at tag 3 after its release"
+
+
+def test_a_verified_placement_moves_the_plan_on(parameters, q_matrix):
+    harness = Harness(CheckWorldAndReplan(name="Compare", q_matrix=q_matrix, finished_action=("pink", 3)),
+                      parameters, state=MissionState(positions=(3, 0, 0), verified=frozenset({"pink"})))
+
+    harness.tick()
+
+    assert harness.state.next_action == ("green", 1)
+    assert harness.recoveries == ()
+
+
+def test_an_action_outside_the_tree_gives_up_with_the_reason(parameters):
+    harness = Harness(NoSubtreeFor(name="No subtree", actions=(("pink", 3),)), parameters,
+                      state=MissionState(positions=(0, 2, 0), next_action=("pink", 1)))
+
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == ("No subtree: the Q-matrix picks pink to tag 1 from (0, 2, 0), "
+                                    "which the mission tree has no subtree for")
+    harness.state = MissionState(next_action=("pink", 3))
+    harness.blackboard.set(keys.LAST_FAILURE, "earlier reason")
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == "earlier reason"
+
+
+def test_the_next_action_leaves_out_tubes_given_up_on(q_matrix):
+    assert next_action_from(q_matrix, (0, 0, 0)) == ("pink", 3)
+    assert next_action_from(q_matrix, (0, 0, 0), frozenset({"pink"})) == ("green", 1)
+    assert next_action_from(q_matrix, (0, 1, 2), frozenset({"pink"})) is None
+
+
+def test_giving_up_on_an_action_records_why_and_goes_on_with_the_rest(parameters, q_matrix):
+    harness = Harness(AbandonAction(name="Give up", q_matrix=q_matrix, action=("pink", 3)), parameters,
+                      state=MissionState(next_action=("pink", 3), active_action=("pink", 3)))
+    harness.blackboard.set(keys.LAST_FAILURE, "Fetch the pink tube: gave up after 4 attempts (it fell over)")
+
+    assert harness.tick() == Status.SUCCESS
+
+    assert harness.state.abandoned == ((("pink", 3), "Fetch the pink tube: gave up after 4 attempts (it fell over)"),)
+    assert harness.state.next_action == ("green", 1) and harness.state.active_action is None
+    (record,) = harness.recoveries
+    assert (record.kind, record.step) == ("give up", "pink to tag 3")
+
+
+def test_when_only_abandoned_actions_are_left_the_mission_fails_saying_which(parameters):
+    state = MissionState(positions=(0, 1, 2), verified=frozenset({"green", "blue"}), next_action=None,
+                         abandoned=((("pink", 3), "it fell over"),))
+    harness = Harness(NoSubtreeFor(name="No subtree", actions=(("pink", 3),)), parameters, state=state)
+
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == "No subtree: placed what could be placed, but gave up on pink to tag 3 (it fell over)"

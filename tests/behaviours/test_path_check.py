@@ -1,0 +1,74 @@
+"""The lidar's view of the path: obstacles in the corridor ahead, the way past them,
+and a board's face."""
+import math
+
+import numpy as np
+import pytest
+
+from bt_executor.behaviours.path_check import (
+    corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
+)
+from bt_executor.robot.types import LaserScan
+
+FRONT = -math.pi / 2
+
+
+def _scan(range_at):
+    increment = 2 * math.pi / 360
+    angles = -3.1241390705108643 + increment * np.arange(360)
+    return LaserScan(0.0, -3.1241390705108643, increment, 0.15, 12.0,
+                     np.array([range_at(math.atan2(math.sin(a - FRONT), math.cos(a - FRONT))) for a in angles]))
+
+
+def _tube_at(x, y, radius=0.0225, beyond=3.0):
+    def range_at(bearing):
+        along = x * math.cos(bearing) + y * math.sin(bearing)
+        across = -x * math.sin(bearing) + y * math.cos(bearing)
+        return along - math.sqrt(radius ** 2 - across ** 2) if along > 0 and abs(across) < radius else beyond
+    return range_at
+
+
+@pytest.fixture
+def avoidance(parameters):
+    return parameters.mission.avoidance
+
+
+def test_a_tube_just_right_of_the_path_is_in_the_corridor_and_passed_on_its_left(avoidance):
+    obstacle = corridor_obstacle(_scan(_tube_at(0.6, -0.1)), FRONT, 1.0, avoidance)
+
+    assert obstacle.ahead == pytest.approx(0.58, abs=0.02)
+    assert obstacle.right < obstacle.left < 0.0
+    side = pass_side(obstacle, target_bearing=0.0, clearance=0.25)
+    assert side == 1.0
+    heading = detour_bearing(obstacle, side, 0.0, 0.25, max_detour=0.5)
+    assert 0.0 < heading <= 0.5
+
+
+def test_nothing_beyond_the_target_or_outside_the_corridor_counts(avoidance):
+    assert corridor_obstacle(_scan(_tube_at(0.6, -0.4)), FRONT, 1.0, avoidance) is None
+    assert corridor_obstacle(_scan(_tube_at(1.4, 0.0)), FRONT, 1.0, avoidance) is None
+
+
+def test_the_detour_is_capped_so_the_target_stays_in_view(avoidance):
+    obstacle = corridor_obstacle(_scan(_tube_at(0.3, 0.0)), FRONT, 1.0, avoidance)
+
+    assert detour_bearing(obstacle, -1.0, 0.1, 0.25, max_detour=0.5) == pytest.approx(-0.4)
+
+
+def test_a_wall_s_normal_points_back_at_the_robot():
+    # A wall along x = 1, seen from the origin: its normal is -x.
+    scan = _scan(lambda bearing: 1.0 / math.cos(bearing) if abs(bearing) < 1.2 else 5.0)
+    normal = surface_normal(scan_points(scan, FRONT, 0.05), (1.0, 0.3), radius=0.25, min_points=5)
+    assert normal == pytest.approx((-1.0, 0.0), abs=0.02)
+    assert surface_normal(scan_points(scan, FRONT, 0.05), (3.0, 3.0), radius=0.25, min_points=5) is None
+
+
+def test_a_lone_lidar_spike_is_not_an_obstacle(avoidance):
+    spike_bearing = 0.02
+
+    def spiky(bearing):
+        return 0.4 if abs(bearing - spike_bearing) < 0.008 else 3.0
+
+    scan = _scan(spiky)
+    assert sum(r < 1.0 for r in scan.ranges) == 1
+    assert corridor_obstacle(scan, FRONT, 1.0, avoidance) is None

@@ -1,0 +1,40 @@
+"""MoveToVantagePoint: turns to the most open direction not leading back to an earlier
+vantage point, drives there, and fails when boxed in."""
+import math
+
+import pytest
+
+from bt_executor.behaviours.vantage_point import MoveToVantagePoint
+from tick_harness import Harness, Status
+
+
+def test_drives_the_vantage_distance_towards_open_space(parameters):
+    harness = Harness(MoveToVantagePoint(name="Vantage", parameters=parameters), parameters)
+    harness.robot.scene.wall_range = 0.45
+    harness.robot.range_overrides[-math.pi / 2] = 3.0
+
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert harness.robot.pose.y == pytest.approx(-parameters.mission.search.vantage_distance, abs=0.03)
+    assert abs(harness.robot.pose.x) < 0.05
+
+
+def test_the_next_vantage_point_is_not_the_last_one(parameters):
+    behaviour = MoveToVantagePoint(name="Vantage", parameters=parameters)
+    harness = Harness(behaviour, parameters)
+    harness.tick_until(lambda: False)
+    first = (harness.robot.pose.x, harness.robot.pose.y)
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert math.hypot(harness.robot.pose.x, harness.robot.pose.y) > 0.3
+    assert math.hypot(harness.robot.pose.x - first[0], harness.robot.pose.y - first[1]) > 0.3
+
+
+def test_fails_when_boxed_in(parameters):
+    harness = Harness(MoveToVantagePoint(name="Vantage", parameters=parameters), parameters)
+    harness.robot.scene.wall_range = 0.4
+
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == "Vantage: no open direction to move to"

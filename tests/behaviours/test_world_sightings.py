@@ -1,0 +1,86 @@
+"""The camera's memory: tubes standing at tags, tags seen without their tube, and the
+belief corrected from it."""
+from bt_executor.behaviours.detections import FrameDetections
+from bt_executor.behaviours.mission_state import MissionState
+from bt_executor.behaviours.pose_history import Pose2D
+from bt_executor.behaviours.world_sightings import WorldSightings, observed_state
+from scripted_robot import CAMERA_MATRIX, tag_detection, tube_detection
+
+
+def _frame(stamp, tubes=(), tags=()):
+    return FrameDetections(stamp=stamp, tubes=tuple(t for t in tubes if t), tags=tuple(tags),
+                           camera_matrix=CAMERA_MATRIX, image_height=250, pose=Pose2D(0.0, 0.0, 0.0))
+
+
+def _look(sightings, frames, start, tubes=(), tags=()):
+    for index in range(frames):
+        sightings.update(_frame(start + 0.1 * index, tubes, tags))
+
+
+def test_a_tube_standing_in_front_of_a_tag_is_seen_at_it_after_a_few_frames(parameters):
+    sightings = WorldSightings(parameters.mission.tubes)
+    tag = tag_detection(3, 1.2, 0.0)
+    tube = tube_detection("pink", 1.05, 0.05)
+
+    _look(sightings, 1, 1.0, [tube], [tag])
+    assert not sightings.seen_at("pink", 3, since=0.0)
+    _look(sightings, 1, 1.1, [tube], [tag])
+
+    assert sightings.seen_at("pink", 3, since=0.0)
+    assert not sightings.seen_at("pink", 3, since=1.2)
+    assert not sightings.seen_at("green", 3, since=0.0)
+
+
+def test_a_tag_seen_clearly_without_the_tube_counts_as_gone_only_after_enough_frames(parameters):
+    config = parameters.mission.tubes
+    sightings = WorldSightings(config)
+    tag = tag_detection(3, 1.2, 0.0)
+    _look(sightings, 2, 1.0, [tube_detection("pink", 1.05, 0.0)], [tag])
+
+    _look(sightings, config.absent_frames - 1, 2.0, [], [tag])
+    assert not sightings.gone_from("pink", 3, since=0.0)
+    _look(sightings, 1, 3.0, [], [tag])
+
+    assert sightings.gone_from("pink", 3, since=0.0)
+    assert not sightings.seen_at("pink", 3, since=0.0)
+
+
+def test_a_tag_too_far_off_centre_says_nothing_about_absence(parameters):
+    sightings = WorldSightings(parameters.mission.tubes)
+
+    _look(sightings, 10, 1.0, [], [tag_detection(3, 1.2, 0.5)])
+
+    assert not sightings.gone_from("pink", 3, since=0.0)
+
+
+def test_the_belief_is_corrected_from_what_was_seen(parameters):
+    config = parameters.mission.tubes
+    sightings = WorldSightings(config)
+    state = MissionState(positions=(3, 0, 0), verified=frozenset({"pink"}), changed_at=(0.5, 0.0, 0.0))
+    # Tag 3 seen without pink (it was moved), green seen standing at tag 1.
+    _look(sightings, config.absent_frames, 1.0, [], [tag_detection(3, 1.2, 0.0)])
+    _look(sightings, 2, 2.0, [tube_detection("green", 1.0, 0.0)], [tag_detection(1, 1.15, 0.0)])
+
+    observation = observed_state(state, sightings, now=3.0)
+
+    assert observation.state.positions == (0, 1, 0)
+    assert observation.state.verified == frozenset({"green"})
+    assert observation.changes == ("pink is no longer at tag 3", "green is already at tag 1")
+
+
+def test_sightings_older_than_the_belief_do_not_undo_it(parameters):
+    config = parameters.mission.tubes
+    sightings = WorldSightings(config)
+    _look(sightings, config.absent_frames, 1.0, [], [tag_detection(3, 1.2, 0.0)])
+    state = MissionState(positions=(3, 0, 0), changed_at=(5.0, 0.0, 0.0))
+
+    assert observed_state(state, sightings, now=6.0).changes == ()
+
+
+def test_a_lying_tube_is_remembered(parameters):
+    sightings = WorldSightings(parameters.mission.tubes)
+
+    sightings.update(_frame(1.0, [tube_detection("blue", 1.0, 0.0, standing=False)]))
+
+    assert sightings.lying == {"blue": 1.0}
+    assert ("tube", "blue") not in sightings.landmarks

@@ -1,0 +1,240 @@
+"""Tick sequences of one action's subtrees against the scripted robot: the status of
+each step on the success path, on the retry and recovery paths, and on timeouts.
+
+Each trace lists the steps' statuses after every tick, a run of identical ticks
+kept once, so a row is one change in what the subtree is doing.
+"""
+import py_trees
+import pytest
+
+from bt_executor.behaviours.detections import TubeTarget
+from bt_executor.behaviours.mission_state import MissionState
+from bt_executor.qtable.training import train_offline
+from bt_executor.robot.types import GRIPPER_JOINT
+from bt_executor.trees.action_subtree import (
+    create_action_subtree, create_check_subtree, create_deliver_subtree, create_fetch_subtree,
+    create_find_subtree, create_grasp_subtree,
+)
+from scripted_robot import GRIPPER_AHEAD, Scene, SceneTag, SceneTube
+from tick_harness import Harness
+
+Status = py_trees.common.Status
+R, S, F, I = Status.RUNNING, Status.SUCCESS, Status.FAILURE, Status.INVALID
+
+
+@pytest.fixture(scope="module")
+def q_matrix():
+    return train_offline().q
+
+
+FIND = ("Find the pink tube", "Look around at most 15 s", "Look around for the pink tube",
+        "Move to a new vantage point")
+
+
+def test_find_success_path(parameters):
+    harness = Harness(create_find_subtree(parameters, TubeTarget("pink")), parameters,
+                      Scene(tubes=[SceneTube("pink", 0.0, 1.2)]))
+
+    assert harness.trace(*FIND) == [(R, R, R, I), (S, S, S, I)]
+    assert harness.recoveries == ()
+
+
+def test_find_recovery_path_moves_to_a_new_vantage_point_and_looks_again(parameters):
+    scene = Scene()
+    harness = Harness(create_find_subtree(parameters, TubeTarget("pink")), parameters, scene)
+
+    def tube_appears_once_moved():
+        if harness.status("Move to a new vantage point") == S and not scene.tubes:
+            scene.tubes.append(SceneTube("pink", harness.robot.pose.x + 1.0, harness.robot.pose.y + 1.0))
+
+    assert harness.trace(*FIND, each_tick=tube_appears_once_moved) == [
+        (R, R, R, I), (R, F, F, I), (R, F, F, R), (R, F, F, S), (R, R, R, S), (S, S, S, S)]
+    (record,) = harness.recoveries
+    assert (record.kind, record.step) == ("Move to a new vantage point", "Find the pink tube")
+    assert record.cause == "Look around for the pink tube: the pink tube not seen in a full turn"
+
+
+def test_find_timeout_path_stops_the_look_and_recovers(parameters):
+    harness = Harness(create_find_subtree(parameters, TubeTarget("pink")), parameters, Scene())
+    harness.robot.send_velocity = lambda linear, angular: None  # the base is stuck: the turn never ends
+
+    trace = harness.trace(*FIND, max_ticks=2000)
+
+    assert trace[:3] == [(R, R, R, I), (R, F, I, I), (R, F, I, R)]
+    assert harness.recoveries[0].cause == "Look around at most 15 s: timed out after 15 s"
+    assert harness.recoveries[0].time == pytest.approx(parameters.mission.timeouts.look_around_s + 0.1, abs=0.06)
+    assert trace[-1][0] == F
+    assert harness.last_failure.startswith("Find the pink tube: gave up after 4 attempts")
+
+
+GRASP = ("Grasp the pink tube", "Open the gripper", "Arm to pre-grasp", "Arm down to grasp", "Close the gripper",
+         "Lift", "Check the pink tube is held", "Re-grasp")
+
+
+def _in_front_of_pink(parameters, subtree):
+    return Harness(subtree, parameters, Scene(tubes=[SceneTube("pink", GRIPPER_AHEAD, 0.0)]))
+
+
+def test_grasp_success_path(parameters):
+    harness = _in_front_of_pink(parameters, create_grasp_subtree(parameters, "pink"))
+
+    # The lifted tube is in view as the lift ends: the check succeeds on that same tick.
+    assert harness.trace(*GRASP) == [
+        (R, S, R, I, I, I, I, I), (R, S, S, R, I, I, I, I), (R, S, S, S, R, I, I, I),
+        (R, S, S, S, S, R, I, I), (S, S, S, S, S, S, S, I)]
+    assert harness.state.gripped == "pink"
+    assert harness.robot.joints[GRIPPER_JOINT] == pytest.approx(0.004)
+
+
+def test_grasp_retry_path_re_grasps_after_closing_empty(parameters):
+    harness = _in_front_of_pink(parameters, create_grasp_subtree(parameters, "pink"))
+    harness.robot.grasp_succeeds = False
+
+    def fingers_catch_it_on_the_re_grasp():
+        if harness.status("Re-grasp") == R:
+            harness.robot.grasp_succeeds = True
+
+    assert harness.trace(*GRASP, each_tick=fingers_catch_it_on_the_re_grasp) == [
+        (R, S, R, I, I, I, I, I), (R, S, S, R, I, I, I, I), (R, S, S, S, R, I, I, I),
+        (R, S, S, S, S, R, I, I), (R, S, S, S, S, S, F, I),
+        (R, S, S, S, S, S, F, R), (R, S, S, S, S, S, F, S),
+        (R, S, S, R, I, I, I, S), (R, S, S, S, R, I, I, S), (R, S, S, S, S, R, I, S),
+        (R, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S)]
+    (record,) = harness.recoveries
+    assert record.kind == "Re-grasp"
+    assert record.cause == "Check the pink tube is held: the gripper closed empty (opening -0.0100 m)"
+
+
+def test_grasp_arm_timeout_path_gives_up_after_the_re_grasp(parameters):
+    harness = _in_front_of_pink(parameters, create_grasp_subtree(parameters, "pink"))
+    harness.robot.arm_speed_factor = 0.0  # the arm does not move at all
+
+    trace = harness.trace(*GRASP)
+
+    assert trace[0] == (R, S, R, I, I, I, I, I)
+    assert trace[1] == (R, S, F, I, I, I, I, I)
+    assert trace[-1][0] == F
+    assert harness.last_failure == ("Grasp the pink tube: gave up after 2 attempts "
+                                    "(Arm to pre-grasp: the arm did not reach pre_grasp in time)")
+    assert harness.robot.arm_trajectories[-1][1].points == ()
+
+
+FETCH = ("Fetch the pink tube", "Stow the arm", "Find the pink tube", "Approach the pink tube",
+         "Grasp the pink tube", "Arm to carry", "Re-search")
+
+
+def test_fetch_success_path(parameters):
+    harness = Harness(create_fetch_subtree(parameters, "pink"), parameters, Scene(tubes=[SceneTube("pink", 0.8, 0.8)]))
+
+    assert harness.trace(*FETCH) == [
+        (R, S, R, I, I, I, I), (R, S, S, R, I, I, I), (R, S, S, S, R, I, I), (R, S, S, S, S, R, I),
+        (S, S, S, S, S, S, I)]
+    assert harness.state.carrying == "pink"
+    assert harness.recoveries == ()
+
+
+def test_fetch_recovery_path_re_searches_when_sight_is_lost(parameters):
+    harness = Harness(create_fetch_subtree(parameters, "pink"), parameters, Scene(tubes=[SceneTube("pink", 1.5, 0.0)]))
+
+    def camera_blinks_during_the_first_approach():
+        harness.eyes.blind = harness.status("Approach the pink tube") == R and not harness.recoveries
+
+    trace = harness.trace(*FETCH, each_tick=camera_blinks_during_the_first_approach)
+
+    # Re-search (gripper already open, arm already stowed) is done at once; the task
+    # starts again from the look-around.
+    assert trace[:5] == [(R, S, R, I, I, I, I), (R, S, S, R, I, I, I), (R, S, S, F, I, I, I),
+                         (R, S, S, F, I, I, S), (R, S, R, I, I, I, S)]
+    assert trace[-1] == (S, S, S, S, S, S, S)
+    (record,) = harness.recoveries
+    assert record.kind == "Re-search"
+    assert record.cause == "Approach the pink tube: lost sight of the pink tube for 2.0 s"
+
+
+DELIVER = ("Deliver while holding the pink tube", "Still holding the pink tube?", "Find tag 3",
+           "Line up in front of tag 3", "Approach tag 3", "Arm to place", "Release the pink tube", "Lift the arm clear")
+
+
+def _carrying_pink(parameters, subtree, state=None):
+    harness = Harness(subtree, parameters, Scene(tubes=[SceneTube("pink", GRIPPER_AHEAD, 0.0)],
+                                                 tags=[SceneTag(3, 1.2, -0.9)]),
+                      state=state or MissionState(carrying="pink"))
+    harness.robot.holding = "pink"
+    harness.robot.joints[GRIPPER_JOINT] = 0.004
+    return harness
+
+
+def test_deliver_success_path(parameters):
+    harness = _carrying_pink(parameters, create_deliver_subtree(parameters, "pink", 3))
+
+    assert harness.trace(*DELIVER) == [
+        (R, S, R, I, I, I, I, I), (R, S, S, S, R, I, I, I), (R, S, S, S, S, R, I, I),
+        (R, S, S, S, S, S, R, I), (R, S, S, S, S, S, S, R), (S, S, S, S, S, S, S, S)]
+    assert harness.state.position_of("pink") == 3 and harness.state.carrying is None
+    assert harness.robot.scene.tube("pink").standing
+
+
+def test_deliver_stops_when_the_tube_slips_in_transport(parameters):
+    harness = _carrying_pink(parameters, create_deliver_subtree(parameters, "pink", 3))
+
+    def slips_while_approaching():
+        if harness.status("Approach tag 3") == R:
+            harness.robot.joints[GRIPPER_JOINT] = -0.01
+            harness.robot.holding = None
+
+    trace = harness.trace(*DELIVER, each_tick=slips_while_approaching)
+
+    assert trace == [(R, S, R, I, I, I, I, I), (R, S, S, S, R, I, I, I), (F, F, I, I, I, I, I, I)]
+    assert harness.last_failure == "Still holding the pink tube?: the pink tube slipped from the gripper"
+    assert harness.state.carrying is None
+    assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
+CHECK = ("Check the pink tube at tag 3", "Back away from tag 3", "Stow the arm", "See the pink tube at tag 3",
+         "Compare the world with the plan and re-plan")
+
+
+def test_check_path_confirms_the_placement_and_plans_the_next_action(parameters, q_matrix):
+    harness = Harness(create_check_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+                      Scene(tubes=[SceneTube("pink", 0.45, 0.0)], tags=[SceneTag(3, 0.58, 0.0)]),
+                      state=MissionState(positions=(3, 0, 0), changed_at=(0.0, -1.0, -1.0)))
+
+    # Backing away, the camera already sees the tube standing at the tag: the rest is at once.
+    assert harness.trace(*CHECK) == [(R, R, I, I, I), (S, S, S, S, S)]
+    assert harness.state.is_done("pink", 3)
+    assert harness.state.next_action == ("green", 1)
+
+
+def test_check_path_re_plans_when_the_tube_is_not_at_the_tag(parameters, q_matrix):
+    harness = Harness(create_check_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+                      Scene(tags=[SceneTag(3, 0.58, 0.0)]),
+                      state=MissionState(positions=(3, 0, 0), changed_at=(0.0, -1.0, -1.0)))
+
+    # Backing away, the camera sees the tag clearly without the tube: the look fails at once.
+    assert harness.trace(*CHECK) == [(R, R, I, I, I), (S, S, S, F, S)]
+    assert harness.state.positions == (0, 0, 0)
+    assert harness.state.next_action == ("pink", 3)
+    assert [record.kind for record in harness.recoveries] == ["re-plan"]
+
+
+ACTION = ("pink to tag 3", "The pink tube seen at tag 3?", "Announce pink to tag 3", "Have the pink tube",
+          "The pink tube released at tag 3", "Check the pink tube at tag 3")
+
+
+def test_action_success_path(parameters, q_matrix):
+    harness = Harness(create_action_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+                      Scene(tubes=[SceneTube("pink", 0.8, 0.6)], tags=[SceneTag(3, 1.0, -1.2)]))
+
+    # Once the work is under way the selector (with memory) no longer asks whether it is done.
+    assert harness.trace(*ACTION) == [
+        (R, F, S, R, I, I), (R, I, S, R, I, I), (R, I, S, S, R, I), (R, I, S, S, S, R), (S, I, S, S, S, S)]
+    assert harness.robot.announced == [("pink", 3)]
+    assert harness.state.is_done("pink", 3) and harness.state.next_action == ("green", 1)
+
+
+def test_an_action_already_done_is_skipped(parameters, q_matrix):
+    harness = Harness(create_action_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+                      state=MissionState(positions=(3, 0, 0), verified=frozenset({"pink"})))
+
+    assert harness.trace(*ACTION) == [(S, S, I, I, I, I)]
+    assert harness.robot.announced == []

@@ -1,0 +1,214 @@
+"""Subtree factories for one planned action, "move the pink tube to tag 3".
+
+An action expands into: announce it; get the tube (find, approach, grasp, verify,
+carry); deliver it while still holding it (find the tag, approach, set down); check
+the placement and re-plan. Each part skips itself when the mission state says it is
+done, so after a safety stop the tree picks up where it left off. Each part has its
+own timeout and escalating recoveries; names read as what the robot does.
+"""
+from __future__ import annotations
+
+import numpy as np
+import py_trees
+
+from bt_executor.behaviours.approach_target import ApproachTarget
+from bt_executor.behaviours.arm_motion import MoveArmToPose
+from bt_executor.behaviours.detections import Target, TagTarget, TubeTarget
+from bt_executor.behaviours.drive_straight import DriveStraight
+from bt_executor.behaviours.grasp_checks import IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp
+from bt_executor.behaviours.gripper_command import CommandGripper
+from bt_executor.behaviours.line_up import LineUpWithTag
+from bt_executor.behaviours.look_around import LookAround
+from bt_executor.behaviours.mission_state import Action, describe_action
+from bt_executor.behaviours.mission_steps import (
+    AbandonAction, AnnounceAction, CheckWorldAndReplan, HasTubeFor, IsActionDone, IsCarrying, IsReleasedAt, IsSeenAtTag,
+)
+from bt_executor.behaviours.parameters import Parameters
+from bt_executor.behaviours.turn_in_place import TurnInPlace
+from bt_executor.behaviours.vantage_point import MoveToVantagePoint
+from bt_executor.behaviours.verify_placement import VerifyPlacement
+from bt_executor.trees.clock_timeout import ClockTimeout
+from bt_executor.trees.recovery import EscalatingRecovery
+
+Behaviour = py_trees.behaviour.Behaviour
+
+
+def _sequence(name: str, children: list[Behaviour], memory: bool = True) -> py_trees.composites.Sequence:
+    return py_trees.composites.Sequence(name=name, memory=memory, children=children)
+
+
+def _selector(name: str, children: list[Behaviour], memory: bool = True) -> py_trees.composites.Selector:
+    # With memory by default: "skip if done, else do it to the end" must not re-ask
+    # "done?" mid-way, or a step that changes the answer would interrupt itself.
+    return py_trees.composites.Selector(name=name, memory=memory, children=children)
+
+
+def create_back_up_and_turn(parameters: Parameters, name: str = "Back up and turn") -> Behaviour:
+    """Backs up (if there is room behind) and turns away: a recovery."""
+    recovery = parameters.mission.recovery
+    return _sequence(name, [
+        DriveStraight(name="Back up", parameters=parameters, distance=-recovery.back_up_distance,
+                      speed=recovery.back_up_speed, clearance=recovery.rear_clearance),
+        TurnInPlace(name="Turn away", parameters=parameters, angle=recovery.turn_angle),
+    ])
+
+
+def create_find_subtree(parameters: Parameters, target: Target) -> Behaviour:
+    """Looks around for ``target``; escalates to a new vantage point, backing up and
+    turning, then another vantage point, before giving up."""
+    what = target.describe()
+    look = LookAround(name=f"Look around for {what}", parameters=parameters, target=target)
+    return EscalatingRecovery(name=f"Find {what}", task=ClockTimeout(
+        name=f"Look around at most {parameters.mission.timeouts.look_around_s:.0f} s", child=look,
+        duration=parameters.mission.timeouts.look_around_s), recoveries=[
+        MoveToVantagePoint(name="Move to a new vantage point", parameters=parameters),
+        create_back_up_and_turn(parameters),
+        MoveToVantagePoint(name="Move to another vantage point", parameters=parameters),
+    ])
+
+
+def _approach(parameters: Parameters, target: Target, name: str) -> Behaviour:
+    approach = parameters.mission.approach_tube if isinstance(target, TubeTarget) else parameters.mission.approach_tag
+    timeout = parameters.mission.timeouts.approach_s
+    return ClockTimeout(name=f"{name} within {timeout:.0f} s", duration=timeout, child=ApproachTarget(
+        name=name, parameters=parameters, target=target, approach=approach))
+
+
+def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
+    """Opens, reaches down, closes, lifts and checks the grasp; re-grasps once
+    (open, back to pre-grasp, re-centre) before giving up."""
+    timeout = parameters.mission.timeouts.grasp_s
+    grasp = _sequence(f"Open, reach, close and lift", [
+        CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
+        MoveArmToPose(name="Arm to pre-grasp", parameters=parameters, pose="pre_grasp"),
+        MoveArmToPose(name="Arm down to grasp", parameters=parameters, pose="grasp"),
+        CommandGripper(name="Close the gripper", parameters=parameters, goal="close"),
+        MoveArmToPose(name="Lift", parameters=parameters, pose="lift"),
+        VerifyGrasp(name=f"Check the {colour} tube is held", parameters=parameters, colour=colour),
+    ])
+    regrasp = _sequence("Re-grasp", [
+        CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
+        MoveArmToPose(name="Arm to pre-grasp", parameters=parameters, pose="pre_grasp"),
+        ApproachTarget(name=f"Re-centre on the {colour} tube", parameters=parameters,
+                       target=TubeTarget(colour), approach=parameters.mission.approach_tube),
+    ])
+    return EscalatingRecovery(name=f"Grasp the {colour} tube", task=ClockTimeout(
+        name=f"Grasp within {timeout:.0f} s", child=grasp, duration=timeout), recoveries=[regrasp])
+
+
+def create_fetch_subtree(parameters: Parameters, colour: str) -> Behaviour:
+    """Finds, approaches, grasps and lifts the ``colour`` tube into the carry pose;
+    escalates: re-search, back up and turn, a new vantage point, then gives up."""
+    target = TubeTarget(colour)
+    task = _sequence(f"Find, reach and pick up the {colour} tube", [
+        _selector(f"Grip the {colour} tube", [
+            IsGripping(name=f"Gripping the {colour} tube already?", parameters=parameters, colour=colour),
+            _sequence(f"Find, reach and grasp the {colour} tube", [
+                IsNotFallen(name=f"The {colour} tube not seen fallen over?", parameters=parameters, colour=colour),
+                MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
+                create_find_subtree(parameters, target),
+                _approach(parameters, target, f"Approach the {colour} tube"),
+                create_grasp_subtree(parameters, colour),
+            ]),
+        ]),
+        MoveArmToPose(name="Arm to carry", parameters=parameters, pose=parameters.mission.arm.carry_pose),
+        RecordCarrying(name=f"Carry the {colour} tube", parameters=parameters, colour=colour),
+    ])
+    return EscalatingRecovery(name=f"Fetch the {colour} tube", task=task, recoveries=[
+        _sequence("Re-search", [
+            CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
+            MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
+        ]),
+        create_back_up_and_turn(parameters),
+        MoveToVantagePoint(name="Move to a new vantage point", parameters=parameters),
+    ])
+
+
+def create_deliver_subtree(parameters: Parameters, colour: str, tag: int) -> Behaviour:
+    """Finds and approaches tag ``tag`` and sets the tube down in front of it, for as
+    long as the gripper still holds the tube; escalates: back up and turn, a new
+    vantage point, then gives up."""
+    timeout = parameters.mission.timeouts.place_s
+    target = TagTarget(tag)
+    task = _sequence(f"Carry the {colour} tube to tag {tag}", [
+        create_find_subtree(parameters, target),
+        LineUpWithTag(name=f"Line up in front of tag {tag}", parameters=parameters, tag_id=tag),
+        _approach(parameters, target, f"Approach tag {tag}"),
+        ClockTimeout(name=f"Set down within {timeout:.0f} s", duration=timeout, child=_sequence(
+            f"Set the {colour} tube down", [
+                MoveArmToPose(name="Arm to place", parameters=parameters, pose="place"),
+                ReleaseTube(name=f"Release the {colour} tube", parameters=parameters, colour=colour, tag=tag),
+                MoveArmToPose(name="Lift the arm clear", parameters=parameters, pose="lift"),
+            ])),
+    ])
+    deliver = EscalatingRecovery(name=f"Deliver the {colour} tube to tag {tag}", task=task, recoveries=[
+        create_back_up_and_turn(parameters),
+        MoveToVantagePoint(name="Move to a new vantage point", parameters=parameters),
+    ])
+    return _sequence(f"Deliver while holding the {colour} tube", memory=False, children=[
+        StillHolding(name=f"Still holding the {colour} tube?", parameters=parameters, colour=colour),
+        deliver,
+    ])
+
+
+def create_check_subtree(parameters: Parameters, q_matrix: np.ndarray, action: Action) -> Behaviour:
+    """Backs away from the tag, stows the arm, looks for the tube at the tag, then
+    compares the world with the plan and re-plans."""
+    colour, tag = action
+    place = parameters.mission.place
+    return _sequence(f"Check the {colour} tube at tag {tag}", [
+        py_trees.decorators.FailureIsSuccess(name="Back away as far as there is room", child=DriveStraight(
+            name=f"Back away from tag {tag}", parameters=parameters, distance=-place.back_away_distance,
+            speed=place.back_away_speed, clearance=parameters.mission.recovery.rear_clearance)),
+        MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
+        py_trees.decorators.FailureIsSuccess(name="Look, whatever is seen", child=VerifyPlacement(
+            name=f"See the {colour} tube at tag {tag}", parameters=parameters, colour=colour, tag=tag)),
+        CheckWorldAndReplan(name="Compare the world with the plan and re-plan", q_matrix=q_matrix,
+                            finished_action=action),
+    ])
+
+
+def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: Action) -> Behaviour:
+    """The whole of one action, ``(colour, tag)``: skipped when already done, bounded
+    by the per-action timeout, started over (gripper opened, arm stowed) once when a
+    part gives up, e.g. after the tube slipped out in transport.
+
+    Args:
+        parameters: the mission's parameters.
+        q_matrix: the Q-matrix, for re-planning after the action.
+        action: ``(colour, tag)``.
+
+    Returns:
+        The subtree's root, named e.g. ``"pink to tag 3"``.
+    """
+    colour, tag = action
+    label = describe_action(action)
+    timeout = parameters.mission.timeouts.action_s
+    body = _sequence(f"Move the {colour} tube to tag {tag}", [
+        AnnounceAction(name=f"Announce {label}", action=action,
+                       max_starts=parameters.mission.recovery.max_action_starts),
+        # Without memory: the camera may see the tube already at its tag while fetching it.
+        _selector(f"Have the {colour} tube", memory=False, children=[
+            HasTubeFor(name=f"Carrying or placed the {colour} tube?", action=action),
+            IsSeenAtTag(name=f"The {colour} tube already at tag {tag}?", action=action),
+            create_fetch_subtree(parameters, colour),
+        ]),
+        _selector(f"The {colour} tube released at tag {tag}", [
+            IsReleasedAt(name=f"Released at tag {tag}?", action=action),
+            create_deliver_subtree(parameters, colour, tag),
+        ]),
+        create_check_subtree(parameters, q_matrix, action),
+    ])
+    start_over = _sequence("Start the action over", [
+        _selector("Empty the gripper unless carrying", [
+            IsCarrying(name=f"Carrying the {colour} tube?", colour=colour),
+            CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
+        ]),
+        MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
+    ])
+    return _selector(label, [
+        IsActionDone(name=f"The {colour} tube seen at tag {tag}?", action=action),
+        ClockTimeout(name=f"{label} within {timeout:.0f} s", duration=timeout, child=EscalatingRecovery(
+            name=f"Put the {colour} tube at tag {tag}", task=body, recoveries=[start_over])),
+        AbandonAction(name=f"Give up on {label}, go on with the rest", q_matrix=q_matrix, action=action),
+    ])
