@@ -1,0 +1,59 @@
+"""``render_tree``: draw the expanded mission tree for a Q-matrix's plan.
+
+    render_tree --q-matrix PATH --out DIR [--format dot,svg,png]
+
+Dot is always written; svg and png need Graphviz's ``dot`` program, and without it a
+message says so (the dot file is still written). Exit codes: 0 done, 2 bad input.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from bt_executor.behaviours.parameters import load_parameters
+from bt_executor.qtable.planner import PlanError, describe, plan
+from bt_executor.qtable.q_matrix_io import load_q_matrix
+from bt_executor.trees.mission_tree import create_mission_tree
+from bt_executor.trees.rendering import FORMATS, GraphvizMissing, render_tree
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="render_tree", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--q-matrix", required=True, help="the trained Q-matrix file (64 rows of 9 values)")
+    parser.add_argument("--out", required=True, help="folder to write mission_tree.dot (and .svg, .png) to")
+    parser.add_argument("--format", default="dot,svg,png", help="comma-separated: dot, svg, png (default all)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Renders the mission tree; returns the exit code."""
+    args = _parser().parse_args(argv)
+    formats = tuple(part.strip() for part in args.format.split(",") if part.strip())
+    unknown = [fmt for fmt in formats if fmt not in FORMATS]
+    if unknown or not formats:
+        print(f"render_tree: --format {args.format!r}: choose from {', '.join(FORMATS)}", file=sys.stderr)
+        return 2
+    try:
+        q_matrix = load_q_matrix(args.q_matrix)
+        steps = plan(q_matrix)
+        root = create_mission_tree(load_parameters(), q_matrix, steps)
+    except (ValueError, OSError) as error:
+        kind = "no plan" if isinstance(error, PlanError) else "bad input"
+        print(f"render_tree: {kind}: {error}", file=sys.stderr)
+        return 2
+    print(f"plan: {describe(steps)}")
+    try:
+        written = render_tree(root, args.out, formats)
+    except GraphvizMissing as missing:
+        print(f"render_tree: {missing}", file=sys.stderr)
+        written = missing.written
+    except OSError as error:
+        print(f"render_tree: cannot write to {args.out}: {error.strerror}", file=sys.stderr)
+        return 2
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

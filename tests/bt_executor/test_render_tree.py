@@ -1,0 +1,116 @@
+"""render_tree: the expanded mission tree of a Q-matrix's plan, one subtree per planned
+action with names a person reads; dot always, svg and png with Graphviz."""
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import py_trees
+import pytest
+
+from bt_executor import render_tree_main
+from bt_executor.qtable.q_matrix_io import save_q_matrix
+from bt_executor.qtable.training import train_offline
+from bt_executor.trees import rendering
+
+ACTION_SUBTREES = r'^"(?:pink|green|blue) to tag \d" \['
+
+
+@pytest.fixture(autouse=True)
+def fresh_blackboard():
+    py_trees.blackboard.Blackboard.clear()
+
+
+@pytest.fixture(scope="module")
+def course_q(tmp_path_factory):
+    return save_q_matrix(tmp_path_factory.mktemp("q") / "q_matrix.txt", train_offline().q)
+
+
+def _render(q_path, out, *extra):
+    return render_tree_main.main(["--q-matrix", str(q_path), "--out", str(out), *extra])
+
+
+def test_one_subtree_per_planned_action_in_plan_order(course_q, tmp_path, capsys):
+    assert _render(course_q, tmp_path, "--format", "dot") == 0
+
+    dot = (tmp_path / "mission_tree.dot").read_text()
+    assert re.findall(ACTION_SUBTREES, dot, flags=re.M) == ['"pink to tag 3" [', '"green to tag 1" [',
+                                                           '"blue to tag 2" [']
+    assert '"When pink to tag 3 is next" -> "pink to tag 3";' in dot
+    assert "plan: pink->3, green->1, blue->2" in capsys.readouterr().out
+
+
+def test_another_plan_gives_other_subtrees(tmp_path):
+    q_path = save_q_matrix(tmp_path / "q.txt", train_offline(goal=(1, 2, 3)).q)
+
+    assert _render(q_path, tmp_path / "out", "--format", "dot") == 0
+
+    dot = (tmp_path / "out" / "mission_tree.dot").read_text()
+    assert re.findall(ACTION_SUBTREES, dot, flags=re.M) == ['"pink to tag 1" [', '"green to tag 2" [',
+                                                           '"blue to tag 3" [']
+
+
+def test_every_behaviour_is_its_own_node_in_the_graph(course_q):
+    from bt_executor.behaviours.parameters import load_parameters
+    from bt_executor.qtable.q_matrix_io import load_q_matrix
+    from bt_executor.trees.mission_tree import create_mission_tree
+
+    root = create_mission_tree(load_parameters(), load_q_matrix(course_q))
+    graph = rendering.tree_graph(root)
+
+    drawn = [node for node in graph.get_nodes() if node.get_name() not in ("graph", "node", "edge")]
+    assert len(drawn) == sum(1 for _ in root.iterate())
+    # Graphviz reads "a: b" as node a, port b: names must not carry a colon.
+    assert not [node.name for node in root.iterate() if ":" in node.name]
+
+
+def test_labels_are_plain_words_without_graph_asterisks(course_q, tmp_path):
+    _render(course_q, tmp_path, "--format", "dot")
+
+    labels = re.findall(r'label="([^"]*)"', (tmp_path / "mission_tree.dot").read_text())
+    assert "Look around for the pink tube" in labels and "Approach tag 3" in labels
+    assert not [label for label in labels if label.endswith("*")]
+    assert sum("(try, recover, try again)" in label for label in labels) >= 9
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed")
+def test_svg_and_png_with_graphviz(course_q, tmp_path):
+    assert _render(course_q, tmp_path) == 0
+
+    assert (tmp_path / "mission_tree.svg").read_text().lstrip().startswith(("<?xml", "<svg"))
+    assert (tmp_path / "mission_tree.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_without_graphviz_the_dot_file_is_written_and_the_message_says_why(course_q, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(rendering.shutil, "which", lambda program: None)
+
+    assert _render(course_q, tmp_path, "--format", "dot,svg") == 0
+
+    assert (tmp_path / "mission_tree.dot").exists() and not (tmp_path / "mission_tree.svg").exists()
+    assert "Graphviz's 'dot' program is not installed" in capsys.readouterr().err
+
+
+def test_a_bad_q_matrix_is_refused_naming_the_file(tmp_path, capsys):
+    bad = tmp_path / "broken.txt"
+    bad.write_text("1 2 3\n")
+
+    assert _render(bad, tmp_path / "out") == 2
+
+    message = capsys.readouterr().err
+    assert message.startswith("render_tree: ") and "broken.txt" in message and "Traceback" not in message
+    assert not (tmp_path / "out" / "mission_tree.dot").exists()
+
+
+def test_an_unknown_format_is_refused(course_q, tmp_path, capsys):
+    assert _render(course_q, tmp_path, "--format", "dot,jpeg") == 2
+    assert "choose from dot, svg, png" in capsys.readouterr().err
+
+
+def test_py_trees_render_draws_the_default_tree(tmp_path):
+    render = Path(sys.executable).parent / "py-trees-render"
+    result = subprocess.run([str(render), "bt_executor.trees.mission_tree.create_root"], cwd=tmp_path,
+                            capture_output=True, text=True, timeout=120)
+
+    assert result.returncode == 0, result.stderr
+    assert '"pink to tag 3"' in (tmp_path / "mission_at_most_1500_s.dot").read_text()
