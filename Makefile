@@ -11,8 +11,12 @@ setup:
 demo: setup
 	@$(PY) tools/demo.py --out $(DEMO_OUT)
 
+# The whole suite on the venv (py_trees 2.6, OpenCV 4.7+), then the tree tests on
+# py_trees 2.4 and the perception tests on OpenCV 4.6, what a stock Jazzy robot has.
 test: setup
 	@$(PY) -m pytest -q tests
+	@bash tools/test_py_trees24.sh
+	@bash tools/test_opencv46.sh
 
 bench: setup
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
