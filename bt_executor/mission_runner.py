@@ -12,6 +12,7 @@ import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable, Optional
 
 import cv2
 import numpy as np
@@ -93,8 +94,13 @@ def stop_robot(robot: RobotInterface, parameters: Parameters) -> None:
         robot.send_arm_trajectory(plan_to_pose(parameters, joint_states, "stow").to_joint_trajectory())
 
 
+TickObserver = Callable[[py_trees.behaviour.Behaviour, SimWorld], None]
+
+
 def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
-                parameters: Parameters | None = None, sim_config: SimConfig | None = None) -> MissionRun:
+                parameters: Parameters | None = None, sim_config: SimConfig | None = None,
+                on_tick: Optional[TickObserver] = None,
+                robot_factory: Optional[Callable[[SimWorld], SimRobot]] = None) -> MissionRun:
     """Runs one mission to its end in a fresh simulated world.
 
     Args:
@@ -103,6 +109,10 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
         faults: the faults to inject (none by default).
         parameters: the tree's parameters (the shipped ones by default).
         sim_config: the simulator's configuration (the shipped one by default).
+        on_tick: called with the root and the world after every tick (timelines,
+            key frames, recording); it must not command the robot.
+        robot_factory: builds the robot the tree drives from the world (a ``SimRobot``
+            by default; a subclass can record commands or withhold a sensor).
 
     Returns:
         The report and the world as the mission left it.
@@ -114,7 +124,7 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
     parameters = parameters or load_parameters()
     faults = faults or FaultSet()
     world = SimWorld(sim_config, seed=seed, faults=faults)
-    robot = SimRobot(world)
+    robot = (robot_factory or SimRobot)(world)
     steps = plan(q_matrix)
     py_trees.blackboard.Blackboard.clear()
     root = create_mission_tree(parameters, q_matrix, steps)
@@ -133,6 +143,8 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
             # with none attached, ticking the root alone does the same work faster.
             root.tick_once()
             ticks += 1
+            if on_tick is not None:
+                on_tick(root, world)
     finally:
         if root.status == py_trees.common.Status.RUNNING:
             root.stop(py_trees.common.Status.INVALID)

@@ -1,76 +1,231 @@
-"""``mission_sim``: one whole mission in the in-process simulator.
+"""``mission_sim``: whole missions in the simulator, one or a campaign of many.
 
-    mission_sim --seed N [--q-matrix PATH] [--faults none|all|NAME,...] [--out DIR] [--json]
+    mission_sim [--seed N] [--q-matrix PATH] [--faults none|all|NAME,...] [--out DIR]
+                [--record [PATH]] [--namespace NS] [--hsv PATH] [--mission-config PATH] [--json]
+    mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--json]
+    mission_sim --ros ...   (the same over DDS: world_sim and bt_executor as processes)
 
-Without a Q-matrix one is trained offline first. The mission's outcome is judged from
-the simulated world (every tube standing in front of its goal tag). With ``--json`` the
-last line printed is the report as one JSON object; with ``--out`` the report and a
-top-down picture are written there. Exit codes: 0 success, 1 mission failed, 2 bad
-input, 130 interrupted (the robot is stopped first).
+Without a Q-matrix one is trained offline first. A mission's outcome is judged from
+the simulated world (every tube standing in front of its goal tag). With ``--json``
+the last line printed is one JSON object: the mission's report, or the campaign's
+summary. ``--out`` gets the mission report (``index.html`` with the path, the
+timeline, key camera frames and ``mission.json``), or a campaign's ``campaign.json``.
+``--record`` writes the run's topics to an MCAP file (default ``<out>/mission.mcap``).
+Exit codes: 0 success (every mission), 1 a mission failed, 2 bad input, 130
+interrupted (the robot is stopped first).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+import tempfile
 import time
+from pathlib import Path
+from typing import Callable, NoReturn, Optional
 
-from bt_executor.mission_runner import run_mission, save_run
-from bt_executor.qtable.planner import PlanError
-from bt_executor.qtable.q_matrix_io import load_q_matrix
+import numpy as np
+import py_trees
+
+from bt_executor.atomic_files import atomic_write_text
+from bt_executor.behaviours.parameters import Parameters, load_parameters
+from bt_executor.campaign import in_process_mission, mission_line, run_campaign
+from bt_executor.mission_recording import MissionRecorder
+from bt_executor.mission_report_writer import ReportCapture
+from bt_executor.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
+from bt_executor.mission_runner import run_mission
+from bt_executor.namespace import FALLBACK_NAMESPACE, topic
+from bt_executor.qtable.planner import PlanError, plan
+from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.faults import FaultSet
+from bt_executor.sim.world import SimWorld
+
+INTERRUPTED = "mission_sim: interrupted; the robot was stopped and its arm sent to stow"
+
+
+class BadInput(ValueError):
+    """A command-line value that cannot be used; the text says which and why."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        # argparse would print the usage and exit; one line and exit code 2 from main instead.
+        raise BadInput(message)
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="mission_sim", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seed", type=int, required=True, help="the world's seed")
+    parser = _Parser(prog="mission_sim", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seed", type=int, default=0, help="the world's seed for one mission (default 0)")
+    parser.add_argument("--campaign", type=int, metavar="K", help="run K missions, seeds --first-seed onward")
+    parser.add_argument("--first-seed", type=int, default=0, metavar="S", help="a campaign's first seed")
+    parser.add_argument("--jobs", type=int, default=1, metavar="J", help="a campaign's worker processes")
     parser.add_argument("--q-matrix", help="a trained Q-matrix file; trained offline when left out")
     parser.add_argument("--faults", default="none", help="none, all, or a comma-separated list of fault names")
-    parser.add_argument("--out", help="folder for mission.json and topdown.png")
-    parser.add_argument("--json", action="store_true", help="print the report as JSON on the last line")
+    parser.add_argument("--out", help="folder for the mission report (or a campaign's campaign.json)")
+    parser.add_argument("--record", nargs="?", const="", metavar="PATH",
+                        help="record the run's topics to an MCAP file (default <out>/mission.mcap)")
+    parser.add_argument("--namespace", default=FALLBACK_NAMESPACE, help="robot namespace of the recorded topics")
+    parser.add_argument("--hsv", help="perception config (HSV ranges) instead of config/perception.yaml")
+    parser.add_argument("--mission-config", help="mission parameters instead of config/mission.yaml")
+    parser.add_argument("--ros", action="store_true", help="run over DDS with world_sim and bt_executor processes")
+    parser.add_argument("--json", action="store_true", help="print the report or summary as JSON on the last line")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Runs the mission; returns the exit code."""
-    args = _parser().parse_args(argv)
+    """Runs the mission or the campaign; returns the exit code."""
     try:
+        args = _parser().parse_args(argv)
+        _check_arguments(args)
         faults = FaultSet.parse(args.faults)
+        parameters = None
+        if args.hsv or args.mission_config:
+            parameters = load_parameters(mission_path=args.mission_config, perception_path=args.hsv)
         if args.q_matrix:
             q_matrix = load_q_matrix(args.q_matrix)
         else:
             started = time.perf_counter()
             q_matrix = train_offline().q
             print(f"trained a Q-matrix offline in {time.perf_counter() - started:.2f} s")
+        plan(q_matrix)
+    except PlanError as error:
+        print(f"mission_sim: no plan: {_source(args)}{_one_line(error)}", file=sys.stderr)
+        return 2
     except (ValueError, OSError) as error:
-        print(f"mission_sim: bad input: {error}", file=sys.stderr)
+        print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
         return 2
     try:
-        run = run_mission(args.seed, q_matrix, faults)
-    except PlanError as error:
-        print(f"mission_sim: no plan: {error}", file=sys.stderr)
-        return 2
+        if args.campaign is not None:
+            return _campaign(args, q_matrix)
+        return _single(args, q_matrix, faults, parameters)
     except KeyboardInterrupt:
-        print("mission_sim: interrupted; the robot was stopped and its arm sent to stow", file=sys.stderr)
+        print(INTERRUPTED, file=sys.stderr)
         return 130
+    except DdsMissionError as error:
+        print(f"mission_sim: the mission over DDS could not run: {error}", file=sys.stderr)
+        return 1
+    except OSError as error:
+        print(f"mission_sim: cannot write the results: {error}", file=sys.stderr)
+        return 2
+
+
+def _check_arguments(args: argparse.Namespace) -> None:
+    if args.seed < 0:
+        raise BadInput(f"--seed must be 0 or more, got {args.seed}")
+    if args.first_seed < 0:
+        raise BadInput(f"--first-seed must be 0 or more, got {args.first_seed}")
+    if args.campaign is not None and args.campaign < 1:
+        raise BadInput(f"--campaign must be at least 1 mission, got {args.campaign}")
+    if args.jobs < 1:
+        raise BadInput(f"--jobs must be at least 1, got {args.jobs}")
+    if args.campaign is not None and (args.record is not None or args.hsv or args.mission_config):
+        raise BadInput("--record, --hsv and --mission-config apply to a single mission, not to --campaign")
+    if args.ros and (args.record is not None or args.hsv or args.mission_config or args.jobs != 1):
+        raise BadInput("--ros runs with the shipped configuration and --jobs 1; record over DDS with ros2 bag")
+    topic(args.namespace, "scan")
+
+
+def _one_line(error: Exception) -> str:
+    # Some loaders quote a YAML parser's multi-line message; one line keeps it greppable.
+    return " ".join(line.strip() for line in str(error).splitlines() if line.strip())
+
+
+def _source(args: argparse.Namespace) -> str:
+    return f"{args.q_matrix}: " if args.q_matrix else ""
+
+
+def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
+            parameters: Optional[Parameters]) -> int:
+    if args.ros:
+        report = _dds_mission(q_matrix, faults, args.out)(args.seed)
+        _print_mission(report)
+        if args.json:
+            print(json.dumps(report))
+        return 0 if report["success"] else 1
+    capture = ReportCapture() if args.out else None
+    recorder = MissionRecorder(_bag_path(args), args.namespace) if args.record is not None else None
+    observers = [observer for observer in (capture, recorder) if observer is not None]
+    try:
+        run = run_mission(args.seed, q_matrix, faults, parameters, on_tick=_each(observers) if observers else None,
+                          robot_factory=recorder.robot_factory if recorder else None)
+    except BaseException:
+        # What was recorded up to an interruption is kept: it shows how the run ended.
+        if recorder is not None:
+            recorder.close()
+        raise
+    if recorder is not None:
+        recorder.finish(run.world)
     report = run.report
-    print(f"seed {report.seed}, plan {report.plan}, faults {', '.join(report.faults) or 'none'}: "
-          f"{'success' if report.success else 'FAILED'} after {report.sim_seconds:.1f} sim s "
-          f"({report.wall_seconds:.1f} wall s), {len(report.actions)} action(s), "
-          f"{len(report.recoveries)} recovery/recoveries, final state {report.final_state}")
-    if report.failure_reason:
-        print(f"why: {report.failure_reason}")
-    if args.out:
-        try:
-            for path in save_run(run, args.out):
-                print(f"wrote {path}")
-        except OSError as error:
-            print(f"mission_sim: cannot write to {args.out}: {error}", file=sys.stderr)
-            return 2
+    _print_mission(report.as_dict())
+    if capture is not None:
+        print(f"wrote {capture.write(run, args.out)}")
+    if recorder is not None:
+        print(f"wrote {_bag_path(args)} ({recorder.count} messages)")
     if args.json:
         print(json.dumps(report.as_dict()))
     return 0 if report.success else 1
+
+
+def _campaign(args: argparse.Namespace, q_matrix: np.ndarray) -> int:
+    seeds = range(args.first_seed, args.first_seed + args.campaign)
+    mission = _dds_mission(q_matrix, FaultSet.parse(args.faults), None) if args.ros \
+        else in_process_mission(q_matrix, args.faults)
+    sim_seconds = []
+
+    def on_result(report: dict) -> None:
+        sim_seconds.append(float(report["sim_seconds"]))
+        print(mission_line(report), flush=True)
+
+    started = time.perf_counter()
+    summary = run_campaign(mission, seeds, jobs=args.jobs, on_result=on_result)
+    wall = time.perf_counter() - started
+    summary["wall_seconds"] = round(wall, 3)
+    summary["real_time_factor"] = round(sum(sim_seconds) / wall, 2) if wall > 0 else None
+    print(f"{summary['successes']}/{summary['missions']} missions succeeded "
+          f"({100.0 * summary['success_rate']:.1f} %), sim s per mission: median {summary['sim_seconds_median']:.1f}, "
+          f"p95 {summary['sim_seconds_p95']:.1f}; {summary['collisions']} collision(s); {wall:.1f} wall s, "
+          f"{summary['real_time_factor']}x real time")
+    if args.out:
+        path = atomic_write_text(Path(args.out) / "campaign.json", json.dumps(summary, indent=2) + "\n")
+        print(f"wrote {path}")
+    if args.json:
+        print(json.dumps(summary))
+    return 0 if summary["successes"] == summary["missions"] else 1
+
+
+def _each(observers: list[Callable[[py_trees.behaviour.Behaviour, SimWorld], None]]):
+    def on_tick(root: py_trees.behaviour.Behaviour, world: SimWorld) -> None:
+        for observer in observers:
+            observer(root, world)
+    return on_tick
+
+
+def _bag_path(args: argparse.Namespace) -> Path:
+    if args.record:
+        return Path(args.record)
+    return Path(args.out or ".") / "mission.mcap"
+
+
+def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str]) -> Callable[[int], dict]:
+    """Returns seed -> report of a mission over DDS (the Q-matrix goes to a temporary file)."""
+    def mission(seed: int) -> dict:
+        with tempfile.TemporaryDirectory(prefix="mission_sim_") as folder:
+            q_path = save_q_matrix(Path(folder) / "q_matrix.txt", q_matrix)
+            run = run_mission_over_dds(seed, q_path, faults)
+        if out:
+            save_dds_run(run, out)
+        return run.report.as_dict()
+    return mission
+
+
+def _print_mission(report: dict) -> None:
+    print(f"seed {report['seed']}, plan {report['plan']}, faults {', '.join(report['faults']) or 'none'}: "
+          f"{'success' if report['success'] else 'FAILED'} after {report['sim_seconds']:.1f} sim s "
+          f"({report['wall_seconds']:.1f} wall s), {len(report['actions'])} action(s), "
+          f"{len(report['recoveries'])} recovery/recoveries, final state {report['final_state']}")
+    if report["failure_reason"]:
+        print(f"why: {report['failure_reason']}")
 
 
 if __name__ == "__main__":

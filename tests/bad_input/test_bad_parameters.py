@@ -1,0 +1,47 @@
+"""Malformed parameters (a mission.yaml with a bad value, a fault that does not exist,
+a negative seed, impossible campaign sizes, a bad namespace) are refused with one line
+naming the file or option and the problem, before the robot moves."""
+import pytest
+
+from bt_executor import mission_sim_main
+from bt_executor.paths import config_file
+
+from conftest import refused
+
+
+@pytest.mark.parametrize("old, new, expected", [
+    ("tick_rate_hz: 20.0", "tick_rate_hz: fast", "tick_rate_hz must be a number, got 'fast'"),
+    ("tick_rate_hz: 20.0", "tick_rate_hz: -3", "tick_rate_hz must be positive"),
+    ("tick_rate_hz: 20.0", "tick_rate_hz: [20", "not valid YAML"),
+])
+def test_a_mission_yaml_with_a_bad_value_names_the_file_and_key(tmp_path, q_path, robots, capsys, old, new,
+                                                                 expected):
+    text = config_file("mission.yaml").read_text()
+    assert old in text
+    path = tmp_path / "mission.yaml"
+    path.write_text(text.replace(old, new))
+
+    error = refused(mission_sim_main.main, ["--q-matrix", str(q_path), "--mission-config", str(path)], capsys)
+
+    assert str(path) in error and expected in error
+    assert robots == []
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["--faults", "gremlins"], "unknown fault 'gremlins'; valid faults: grasp_slip"),
+    (["--faults", "grasp_slip,all"], "unknown fault 'all'"),
+    (["--seed", "-1"], "--seed must be 0 or more, got -1"),
+    (["--seed", "three"], "argument --seed: invalid int value: 'three'"),
+    (["--campaign", "0"], "--campaign must be at least 1 mission, got 0"),
+    (["--campaign", "3", "--first-seed", "-4"], "--first-seed must be 0 or more, got -4"),
+    (["--campaign", "3", "--jobs", "0"], "--jobs must be at least 1, got 0"),
+    (["--campaign", "3", "--record"], "--record, --hsv and --mission-config apply to a single mission"),
+    (["--namespace", "9lives", "--record"], "robot namespace '9lives' is not a valid ROS 2 name"),
+    (["--ros", "--jobs", "2", "--campaign", "2"], "--ros runs with the shipped configuration and --jobs 1"),
+    (["--speed", "11"], "unrecognized arguments: --speed 11"),
+])
+def test_a_bad_option_is_refused_in_one_line(q_path, robots, capsys, argv, expected):
+    error = refused(mission_sim_main.main, [*argv, "--q-matrix", str(q_path)], capsys)
+
+    assert error.startswith("mission_sim: bad input: ") and expected in error
+    assert robots == []
