@@ -20,7 +20,7 @@ from bt_executor.q_learning_node import (
     ACTION_TOPIC_NAME, COURSE_QOS, PARAMETER_FILE, REWARD_TOPIC_NAME,
 )
 from bt_executor.qtable.reward_model import DEFAULT_GOAL, RewardModel, parse_goal
-from bt_executor.qtable.world_model import COLOURS, Positions, colour_index
+from bt_executor.qtable.world_model import COLOURS, TAGS, Positions, colour_index
 
 NODE_NAME = "reward_simulator"
 
@@ -53,9 +53,13 @@ class CourseRewardWorld:
         """Records ``robot_object`` at ``tag_id`` and returns the reward to publish.
 
         Raises:
-            ValueError: for an object that is not pink, green or blue (nothing is recorded).
+            ValueError: for an object that is not pink, green or blue, or a tag that is not
+                1, 2 or 3 (nothing is recorded).
         """
-        self.positions[colour_index(robot_object)] = tag_id
+        colour = colour_index(robot_object)
+        if tag_id not in TAGS:
+            raise ValueError(f"tag {tag_id} is not one of {', '.join(map(str, TAGS))}")
+        self.positions[colour] = tag_id
         step = RewardStep(reward=self.rewards.reward((self.positions[0], self.positions[1], self.positions[2])),
                           iteration_num=self.iteration_num, reset=all(self.positions))
         if step.reset:

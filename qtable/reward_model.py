@@ -18,7 +18,7 @@ def parse_goal(text: str) -> Positions:
     goal: dict[str, int] = {}
     for part in text.split(","):
         colour, sep, tag = part.strip().partition(":")
-        if not sep or colour not in COLOURS or not tag.strip().isdigit() or int(tag) not in TAGS:
+        if not sep or colour not in COLOURS or tag.strip() not in {str(t) for t in TAGS}:
             raise ValueError(f"goal part {part.strip()!r} is not 'colour:tag' with a colour of "
                              f"{', '.join(COLOURS)} and a tag of {', '.join(map(str, TAGS))}")
         goal[colour] = int(tag)

@@ -45,7 +45,6 @@ def test_the_reward_simulator_refuses_an_unknown_colour_and_records_nothing():
     assert world.positions == [3, 0, 0]
 
 
-@pytest.mark.xfail(strict=True, reason="CourseRewardWorld.apply records any tag id (see the report)")
 @pytest.mark.parametrize("tag", [0, 4])
 def test_the_reward_simulator_refuses_a_tag_that_is_not_1_2_or_3(tag):
     world = CourseRewardWorld()

@@ -37,9 +37,7 @@ def test_a_goal_parses_to_three_distinct_tags_or_names_what_is_wrong(text):
 
 
 # Found by hypothesis: "²" passes str.isdigit but int() cannot read it, so int()'s own
-# message ("invalid literal for int() ...") leaks out instead of naming the goal part.
-# The fix belongs in qtable/reward_model.py (reported); strict xfail flips once fixed.
-@pytest.mark.xfail(strict=True, reason="parse_goal lets int()'s message through for '²' (reported)")
+# message ("invalid literal for int() ...") leaked out instead of naming the goal part.
 def test_a_goal_with_a_superscript_digit_names_the_part():
     with pytest.raises(ValueError, match="goal part 'blue:²'"):
         parse_goal("pink:3,green:1,blue:²")
