@@ -54,11 +54,16 @@ def camera_matrix_from_info(msg: CameraInfo, topic: str) -> np.ndarray:
 
 
 def camera_frame_from_msg(msg: CompressedImage, camera_matrix: np.ndarray, topic: str) -> CameraFrame:
-    """Decodes a compressed image into a camera frame.
+    """Decodes a compressed colour image into a camera frame.
+
+    ``format`` may be empty or name JPEG or PNG (image_transport writes e.g.
+    ``rgb8; jpeg compressed bgr8``); a depth image (``compressedDepth``) is refused.
 
     Raises:
-        MessageError: for an empty or corrupt image.
+        MessageError: for a format that is not a colour JPEG or PNG, an empty or a corrupt image.
     """
+    if not colour_image_format(msg.format):
+        raise MessageError(f"{topic}: image format {msg.format!r} is not a colour JPEG or PNG")
     if len(msg.data) == 0:
         raise MessageError(f"{topic}: empty image data (format {msg.format!r})")
     try:
@@ -66,6 +71,14 @@ def camera_frame_from_msg(msg: CompressedImage, camera_matrix: np.ndarray, topic
     except ImageDecodeError as error:
         raise MessageError(str(error)) from None
     return CameraFrame(stamp=seconds(msg.header.stamp), image=image, camera_matrix=camera_matrix)
+
+
+def colour_image_format(text: str) -> bool:
+    """True for a ``CompressedImage.format`` that may hold a colour JPEG or PNG."""
+    words = text.lower()
+    if "compresseddepth" in words:
+        return False
+    return not words.strip() or any(name in words for name in ("jpeg", "jpg", "png"))
 
 
 def scan_from_msg(msg: LaserScanMsg, topic: str) -> LaserScan:

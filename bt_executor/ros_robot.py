@@ -6,26 +6,38 @@ robot expects them: ``cmd_vel`` repeated at a steady rate while a motion is
 commanded (the Create 3 stops without fresh commands) and zero for a short while
 after, arm trajectories on the reliable ``arm_controller/joint_trajectory`` topic,
 gripper goals on the ``gripper_controller/gripper_cmd`` action.
+
+The repetition of ``cmd_vel`` and the arrival times of sensor messages run on the
+host's steady clock, not the node's: the Create 3 times out in wall seconds, and a
+simulator's ``/clock`` stops when the simulator dies, which must not stop the
+zero commands nor hide that the sensors went quiet.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Callable, Optional
 
 import numpy as np
 from control_msgs.action import GripperCommand
+from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
 from q_learning_interfaces.msg import RobotMoveObjectToTag
 from rclpy.action import ActionClient
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor import message_records as records
 from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
+
+# Camera frames tolerated before a camera_info (at 15 Hz, about two seconds).
+_FRAMES_BEFORE_INFO_MISSING = 30
+# Actions kept for late-joining listeners: a mission's three and its re-plans.
+_ACTION_HISTORY = 20
 
 
 @dataclass(frozen=True)
@@ -51,9 +63,9 @@ class RosRobot:
         namespace: robot namespace such as ``tb09`` (topics become ``/tb09/...``).
         topics: topic names relative to the namespace.
         cmd_vel_stamped: publish ``TwistStamped`` (Jazzy) or ``Twist``.
-        cmd_vel_rate_hz: rate at which the latest velocity command is repeated.
-        command_hold_s: how long a command stays in force without a fresh one.
-        zero_after_stop_s: how long zero velocity keeps being published after a stop.
+        cmd_vel_rate_hz: wall-clock rate at which the latest velocity command is repeated.
+        command_hold_s: wall seconds a command stays in force without a fresh one.
+        zero_after_stop_s: wall seconds zero velocity keeps being published after a stop.
     """
 
     def __init__(self, node: Node, namespace: str, topics: RobotTopics = RobotTopics(),
@@ -72,24 +84,35 @@ class RosRobot:
         self._velocity = (0.0, 0.0)
         self._velocity_time = -float("inf")
         self._moving = False
-        self._reported_topics: set[str] = set()
+        self._frames_without_info = 0
+        self.problems: dict[str, str] = {}
+        self.arrivals: dict[str, Optional[float]] = {}
         self.announced: list[tuple[str, int]] = []
 
+        self.camera_topic = self.topic(topics.camera)
+        self.camera_info_topic = self.topic(topics.camera_info)
         sensor_qos = qos_profile_sensor_data
-        self._subscribe(CompressedImage, topics.camera, self._on_camera, sensor_qos)
-        self._subscribe(CameraInfo, topics.camera_info, self._on_camera_info, sensor_qos)
-        self._subscribe(LaserScanMsg, topics.scan, self._on_scan, sensor_qos)
-        self._subscribe(OdometryMsg, topics.odom, self._on_odometry, sensor_qos)
-        self._subscribe(JointState, topics.joint_states, self._on_joint_states, sensor_qos)
+        self._subscribe(CompressedImage, topics.camera, self._on_camera, sensor_qos, watched=True)
+        self._subscribe(CameraInfo, topics.camera_info, self._on_camera_info, sensor_qos, watched=False)
+        self._subscribe(LaserScanMsg, topics.scan, self._on_scan, sensor_qos, watched=True)
+        self._subscribe(OdometryMsg, topics.odom, self._on_odometry, sensor_qos, watched=True)
+        self._subscribe(JointState, topics.joint_states, self._on_joint_states, sensor_qos, watched=True)
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self.cmd_vel_topic = self.topic(topics.cmd_vel)
         self._cmd_vel = node.create_publisher(TwistStamped if cmd_vel_stamped else Twist,
                                               self.cmd_vel_topic, reliable)
         self._arm = node.create_publisher(JointTrajectoryMsg, self.topic(topics.arm_trajectory), reliable)
-        self._gripper = ActionClient(node, GripperCommand, self.topic(topics.gripper_action))
-        self._robot_action = node.create_publisher(RobotMoveObjectToTag, self.topic(topics.robot_action),
-                                                   reliable)
-        self._timer = node.create_timer(1.0 / cmd_vel_rate_hz, self._repeat_velocity)
+        self.gripper_action = self.topic(topics.gripper_action)
+        self._gripper = ActionClient(node, GripperCommand, self.gripper_action)
+        # The first action goes out on the first tick, often before a listener that
+        # started with the executor has matched: a transient-local history lets such
+        # a listener (subscribing transient-local) still get every action; volatile
+        # subscribers such as the course's tools are compatible and see new ones.
+        history = QoSProfile(depth=_ACTION_HISTORY, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._robot_action = node.create_publisher(RobotMoveObjectToTag, self.topic(topics.robot_action), history)
+        self._timer = node.create_timer(1.0 / cmd_vel_rate_hz, self._repeat_velocity,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def topic(self, name: str) -> str:
         """Returns the absolute name of a topic under the robot namespace."""
@@ -109,7 +132,7 @@ class RosRobot:
 
     def send_velocity(self, linear: float, angular: float) -> None:
         self._velocity = (float(linear), float(angular))
-        self._velocity_time = self._now()
+        self._velocity_time = time.monotonic()
         self._moving = linear != 0.0 or angular != 0.0
         self._publish_velocity(*self._velocity)
 
@@ -118,63 +141,70 @@ class RosRobot:
 
     def send_gripper(self, position: float, max_effort: float) -> None:
         if not self._gripper.server_is_ready():
-            self._report_once(self.topic("gripper_controller/gripper_cmd"),
-                              "gripper action server is not available; goal dropped")
+            self._report_once(self.gripper_action, f"{self.gripper_action}: gripper action server is not "
+                                                   "available; goal dropped")
             return
         self._gripper.send_goal_async(records.gripper_goal(position, max_effort))
 
     def announce_action(self, robot_object: str, tag_id: int) -> None:
-        self.announced.append((robot_object, tag_id))
+        self.announced.append((robot_object, int(tag_id)))
         self._robot_action.publish(records.robot_action_msg(robot_object, tag_id))
-
-    def stop(self) -> None:
-        """Publishes zero velocity at once and stops the arm where it is."""
-        self.send_velocity(0.0, 0.0)
-        self._arm.publish(records.joint_trajectory_msg(JointTrajectory(joint_names=(), points=())))
-
-    def _now(self) -> float:
-        return self._node.get_clock().now().nanoseconds * 1e-9
 
     def _publish_velocity(self, linear: float, angular: float) -> None:
         self._cmd_vel.publish(records.velocity_msg(linear, angular, self._stamped,
                                                    self._node.get_clock().now().to_msg()))
 
     def _repeat_velocity(self) -> None:
-        age = self._now() - self._velocity_time
+        age = time.monotonic() - self._velocity_time
         if self._moving and age <= self._hold:
             self._publish_velocity(*self._velocity)
         elif age <= self._hold + self._zero_after_stop:
             self._publish_velocity(0.0, 0.0)
 
-    def _subscribe(self, msg_type, name: str, convert: Callable, qos) -> None:
+    def _subscribe(self, msg_type, name: str, convert: Callable, qos, watched: bool) -> None:
         topic = self.topic(name)
+        if watched:
+            self.arrivals[topic] = None
 
         def callback(msg) -> None:
             try:
-                convert(msg, topic)
+                if convert(msg, topic) and watched:
+                    self.arrivals[topic] = time.monotonic()
             except records.MessageError as error:
                 self._report_once(topic, str(error))
 
         self._node.create_subscription(msg_type, topic, callback, qos)
 
     def _report_once(self, topic: str, text: str) -> None:
-        if topic not in self._reported_topics:
-            self._reported_topics.add(topic)
+        if topic not in self.problems:
+            self.problems[topic] = text
             self._node.get_logger().warning(f"{text} (further problems on {topic} are not logged)")
 
-    def _on_camera_info(self, msg: CameraInfo, topic: str) -> None:
+    # Each converter returns whether the message gave a usable record.
+    def _on_camera_info(self, msg: CameraInfo, topic: str) -> bool:
         self._camera_matrix = records.camera_matrix_from_info(msg, topic)
+        return True
 
-    def _on_camera(self, msg: CompressedImage, topic: str) -> None:
+    def _on_camera(self, msg: CompressedImage, topic: str) -> bool:
         if self._camera_matrix is None:
-            return
+            # The first frames often come just before their camera_info; only a
+            # lasting absence is worth a warning.
+            self._frames_without_info += 1
+            if self._frames_without_info > _FRAMES_BEFORE_INFO_MISSING:
+                self._report_once(self.camera_info_topic, f"{topic}: {self._frames_without_info} frames skipped: "
+                                                          f"no camera_info on {self.camera_info_topic}")
+            return False
         self._camera = records.camera_frame_from_msg(msg, self._camera_matrix, topic)
+        return True
 
-    def _on_scan(self, msg: LaserScanMsg, topic: str) -> None:
+    def _on_scan(self, msg: LaserScanMsg, topic: str) -> bool:
         self._scan = records.scan_from_msg(msg, topic)
+        return True
 
-    def _on_odometry(self, msg: OdometryMsg, topic: str) -> None:
+    def _on_odometry(self, msg: OdometryMsg, topic: str) -> bool:
         self._odometry = records.odometry_from_msg(msg, topic)
+        return True
 
-    def _on_joint_states(self, msg: JointState, topic: str) -> None:
+    def _on_joint_states(self, msg: JointState, topic: str) -> bool:
         self._joint_states = records.joint_states_from_msg(msg, topic)
+        return True

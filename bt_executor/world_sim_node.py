@@ -6,10 +6,17 @@ tubes' placement changes), and ``/clock`` with the world's sim time; it takes ``
 ``arm_controller/joint_trajectory`` and the ``gripper_controller/gripper_cmd`` action.
 The world is plain Python (:class:`bt_executor.sim.world.SimWorld`); this node only steps
 it on a wall-clock timer, scaled by ``real_time_factor``, and converts at the edge.
+
+With ``truth_path`` set, the world's ground truth (placement, tube states, collisions,
+sim time, commands received, the robot's path) is written there as JSON, atomically, every
+``truth_period_s`` sim seconds and by ``write_truth`` when the node stops: that is how
+a mission run over DDS is judged, while the executor only ever sees the sensors.
 """
 from __future__ import annotations
 
+import json
 import time
+from pathlib import Path
 from typing import Optional
 
 from control_msgs.action import GripperCommand
@@ -30,6 +37,7 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
+from bt_executor.atomic_files import atomic_write_text
 from bt_executor.namespace import default_robot_namespace, topic
 from bt_executor.ros_conversions import (
     camera_info_msg, clock_msg, compressed_image_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg,
@@ -43,6 +51,9 @@ from bt_executor.sim.world import SimWorld
 
 NODE_NAME = "world_sim"
 RELIABLE = QoSProfile(depth=10)
+# Sim seconds between ground-truth snapshots (when truth_path is set): often enough
+# that a run whose simulator was killed still has a recent truth to be judged by.
+TRUTH_PERIOD_S = 2.0
 
 
 class WorldSimNode(Node):
@@ -50,7 +61,8 @@ class WorldSimNode(Node):
 
     Parameters: ``robot_namespace`` (default ``tbNN`` from ``ROS_DOMAIN_ID``, else ``tb10``),
     ``seed``, ``faults`` (``none``, ``all`` or a comma list), ``real_time_factor``,
-    ``cmd_vel_stamped``, ``sim_config`` (a sim YAML file; empty for the shipped one).
+    ``cmd_vel_stamped``, ``sim_config`` (a sim YAML file; empty for the shipped one),
+    ``truth_path`` (a JSON file for the ground truth; empty for none) and ``truth_period_s``.
 
     Args:
         context: the rclpy context to create the node in.
@@ -70,17 +82,26 @@ class WorldSimNode(Node):
             faults_text = self.declare_parameter("faults", defaults.faults).value
             self._rate = self.declare_parameter("real_time_factor", defaults.real_time_factor).value
             stamped = self.declare_parameter("cmd_vel_stamped", defaults.cmd_vel_stamped).value
+            truth_path = self.declare_parameter("truth_path", "").value
+            self._truth_period = self.declare_parameter("truth_period_s", TRUTH_PERIOD_S).value
         except InvalidParameterTypeException as error:
             raise ValueError(f"parameter {error.parameter.name}: {error}") from None
         if not self._rate > 0.0:
             raise ValueError(f"parameter real_time_factor must be positive, got {self._rate}")
         if seed < 0:
             raise ValueError(f"parameter seed must be non-negative, got {seed}")
+        if not self._truth_period > 0.0:
+            raise ValueError(f"parameter truth_period_s must be positive, got {self._truth_period}")
         try:
             faults = FaultSet.parse(faults_text)
         except ValueError as error:
             raise ValueError(f"parameter faults: {error}") from None
         self.world = SimWorld(config, seed=seed, faults=faults)
+        self.namespace = namespace.strip("/")
+        self._faults = faults
+        self._truth_path = Path(truth_path) if truth_path else None
+        self._truth_written_at = -float("inf")
+        self.commands = {"cmd_vel": 0, "arm_trajectory": 0, "gripper_goal": 0}
         self._config = config
         self._rewards = PlacementRewards(config.tubes.names, config.reward)
         self._rewards.update(self.world.placement())
@@ -110,10 +131,42 @@ class WorldSimNode(Node):
         # A steady wall clock paces the world: this node is the source of /clock itself.
         self._timer = self.create_timer(defaults.step_period, self._on_tick,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
+        try:
+            self.write_truth()
+        except OSError as error:
+            raise ValueError(f"parameter truth_path: cannot write {truth_path} ({error.strerror})") from None
         self.get_logger().info(
             f"world_sim: seed {seed}, faults {faults}, real-time factor {self._rate:g}, robot /{namespace.strip('/')}")
 
+    def truth(self) -> dict:
+        """Returns the world's ground truth as JSON-ready values."""
+        world = self.world
+        x, y, yaw = world.robot_pose()
+        return {
+            "robot_namespace": self.namespace,
+            "seed": world.seed,
+            "faults": sorted(self._faults.enabled),
+            "sim_time": round(world.time, 3),
+            "placement": list(world.placement()),
+            "goal": dict(self._config.reward.goal),
+            "tubes": {name: {"x": round(state.x, 3), "y": round(state.y, 3), "standing": state.standing,
+                             "held": state.held, "placed_tag": state.placed_tag}
+                      for name, state in world.tube_states().items()},
+            "collisions": world.collisions,
+            "robot_pose": [round(x, 3), round(y, 3), round(yaw, 3)],
+            "commands_received": dict(self.commands),
+            "path": [[round(px, 3), round(py, 3)] for px, py in world.path],
+        }
+
+    def write_truth(self) -> Optional[Path]:
+        """Writes the ground truth to ``truth_path`` atomically; returns the path (``None`` when unset)."""
+        if self._truth_path is None:
+            return None
+        self._truth_written_at = self.world.time
+        return atomic_write_text(self._truth_path, json.dumps(self.truth()) + "\n")
+
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
+        self.commands["cmd_vel"] += 1
         try:
             self.world.command_velocity(*velocity_from_msg(msg, self.topics["cmd_vel"]))
         except ValueError as error:
@@ -121,6 +174,7 @@ class WorldSimNode(Node):
 
     def _on_trajectory(self, msg: JointTrajectoryMsg) -> None:
         name = self.topics["arm_controller/joint_trajectory"]
+        self.commands["arm_trajectory"] += 1
         try:
             self.world.command_arm(trajectory_from_msg(msg, name))
         except ValueError as error:
@@ -128,6 +182,7 @@ class WorldSimNode(Node):
 
     async def _execute_gripper(self, goal_handle: ServerGoalHandle) -> GripperCommand.Result:
         command = goal_handle.request.command
+        self.commands["gripper_goal"] += 1
         goal = self.world.command_gripper(command.position, command.max_effort)
         done = Future()
         self._gripper_waits.append((goal, goal_handle, done))
@@ -157,6 +212,8 @@ class WorldSimNode(Node):
             reward, iteration = change
             self._reward_pub.publish(reward_msg(world.time, reward, iteration))
             self.get_logger().info(f"placement {world.placement()}: published reward {reward}")
+        if self._truth_path is not None and world.time - self._truth_written_at >= self._truth_period:
+            self.write_truth()
 
     def _fresh(self, name: str, stamp: float) -> bool:
         if self._sent.get(name) == stamp:

@@ -1,0 +1,367 @@
+"""The ``bt_executor`` node: loads the Q-matrix, plans, builds the tree, ticks it.
+
+Sensors arrive through ``RosRobot`` (converted once, at the edge); the mission tree
+is the same one ``mission_sim`` runs in-process, ticked on a timer of the node's
+clock (sim time with ``use_sim_time``, so sensor stamps and the tree's clock agree).
+
+Observability: the tree as unicode text on the latched ``~/tree`` topic whenever it
+changes, each tick's running chain and status on ``~/tick_log``, a log line for each
+new step, recovery and safety stop, and the running tree rendered (dot, svg, png)
+into ``render_tree_dir`` at start and whenever that parameter is set.
+
+Whatever ends the mission (success, failure, lost sensors, a signal, an exception),
+``finish`` stops the tree and the robot (zero velocity, arm to stow) and, with
+``report_path`` set, writes what the executor saw as JSON.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import threading
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Optional
+
+import py_trees
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.context import Context
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
+
+from bt_executor.atomic_files import atomic_write_text
+from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.parameters import Parameters, load_parameters
+from bt_executor.mission_runner import stop_robot
+from bt_executor.namespace import default_robot_namespace, topic
+from bt_executor.parameter_file import declare_defaults, parameter_defaults
+from bt_executor.qtable.planner import describe, plan
+from bt_executor.qtable.q_matrix_io import load_q_matrix
+from bt_executor.report.timeline import running_chain
+from bt_executor.ros_robot import RobotTopics, RosRobot
+from bt_executor.trees.mission_tree import create_mission_tree
+from bt_executor.trees.rendering import GraphvizMissing, render_tree
+
+PARAMETER_FILE = "bt_executor.yaml"
+EXIT_SUCCESS, EXIT_MISSION_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+# Wall seconds between checks that the sensors still arrive.
+_WATCHDOG_PERIOD_S = 0.25
+_TOPIC_PARAMETERS = ("camera_topic", "camera_info_topic", "scan_topic", "odom_topic", "joint_states_topic",
+                     "cmd_vel_topic", "arm_trajectory_topic", "gripper_action", "robot_action_topic")
+
+
+class ExecutorStartError(RuntimeError):
+    """The node cannot start its mission (bad Q-matrix or parameter file); exit code 2."""
+
+
+def _optional_path(value: str) -> Optional[str]:
+    return value or None
+
+
+def apply_overrides(parameters: Parameters, values: Mapping[str, object]) -> Parameters:
+    """Returns ``parameters`` with the node's exposed values written into the right file's record."""
+    mission = dataclasses.replace(
+        parameters.mission, tick_rate_hz=float(values["tick_rate_hz"]),
+        timeouts=dataclasses.replace(parameters.mission.timeouts, mission_s=float(values["mission_timeout_s"])),
+        sensors=dataclasses.replace(parameters.mission.sensors, lost_after_s=float(values["sensor_lost_after_s"])))
+    perception = dataclasses.replace(
+        parameters.perception, tags=dataclasses.replace(parameters.perception.tags, side_m=float(values["tag_size_m"])))
+    base = dataclasses.replace(parameters.base, max_linear=float(values["max_linear_speed"]),
+                               max_angular=float(values["max_angular_speed"]))
+    return dataclasses.replace(parameters, mission=mission, perception=perception, base=base)
+
+
+def robot_namespace(parameter: str, node_namespace: str, environ: Mapping[str, str]) -> str:
+    """Returns the robot namespace: the parameter, else the node's own namespace
+    (``--ros-args -r __ns:=/tb01``), else ``tbNN`` from ``ROS_DOMAIN_ID``."""
+    return parameter.strip("/") or node_namespace.strip("/") or default_robot_namespace(environ)
+
+
+def lost_sensors(arrivals: Mapping[str, Optional[float]], now: float, started: float,
+                 silent_after_s: float, first_within_s: float) -> list[str]:
+    """Returns a description of each sensor topic that went quiet, in wall time.
+
+    Args:
+        arrivals: topic to the steady-clock time of its newest usable message (``None``: none yet).
+        now: the steady clock now.
+        started: when the node started listening.
+        silent_after_s: a topic heard from and then silent this long is lost.
+        first_within_s: a topic never heard from this long after the start is lost.
+
+    Returns:
+        e.g. ``["/tb01/scan silent for 5.2 s", "/tb01/odom never heard from in 30 s"]``.
+    """
+    lost = []
+    for topic, arrival in arrivals.items():
+        if arrival is None:
+            if now - started > first_within_s:
+                lost.append(f"{topic} never heard from in {first_within_s:g} s")
+        elif now - arrival > silent_after_s:
+            lost.append(f"{topic} silent for {now - arrival:.1f} s")
+    return lost
+
+
+class ExecutorNode(Node):
+    """Runs one mission on the robot named by ``robot_namespace``.
+
+    Args:
+        context: the rclpy context to create the node in.
+        environ: the environment the default namespace is read from.
+
+    Raises:
+        ExecutorStartError: for a missing or malformed Q-matrix or parameter file, naming it.
+    """
+
+    def __init__(self, *, context: Optional[Context] = None, environ: Optional[Mapping[str, str]] = None) -> None:
+        super().__init__("bt_executor", context=context)
+        values = self._declare_parameters()
+        self.namespace = robot_namespace(values["robot_namespace"], self.get_namespace(),
+                                         os.environ if environ is None else environ)
+        self._check_topic_names(values)
+        self.robot = RosRobot(self, self.namespace, RobotTopics(
+            camera=values["camera_topic"], camera_info=values["camera_info_topic"], scan=values["scan_topic"],
+            odom=values["odom_topic"], joint_states=values["joint_states_topic"], cmd_vel=values["cmd_vel_topic"],
+            arm_trajectory=values["arm_trajectory_topic"], gripper_action=values["gripper_action"],
+            robot_action=values["robot_action_topic"]),
+            cmd_vel_stamped=bool(values["cmd_vel_stamped"]), cmd_vel_rate_hz=float(values["cmd_vel_rate_hz"]),
+            command_hold_s=float(values["command_hold_s"]), zero_after_stop_s=float(values["zero_after_stop_s"]))
+        self.stow_settle_s = float(values["stow_settle_s"])
+        self._report_path = Path(values["report_path"]) if values["report_path"] else None
+        self._silent_after_s = float(values["sensor_watchdog_s"])
+        self._first_within_s = float(values["sensor_wait_s"])
+        py_trees.blackboard.Blackboard.clear()
+        self.root = create_mission_tree(self.parameters, self.q_matrix, self.steps)
+        self.tree = py_trees.trees.BehaviourTree(self.root)
+        self.tree.setup(robot=self.robot, clock=self.now_seconds)
+        self._records = py_trees.blackboard.Client(name="bt_executor node")
+        for key in (keys.RECOVERIES, keys.SAFETY_TRIPS, keys.LAST_FAILURE):
+            self._records.register_key(key=key, access=py_trees.common.Access.READ)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._tree_pub = self.create_publisher(String, "~/tree", latched)
+        self._tick_pub = self.create_publisher(String, "~/tick_log", 10)
+        self._last_tree_text = ""
+        self._last_step = ""
+        self._logged = {keys.RECOVERIES: 0, keys.SAFETY_TRIPS: 0}
+        self.ticks = 0
+        self.finished = False
+        self.exit_code = EXIT_SUCCESS
+        self.reason: Optional[str] = None
+        self.stop_request: Optional[str] = None
+        self._first_tick: Optional[tuple[float, float]] = None
+        self._waiting_logged = False
+        self._end: Optional[tuple[float, float]] = None
+        self._started_wall = time.monotonic()
+        if values["render_tree_dir"]:
+            self.render(Path(values["render_tree_dir"]))
+        self.add_post_set_parameters_callback(self._on_parameters_set)
+        self.add_on_set_parameters_callback(self._accept_only_render_requests)
+        self.get_logger().info(f"robot /{self.namespace}: plan {describe(self.steps)}; ticking at "
+                               f"{self.parameters.mission.tick_rate_hz:g} Hz on the "
+                               f"{'sim' if self._uses_sim_time() else 'system'} clock")
+        self._timer = self.create_timer(1.0 / self.parameters.mission.tick_rate_hz, self.tick)
+        self._watchdog = self.create_timer(_WATCHDOG_PERIOD_S, self.check_sensors,
+                                           clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _declare_parameters(self) -> dict[str, object]:
+        """Declares the parameters, loads the tree's files and the Q-matrix, and plans.
+
+        Raises:
+            ExecutorStartError: naming the file or parameter at fault.
+        """
+        try:
+            values = declare_defaults(self, parameter_defaults("bt_executor", PARAMETER_FILE))
+            files = load_parameters(_optional_path(values["mission_config"]), _optional_path(values["arm_config"]),
+                                    _optional_path(values["base_config"]), _optional_path(values["perception_config"]))
+            values.update(declare_defaults(self, {
+                "tick_rate_hz": files.mission.tick_rate_hz,
+                "mission_timeout_s": files.mission.timeouts.mission_s,
+                "sensor_lost_after_s": files.mission.sensors.lost_after_s,
+                "tag_size_m": files.perception.tags.side_m,
+                "max_linear_speed": files.base.max_linear,
+                "max_angular_speed": files.base.max_angular,
+            }))
+            for name in ("tick_rate_hz", "cmd_vel_rate_hz", "sensor_watchdog_s", "sensor_wait_s"):
+                if not float(values[name]) > 0.0:
+                    raise ValueError(f"parameter {self.get_name()}.{name} must be positive, got {values[name]!r}")
+            self.parameters = apply_overrides(files, values)
+            self.q_matrix = load_q_matrix(values["q_matrix_path"])
+            self.steps = plan(self.q_matrix)
+        except (ValueError, OSError) as error:
+            raise ExecutorStartError(str(error)) from None
+        return values
+
+    def _check_topic_names(self, values: Mapping[str, object]) -> None:
+        """Raises ``ExecutorStartError`` naming a namespace or topic parameter that is not a ROS name."""
+        for name in ("robot_namespace", *_TOPIC_PARAMETERS):
+            try:
+                topic(self.namespace, "cmd_vel" if name == "robot_namespace" else str(values[name]))
+            except ValueError as error:
+                raise ExecutorStartError(f"parameter {self.get_name()}.{name}: {error}") from None
+
+    def now_seconds(self) -> float:
+        """The node's clock (sim time with ``use_sim_time``) in seconds."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def tick(self) -> None:
+        """Ticks the tree once and reports what changed; the first tick waits until
+        every sensor topic has delivered a message, so the mission does not start
+        blind (the watchdog ends the wait after ``sensor_wait_s``)."""
+        if self.finished:
+            return
+        if self._first_tick is None:
+            waiting = [name for name, arrival in self.robot.arrivals.items() if arrival is None]
+            if waiting:
+                if not self._waiting_logged:
+                    self._waiting_logged = True
+                    self.get_logger().info(f"waiting for the first message on {', '.join(waiting)}")
+                return
+            self._first_tick = (self.now_seconds(), time.monotonic())
+            self.get_logger().info("every sensor heard from: the mission starts")
+        self.root.tick_once()
+        self.ticks += 1
+        chain = running_chain(self.root)
+        status = self.root.status
+        self._tick_pub.publish(String(data=f"{self.ticks} t={self.now_seconds():.2f} {status.name}: "
+                                           f"{' > '.join(chain)}"))
+        self._publish_tree()
+        self._log_progress(chain)
+        if status == py_trees.common.Status.SUCCESS:
+            self.finish(EXIT_SUCCESS, None)
+        elif status == py_trees.common.Status.FAILURE:
+            self.finish(EXIT_MISSION_FAILED, str(self._read(keys.LAST_FAILURE) or "the mission tree failed"))
+
+    def check_sensors(self) -> None:
+        """Ends the mission when a sensor topic went quiet, measured in wall time: with
+        sim time, a dead simulator stops the clock and so the tree's own check."""
+        if self.finished:
+            return
+        lost = lost_sensors(self.robot.arrivals, time.monotonic(), self._started_wall,
+                            self._silent_after_s, self._first_within_s)
+        if lost:
+            self.finish(EXIT_MISSION_FAILED, "sensors lost: " + "; ".join(lost))
+
+    def request_stop(self, reason: str) -> None:
+        """Asks for the mission to end with ``reason`` (safe to call from a signal handler;
+        ``executor_main`` calls ``finish`` from its loop)."""
+        if self.stop_request is None:
+            self.stop_request = reason
+
+    def finish(self, exit_code: int, reason: Optional[str]) -> None:
+        """Ends the mission: stops the tree and the robot, records why and writes the report."""
+        if self.finished:
+            return
+        self.finished = True
+        self.exit_code = exit_code
+        self.reason = reason
+        self._end = (self.now_seconds(), time.monotonic())
+        self.robot.send_velocity(0.0, 0.0)
+        if self.root.status == py_trees.common.Status.RUNNING:
+            try:
+                self.root.stop(py_trees.common.Status.INVALID)
+            except Exception as error:  # a broken behaviour must not keep the robot from stopping
+                self.get_logger().error(f"stopping the tree failed: {type(error).__name__}: {error}")
+        self.stop_robot()
+        if reason:
+            self.get_logger().error(f"mission failed: {reason}")
+        else:
+            self.get_logger().info("mission complete: every tube is at its tag")
+        if self._report_path is not None:
+            try:
+                atomic_write_text(self._report_path, json.dumps(self.report(), indent=2) + "\n")
+            except OSError as error:
+                self.get_logger().error(f"report not written to {self._report_path}: {error}")
+
+    def stop_robot(self) -> None:
+        """Zero velocity now, arm stopped and sent to stow when its joint states allow."""
+        try:
+            stop_robot(self.robot, self.parameters)
+        except ValueError as error:
+            self.get_logger().warning(f"arm left where it stopped: {error}")
+
+    def report(self) -> dict:
+        """Returns what the executor saw of the mission, as JSON-ready values.
+
+        Times are of the node's clock (sim time with ``use_sim_time``) and the host's
+        wall clock, from the first tick to the end.
+        """
+        start_clock, start_wall = self._first_tick or self._end or (self.now_seconds(), time.monotonic())
+        end_clock, end_wall = self._end or (self.now_seconds(), time.monotonic())
+        recoveries = [record.as_dict() for record in self._read(keys.RECOVERIES) or ()]
+        recoveries += [{"kind": "safety stop", "step": "Safety guard", "time": round(trip.time, 3),
+                        "cause": trip.reason} for trip in self._read(keys.SAFETY_TRIPS) or ()]
+        recoveries.sort(key=lambda record: record["time"])
+        return {
+            "robot_namespace": self.namespace,
+            "plan": describe(self.steps),
+            "exit_code": self.exit_code,
+            "tree_status": self.root.status.name,
+            "failure_reason": self.reason,
+            "ticks": self.ticks,
+            "clock_start": round(start_clock, 3),
+            "clock_seconds": round(end_clock - start_clock, 3),
+            "wall_seconds": round(end_wall - start_wall, 3),
+            "actions": [[colour, tag] for colour, tag in self.robot.announced],
+            "recoveries": recoveries,
+            "message_problems": dict(self.robot.problems),
+        }
+
+    def render(self, folder: Path) -> list[Path]:
+        """Renders the running tree into ``folder`` (dot always, svg and png with Graphviz)."""
+        try:
+            written = render_tree(self.root, folder, name="bt_executor_tree")
+        except GraphvizMissing as missing:
+            self.get_logger().warning(str(missing))
+            written = missing.written
+        except OSError as error:
+            self.get_logger().error(f"tree not rendered into {folder}: {error}")
+            return []
+        self.get_logger().info(f"tree rendered: {', '.join(str(path) for path in written)}")
+        return written
+
+    def _uses_sim_time(self) -> bool:
+        return bool(self.get_parameter("use_sim_time").value)
+
+    def _accept_only_render_requests(self, parameters: list[Parameter]) -> SetParametersResult:
+        """At run time only ``render_tree_dir`` (and ``use_sim_time``) may change: the
+        others were read once at start, and a silent no-op would mislead."""
+        fixed = [p.name for p in parameters if p.name not in ("render_tree_dir", "use_sim_time")]
+        if fixed:
+            return SetParametersResult(successful=False,
+                                       reason=f"{', '.join(fixed)} take effect only at start; restart the node")
+        return SetParametersResult(successful=True)
+
+    def _on_parameters_set(self, parameters: list[Parameter]) -> None:
+        for parameter in parameters:
+            if parameter.name == "render_tree_dir" and parameter.value:
+                # Graphviz takes about a second for the whole tree: off the executor's
+                # thread, so ticks and cmd_vel keep their rate meanwhile.
+                threading.Thread(target=self.render, args=(Path(str(parameter.value)),), daemon=True).start()
+
+    def _publish_tree(self) -> None:
+        text = py_trees.display.unicode_tree(self.root, show_status=True)
+        if text != self._last_tree_text:
+            self._last_tree_text = text
+            self._tree_pub.publish(String(data=text))
+
+    def _log_progress(self, chain: tuple[str, ...]) -> None:
+        step = chain[-1] if chain else "idle"
+        if step != self._last_step:
+            self._last_step = step
+            self.get_logger().info(f"now: {step}")
+        for key, describe_record in ((keys.RECOVERIES, lambda r: f"recovery ({r.kind}) for {r.step}: {r.cause}"),
+                                     (keys.SAFETY_TRIPS, lambda t: f"safety stop: {t.reason}")):
+            records = list(self._read(key) or ())
+            for record in records[self._logged[key]:]:
+                self.get_logger().warning(describe_record(record))
+            self._logged[key] = len(records)
+
+    def _read(self, key: str):
+        try:
+            return self._records.get(key)
+        except KeyError:
+            return None

@@ -1,0 +1,57 @@
+# Defaults of the bt_executor node, as a ROS 2 parameter file. Override one with
+# `--ros-args -p name:=value`, or pass an edited copy with `--ros-args --params-file`.
+# The tree's own numbers live in mission.yaml, arm.yaml, base.yaml and
+# perception.yaml; the node exposes the ones a user changes most (tick rate, tag
+# size, speed limits, timeouts) as parameters whose defaults are read from those
+# files, so each value still has one home.
+/**:
+  ros__parameters:
+    # Topics are /<robot_namespace>/...; empty means the node's own namespace
+    # (`--ros-args -r __ns:=/tb01`), else tbNN from ROS_DOMAIN_ID, else tb10.
+    robot_namespace: ""
+
+bt_executor:
+  ros__parameters:
+    # The trained Q-matrix (64 rows x 9 columns), e.g. from `q_learning`.
+    q_matrix_path: q_matrix.txt
+    # The tree's parameter files; empty means the shipped copy under config/.
+    mission_config: ""
+    arm_config: ""
+    base_config: ""
+    # HSV ranges of the tubes and the tag size (config/perception.yaml when empty).
+    perception_config: ""
+    # Jazzy's cmd_vel takes TwistStamped; false publishes Twist (Humble-style setups).
+    cmd_vel_stamped: true
+    # cmd_vel is repeated at this rate while the base moves (the Create 3 stops
+    # without fresh commands), and zero is published for zero_after_stop_s after.
+    cmd_vel_rate_hz: 20.0
+    command_hold_s: 0.3
+    zero_after_stop_s: 1.0
+    # Topic and action names under the robot namespace.
+    camera_topic: oakd/rgb/preview/image_raw/compressed
+    camera_info_topic: oakd/rgb/preview/camera_info
+    scan_topic: scan
+    odom_topic: odom
+    joint_states_topic: joint_states
+    cmd_vel_topic: cmd_vel
+    arm_trajectory_topic: arm_controller/joint_trajectory
+    gripper_action: gripper_controller/gripper_cmd
+    robot_action_topic: q_learning/robot_action
+    # When set, the running tree is rendered (dot, and svg/png with Graphviz) here
+    # at start, and again each time it is set at run time
+    # (`ros2 param set /tb01/bt_executor render_tree_dir /tmp/tree`);
+    # `render_tree` does the same offline.
+    render_tree_dir: ""
+    # Wall seconds the robot gets, after a successful mission, to reach the stow pose
+    # before the node exits (after a failure it exits as soon as the stop is sent).
+    stow_settle_s: 3.0
+    # Wall-clock watchdog on the sensor topics (camera, scan, odom, joint_states):
+    # one silent for sensor_watchdog_s, or never heard from within sensor_wait_s of
+    # the start, ends the mission. It backs up the tree's own check
+    # (sensor_lost_after_s, on the node's clock), which stops with a dead
+    # simulator's /clock under use_sim_time.
+    sensor_watchdog_s: 5.0
+    sensor_wait_s: 30.0
+    # When set, what the executor saw (exit code, reason, actions, recoveries,
+    # ticks, times) is written here as JSON when the mission ends.
+    report_path: ""
