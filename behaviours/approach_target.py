@@ -52,6 +52,7 @@ class ApproachTarget(BaseMotionBehaviour):
         self._clear_since = 0.0
         self._detour_heading = 0.0
         self._best_remaining: tuple[float, float] = (math.inf, 0.0)
+        self._range = math.inf
 
     def initialise(self) -> None:
         super().initialise()
@@ -63,6 +64,7 @@ class ApproachTarget(BaseMotionBehaviour):
         self._side = None
         self._obstacle = None
         self._best_remaining = (math.inf, self.now())
+        self._range = math.inf
 
     def update(self) -> py_trees.common.Status:
         pose = self.pose_now()
@@ -81,7 +83,8 @@ class ApproachTarget(BaseMotionBehaviour):
         if self._stuck(pose, now):
             return self.fail(f"blocked on the way to {what}: commanded forward but not moving")
         bearing = wrap_angle(self._bearing_at_frame - (pose.yaw - self._yaw_at_frame))
-        remaining = self.range_towards(bearing, self.approach.lidar_window) - self.approach.stop_range
+        self._range = self.range_towards(bearing, self.approach.lidar_window)
+        remaining = self._range - self.approach.stop_range
         if self._no_progress(remaining, now):
             return self.fail(f"no progress towards {what} in {self.avoidance.progress_window_s:.0f} s")
         if abs(remaining) <= self.approach.range_tolerance and abs(bearing) <= self.approach.bearing_tolerance:
@@ -115,7 +118,7 @@ class ApproachTarget(BaseMotionBehaviour):
         if sighting is None:
             return
         frame_pose = detections.pose if detections.pose is not None else pose
-        self._bearing_at_frame = sighting.bearing_rad
+        self._bearing_at_frame = self._centre_bearing(sighting.bearing_rad)
         self._yaw_at_frame = frame_pose.yaw
         self._last_seen = self.now()
         if isinstance(self.target, TubeTarget):
@@ -123,6 +126,19 @@ class ApproachTarget(BaseMotionBehaviour):
         else:
             point = tag_floor_position(tag_by_id(detections, self.target.tag_id), detections, config)
         self._target_point = None if point is None else frame_pose.to_odometry(point)
+
+    def _centre_bearing(self, camera_bearing: float) -> float:
+        """The bearing from the robot's centre (about which it turns) of a target seen at
+        ``camera_bearing`` from the camera ahead of it, at the last lidar range: near a
+        tube the two differ enough that correcting a lagging frame by the turn made
+        since would leave the robot off-centre."""
+        offset = self.parameters.mission.tubes.camera_forward_offset
+        distance = self._range
+        if not math.isfinite(distance) or distance <= offset:
+            return camera_bearing
+        sine, cosine = math.sin(camera_bearing), math.cos(camera_bearing)
+        from_camera = -offset * cosine + math.sqrt(distance * distance - (offset * sine) ** 2)
+        return math.atan2(from_camera * sine, offset + from_camera * cosine)
 
     def _detour(self, bearing: float, pose: Pose2D) -> float:
         """The bearing to steer for: the target's, or one passing what is in the way."""
