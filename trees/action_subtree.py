@@ -27,6 +27,7 @@ from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.turn_in_place import TurnInPlace
 from bt_executor.behaviours.vantage_point import MoveToVantagePoint
 from bt_executor.behaviours.verify_placement import VerifyPlacement
+from bt_executor.qtable.world_model import TAGS, colour_index
 from bt_executor.trees.clock_timeout import ClockTimeout
 from bt_executor.trees.recovery import EscalatingRecovery
 
@@ -180,8 +181,14 @@ def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: 
 
     Returns:
         The subtree's root, named e.g. ``"pink to tag 3"``.
+
+    Raises:
+        ValueError: for a colour other than pink, green, blue or a tag other than 1, 2, 3.
     """
     colour, tag = action
+    colour_index(colour)
+    if tag not in TAGS:
+        raise ValueError(f"action {colour}->{tag}: tag {tag} is not one of {', '.join(map(str, TAGS))}")
     label = describe_action(action)
     timeout = parameters.mission.timeouts.action_s
     body = _sequence(f"Move the {colour} tube to tag {tag}", [

@@ -1,32 +1,13 @@
-"""Shared fixtures for the bad-input specifications: a trained Q-matrix file, and a
-robot that remembers every command so a test can tell whether it was left moving."""
+"""Shared fixtures for the bad-input specifications: a trained Q-matrix file, and
+robots that remember every command so a test can tell whether one was left moving."""
 import py_trees
 import pytest
 
 from bt_executor import mission_runner
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
-from bt_executor.sim.robot_adapter import SimRobot
 
-
-class CommandLog(SimRobot):
-    """A SimRobot that keeps the commands it was sent; ``instances`` lists every one built."""
-
-    instances: list["CommandLog"] = []
-
-    def __init__(self, world):
-        super().__init__(world)
-        self.velocities = []
-        self.trajectories = []
-        CommandLog.instances.append(self)
-
-    def send_velocity(self, linear, angular):
-        self.velocities.append((linear, angular))
-        super().send_velocity(linear, angular)
-
-    def send_arm_trajectory(self, trajectory):
-        self.trajectories.append(trajectory)
-        super().send_arm_trajectory(trajectory)
+from bad_input_support import CommandLog
 
 
 @pytest.fixture(scope="session")
@@ -46,12 +27,3 @@ def robots(monkeypatch):
     CommandLog.instances = []
     monkeypatch.setattr(mission_runner, "SimRobot", CommandLog)
     return CommandLog.instances
-
-
-def refused(main, argv, capsys):
-    """Runs a CLI ``main`` expecting exit code 2; returns its one-line error."""
-    code = main(argv)
-    captured = capsys.readouterr()
-    assert code == 2, captured
-    assert captured.err.count("\n") == 1 and "Traceback" not in captured.err, captured.err
-    return captured.err

@@ -1,10 +1,6 @@
 """An action naming an unknown colour, or tag id 0 or 4, is refused with a message naming
 it: by the tree factories before a robot is driven, and by the reward simulator, which
 records nothing for it.
-
-The tree factories and the reward simulator's tag check are not there yet; those
-specifications are marked xfail (strict), so they turn into failures to remove the
-mark from once the factories check their action.
 """
 import pytest
 
@@ -15,17 +11,14 @@ from bt_executor.trees.action_subtree import create_action_subtree
 from bt_executor.trees.mission_tree import create_mission_tree
 
 BAD_ACTIONS = [(("purple", 3), "purple"), (("pink", 0), "tag 0"), (("pink", 4), "tag 4")]
-NOT_CHECKED_YET = pytest.mark.xfail(strict=True, reason="trees/ does not check the action yet (see the report)")
 
 
-@NOT_CHECKED_YET
 @pytest.mark.parametrize("action, named", BAD_ACTIONS)
 def test_the_action_subtree_refuses_a_bad_action(trained_q, action, named):
     with pytest.raises(ValueError, match=named):
         create_action_subtree(load_parameters(), trained_q, action)
 
 
-@NOT_CHECKED_YET
 @pytest.mark.parametrize("action, named", BAD_ACTIONS)
 def test_the_mission_tree_refuses_a_plan_with_a_bad_action(trained_q, robots, action, named):
     step = PlannedAction(colour=action[0], tag=action[1], state_before=(0, 0, 0), state_after=(0, 0, 0),

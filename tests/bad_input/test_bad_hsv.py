@@ -7,7 +7,7 @@ from bt_executor.paths import config_file
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.perception_config import load_perception_config
 
-from conftest import refused
+from bad_input_support import refused
 
 
 def perception_file(tmp_path, old, new):

@@ -6,7 +6,7 @@ import pytest
 from bt_executor import mission_sim_main
 from bt_executor.paths import config_file
 
-from conftest import refused
+from bad_input_support import refused
 
 
 @pytest.mark.parametrize("old, new, expected", [

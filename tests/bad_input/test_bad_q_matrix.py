@@ -8,7 +8,7 @@ from bt_executor.qtable.planner import PlanError
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.world_model import action_index, state_index
 
-from conftest import refused
+from bad_input_support import refused
 
 
 def test_a_missing_q_matrix_is_named(tmp_path, robots, capsys):

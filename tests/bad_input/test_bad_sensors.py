@@ -4,7 +4,7 @@ import pytest
 
 from bt_executor.mission_runner import load_parameters, run_mission
 
-from conftest import CommandLog
+from bad_input_support import CommandLog
 
 
 def deaf_to(sensor):
