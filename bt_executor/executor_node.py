@@ -50,6 +50,8 @@ PARAMETER_FILE = "bt_executor.yaml"
 EXIT_SUCCESS, EXIT_MISSION_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 # Wall seconds between checks that the sensors still arrive.
 _WATCHDOG_PERIOD_S = 0.25
+# Wall seconds after the start before a mission still waiting for its sensors says so.
+_WAIT_NOTICE_S = 1.0
 _TOPIC_PARAMETERS = ("camera_topic", "camera_info_topic", "scan_topic", "odom_topic", "joint_states_topic",
                      "cmd_vel_topic", "arm_trajectory_topic", "gripper_action", "robot_action_topic")
 
@@ -214,11 +216,7 @@ class ExecutorNode(Node):
         if self.finished:
             return
         if self._first_tick is None:
-            waiting = [name for name, arrival in self.robot.arrivals.items() if arrival is None]
-            if waiting:
-                if not self._waiting_logged:
-                    self._waiting_logged = True
-                    self.get_logger().info(f"waiting for the first message on {', '.join(waiting)}")
+            if self._waiting_for():
                 return
             self._first_tick = (self.now_seconds(), time.monotonic())
             self.get_logger().info("every sensor heard from: the mission starts")
@@ -240,10 +238,24 @@ class ExecutorNode(Node):
         sim time, a dead simulator stops the clock and so the tree's own check."""
         if self.finished:
             return
-        lost = lost_sensors(self.robot.arrivals, time.monotonic(), self._started_wall,
-                            self._silent_after_s, self._first_within_s)
+        now = time.monotonic()
+        if self._first_tick is None and not self._waiting_logged and now - self._started_wall > _WAIT_NOTICE_S:
+            self._waiting_logged = True
+            waiting = self._waiting_for()
+            if waiting:
+                self.get_logger().info(f"waiting for the first message on {', '.join(waiting)}")
+            else:
+                # Sensors arrive but the tick timer never fired: the clock stands still.
+                self.get_logger().warning("the sensors are heard but the clock does not advance: with "
+                                          "use_sim_time, is /clock published?")
+        lost = lost_sensors(self.robot.arrivals, now, self._started_wall, self._silent_after_s,
+                            self._first_within_s)
         if lost:
             self.finish(EXIT_MISSION_FAILED, "sensors lost: " + "; ".join(lost))
+
+    def _waiting_for(self) -> list[str]:
+        """The sensor topics not heard from yet."""
+        return [name for name, arrival in self.robot.arrivals.items() if arrival is None]
 
     def request_stop(self, reason: str) -> None:
         """Asks for the mission to end with ``reason`` (safe to call from a signal handler;

@@ -1,0 +1,274 @@
+"""``bt_executor`` drives ``world_sim`` end to end over real DDS, as separate processes.
+
+Each test reserves its own ROS domain, starts the programs from the venv (or where
+``ros2 run`` finds them), watches from a plain rclpy peer in the test process, and
+stops every process in a ``finally``. The simulator runs faster than real time and
+the executor follows its ``/clock`` (``use_sim_time``).
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import time
+from pathlib import Path
+from typing import Callable
+
+import pytest
+import rclpy
+from ament_index_python.packages import get_package_prefix
+from geometry_msgs.msg import TwistStamped
+from q_learning_interfaces.msg import RobotMoveObjectToTag
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
+
+from bt_executor.mission_over_dds import (
+    BIN, ProcessGroup, executor_command, reserved_domain, ros_environment, stop_process, world_sim_command,
+)
+from bt_executor.qtable.q_matrix_io import save_q_matrix
+from bt_executor.qtable.training import train_offline
+from bt_executor.sim.faults import FaultSet
+
+RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# The executor keeps its actions for listeners that join late.
+ACTION_HISTORY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+RATE = 3.0  # sim seconds per wall second
+
+
+class Peer:
+    """A plain rclpy node in the test process, on the test's domain, that records what
+    it hears with the wall time of arrival."""
+
+    def __init__(self, domain: int, name: str = "executor_test_peer", arguments: list[str] | None = None) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain, args=["peer", *(arguments or [])])
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.nodes = [self.node]
+        self.heard: dict[str, list[tuple[float, object]]] = {}
+
+    def add_node(self, name: str):
+        """Returns a further node in the same context, spun with the peer."""
+        node = rclpy.create_node(name, context=self.context)
+        self.executor.add_node(node)
+        self.nodes.append(node)
+        return node
+
+    def record(self, kind, topic: str, qos: QoSProfile = RELIABLE) -> list[tuple[float, object]]:
+        """Subscribes and returns the list ``(arrival, message)`` that fills as messages come."""
+        heard = self.heard.setdefault(topic, [])
+        self.node.create_subscription(kind, topic, lambda msg: heard.append((time.monotonic(), msg)), qos)
+        return heard
+
+    def spin_until(self, condition: Callable[[], bool], timeout: float) -> bool:
+        """Spins until ``condition()`` holds (True) or ``timeout`` wall seconds pass (False)."""
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                return False
+            self.executor.spin_once(timeout_sec=0.02)
+        return True
+
+    def drain(self, limit: float = 3.0) -> None:
+        """Spins until nothing more arrives (a publisher that exited sent its last message)."""
+        deadline = time.monotonic() + limit
+        count, idle = -1, 0
+        while idle < 10 and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+            now_count = sum(len(heard) for heard in self.heard.values())
+            idle = idle + 1 if now_count == count else 0
+            count = now_count
+
+    def close(self) -> None:
+        """Destroys the nodes at once, so their publishers leave the graph before the next test."""
+        self.executor.shutdown()
+        for node in self.nodes:
+            node.destroy_node()
+        self.context.try_shutdown()
+
+
+def is_moving(msg: TwistStamped) -> bool:
+    return msg.twist.linear.x != 0.0 or msg.twist.angular.z != 0.0
+
+
+def is_zero(msg: TwistStamped) -> bool:
+    return msg.twist.linear.x == 0.0 and msg.twist.angular.z == 0.0
+
+
+@pytest.fixture(scope="module")
+def q_matrix_file(tmp_path_factory) -> Path:
+    return save_q_matrix(tmp_path_factory.mktemp("q") / "q_matrix.txt", train_offline().q)
+
+
+@pytest.fixture
+def domain():
+    with reserved_domain() as reserved:
+        yield reserved
+
+
+def start_robot(processes: ProcessGroup, env: dict, namespace: str, q_matrix: Path, folder: Path,
+                world_arguments: tuple[str, ...] = (), executor_arguments: tuple[str, ...] = (),
+                seed: int = 1) -> tuple[subprocess.Popen, subprocess.Popen]:
+    world = processes.start(f"world_sim {namespace}", world_sim_command(
+        namespace, seed, FaultSet(), RATE, folder / f"truth_{namespace}.json", world_arguments), env)
+    executor = processes.start(f"bt_executor {namespace}", executor_command(
+        namespace, q_matrix, folder / f"report_{namespace}.json", executor_arguments), env)
+    return world, executor
+
+
+def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(tmp_path, domain, q_matrix_file):
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
+    actions = peer.record(RobotMoveObjectToTag, f"/{namespace}/q_learning/robot_action", ACTION_HISTORY)
+    ticks = peer.record(String, f"/{namespace}/bt_executor/tick_log")
+    try:
+        world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path)
+        assert peer.spin_until(lambda: ticks and "SUCCESS:" in ticks[-1][1].data, 150), \
+            processes.log(f"bt_executor {namespace}")
+        # The tree no longer ticks while the arm stows: only a latched topic still
+        # gives a subscriber that joins now the final tree.
+        tree = peer.record(String, f"/{namespace}/bt_executor/tree", LATCHED)
+        peer.spin_until(lambda: bool(tree), 2.5)
+        assert peer.spin_until(lambda: executor.poll() is not None, 10)
+        assert executor.returncode == 0, processes.log(f"bt_executor {namespace}")
+        peer.drain()
+        stop_process(world)
+    finally:
+        processes.stop_all()
+        peer.close()
+    truth = json.loads((tmp_path / f"truth_{namespace}.json").read_text())
+    assert truth["placement"] == [3, 1, 2] and all(tube["standing"] for tube in truth["tubes"].values())
+    assert [(msg.robot_object, msg.tag_id) for _, msg in actions] == [("pink", 3), ("green", 1), ("blue", 2)]
+    assert truth["commands_received"]["cmd_vel"] >= len(cmd_vel) > 100
+    assert is_zero(cmd_vel[-1][1]), "the last velocity command must be a stop"
+    assert tree, "no latched tree"
+    assert tree[-1][1].data.splitlines()[0].startswith("-^- Mission") and "[✓]" in tree[-1][1].data.splitlines()[0]
+    first, last = ticks[0][1].data.split(), ticks[-1][1].data.split()
+    assert int(last[0]) - int(first[0]) + 1 >= len(ticks) * 0.95, "tick log messages lost"
+    assert last[2] == "SUCCESS:"
+    sim_span = float(last[1][2:]) - float(first[1][2:])
+    assert (int(last[0]) - int(first[0])) / sim_span == pytest.approx(20.0, rel=0.05), "tick rate not held"
+    report = json.loads((tmp_path / f"report_{namespace}.json").read_text())
+    assert report["exit_code"] == 0 and report["tree_status"] == "SUCCESS"
+    assert report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]]
+
+
+def test_killing_world_sim_mid_mission_stops_the_robot_and_exits_1_naming_the_lost_sensors(
+        tmp_path, domain, q_matrix_file):
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
+    try:
+        world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path)
+        assert peer.spin_until(lambda: sum(is_moving(msg) for _, msg in cmd_vel) > 20, 40), \
+            processes.log(f"bt_executor {namespace}")
+        world.kill()
+        heard_before = len(cmd_vel)
+        assert peer.spin_until(lambda: executor.poll() is not None, 20), "the executor kept running"
+        peer.drain()
+    finally:
+        processes.stop_all()
+        peer.close()
+    log = processes.log(f"bt_executor {namespace}")
+    assert executor.returncode == 1, log
+    # Whichever sensor crossed the watchdog's limit first is named (the lidar's 7.5 Hz often).
+    sensors = "|".join(("oakd/rgb/preview/image_raw/compressed", "scan", "odom", "joint_states"))
+    assert re.search(rf"mission failed: sensors lost: /{namespace}/({sensors}) silent for \d+\.\d s", log), log
+    # The executor's messages arrive in the order sent: the last one, sent after
+    # it found the sensors lost, must be a stop.
+    assert len(cmd_vel) > heard_before and is_zero(cmd_vel[-1][1]), "the robot was not stopped before the exit"
+    report = json.loads((tmp_path / f"report_{namespace}.json").read_text())
+    assert report["exit_code"] == 1 and report["failure_reason"].startswith("sensors lost:")
+
+
+def test_sigint_mid_motion_publishes_a_zero_velocity_before_the_executor_exits(tmp_path, domain, q_matrix_file):
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
+    try:
+        _world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path)
+        assert peer.spin_until(lambda: sum(is_moving(msg) for _, msg in cmd_vel) > 20 and is_moving(cmd_vel[-1][1]),
+                               40), processes.log(f"bt_executor {namespace}")
+        executor.send_signal(signal.SIGINT)
+        heard_before = len(cmd_vel)
+        assert peer.spin_until(lambda: executor.poll() is not None, 10), "the executor ignored SIGINT"
+        peer.drain()
+    finally:
+        processes.stop_all()
+        peer.close()
+    log = processes.log(f"bt_executor {namespace}")
+    assert executor.returncode == 1, log
+    assert "mission failed: interrupted by SIGINT" in log
+    # Moving when the signal came (the last command heard before it), stopped by the
+    # last command sent before the process ended.
+    assert is_moving(cmd_vel[heard_before - 1][1])
+    assert len(cmd_vel) > heard_before and is_zero(cmd_vel[-1][1]), "no zero velocity after SIGINT"
+
+
+def test_started_the_way_ros2_run_does_it_takes_ros_args_parameters(tmp_path, domain, q_matrix_file, monkeypatch):
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(BIN.parent))
+    program = Path(get_package_prefix("bt_executor")) / "lib" / "bt_executor" / "bt_executor"
+    assert program.is_file() and os.access(program, os.X_OK)
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tbrun{domain}"
+    ticks = peer.record(String, "/bt_executor/tick_log")
+    cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
+    env = ros_environment(domain)
+    try:
+        world = processes.start("world_sim", world_sim_command(namespace, 2, FaultSet(), RATE,
+                                                              tmp_path / "truth.json"), env)
+        # No node namespace here: the robot's comes from the parameter alone.
+        executor = processes.start("bt_executor", [
+            str(program), "--ros-args", "-p", f"q_matrix_path:={q_matrix_file}", "-p", f"robot_namespace:={namespace}",
+            "-p", "use_sim_time:=true", "-p", "tick_rate_hz:=10.0"], env)
+        assert peer.spin_until(lambda: len(ticks) > 30 and cmd_vel, 40), processes.log("bt_executor")
+        executor.send_signal(signal.SIGTERM)
+        assert peer.spin_until(lambda: executor.poll() is not None, 10)
+        stop_process(world)
+    finally:
+        processes.stop_all()
+        peer.close()
+    stamps = [float(msg.data.split()[1][2:]) for _, msg in ticks]
+    steps = sorted(b - a for a, b in zip(stamps, stamps[1:]))
+    assert steps[len(steps) // 2] == pytest.approx(0.1, abs=0.011), "tick_rate_hz:=10.0 did not take"
+    assert executor.returncode == 1 and "interrupted by SIGTERM" in processes.log("bt_executor")
+
+
+def test_two_robots_in_one_domain_each_drive_only_their_own_world(tmp_path, domain, q_matrix_file):
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    robots = ("tb01", "tb02")
+    ticks = {ns: peer.record(String, f"/{ns}/bt_executor/tick_log") for ns in robots}
+    actions = {ns: peer.record(RobotMoveObjectToTag, f"/{ns}/q_learning/robot_action", ACTION_HISTORY) for ns in robots}
+    env = ros_environment(domain)
+    try:
+        for seed, ns in enumerate(robots, start=3):
+            # Each simulator's clock under its robot, so neither executor follows the other's.
+            clock = ("-r", f"/clock:=/{ns}/clock")
+            start_robot(processes, env, ns, q_matrix_file, tmp_path, clock, clock, seed=seed)
+
+        def both_placed_a_tube() -> bool:
+            truths = [tmp_path / f"truth_{ns}.json" for ns in robots]
+            return all(path.exists() and any(json.loads(path.read_text())["placement"]) for path in truths)
+
+        assert peer.spin_until(both_placed_a_tube, 90), processes.logs()
+        publishers = {ns: [(info.node_namespace, info.node_name)
+                           for info in peer.node.get_publishers_info_by_topic(f"/{ns}/cmd_vel")] for ns in robots}
+    finally:
+        processes.stop_all()
+        peer.close()
+    assert publishers == {ns: [(f"/{ns}", "bt_executor")] for ns in robots}
+    for seed, ns in enumerate(robots, start=3):
+        truth = json.loads((tmp_path / f"truth_{ns}.json").read_text())
+        assert truth["seed"] == seed and truth["commands_received"]["cmd_vel"] > 100
+        assert truth["placement"][0] == 3, f"{ns} placed pink at its own world's tag 3"
+        assert [(msg.robot_object, msg.tag_id) for _, msg in actions[ns]][:1] == [("pink", 3)]
+        stamps = [float(msg.data.split()[1][2:]) for _, msg in ticks[ns]]
+        assert stamps == sorted(stamps), f"{ns}'s executor saw its clock jump back: another world's clock"

@@ -1,0 +1,203 @@
+"""``RosRobot`` is the robot interface over the TurtleBot 4 topics: sensor messages
+become plain records once, garbled ones are logged once per topic and skipped, and
+commands go out as the Create 3, the arm controller and the gripper action expect."""
+from __future__ import annotations
+
+import time
+
+import cv2
+import numpy as np
+import pytest
+from control_msgs.action import GripperCommand
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from q_learning_interfaces.msg import RobotMoveObjectToTag
+from rclpy.action import ActionServer
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
+from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
+
+from bt_executor.mission_over_dds import reserved_domain
+from bt_executor.robot.types import ARM_JOINTS, JointTrajectory, TrajectoryPoint
+from bt_executor.ros_robot import RosRobot
+from test_executor_dds import ACTION_HISTORY, RELIABLE, Peer
+
+NS = "tbrobot"
+K = [180.0, 0.0, 125.0, 0.0, 180.0, 125.0, 0.0, 0.0, 1.0]
+
+
+@pytest.fixture
+def peer():
+    with reserved_domain() as domain:
+        peer = Peer(domain, "robot_driver")
+        yield peer
+        peer.close()
+
+
+def camera_info() -> CameraInfo:
+    return CameraInfo(k=K, width=250, height=250)
+
+
+def jpeg_image(stamp_s: int) -> CompressedImage:
+    image = np.zeros((250, 250, 3), np.uint8)
+    image[:, 125:] = (200, 90, 30)
+    _, data = cv2.imencode(".jpg", image)
+    msg = CompressedImage(format="jpeg", data=data.tobytes())
+    msg.header.stamp.sec = stamp_s
+    return msg
+
+
+def scan(stamp_s: int, ranges: list[float]) -> LaserScan:
+    msg = LaserScan(angle_min=-3.124, angle_increment=0.0175, range_min=0.15, range_max=12.0, ranges=ranges)
+    msg.header.stamp.sec = stamp_s
+    return msg
+
+
+def odometry(stamp_s: int) -> Odometry:
+    msg = Odometry()
+    msg.header.stamp.sec = stamp_s
+    msg.pose.pose.position.x = 0.5
+    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = np.sin(0.3), np.cos(0.3)
+    return msg
+
+
+def joints(stamp_s: int, names: list[str], positions: list[float]) -> JointState:
+    msg = JointState(name=names, position=positions)
+    msg.header.stamp.sec = stamp_s
+    return msg
+
+
+class Sensors:
+    """Publishers on the robot's sensor topics, as the TurtleBot 4 would have them."""
+
+    def __init__(self, peer: Peer) -> None:
+        node = peer.node
+        self.info = node.create_publisher(CameraInfo, f"/{NS}/oakd/rgb/preview/camera_info", RELIABLE)
+        self.camera = node.create_publisher(CompressedImage, f"/{NS}/oakd/rgb/preview/image_raw/compressed",
+                                            qos_profile_sensor_data)
+        self.scan = node.create_publisher(LaserScan, f"/{NS}/scan", qos_profile_sensor_data)
+        self.odom = node.create_publisher(Odometry, f"/{NS}/odom", RELIABLE)
+        self.joints = node.create_publisher(JointState, f"/{NS}/joint_states", RELIABLE)
+
+    def publish_good(self, stamp_s: int) -> None:
+        self.info.publish(camera_info())
+        self.camera.publish(jpeg_image(stamp_s))
+        self.scan.publish(scan(stamp_s, [1.0, float("inf"), 0.5]))
+        self.odom.publish(odometry(stamp_s))
+        self.joints.publish(joints(stamp_s, ["joint1", "gripper_left_joint"], [0.25, 0.004]))
+
+
+def feed_until(peer: Peer, publish, condition, timeout: float = 10.0) -> bool:
+    """Publishes again and again (publishers and subscriptions take a moment to match)."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        publish()
+        peer.spin_until(condition, 0.1)
+    return True
+
+
+def test_sensor_messages_become_plain_records_and_mark_their_topics_alive(peer):
+    robot = RosRobot(peer.add_node("robot"), NS)
+    sensors = Sensors(peer)
+    everything = lambda: None not in (robot.latest_camera(), robot.latest_scan(), robot.latest_odometry(),
+                                      robot.latest_joint_states())
+    assert feed_until(peer, lambda: sensors.publish_good(7), everything)
+    frame = robot.latest_camera()
+    assert frame.stamp == 7.0 and frame.image.shape == (250, 250, 3)
+    assert np.abs(frame.image[125, 200].astype(int) - (200, 90, 30)).max() < 12
+    assert frame.camera_matrix[0, 0] == 180.0 and frame.camera_matrix[1, 2] == 125.0
+    assert list(robot.latest_scan().ranges[[0, 2]]) == [1.0, 0.5]
+    assert robot.latest_odometry().yaw == pytest.approx(0.6) and robot.latest_odometry().x == 0.5
+    assert robot.latest_joint_states().positions == {"joint1": 0.25, "gripper_left_joint": 0.004}
+    assert set(robot.arrivals) == {f"/{NS}/oakd/rgb/preview/image_raw/compressed", f"/{NS}/scan", f"/{NS}/odom",
+                                   f"/{NS}/joint_states"}
+    assert all(arrival is not None for arrival in robot.arrivals.values())
+    assert robot.problems == {}
+
+
+def test_a_garbled_message_is_logged_once_naming_its_topic_and_skipped(peer, capfd):
+    robot = RosRobot(peer.add_node("robot"), NS)
+    sensors = Sensors(peer)
+    assert feed_until(peer, lambda: sensors.publish_good(7), lambda: robot.latest_joint_states() is not None
+                      and robot.latest_camera() is not None and robot.latest_scan() is not None)
+    camera, scan_topic, joint_topic = (f"/{NS}/oakd/rgb/preview/image_raw/compressed", f"/{NS}/scan",
+                                       f"/{NS}/joint_states")
+
+    def publish_garbled() -> None:
+        depth = jpeg_image(8)
+        depth.format = "16UC1; compressedDepth"
+        sensors.camera.publish(depth)
+        sensors.camera.publish(CompressedImage(format="jpeg", data=b"\xff\xd8\xffnot really a jpeg"))
+        sensors.scan.publish(scan(8, []))
+        sensors.joints.publish(joints(8, ["joint1", "joint2"], [0.1]))
+
+    assert feed_until(peer, publish_garbled, lambda: len(robot.problems) == 3)
+    for _ in range(5):
+        publish_garbled()
+        peer.spin_until(lambda: False, 0.05)
+    assert robot.problems[camera] == f"{camera}: image format '16UC1; compressedDepth' is not a colour JPEG or PNG"
+    assert robot.problems[scan_topic] == f"{scan_topic}: empty scan (no ranges)"
+    assert robot.problems[joint_topic] == f"{joint_topic}: 2 joint names but 1 positions"
+    assert (robot.latest_camera().stamp, robot.latest_scan().stamp, robot.latest_joint_states().stamp) == (7, 7, 7)
+    log = capfd.readouterr().err
+    for topic in (camera, scan_topic, joint_topic):
+        assert log.count(f"(further problems on {topic} are not logged)") == 1
+
+
+def test_cmd_vel_is_repeated_while_moving_then_zero_for_a_while_then_quiet(peer):
+    robot = RosRobot(peer.add_node("robot"), NS, cmd_vel_rate_hz=20.0, command_hold_s=0.3, zero_after_stop_s=0.5)
+    heard = peer.record(TwistStamped, f"/{NS}/cmd_vel")
+    assert peer.spin_until(lambda: peer.node.count_publishers(f"/{NS}/cmd_vel") == 1, 5)
+    peer.spin_until(lambda: False, 0.5)  # matched both ways
+    sent = time.monotonic()
+    robot.send_velocity(0.1, -0.2)
+    peer.spin_until(lambda: False, 1.5)
+    moving = [arrival - sent for arrival, msg in heard if msg.twist.linear.x != 0.0]
+    stopped = [arrival - sent for arrival, msg in heard if msg.twist.linear.x == 0.0 and msg.twist.angular.z == 0.0]
+    assert all((msg.twist.linear.x, msg.twist.angular.z) in ((0.1, -0.2), (0.0, 0.0)) for _, msg in heard)
+    assert all(msg.header.frame_id == "base_link" for _, msg in heard)
+    assert len(moving) >= 5 and max(moving) < 0.3 + 0.1, "repeated at 20 Hz while the command holds"
+    assert min(stopped) > 0.3 - 0.06 and max(stopped) < 0.8 + 0.1, "then zero for zero_after_stop_s"
+    assert len(stopped) >= 7
+
+
+def test_cmd_vel_can_be_a_plain_twist(peer):
+    robot = RosRobot(peer.add_node("robot"), NS, cmd_vel_stamped=False)
+    heard = peer.record(Twist, f"/{NS}/cmd_vel")
+    assert feed_until(peer, lambda: robot.send_velocity(0.05, 0.5), lambda: bool(heard))
+    assert (heard[-1][1].linear.x, heard[-1][1].angular.z) == (0.05, 0.5)
+
+
+def test_arm_trajectories_actions_and_gripper_goals_reach_their_topics(peer):
+    robot = RosRobot(peer.add_node("robot"), NS)
+    trajectories = peer.record(JointTrajectoryMsg, f"/{NS}/arm_controller/joint_trajectory",
+                               QoSProfile(depth=10))
+    actions = peer.record(RobotMoveObjectToTag, f"/{NS}/q_learning/robot_action", ACTION_HISTORY)
+    gripper = f"/{NS}/gripper_controller/gripper_cmd"
+    robot.send_gripper(-0.01, 1.0)
+    assert robot.problems == {gripper: f"{gripper}: gripper action server is not available; goal dropped"}
+    goals = []
+
+    def execute(handle):
+        goals.append((handle.request.command.position, handle.request.command.max_effort))
+        handle.succeed()
+        return GripperCommand.Result(position=handle.request.command.position, reached_goal=True)
+
+    ActionServer(peer.node, GripperCommand, gripper, execute)
+    assert feed_until(peer, lambda: robot.send_gripper(-0.01, 1.0), lambda: bool(goals))
+    assert goals[0] == (-0.01, 1.0)
+    point = TrajectoryPoint(1.5, (0.0, -0.7, -0.35, 0.0), (0.0,) * 4, (0.0,) * 4)
+    assert feed_until(peer, lambda: robot.send_arm_trajectory(JointTrajectory(ARM_JOINTS, (point,))),
+                      lambda: bool(trajectories))
+    msg = trajectories[0][1]
+    assert list(msg.joint_names) == list(ARM_JOINTS) and list(msg.points[0].positions) == [0.0, -0.7, -0.35, 0.0]
+    robot.announce_action("green", 1)
+    # Announced before anyone listened: the transient-local history still delivers it.
+    late = peer.add_node("late_listener")
+    heard_late = []
+    late.create_subscription(RobotMoveObjectToTag, f"/{NS}/q_learning/robot_action",
+                             lambda m: heard_late.append((m.robot_object, m.tag_id)), ACTION_HISTORY)
+    assert peer.spin_until(lambda: heard_late and actions, 5)
+    assert heard_late == [("green", 1)] and robot.announced == [("green", 1)]
