@@ -45,9 +45,11 @@ def camera_matrix_from_info(msg: CameraInfo, topic: str) -> np.ndarray:
     """Returns K (3x3) from a ``CameraInfo``.
 
     Raises:
-        MessageError: when K is all zeros or has no positive focal length.
+        MessageError: when K holds a non-finite value or has no positive focal length.
     """
     k = np.asarray(msg.k, dtype=float).reshape(3, 3)
+    if not np.all(np.isfinite(k)):
+        raise MessageError(f"{topic}: camera_info K holds a non-finite value ({list(msg.k)})")
     if k[0, 0] <= 0.0 or k[1, 1] <= 0.0:
         raise MessageError(f"{topic}: camera_info has no positive focal length in K ({list(msg.k)})")
     return k
@@ -85,10 +87,14 @@ def scan_from_msg(msg: LaserScanMsg, topic: str) -> LaserScan:
     """Returns a scan record.
 
     Raises:
-        MessageError: for an empty scan or a non-positive angle increment.
+        MessageError: for an empty scan, a non-positive angle increment, or a non-finite
+            angle_min or range limit.
     """
     if len(msg.ranges) == 0:
         raise MessageError(f"{topic}: empty scan (no ranges)")
+    for name in ("angle_min", "range_min", "range_max"):
+        if not math.isfinite(getattr(msg, name)):
+            raise MessageError(f"{topic}: {name} {getattr(msg, name)} is not a finite number")
     if not msg.angle_increment > 0.0:
         raise MessageError(f"{topic}: angle_increment {msg.angle_increment} is not positive")
     return LaserScan(stamp=seconds(msg.header.stamp), angle_min=msg.angle_min,

@@ -113,10 +113,8 @@ def test_camera_info_gives_intrinsics_or_a_message_error(k):
     assert matrix.shape == (3, 3) and matrix[0, 0] > 0 and matrix[1, 1] > 0
 
 
-# Found by hypothesis (allow_nan/allow_infinity above): camera_matrix_from_info takes a NaN
-# or infinite focal length, or a NaN principal point, as valid intrinsics. The fix belongs
-# in bt_executor/message_records.py (reported); strict xfail turns into a failure once fixed.
-@pytest.mark.xfail(strict=True, reason="message_records accepts non-finite K (reported)")
+# Found by hypothesis (allow_nan/allow_infinity above): camera_matrix_from_info took a NaN
+# or infinite focal length, or a NaN principal point, as valid intrinsics.
 @pytest.mark.parametrize("k", [
     [float("nan"), 0, 125, 0, 200, 125, 0, 0, 1],
     [float("inf"), 0, 125, 0, 200, 125, 0, 0, 1],
@@ -127,9 +125,8 @@ def test_camera_info_with_non_finite_intrinsics_is_refused(k):
         camera_matrix_from_info(CameraInfo(k=k), TOPIC)
 
 
-# Found while fuzzing scans: a NaN angle_min (or range limits) passes as a valid scan,
-# so every bearing computed from it is NaN. The fix belongs in message_records.py (reported).
-@pytest.mark.xfail(strict=True, reason="message_records accepts a non-finite angle_min (reported)")
+# Found while fuzzing scans: a NaN angle_min (or range limits) passed as a valid scan,
+# so every bearing computed from it was NaN.
 def test_a_scan_with_a_nan_angle_min_is_refused():
     msg = LaserScanMsg(ranges=[1.0, 1.0], angle_min=float("nan"), angle_increment=0.01, range_min=0.15,
                        range_max=12.0)
