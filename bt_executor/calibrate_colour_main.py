@@ -17,7 +17,8 @@ from pathlib import Path
 from bt_executor.paths import config_file
 from bt_executor.perception.camera_model import camera_matrix_from_fov
 from bt_executor.perception.colour_blobs import TUBE_COLOURS, detect_tubes
-from bt_executor.perception.config_fields import PerceptionConfigError, write_text_atomically
+from bt_executor.atomic_files import atomic_write_text
+from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.hsv_calibration import (
     CalibrationError,
     format_range,
@@ -83,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         if not args.config.exists():
-            write_text_atomically(args.config, source.read_text(encoding="utf-8"))
+            atomic_write_text(args.config, source.read_text(encoding="utf-8"))
             print(f"created {args.config} from the shipped defaults")
         kept = write_colour_range(args.config, hsv_range)
     except PerceptionConfigError as error:

@@ -24,7 +24,8 @@ from bt_executor.perception.annotation import draw_detections
 from bt_executor.perception.aruco_tags import TagDetection, TagDetector
 from bt_executor.perception.camera_model import camera_matrix_from_fov
 from bt_executor.perception.colour_blobs import TubeDetection, detect_tubes
-from bt_executor.perception.config_fields import PerceptionConfigError, write_bytes_atomically
+from bt_executor.atomic_files import atomic_write_bytes
+from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed
 from bt_executor.perception.perception_config import PerceptionConfig, load_perception_config
 
@@ -99,7 +100,7 @@ def _process(name: str, config: PerceptionConfig, detector: TagDetector, fov_rad
         ok, encoded = cv2.imencode(".png", draw_detections(image, tubes, tags))
         if not ok:
             raise ImageDecodeError(f"{name}: the annotated frame could not be encoded")
-        write_bytes_atomically(args.annotate / f"{Path(name).stem}_annotated.png", encoded.tobytes())
+        atomic_write_bytes(args.annotate / f"{Path(name).stem}_annotated.png", encoded.tobytes())
 
 
 def main(argv: list[str] | None = None) -> int:

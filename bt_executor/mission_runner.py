@@ -30,7 +30,7 @@ from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.topdown import render_topdown
 from bt_executor.sim.world import SimWorld
 from bt_executor.trees.mission_tree import create_mission_tree
-from bt_executor.trees.rendering import write_atomically
+from bt_executor.atomic_files import atomic_write_bytes
 
 # Sim seconds allowed after the tree ends for the arm to reach stow.
 _STOW_SETTLE_S = 4.0
@@ -166,8 +166,8 @@ def save_run(run: MissionRun, out_dir: str | Path) -> list[Path]:
     if not ok:
         raise OSError(f"could not encode the top-down picture for {out_dir}")
     return [
-        write_atomically(out_dir / "mission.json", (json.dumps(run.report.as_dict(), indent=2) + "\n").encode()),
-        write_atomically(out_dir / "topdown.png", png.tobytes()),
+        atomic_write_bytes(out_dir / "mission.json", (json.dumps(run.report.as_dict(), indent=2) + "\n").encode()),
+        atomic_write_bytes(out_dir / "topdown.png", png.tobytes()),
     ]
 
 

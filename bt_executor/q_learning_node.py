@@ -30,7 +30,7 @@ from rclpy.task import Future
 from q_learning_interfaces.msg import QLearningReward, RobotMoveObjectToTag
 
 from bt_executor.namespace import default_robot_namespace, topic
-from bt_executor.parameter_file import ParameterError, ParameterFileError, declare_defaults, parameter_defaults
+from bt_executor.parameter_file import ParameterError, declare_defaults, parameter_defaults
 from bt_executor.qtable.course_files import load_task_model
 from bt_executor.qtable.planner import describe, plan
 from bt_executor.qtable.q_learning import EXPLORATION_MODES, QLearner

@@ -7,8 +7,6 @@ reported where it is, not as a traceback inside OpenCV.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -140,29 +138,3 @@ class Fields:
             if isinstance(item, bool) or not isinstance(item, int) or not low <= item <= high:
                 raise self.error(key, f"expected integers in {low}..{high}, got {item!r}")
         return tuple(value)
-
-
-def write_text_atomically(path: Path | str, text: str) -> None:
-    """Writes ``text`` to ``path`` through a temporary file in the same folder.
-
-    Readers see either the old file or the new one, never half of it.
-    """
-    write_bytes_atomically(path, text.encode("utf-8"))
-
-
-def write_bytes_atomically(path: Path | str, data: bytes) -> None:
-    """Writes ``data`` to ``path`` through a temporary file and ``os.replace``."""
-    path = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(data)
-        if path.exists():
-            os.chmod(temporary, path.stat().st_mode & 0o777)
-        else:
-            os.chmod(temporary, 0o644)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise

@@ -15,13 +15,13 @@ import cv2
 import numpy as np
 import yaml
 
+from bt_executor.atomic_files import atomic_write_text
 from bt_executor.perception.bgr_image import require_bgr_image
 from bt_executor.perception.colour_blobs import TUBE_COLOURS, HsvRange, hsv_config_from_fields
 from bt_executor.perception.config_fields import (
     Fields,
     PerceptionConfigError,
     read_yaml_mapping,
-    write_text_atomically,
 )
 from bt_executor.perception.perception_config import CalibrationConfig
 
@@ -168,7 +168,7 @@ def write_colour_range(path: Path | str, hsv_range: HsvRange) -> bool:
         colours[hsv_range.colour] = yaml.safe_load(entry)
         updated = yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
     hsv_config_from_fields(Fields(path, yaml.safe_load(updated)))
-    write_text_atomically(path, updated)
+    atomic_write_text(path, updated)
     return kept_comments
 
 

@@ -6,14 +6,13 @@ to keep graph nodes apart, and escalating-recovery nodes are drawn as such.
 """
 from __future__ import annotations
 
-import os
 import shutil
-import tempfile
 from pathlib import Path
 
 import py_trees
 import pydot
 
+from bt_executor.atomic_files import atomic_write_bytes
 from bt_executor.trees.recovery import EscalatingRecovery
 
 FORMATS = ("dot", "svg", "png")
@@ -79,13 +78,13 @@ def render_tree(root: py_trees.behaviour.Behaviour, out_dir: str | Path, formats
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     graph = tree_graph(root)
-    written = [write_atomically(out_dir / f"{name}.dot", graph.to_string().encode())]
+    written = [atomic_write_bytes(out_dir / f"{name}.dot", graph.to_string().encode())]
     pictures = [fmt for fmt in formats if fmt != "dot"]
     if pictures and not graphviz_available():
         raise GraphvizMissing(f"Graphviz's 'dot' program is not installed, so only {written[0]} was written; "
                               f"install Graphviz (e.g. apt install graphviz) for {' and '.join(pictures)}", written)
     for fmt in pictures:
-        written.append(write_atomically(out_dir / f"{name}.{fmt}", graph.create(prog="dot", format=fmt)))
+        written.append(atomic_write_bytes(out_dir / f"{name}.{fmt}", graph.create(prog="dot", format=fmt)))
     return written
 
 
@@ -105,21 +104,3 @@ def _graph_names(root: py_trees.behaviour.Behaviour) -> dict[str, py_trees.behav
 
     visit(root)
     return names
-
-
-def write_atomically(path: Path, data: bytes) -> Path:
-    """Writes ``data`` to ``path`` through a temporary file and a rename, so a reader
-    never sees half a file. Returns ``path``."""
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(data)
-        # mkstemp makes the file private; give it the mode any new file would get.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-    return path

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from bt_executor.paths import config_file
-from bt_executor.perception.config_fields import PerceptionConfigError, write_text_atomically
+from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.perception_config import load_perception_config
 
 
@@ -44,16 +44,6 @@ def test_a_file_whose_top_level_is_not_a_mapping_is_reported(tmp_path):
     path.write_text("- pink\n- green\n")
     with pytest.raises(PerceptionConfigError, match=rf"^{path}: expected a mapping"):
         load_perception_config(path)
-
-
-def test_files_are_replaced_whole_and_keep_their_permissions(tmp_path):
-    path = tmp_path / "perception.yaml"
-    path.write_text("old\n")
-    path.chmod(0o600)
-    write_text_atomically(path, "new\n")
-    assert path.read_text() == "new\n"
-    assert path.stat().st_mode & 0o777 == 0o600
-    assert [p.name for p in tmp_path.iterdir()] == ["perception.yaml"]
 
 
 def test_sections_a_file_leaves_out_come_from_the_fallback(tmp_path, perception_config):
