@@ -9,11 +9,12 @@ from pathlib import Path
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     """Writes ``data`` to a temporary file beside ``path``, syncs it, then renames it over ``path``.
 
+    The folder must exist: a missing one is the caller's error to report, not to guess.
+
     Returns:
         The path written.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as stream:

@@ -187,6 +187,7 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray) -> int:
           f"p95 {summary['sim_seconds_p95']:.1f}; {summary['collisions']} collision(s); {wall:.1f} wall s, "
           f"{summary['real_time_factor']}x real time")
     if args.out:
+        Path(args.out).mkdir(parents=True, exist_ok=True)
         path = atomic_write_text(Path(args.out) / "campaign.json", json.dumps(summary, indent=2) + "\n")
         print(f"wrote {path}")
     if args.json:

@@ -76,5 +76,6 @@ def save_q_matrix(path: str | Path, q_matrix: np.ndarray) -> Path:
     if not np.all(np.isfinite(q_matrix)):
         raise ValueError("a Q-matrix to save must hold finite numbers only")
     text = "".join(" ".join(format(float(v), ".12g") for v in row) + "\n" for row in q_matrix)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(Path(path), text)
     return Path(path)

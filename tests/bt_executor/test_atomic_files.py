@@ -19,11 +19,16 @@ def test_files_are_replaced_whole_and_keep_their_permissions(tmp_path):
 def test_a_new_file_gets_the_mode_the_umask_gives(tmp_path):
     mask = os.umask(0o022)
     try:
-        path = atomic_write_bytes(tmp_path / "sub" / "tree.dot", b"digraph {}")
+        path = atomic_write_bytes(tmp_path / "tree.dot", b"digraph {}")
     finally:
         os.umask(mask)
     assert path.read_bytes() == b"digraph {}"
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_a_missing_folder_is_an_error(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        atomic_write_text(tmp_path / "no" / "such" / "folder.yaml", "x")
 
 
 def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
