@@ -65,7 +65,9 @@ def run_campaign(mission: Mission, seeds: Iterable[int], jobs: int = 1,
             if on_result:
                 on_result(report)
     else:
-        with multiprocessing.get_context("fork").Pool(processes=jobs) as pool:
+        # Workers come from a fresh server process, not forked from this one: a fork
+        # of a process that already runs DDS participants (rclpy) can crash.
+        with multiprocessing.get_context("forkserver").Pool(processes=jobs) as pool:
             for report in pool.imap(mission, seeds):
                 reports.append(report)
                 if on_result:

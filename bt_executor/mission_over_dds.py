@@ -321,6 +321,7 @@ def save_dds_run(run: DdsMissionRun, out_dir: str | Path) -> list[Path]:
         The files written.
     """
     out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
     written = [
         atomic_write_text(out_dir / "mission.json", json.dumps(run.report.as_dict(), indent=2) + "\n"),
         atomic_write_text(out_dir / "world_truth.json", json.dumps(run.truth, indent=2) + "\n"),
