@@ -66,6 +66,46 @@ class VerifyGrasp(MissionBehaviour):
         return False
 
 
+class HoldGrasp(MissionBehaviour):
+    """Holds the just-lifted tube still for ``hold_s`` and fails, with the reason, when
+    the gripper closes past the holding minimum meanwhile.
+
+    A grasp that is going to slip tends to do so soon after the lift; held just off
+    the floor, a slipping tube lands standing and can be grasped again, where from
+    the carry pose it would fall over. On a slip the mission state drops the tube.
+
+    Args:
+        name: the behaviour's name.
+        parameters: the mission's parameters.
+        colour: the tube's colour.
+    """
+
+    def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
+        super().__init__(name=name, reads=(keys.JOINT_STATES,), writes=(keys.MISSION_STATE,))
+        self.parameters = parameters
+        self.colour = colour
+        self._started = 0.0
+
+    def initialise(self) -> None:
+        self._started = self.now()
+
+    def update(self) -> py_trees.common.Status:
+        check = self.parameters.mission.gripper
+        opening = gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
+        if opening is None:
+            return self.fail("no gripper reading")
+        if opening < check.holding_min_opening:
+            state: MissionState = self.read(keys.MISSION_STATE)
+            self.write(keys.MISSION_STATE, replace(state, gripped=None))
+            return self.fail(f"the {self.colour} tube slipped from the gripper")
+        held_for = self.now() - self._started
+        if held_for >= check.hold_s:
+            self.feedback_message = f"the {self.colour} tube held for {check.hold_s:.1f} s"
+            return py_trees.common.Status.SUCCESS
+        self.feedback_message = f"holding the {self.colour} tube ({held_for:.1f} of {check.hold_s:.1f} s)"
+        return py_trees.common.Status.RUNNING
+
+
 class IsNotFallen(MissionBehaviour):
     """Fails, with the reason, when the camera has seen the ``colour`` tube lying on the
     floor in several frames since it last saw it standing: a fallen tube cannot be

@@ -134,6 +134,7 @@ class GripperStepConfig:
     held_max_bearing: float
     held_min_rise_px: float
     held_check_s: float
+    hold_s: float
 
 
 @dataclasses.dataclass(frozen=True)

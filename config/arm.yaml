@@ -17,6 +17,9 @@ arm:
     pre_grasp: [0.0, 0.6, -0.35, 0.05]
     grasp: [0.0, 0.9, -0.35, -0.2]
     lift: [0.0, 0.6, -0.35, 0.05]
+    # Straight up from grasp by 4.7 cm: the tube is off the floor and seen above the
+    # horizon, and low enough that, slipping out, it lands on its foot.
+    low_lift: [0.0, 0.72, -0.35, -0.08]
     carry: [1.3, 0.6, -0.35, 0.05]
     place: [0.0, 0.9, -0.35, -0.2]
 gripper:

@@ -101,7 +101,7 @@ gripper:
   grasp_radius: 0.018        # gripper centre to tube axis for a grasp
   contact_radius: 0.045      # nearer than this (but outside grasp_radius) the tube is hit
   knock_probability: 0.5     # a hit tube falls over, else it is pushed
-  standing_release_height: 0.2   # opened below this, a held tube is set down standing
+  standing_release_height: 0.2   # opened (or slipping out) below this, a held tube stands
 
 faults:
   grasp_slip:

@@ -439,6 +439,24 @@ class SimWorld:
         else:
             self._event("release", f"{tube.name} dropped from {point.z:.2f} m and fell over")
 
+    def _slip(self) -> None:
+        """The held tube slides out of the fingers. Held as low as a tube is set down
+        standing, its foot meets the floor first and it stands just ahead of the
+        fingertips, where the closing fingers do not strike it; from higher up it falls."""
+        point = self._gripper_point
+        stands = point.z < self.config.gripper.standing_release_height
+        if stands:
+            ahead = self.config.gripper.contact_radius + 1e-3
+            point = GripperPoint(point.x + math.cos(point.heading) * ahead, point.y + math.sin(point.heading) * ahead,
+                                 point.z, point.heading)
+        tube = self._let_go(point, stands, self._fault_rng["grasp_slip"])
+        if stands:
+            self._move_tube(tube, tube.x, tube.y)
+            self._event("grasp_slip", f"{tube.name} slipped out of the gripper and stands at "
+                                      f"({tube.x:.3f}, {tube.y:.3f})")
+        else:
+            self._event("grasp_slip", f"{tube.name} slipped out of the gripper from {point.z:.2f} m and fell over")
+
     def _carry_held_tube(self) -> None:
         tube = self._held
         if tube is None:
@@ -451,8 +469,7 @@ class SimWorld:
     def _timed_faults(self) -> None:
         now = self.time
         if self._held is not None and self._slip_at is not None and now >= self._slip_at:
-            tube = self._let_go(self._gripper_point, False, self._fault_rng["grasp_slip"])
-            self._event("grasp_slip", f"{tube.name} slipped out of the gripper")
+            self._slip()
         nudge_at = self._schedule.nudge_at
         if nudge_at is not None and not self._nudged and now >= nudge_at:
             self._nudged = True

@@ -15,7 +15,9 @@ from bt_executor.behaviours.approach_target import ApproachTarget
 from bt_executor.behaviours.arm_motion import MoveArmToPose
 from bt_executor.behaviours.detections import Target, TagTarget, TubeTarget
 from bt_executor.behaviours.drive_straight import DriveStraight
-from bt_executor.behaviours.grasp_checks import IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp
+from bt_executor.behaviours.grasp_checks import (
+    HoldGrasp, IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
+)
 from bt_executor.behaviours.gripper_command import CommandGripper
 from bt_executor.behaviours.line_up import LineUpWithTag
 from bt_executor.behaviours.look_around import LookAround
@@ -76,16 +78,18 @@ def _approach(parameters: Parameters, target: Target, name: str) -> Behaviour:
 
 
 def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
-    """Opens, reaches down, closes, lifts and checks the grasp; re-grasps once
-    (open, back to pre-grasp, re-centre) before giving up."""
+    """Opens, reaches down, closes, lifts the tube just off the floor, checks the grasp
+    and holds it there until it is sure; re-grasps once (open, back to pre-grasp,
+    re-centre) before giving up."""
     timeout = parameters.mission.timeouts.grasp_s
     grasp = _sequence(f"Open, reach, close and lift", [
         CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
         MoveArmToPose(name="Arm to pre-grasp", parameters=parameters, pose="pre_grasp"),
         MoveArmToPose(name="Arm down to grasp", parameters=parameters, pose="grasp"),
         CommandGripper(name="Close the gripper", parameters=parameters, goal="close"),
-        MoveArmToPose(name="Lift", parameters=parameters, pose="lift"),
+        MoveArmToPose(name="Lift just off the floor", parameters=parameters, pose="low_lift"),
         VerifyGrasp(name=f"Check the {colour} tube is held", parameters=parameters, colour=colour),
+        HoldGrasp(name=f"Hold the {colour} tube low until the grasp is sure", parameters=parameters, colour=colour),
     ])
     regrasp = _sequence("Re-grasp", [
         CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),

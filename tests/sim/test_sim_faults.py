@@ -36,7 +36,7 @@ def test_faults_do_not_change_the_layout(sim_config):
     assert SimWorld(sim_config, seed=5).layout == SimWorld(sim_config, seed=5, faults=FaultSet.parse("all")).layout
 
 
-def _hold_pink(world: SimWorld, tools) -> None:
+def _hold_pink(world: SimWorld, tools, pose: str = "lift") -> None:
     lane = tools.clear_lane(world)
     world.set_robot_pose(-0.6, lane, 0.0)
     tools.park_tubes_behind(world, keep=("pink",))
@@ -45,7 +45,7 @@ def _hold_pink(world: SimWorld, tools) -> None:
     tools.move_arm(world, "pre_grasp")
     tools.move_arm(world, "grasp")
     tools.gripper(world, -0.01, wait=0.5)
-    tools.move_arm(world, "lift", duration=1.0, settle=0.0)
+    tools.move_arm(world, pose, duration=1.0, settle=0.0)
     assert world.held_tube() == "pink"
 
 
@@ -57,6 +57,23 @@ def test_grasp_slip_drops_the_held_tube_in_transport(sim_config, tools):
     assert world.held_tube() is None
     assert not world.tube_states()["pink"].standing
     assert any(event.kind == "grasp_slip" for event in world.events)
+    assert world.latest_joint_states().positions["gripper_left_joint"] < config.gripper.stall_opening - 0.005
+
+
+def test_grasp_slip_held_just_off_the_floor_sets_the_tube_down_standing_ahead(sim_config, tools):
+    config = _with_faults(sim_config, grasp_slip_probability=1.0, grasp_slip_after_s=(2.5, 2.5))
+    world = SimWorld(config, seed=0, faults=FaultSet.parse("grasp_slip"))
+    _hold_pink(world, tools, pose="low_lift")
+    gripper = gripper_pose(world.config.arm.poses["low_lift"], world.config.arm)
+    assert gripper.z < config.gripper.standing_release_height
+    world.step(2.0)
+
+    pink = world.tube_states()["pink"]
+    assert world.held_tube() is None and pink.standing
+    robot_x, robot_y, _ = world.robot_pose()
+    ahead = math.hypot(pink.x - robot_x, pink.y - robot_y) - gripper.x
+    assert config.gripper.contact_radius < ahead < config.gripper.contact_radius + 0.005
+    assert not any(event.kind == "tube_knocked" for event in world.events)
     assert world.latest_joint_states().positions["gripper_left_joint"] < config.gripper.stall_opening - 0.005
 
 

@@ -68,7 +68,8 @@ def test_find_timeout_path_stops_the_look_and_recovers(parameters):
 
 
 GRASP = ("Grasp the pink tube", "Open the gripper", "Arm to pre-grasp", "Arm down to grasp", "Close the gripper",
-         "Lift", "Check the pink tube is held", "Re-grasp")
+         "Lift just off the floor", "Check the pink tube is held", "Hold the pink tube low until the grasp is sure",
+         "Re-grasp")
 
 
 def _in_front_of_pink(parameters, subtree):
@@ -78,12 +79,49 @@ def _in_front_of_pink(parameters, subtree):
 def test_grasp_success_path(parameters):
     harness = _in_front_of_pink(parameters, create_grasp_subtree(parameters, "pink"))
 
-    # The lifted tube is in view as the lift ends: the check succeeds on that same tick.
+    # The lifted tube is in view as the lift ends: the check succeeds on that same tick;
+    # then the tube is held low for hold_s before the grasp counts as done.
     assert harness.trace(*GRASP) == [
-        (R, S, R, I, I, I, I, I), (R, S, S, R, I, I, I, I), (R, S, S, S, R, I, I, I),
-        (R, S, S, S, S, R, I, I), (S, S, S, S, S, S, S, I)]
+        (R, S, R, I, I, I, I, I, I), (R, S, S, R, I, I, I, I, I), (R, S, S, S, R, I, I, I, I),
+        (R, S, S, S, S, R, I, I, I), (R, S, S, S, S, S, S, R, I), (S, S, S, S, S, S, S, S, I)]
     assert harness.state.gripped == "pink"
     assert harness.robot.joints[GRIPPER_JOINT] == pytest.approx(0.004)
+    assert harness.robot.joints["joint2"] == pytest.approx(parameters.arm.pose("low_lift")[1])
+
+
+def test_grasp_hold_ends_after_hold_s(parameters):
+    harness = _in_front_of_pink(parameters, create_grasp_subtree(parameters, "pink"))
+    started = []
+
+    def note_the_hold_start():
+        if harness.status("Hold the pink tube low until the grasp is sure") == R and not started:
+            started.append(harness.clock())
+
+    harness.trace(*GRASP, each_tick=note_the_hold_start)
+
+    assert harness.clock() - started[0] == pytest.approx(parameters.mission.gripper.hold_s, abs=0.06)
+
+
+def test_grasp_retry_path_re_grasps_after_a_slip_during_the_hold(parameters):
+    harness = _in_front_of_pink(parameters, create_grasp_subtree(parameters, "pink"))
+    slipped = []
+
+    def slips_once_while_held_low():
+        if harness.status("Hold the pink tube low until the grasp is sure") == R and not slipped:
+            slipped.append(harness.clock())
+            harness.robot.holding = None
+            harness.robot.joints[GRIPPER_JOINT] = -0.01
+
+    assert harness.trace(*GRASP, each_tick=slips_once_while_held_low) == [
+        (R, S, R, I, I, I, I, I, I), (R, S, S, R, I, I, I, I, I), (R, S, S, S, R, I, I, I, I),
+        (R, S, S, S, S, R, I, I, I), (R, S, S, S, S, S, S, R, I), (R, S, S, S, S, S, S, F, I),
+        (R, S, S, S, S, S, S, F, R), (R, S, S, S, S, S, S, F, S),
+        (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S), (R, S, S, S, S, R, I, I, S),
+        (R, S, S, S, S, S, R, I, S), (R, S, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S, S)]
+    (record,) = harness.recoveries
+    assert record.kind == "Re-grasp"
+    assert record.cause == "Hold the pink tube low until the grasp is sure: the pink tube slipped from the gripper"
+    assert harness.state.gripped == "pink"
 
 
 def test_grasp_retry_path_re_grasps_after_closing_empty(parameters):
@@ -95,11 +133,11 @@ def test_grasp_retry_path_re_grasps_after_closing_empty(parameters):
             harness.robot.grasp_succeeds = True
 
     assert harness.trace(*GRASP, each_tick=fingers_catch_it_on_the_re_grasp) == [
-        (R, S, R, I, I, I, I, I), (R, S, S, R, I, I, I, I), (R, S, S, S, R, I, I, I),
-        (R, S, S, S, S, R, I, I), (R, S, S, S, S, S, F, I),
-        (R, S, S, S, S, S, F, R), (R, S, S, S, S, S, F, S),
-        (R, S, S, R, I, I, I, S), (R, S, S, S, R, I, I, S), (R, S, S, S, S, R, I, S),
-        (R, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S)]
+        (R, S, R, I, I, I, I, I, I), (R, S, S, R, I, I, I, I, I), (R, S, S, S, R, I, I, I, I),
+        (R, S, S, S, S, R, I, I, I), (R, S, S, S, S, S, F, I, I),
+        (R, S, S, S, S, S, F, I, R), (R, S, S, S, S, S, F, I, S),
+        (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S), (R, S, S, S, S, R, I, I, S),
+        (R, S, S, S, S, S, R, I, S), (R, S, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S, S)]
     (record,) = harness.recoveries
     assert record.kind == "Re-grasp"
     assert record.cause == "Check the pink tube is held: the gripper closed empty (opening -0.0100 m)"
@@ -111,8 +149,8 @@ def test_grasp_arm_timeout_path_gives_up_after_the_re_grasp(parameters):
 
     trace = harness.trace(*GRASP)
 
-    assert trace[0] == (R, S, R, I, I, I, I, I)
-    assert trace[1] == (R, S, F, I, I, I, I, I)
+    assert trace[0] == (R, S, R, I, I, I, I, I, I)
+    assert trace[1] == (R, S, F, I, I, I, I, I, I)
     assert trace[-1][0] == F
     assert harness.last_failure == ("Grasp the pink tube: gave up after 2 attempts "
                                     "(Arm to pre-grasp: the arm did not reach pre_grasp in time)")
