@@ -7,6 +7,7 @@ the number of jobs, because every mission is deterministic for its seed.
 from __future__ import annotations
 
 import multiprocessing
+import re
 import statistics
 from collections import Counter
 from dataclasses import dataclass
@@ -95,10 +96,29 @@ def summarise(reports: list[dict]) -> dict:
 
 
 def failure_kind(reason: Optional[str]) -> str:
-    """Returns the part of a failure reason that names its kind (before the first colon)."""
+    """Returns the kind of a failure: its root cause, the innermost ``step: reason`` in a
+    chain of give-ups such as ``Fetch ...: gave up after 4 attempts (Approach ...: ...)``,
+    with colours and numbers left out so that like failures count together."""
     if not reason:
         return "unknown"
-    return reason.split(":", 1)[0].strip()
+    cause = _innermost_cause(reason)
+    cause = re.sub(r"\b(?:pink|green|blue)\b", "<colour>", cause)
+    return re.sub(r"\d+(?:\.\d+)?", "<n>", cause)
+
+
+def _innermost_cause(reason: str) -> str:
+    opened: list[int] = []
+    deepest, best = 0, reason
+    for index, character in enumerate(reason):
+        if character == "(":
+            opened.append(index)
+        elif character == ")" and opened:
+            depth = len(opened)
+            start = opened.pop()
+            group = reason[start + 1:index]
+            if depth > deepest and ": " in group and "(" not in group:
+                deepest, best = depth, group
+    return best
 
 
 def mission_line(report: dict) -> str:

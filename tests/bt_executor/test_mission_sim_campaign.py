@@ -83,7 +83,8 @@ def test_ros_runs_each_mission_through_mission_over_dds(campaign, monkeypatch):
         calls.append((seed, str(faults), load_q_matrix(q_matrix_path).shape))
         report = MissionReport(seed=seed, faults=sorted(faults.enabled), plan="pink->3, green->1, blue->2",
                                success=seed != 8, final_state=[3, 1, 2], sim_seconds=100.0 + seed, wall_seconds=40.0,
-                               ticks=2000, actions=[], recoveries=[], failure_reason=None if seed != 8 else "x: y",
+                               ticks=2000, actions=[], recoveries=[],
+                               failure_reason=None if seed != 8 else "Approach tag 2: lost sight of tag 2 for 2.0 s",
                                tree_status="SUCCESS", collisions=0)
         return mission_over_dds.DdsMissionRun(report=report, truth={}, executor=None, executor_exit_code=0,
                                               domain_id=1, namespace="tb01", logs={})
@@ -99,4 +100,4 @@ def test_ros_runs_each_mission_through_mission_over_dds(campaign, monkeypatch):
     assert code == 1 and calls == [(7, "camera_drop", (64, 9)), (8, "camera_drop", (64, 9))]
     summary = json.loads(lines[-1])
     assert summary["successes"] == 1 and summary["failed_seeds"] == [8]
-    assert summary["failure_reasons_by_kind"] == {"x": 1}
+    assert summary["failure_reasons_by_kind"] == {"Approach tag <n>: lost sight of tag <n> for <n> s": 1}
