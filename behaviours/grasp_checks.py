@@ -14,7 +14,53 @@ from bt_executor.behaviours.mission_state import MissionState
 from bt_executor.behaviours.parameters import Parameters
 
 
-class VerifyGrasp(MissionBehaviour):
+class TubeInGripperCheck(MissionBehaviour):
+    """The base of the checks on the tube of ``colour`` in the gripper: when the check
+    started, the gripper's opening, whether it stalls on the tube, and dropping the tube
+    from the mission state.
+
+    Args:
+        name: the behaviour's name.
+        parameters: the mission's parameters.
+        colour: the tube's colour.
+        reads: blackboard keys read besides the joint states.
+        writes_state: False for a condition that only reads the mission state.
+    """
+
+    def __init__(self, name: str, parameters: Parameters, colour: str, reads: tuple[str, ...] = (),
+                 writes_state: bool = True) -> None:
+        state = ((), (keys.MISSION_STATE,)) if writes_state else ((keys.MISSION_STATE,), ())
+        super().__init__(name=name, reads=(keys.JOINT_STATES, *reads, *state[0]), writes=state[1])
+        self.parameters = parameters
+        self.colour = colour
+        self.started = 0.0
+
+    def initialise(self) -> None:
+        self.started = self.now()
+
+    def opening(self) -> float | None:
+        """The gripper's measured opening in metres, or ``None`` without a reading."""
+        return gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
+
+    def stalls_on_tube(self, opening: float | None) -> bool:
+        """Whether ``opening`` is that of fingers stopped by a tube (not closed past it)."""
+        return opening is not None and opening >= self.parameters.mission.gripper.holding_min_opening
+
+    def state(self) -> MissionState:
+        """The mission state."""
+        return self.read(keys.MISSION_STATE)
+
+    def slipped(self, **dropped: None) -> py_trees.common.Status:
+        """Fails with "slipped from the gripper", the mission state's ``dropped`` fields cleared.
+
+        Args:
+            dropped: the fields to clear (``gripped=None``, ``carrying=None``).
+        """
+        self.write(keys.MISSION_STATE, replace(self.state(), **dropped))
+        return self.fail(f"the {self.colour} tube slipped from the gripper")
+
+
+class VerifyGrasp(TubeInGripperCheck):
     """Checks that the lifted gripper holds the tube of ``colour``.
 
     The closed gripper must have stalled on the tube (opening above the holding
@@ -30,28 +76,20 @@ class VerifyGrasp(MissionBehaviour):
     """
 
     def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
-        super().__init__(name=name, reads=(keys.JOINT_STATES, keys.DETECTIONS), writes=(keys.MISSION_STATE,))
-        self.parameters = parameters
-        self.colour = colour
-        self._started = 0.0
-
-    def initialise(self) -> None:
-        self._started = self.now()
+        super().__init__(name=name, parameters=parameters, colour=colour, reads=(keys.DETECTIONS,))
 
     def update(self) -> py_trees.common.Status:
-        check = self.parameters.mission.gripper
-        opening = gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
+        opening = self.opening()
         if opening is None:
             return self.fail("no gripper reading")
-        if opening < check.holding_min_opening:
+        if not self.stalls_on_tube(opening):
             return self.fail(f"the gripper closed empty (opening {opening:.4f} m)")
         detections: FrameDetections | None = self.read(keys.DETECTIONS)
-        if detections is not None and detections.stamp >= self._started and self._held_in_view(detections):
-            state: MissionState = self.read(keys.MISSION_STATE)
-            self.write(keys.MISSION_STATE, replace(state, gripped=self.colour))
+        if detections is not None and detections.stamp >= self.started and self._held_in_view(detections):
+            self.write(keys.MISSION_STATE, replace(self.state(), gripped=self.colour))
             self.feedback_message = f"holding the {self.colour} tube"
             return py_trees.common.Status.SUCCESS
-        if self.now() - self._started > check.held_check_s:
+        if self.now() - self.started > self.parameters.mission.gripper.held_check_s:
             return self.fail(f"the {self.colour} tube is not seen in the gripper")
         return py_trees.common.Status.RUNNING
 
@@ -66,7 +104,7 @@ class VerifyGrasp(MissionBehaviour):
         return False
 
 
-class HoldGrasp(MissionBehaviour):
+class HoldGrasp(TubeInGripperCheck):
     """Holds the just-lifted tube still for ``hold_s`` and fails, with the reason, when
     the gripper closes past the holding minimum meanwhile.
 
@@ -80,29 +118,18 @@ class HoldGrasp(MissionBehaviour):
         colour: the tube's colour.
     """
 
-    def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
-        super().__init__(name=name, reads=(keys.JOINT_STATES,), writes=(keys.MISSION_STATE,))
-        self.parameters = parameters
-        self.colour = colour
-        self._started = 0.0
-
-    def initialise(self) -> None:
-        self._started = self.now()
-
     def update(self) -> py_trees.common.Status:
-        check = self.parameters.mission.gripper
-        opening = gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
+        opening = self.opening()
         if opening is None:
             return self.fail("no gripper reading")
-        if opening < check.holding_min_opening:
-            state: MissionState = self.read(keys.MISSION_STATE)
-            self.write(keys.MISSION_STATE, replace(state, gripped=None))
-            return self.fail(f"the {self.colour} tube slipped from the gripper")
-        held_for = self.now() - self._started
-        if held_for >= check.hold_s:
-            self.feedback_message = f"the {self.colour} tube held for {check.hold_s:.1f} s"
+        if not self.stalls_on_tube(opening):
+            return self.slipped(gripped=None)
+        hold_s = self.parameters.mission.gripper.hold_s
+        held_for = self.now() - self.started
+        if held_for >= hold_s:
+            self.feedback_message = f"the {self.colour} tube held for {hold_s:.1f} s"
             return py_trees.common.Status.SUCCESS
-        self.feedback_message = f"holding the {self.colour} tube ({held_for:.1f} of {check.hold_s:.1f} s)"
+        self.feedback_message = f"holding the {self.colour} tube ({held_for:.1f} of {hold_s:.1f} s)"
         return py_trees.common.Status.RUNNING
 
 
@@ -129,7 +156,7 @@ class IsNotFallen(MissionBehaviour):
         return py_trees.common.Status.SUCCESS
 
 
-class IsGripping(MissionBehaviour):
+class IsGripping(TubeInGripperCheck):
     """Condition: succeeds when the grasp of ``colour`` was verified and the gripper
     still stalls on it (so an interrupted pick-up need not start again); fails quietly.
 
@@ -140,19 +167,14 @@ class IsGripping(MissionBehaviour):
     """
 
     def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
-        super().__init__(name=name, reads=(keys.JOINT_STATES, keys.MISSION_STATE))
-        self.parameters = parameters
-        self.colour = colour
+        super().__init__(name=name, parameters=parameters, colour=colour, writes_state=False)
 
     def update(self) -> py_trees.common.Status:
-        state: MissionState = self.read(keys.MISSION_STATE)
-        opening = gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
-        gripping = (state.gripped == self.colour and opening is not None
-                    and opening >= self.parameters.mission.gripper.holding_min_opening)
+        gripping = self.state().gripped == self.colour and self.stalls_on_tube(self.opening())
         return py_trees.common.Status.SUCCESS if gripping else py_trees.common.Status.FAILURE
 
 
-class RecordCarrying(MissionBehaviour):
+class RecordCarrying(TubeInGripperCheck):
     """Once in the carry pose: records that the robot carries the ``colour`` tube, if
     the gripper still stalls on it; fails with the reason when it slipped out.
 
@@ -162,28 +184,21 @@ class RecordCarrying(MissionBehaviour):
         colour: the tube's colour.
     """
 
-    def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
-        super().__init__(name=name, reads=(keys.JOINT_STATES,), writes=(keys.MISSION_STATE,))
-        self.parameters = parameters
-        self.colour = colour
-
     def update(self) -> py_trees.common.Status:
-        state: MissionState = self.read(keys.MISSION_STATE)
-        opening = gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
-        if opening is None or opening < self.parameters.mission.gripper.holding_min_opening:
-            self.write(keys.MISSION_STATE, replace(state, gripped=None))
-            return self.fail(f"the {self.colour} tube slipped from the gripper")
-        self.write(keys.MISSION_STATE, replace(state, gripped=None, carrying=self.colour))
+        if not self.stalls_on_tube(self.opening()):
+            return self.slipped(gripped=None)
+        self.write(keys.MISSION_STATE, replace(self.state(), gripped=None, carrying=self.colour))
         self.feedback_message = f"carrying the {self.colour} tube"
         return py_trees.common.Status.SUCCESS
 
 
-class StillHolding(MissionBehaviour):
+class StillHolding(TubeInGripperCheck):
     """Condition over a transport: fails when the tube being carried slipped out.
 
     Succeeds while the robot does not carry ``colour`` (nothing to watch) or the
-    gripper still stalls on the tube; when it has closed past the holding minimum,
-    the mission state drops the tube and the condition fails with the reason.
+    gripper still stalls on the tube (a missing reading is the safety guard's to
+    judge); when it has closed past the holding minimum, the mission state drops the
+    tube and the condition fails with the reason.
 
     Args:
         name: the behaviour's name.
@@ -191,20 +206,13 @@ class StillHolding(MissionBehaviour):
         colour: the tube's colour.
     """
 
-    def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
-        super().__init__(name=name, reads=(keys.JOINT_STATES,), writes=(keys.MISSION_STATE,))
-        self.parameters = parameters
-        self.colour = colour
-
     def update(self) -> py_trees.common.Status:
-        state: MissionState = self.read(keys.MISSION_STATE)
-        if state.carrying != self.colour:
+        if self.state().carrying != self.colour:
             return py_trees.common.Status.SUCCESS
-        opening = gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
-        if opening is None or opening >= self.parameters.mission.gripper.holding_min_opening:
+        opening = self.opening()
+        if opening is None or self.stalls_on_tube(opening):
             return py_trees.common.Status.SUCCESS
-        self.write(keys.MISSION_STATE, replace(state, carrying=None))
-        return self.fail(f"the {self.colour} tube slipped from the gripper")
+        return self.slipped(carrying=None)
 
 
 class ReleaseTube(CommandGripper):

@@ -1,10 +1,13 @@
-"""VerifyGrasp, StillHolding and ReleaseTube: a grasp judged by gripper and camera, a
-slip noticed in transport, a release recorded in the mission state."""
+"""VerifyGrasp, HoldGrasp, StillHolding and ReleaseTube: a grasp judged by gripper and
+camera, held low until it is sure, a slip noticed in transport, a release recorded in
+the mission state."""
 from dataclasses import replace
 
 import pytest
 
-from bt_executor.behaviours.grasp_checks import IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp
+from bt_executor.behaviours.grasp_checks import (
+    HoldGrasp, IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
+)
 from bt_executor.behaviours.mission_state import MissionState
 from bt_executor.robot.types import GRIPPER_JOINT
 from scripted_robot import GRIPPER_AHEAD, Scene, SceneTube
@@ -45,6 +48,39 @@ def test_a_tube_still_standing_on_the_floor_is_not_held(parameters):
 
     assert harness.subject.status == Status.FAILURE
     assert harness.last_failure == "Check pink held: the pink tube is not seen in the gripper"
+
+
+def _holding_low(parameters):
+    harness = Harness(HoldGrasp(name="Hold pink low", parameters=parameters, colour="pink"), parameters,
+                      state=MissionState(gripped="pink"))
+    harness.robot.holding = "pink"
+    harness.robot.joints[GRIPPER_JOINT] = 0.004
+    return harness
+
+
+def test_a_held_tube_that_keeps_the_fingers_stalled_for_hold_s_is_sure(parameters):
+    harness = _holding_low(parameters)
+    hold_s = parameters.mission.gripper.hold_s
+
+    assert harness.tick() == Status.RUNNING
+    started = harness.clock()
+    harness.tick_until(lambda: harness.subject.status != Status.RUNNING)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert harness.clock() - started == pytest.approx(hold_s, abs=0.06)
+    assert harness.state.gripped == "pink"
+
+
+def test_a_tube_slipping_out_during_the_hold_fails_it_and_leaves_the_gripper_empty(parameters):
+    harness = _holding_low(parameters)
+    assert harness.tick() == Status.RUNNING
+
+    harness.robot.holding = None
+    harness.robot.joints[GRIPPER_JOINT] = -0.01
+
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == "Hold pink low: the pink tube slipped from the gripper"
+    assert harness.state.gripped is None
 
 
 def test_a_verified_grip_is_remembered_while_the_gripper_still_stalls(parameters):
