@@ -8,13 +8,16 @@ import py_trees
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
 from bt_executor.behaviours.detections import (
-    FrameDetections, Target, TubeTarget, sight_target, standing_tube, tag_by_id, tag_floor_position,
+    FrameDetections, TagTarget, Target, TubeTarget, sight_target, standing_tube, tag_by_id, tag_floor_position,
     tube_foot_position,
 )
 from bt_executor.behaviours.mission_config import ApproachConfig
 from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.path_check import CorridorObstacle, corridor_obstacle, detour_bearing, pass_side
+from bt_executor.behaviours.path_check import (
+    CorridorObstacle, Surface, corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
+)
 from bt_executor.behaviours.pose_history import Pose2D, wrap_angle
+from bt_executor.robot.types import LaserScan
 
 
 class ApproachTarget(BaseMotionBehaviour):
@@ -26,8 +29,10 @@ class ApproachTarget(BaseMotionBehaviour):
     lidar lag do not make the robot overshoot. Forward speed ramps down near the stop;
     the robot only turns while the target is far off-centre, and backs up slowly if
     it ends up too close. Something in the way (nearer than the camera puts the
-    target) is passed on the side nearer the target. Fails when the target has been
-    out of view too long, or when the base does not move although commanded to.
+    target) is passed on the side nearer the target; a detour may take the target
+    out of view, so from the first detour after a sighting until the next sighting
+    the robot steers by the target's remembered position. Fails when the target has
+    been out of view too long, or when the base does not move although commanded to.
 
     Args:
         name: the behaviour's name.
@@ -48,6 +53,7 @@ class ApproachTarget(BaseMotionBehaviour):
         self._last_frame: float | None = None
         self._progress: tuple[float, Pose2D] | None = None
         self._side: float | None = None
+        self._passed_since_seen = False
         self._obstacle: CorridorObstacle | None = None
         self._clear_since = 0.0
         self._detour_heading = 0.0
@@ -62,6 +68,7 @@ class ApproachTarget(BaseMotionBehaviour):
         self._last_frame = None
         self._progress = None
         self._side = None
+        self._passed_since_seen = False
         self._obstacle = None
         self._best_remaining = (math.inf, self.now())
         self._range = math.inf
@@ -73,16 +80,22 @@ class ApproachTarget(BaseMotionBehaviour):
         self._take_new_sighting(pose)
         now = self.now()
         what = self.target.describe()
-        if self._bearing_at_frame is None and now - self._last_seen > self.approach.lost_after_s:
+        lost_for = now - self._last_seen
+        if self._bearing_at_frame is None and lost_for > self.approach.lost_after_s:
             return self.fail(f"{what} is not in view")
-        if now - self._last_seen > self.approach.lost_after_s:
-            return self.fail(f"lost sight of {what} for {now - self._last_seen:.1f} s")
+        steer_by_memory = self._passed_since_seen and self._target_point is not None
+        if lost_for > (self.avoidance.lost_while_passing_s if steer_by_memory else self.approach.lost_after_s):
+            return self.fail(f"lost sight of {what} for {lost_for:.1f} s")
         if self._bearing_at_frame is None:
             self.stop_base()
             return py_trees.common.Status.RUNNING
         if self._stuck(pose, now):
             return self.fail(f"blocked on the way to {what}: commanded forward but not moving")
-        bearing = wrap_angle(self._bearing_at_frame - (pose.yaw - self._yaw_at_frame))
+        if steer_by_memory:
+            ahead, left = pose.to_robot(self._target_point)
+            bearing = math.atan2(left, ahead)
+        else:
+            bearing = wrap_angle(self._bearing_at_frame - (pose.yaw - self._yaw_at_frame))
         self._range = self.range_towards(bearing, self.approach.lidar_window)
         remaining = self._range - self.approach.stop_range
         if self._no_progress(remaining, now):
@@ -92,6 +105,7 @@ class ApproachTarget(BaseMotionBehaviour):
             self.feedback_message = f"at {what}"
             return py_trees.common.Status.SUCCESS
         heading = self._detour(bearing, pose)
+        self._passed_since_seen = self._passed_since_seen or self._side is not None
         linear = 0.0
         if self._obstacle is not None and self._obstacle.ahead < self.avoidance.min_pass_distance:
             linear = -self.approach.final_speed
@@ -121,6 +135,7 @@ class ApproachTarget(BaseMotionBehaviour):
         self._bearing_at_frame = self._centre_bearing(sighting.bearing_rad)
         self._yaw_at_frame = frame_pose.yaw
         self._last_seen = self.now()
+        self._passed_since_seen = False
         if isinstance(self.target, TubeTarget):
             point = tube_foot_position(standing_tube(detections, self.target.colour, config), detections, config)
         else:
@@ -151,8 +166,9 @@ class ApproachTarget(BaseMotionBehaviour):
         # Once passing, the corridor must stay clear a while (and narrower) before the
         # detour ends, so an obstacle at its edge does not switch it on and off.
         half_width = avoidance.corridor_half_width - (avoidance.exit_narrowing if self._side else 0.0)
-        self._obstacle = corridor_obstacle(scan, self.parameters.perception.lidar.front_angle_rad,
-                                           distance - avoidance.target_margin, avoidance, half_width)
+        front = self.parameters.perception.lidar.front_angle_rad
+        self._obstacle = corridor_obstacle(scan, front, distance - avoidance.target_margin, avoidance, half_width,
+                                           surface=self._target_surface(scan, pose))
         now = self.now()
         if self._obstacle is None:
             if self._side is not None and now - self._clear_since < avoidance.clear_for_s:
@@ -166,6 +182,17 @@ class ApproachTarget(BaseMotionBehaviour):
         heading = detour_bearing(self._obstacle, self._side, bearing, avoidance.pass_clearance, avoidance.max_detour)
         self._detour_heading = wrap_angle(pose.yaw + heading)
         return heading
+
+    def _target_surface(self, scan: LaserScan, pose: Pose2D) -> Surface | None:
+        """The face of a tag's board (and of the wall it hangs on) fitted to the lidar
+        points around the tag's spot; ``None`` for a tube or when nothing fits."""
+        if not isinstance(self.target, TagTarget):
+            return None
+        spot = pose.to_robot(self._target_point)
+        line_up = self.parameters.mission.line_up
+        points = scan_points(scan, self.parameters.perception.lidar.front_angle_rad, self.avoidance.spike_gap)
+        normal = surface_normal(points, spot, line_up.fit_radius, line_up.min_points)
+        return None if normal is None else Surface(spot, normal)
 
     def _no_progress(self, remaining: float, now: float) -> bool:
         best, since = self._best_remaining

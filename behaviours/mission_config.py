@@ -107,10 +107,12 @@ class AvoidanceConfig:
     pass_clearance: float
     max_detour: float
     target_margin: float
+    surface_band: float
     pass_speed: float
     min_pass_distance: float
     exit_narrowing: float
     clear_for_s: float
+    lost_while_passing_s: float
     progress_min: float
     progress_window_s: float
     stuck_after_s: float

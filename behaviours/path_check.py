@@ -22,16 +22,30 @@ class CorridorObstacle:
     right: float
 
 
+@dataclass(frozen=True)
+class Surface:
+    """A straight surface (a board's face, the wall it hangs on) in the robot frame: a
+    point on it and its unit normal."""
+
+    point: tuple[float, float]
+    normal: tuple[float, float]
+
+
 def corridor_obstacle(scan: LaserScan, front_angle_rad: float, ahead_max: float, avoidance: AvoidanceConfig,
-                      half_width: float | None = None) -> CorridorObstacle | None:
+                      half_width: float | None = None, surface: Surface | None = None) -> CorridorObstacle | None:
     """Returns the lidar points straight ahead nearer than ``ahead_max`` and within the
     corridor's half width (``avoidance.corridor_half_width`` unless given) of the
     robot's centre line, or ``None`` when the corridor is clear. Readings from the
-    robot itself and lone spikes are left out."""
+    robot itself and lone spikes are left out, and so are the points within
+    ``avoidance.surface_band`` of ``surface`` (the target's own board and wall, which
+    an oblique approach would otherwise take for something in the way)."""
     half_width = avoidance.corridor_half_width if half_width is None else half_width
     points = scan_points(scan, front_angle_rad, avoidance.spike_gap)
     x, y = points[:, 0], points[:, 1]
     inside = (x > avoidance.min_reading_ahead) & (x < ahead_max) & (np.abs(y) < half_width)
+    if surface is not None:
+        offset = (x - surface.point[0]) * surface.normal[0] + (y - surface.point[1]) * surface.normal[1]
+        inside &= np.abs(offset) > avoidance.surface_band
     if not np.any(inside):
         return None
     return CorridorObstacle(float(x[inside].min()), float(y[inside].max()), float(y[inside].min()))

@@ -146,12 +146,20 @@ avoidance:
   max_detour: 0.5
   # Obstacles nearer the target than this belong to it (a board, the tube itself).
   target_margin: 0.15
+  # Approaching a tag, lidar points within surface_band of its board's fitted face
+  # belong to the board or the wall it hangs on, not to something in the way (from
+  # an oblique angle the wall beside the board reaches into the corridor).
+  surface_band: 0.05
   # Passing speed; an obstacle nearer than min_pass_distance is backed away from first.
   pass_speed: 0.12
   min_pass_distance: 0.35
   # A detour ends once the corridor, narrowed by exit_narrowing, stayed clear this long.
   exit_narrowing: 0.04
   clear_for_s: 1.0
+  # A detour may turn the target out of view: from the first detour after a sighting
+  # until the next sighting the approach steers by where the target was seen, and
+  # gives up only after this long without seeing it (else lost_after_s).
+  lost_while_passing_s: 8.0
   # An approach whose distance to go did not shrink by progress_min within
   # progress_window_s fails, so a recovery can try from elsewhere.
   progress_min: 0.05

@@ -46,10 +46,18 @@ def _selector(name: str, children: list[Behaviour], memory: bool = True) -> py_t
     return py_trees.composites.Selector(name=name, memory=memory, children=children)
 
 
-def create_back_up_and_turn(parameters: Parameters, name: str = "Back up and turn") -> Behaviour:
-    """Backs up (if there is room behind) and turns away: a recovery."""
+def create_back_up_and_turn(parameters: Parameters, name: str = "Back up and turn",
+                            first: tuple[Behaviour, ...] = ()) -> Behaviour:
+    """Backs up (if there is room behind) and turns away: a recovery.
+
+    Args:
+        parameters: the mission's parameters.
+        name: the recovery's name.
+        first: steps to take before backing up.
+    """
     recovery = parameters.mission.recovery
     return _sequence(name, [
+        *first,
         DriveStraight(name="Back up", parameters=parameters, distance=-recovery.back_up_distance,
                       speed=recovery.back_up_speed, clearance=recovery.rear_clearance),
         TurnInPlace(name="Turn away", parameters=parameters, angle=recovery.turn_angle),
@@ -103,7 +111,8 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
 
 def create_fetch_subtree(parameters: Parameters, colour: str) -> Behaviour:
     """Finds, approaches, grasps and lifts the ``colour`` tube into the carry pose;
-    escalates: re-search, back up and turn, a new vantage point, then gives up."""
+    escalates (each time with the gripper emptied and the arm stowed first): re-search,
+    back up and turn, a new vantage point, then gives up."""
     target = TubeTarget(colour)
     task = _sequence(f"Find, reach and pick up the {colour} tube", [
         _selector(f"Grip the {colour} tube", [
@@ -119,14 +128,23 @@ def create_fetch_subtree(parameters: Parameters, colour: str) -> Behaviour:
         MoveArmToPose(name="Arm to carry", parameters=parameters, pose=parameters.mission.arm.carry_pose),
         RecordCarrying(name=f"Carry the {colour} tube", parameters=parameters, colour=colour),
     ])
+    # A failed grasp leaves the arm reaching out low: each recovery first empties the
+    # gripper and stows the arm, or turning would sweep it through nearby tubes.
     return EscalatingRecovery(name=f"Fetch the {colour} tube", task=task, recoveries=[
-        _sequence("Re-search", [
-            CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
-            MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
+        _sequence("Re-search", _empty_and_stow(parameters)),
+        create_back_up_and_turn(parameters, first=_empty_and_stow(parameters)),
+        _sequence("Move to a new vantage point", [
+            *_empty_and_stow(parameters),
+            MoveToVantagePoint(name="Drive to a new vantage point", parameters=parameters),
         ]),
-        create_back_up_and_turn(parameters),
-        MoveToVantagePoint(name="Move to a new vantage point", parameters=parameters),
     ])
+
+
+def _empty_and_stow(parameters: Parameters) -> tuple[Behaviour, ...]:
+    return (
+        CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
+        MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
+    )
 
 
 def create_deliver_subtree(parameters: Parameters, colour: str, tag: int) -> Behaviour:

@@ -86,3 +86,49 @@ def test_marks_its_commands_as_a_deliberate_close_approach(parameters):
     assert harness.blackboard.get("/command/base").close_approach
     x, y = harness.robot.robot_frame(1.0, 0.1)
     assert math.hypot(x, y) == pytest.approx(parameters.mission.approach_tag.stop_range, abs=0.015)
+
+
+def _tag_approach_past_a_tube(parameters):
+    scene = Scene(tubes=[SceneTube("green", 0.9, 0.02)], tags=[SceneTag(2, 2.0, 0.0)])
+    return Harness(ApproachTarget(name="Approach tag 2", parameters=parameters, target=TagTarget(2),
+                                  approach=parameters.mission.approach_tag), parameters, scene)
+
+
+def _run(harness, each_tick, max_ticks=4000):
+    for _ in range(max_ticks):
+        harness.tick()
+        each_tick()
+        if harness.subject.status != Status.RUNNING:
+            return
+
+
+def test_a_detour_that_turns_the_target_out_of_view_steers_by_where_it_was_seen(parameters):
+    harness = _tag_approach_past_a_tube(parameters)
+    blind = []
+
+    def camera_misses_the_tag_while_passing():
+        harness.eyes.blind = "passing an obstacle" in harness.subject.feedback_message
+        if harness.eyes.blind:
+            blind.append(harness.clock())
+
+    _run(harness, camera_misses_the_tag_while_passing)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert blind[-1] - blind[0] > parameters.mission.approach_tag.lost_after_s
+    x, y = harness.robot.robot_frame(2.0, 0.0)
+    assert math.hypot(x, y) == pytest.approx(parameters.mission.approach_tag.stop_range, abs=0.015)
+
+
+def test_steering_by_memory_gives_up_after_lost_while_passing_s(parameters):
+    harness = _tag_approach_past_a_tube(parameters)
+
+    def camera_fails_once_passing():
+        harness.eyes.blind = harness.eyes.blind or "passing an obstacle" in harness.subject.feedback_message
+
+    _run(harness, camera_fails_once_passing)
+
+    assert harness.subject.status == Status.FAILURE
+    assert harness.last_failure == (f"Approach tag 2: lost sight of tag 2 for "
+                                    f"{parameters.mission.avoidance.lost_while_passing_s:.1f} s")
+    assert harness.robot.pose.x > 0.9 + 0.2
+    assert harness.robot.last_velocity() == (0.0, 0.0)

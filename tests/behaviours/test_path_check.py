@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bt_executor.behaviours.path_check import (
-    corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
+    Surface, corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
 )
 from bt_executor.robot.types import LaserScan
 
@@ -72,3 +72,33 @@ def test_a_lone_lidar_spike_is_not_an_obstacle(avoidance):
     scan = _scan(spiky)
     assert sum(r < 1.0 for r in scan.ranges) == 1
     assert corridor_obstacle(scan, FRONT, 1.0, avoidance) is None
+
+
+def _wall(direction, distance, beyond=5.0):
+    """A straight wall whose nearest point is ``distance`` away along ``direction``."""
+    def range_at(bearing):
+        facing = math.cos(bearing - direction)
+        return distance / facing if facing > 0.05 else beyond
+    return range_at
+
+
+def test_the_target_boards_own_wall_seen_obliquely_is_not_in_the_way(avoidance):
+    direction, distance = -0.6, 0.6
+    scan = _scan(_wall(direction, distance))
+    on_wall = Surface(point=(distance * math.cos(direction), distance * math.sin(direction)),
+                      normal=(-math.cos(direction), -math.sin(direction)))
+
+    assert corridor_obstacle(scan, FRONT, 1.0, avoidance) is not None
+    assert corridor_obstacle(scan, FRONT, 1.0, avoidance, surface=on_wall) is None
+
+
+def test_a_tube_before_the_targets_wall_is_still_in_the_way(avoidance):
+    direction, distance = -0.6, 0.6
+    wall, tube = _wall(direction, distance), _tube_at(0.4, 0.05)
+    scan = _scan(lambda bearing: min(wall(bearing), tube(bearing)))
+    on_wall = Surface(point=(distance * math.cos(direction), distance * math.sin(direction)),
+                      normal=(-math.cos(direction), -math.sin(direction)))
+
+    obstacle = corridor_obstacle(scan, FRONT, 1.0, avoidance, surface=on_wall)
+
+    assert obstacle is not None and obstacle.ahead == pytest.approx(0.4 - 0.0225, abs=0.01)
