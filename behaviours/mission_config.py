@@ -40,7 +40,6 @@ class TubeConfig:
     at_tag_view_bearing: float
     present_frames: int
     absent_frames: int
-    near_tag_distance: float
     near_tag_bearing: float
     camera_height: float
     camera_forward_offset: float

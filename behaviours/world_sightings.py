@@ -72,7 +72,7 @@ class WorldSightings:
         for tag in detections.tags:
             spot = tag_floor_position(tag, detections, config)
             self._remember(("tag", tag.tag_id), spot, detections.pose, stamp)
-            here = self._colours_at(spot, standing) | self._colours_just_below(tag, spot, near)
+            here = self._colours_at(spot, standing) | self._colours_just_below(tag, spot, near, detections)
             for colour in here:
                 self._count(self._present_streak, self._absent_streak, self.present,
                             (colour, tag.tag_id), config.present_frames, stamp)
@@ -108,13 +108,21 @@ class WorldSightings:
             and math.hypot(*foot) < board_distance
         }
 
-    def _colours_just_below(self, tag: TagDetection, spot: tuple[float, float],
-                            near: list[TubeDetection]) -> set[str]:
+    def _colours_just_below(self, tag: TagDetection, spot: tuple[float, float], near: list[TubeDetection],
+                            detections: FrameDetections) -> set[str]:
         # Right after a release the tube stands too near for its foot to be in view;
-        # a standing blob under a near tag is then taken as standing in front of it.
-        if math.hypot(*spot) > self.config.near_tag_distance:
+        # a standing blob under a tag whose spot is that near is then taken as standing
+        # in front of it (a nearer blob before a farther tag stands short of it).
+        if math.hypot(*spot) > self._nearest_floor_seen(detections) + self.config.at_tag_radius:
             return set()
         return {tube.colour for tube in near if abs(tube.bearing_rad - tag.bearing_rad) <= self.config.near_tag_bearing}
+
+    def _nearest_floor_seen(self, detections: FrameDetections) -> float:
+        """How far ahead of the robot's centre the bottom image row meets the floor."""
+        fy = float(detections.camera_matrix[1, 1])
+        cy = float(detections.camera_matrix[1, 2])
+        rows_below = max(detections.image_height - 1 - cy, 1.0)
+        return self.config.camera_forward_offset + self.config.camera_height * fy / rows_below
 
     def _remember(self, landmark: Landmark, robot_frame: tuple[float, float], pose: Pose2D | None,
                   stamp: float) -> None:

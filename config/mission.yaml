@@ -39,9 +39,9 @@ tubes:
   at_tag_view_bearing: 0.3
   present_frames: 2
   absent_frames: 5
-  # Nearer than near_tag_distance (from the robot centre), a standing blob too near
-  # for its foot to show, within near_tag_bearing of the tag's bearing, stands at it.
-  near_tag_distance: 1.0
+  # A standing blob too near for its foot to show (so nearer than the camera sees the
+  # floor) that lies within near_tag_bearing of a tag's bearing stands at the tag when
+  # the tag's spot is within at_tag_radius of that near zone.
   near_tag_bearing: 0.15
   # The camera's height above the floor, for the distance to a tube's foot.
   camera_height: 0.25

@@ -31,6 +31,26 @@ def test_a_tube_standing_in_front_of_a_tag_is_seen_at_it_after_a_few_frames(para
     assert not sightings.seen_at("green", 3, since=0.0)
 
 
+def test_a_tube_too_near_for_its_foot_to_show_stands_at_a_tag_just_beyond_it(parameters):
+    # Right after a release: the tube in the fingers' reach, the board just behind it.
+    sightings = WorldSightings(parameters.mission.tubes)
+    tube = tube_detection("pink", 0.34, 0.0)
+    assert tube.bbox[1] + tube.bbox[3] >= 249
+
+    _look(sightings, 2, 1.0, [tube], [tag_detection(3, 0.5, 0.0)])
+
+    assert sightings.seen_at("pink", 3, since=0.0)
+
+
+def test_a_tube_too_near_for_its_foot_to_show_stands_short_of_a_farther_tag(parameters):
+    # A tube just set down (or slipped) in front of the robot, a tag a metre off behind it.
+    sightings = WorldSightings(parameters.mission.tubes)
+
+    _look(sightings, 5, 1.0, [tube_detection("pink", 0.34, 0.0)], [tag_detection(3, 0.95, 0.0)])
+
+    assert not sightings.seen_at("pink", 3, since=0.0)
+
+
 def test_a_tag_seen_clearly_without_the_tube_counts_as_gone_only_after_enough_frames(parameters):
     config = parameters.mission.tubes
     sightings = WorldSightings(config)
