@@ -194,7 +194,8 @@ def create_check_subtree(parameters: Parameters, q_matrix: np.ndarray, action: A
 def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: Action) -> Behaviour:
     """The whole of one action, ``(colour, tag)``: skipped when already done, bounded
     by the per-action timeout, started over (gripper opened, arm stowed) once when a
-    part gives up, e.g. after the tube slipped out in transport.
+    part gives up, e.g. after the tube slipped out in transport, and given up on (a
+    carried tube set down first) when it fails again.
 
     Args:
         parameters: the mission's parameters.
@@ -235,9 +236,23 @@ def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: 
         ]),
         MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
     ])
+    # Giving up while carrying the tube sets it down first: opened in the carry pose
+    # the gripper would drop it from half a metre and it would fall over.
+    set_down = _selector(f"Set the {colour} tube down if carrying it", [
+        py_trees.decorators.Inverter(name=f"Not carrying the {colour} tube?",
+                                     child=IsCarrying(name=f"Carrying the {colour} tube?", colour=colour)),
+        _sequence(f"Set the {colour} tube down here", [
+            MoveArmToPose(name="Arm to place", parameters=parameters, pose="place"),
+            CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
+            MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
+        ]),
+    ])
     return _selector(label, [
         IsActionDone(name=f"The {colour} tube seen at tag {tag}?", action=action),
         ClockTimeout(name=f"{label} within {timeout:.0f} s", duration=timeout, child=EscalatingRecovery(
             name=f"Put the {colour} tube at tag {tag}", task=body, recoveries=[start_over])),
-        AbandonAction(name=f"Give up on {label}, go on with the rest", q_matrix=q_matrix, action=action),
+        _sequence(f"Give up on {label}", [
+            py_trees.decorators.FailureIsSuccess(name="Whether or not it can be set down", child=set_down),
+            AbandonAction(name=f"Give up on {label}, go on with the rest", q_matrix=q_matrix, action=action),
+        ]),
     ])

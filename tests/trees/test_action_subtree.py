@@ -276,3 +276,32 @@ def test_an_action_already_done_is_skipped(parameters, q_matrix):
 
     assert harness.trace(*ACTION) == [(S, S, I, I, I, I)]
     assert harness.robot.announced == []
+
+
+GIVE_UP = ("pink to tag 3", "Put the pink tube at tag 3", "Set the pink tube down here",
+           "Give up on pink to tag 3, go on with the rest")
+
+
+def test_giving_up_while_carrying_sets_the_tube_down_first(parameters, q_matrix):
+    # Tag 3 is nowhere to be seen: delivering fails, the action is started over once,
+    # fails again and is given up on, with the tube set down rather than dropped.
+    harness = Harness(create_action_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+                      Scene(tubes=[SceneTube("pink", GRIPPER_AHEAD, 0.0)]), state=MissionState(carrying="pink"))
+    harness.robot.holding = "pink"
+    harness.robot.joints[GRIPPER_JOINT] = 0.004
+    opened_at = []
+
+    def note_the_arm_as_the_gripper_opens():
+        if harness.robot.holding is None and not opened_at:
+            opened_at.append(harness.robot.joints["joint2"])
+
+    trace = harness.trace(*GIVE_UP, max_ticks=20000, each_tick=note_the_arm_as_the_gripper_opens)
+
+    put, set_down, give_up = (tuple(row[index] for row in trace) for index in (1, 2, 3))
+    assert put.index(F) <= set_down.index(R) < set_down.index(S) <= give_up.index(S)
+    assert R not in give_up and trace[-1][0] == S
+    assert opened_at == [pytest.approx(parameters.arm.pose("place")[1], abs=parameters.mission.arm.joint_tolerance)]
+    assert harness.robot.scene.tube("pink").standing
+    assert harness.state.carrying is None and harness.state.next_action == ("green", 1)
+    kinds = [record.kind for record in harness.recoveries]
+    assert kinds.count("Start the action over") == 1 and kinds[-1] == "give up"
