@@ -14,12 +14,12 @@ import sys
 import time
 from typing import Optional
 
-import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from bt_executor.executor_node import EXIT_BAD_INPUT, EXIT_MISSION_FAILED, ExecutorNode, ExecutorStartError
+from bt_executor.ros_startup import init_ros, stop_signals_to
 
 PROGRAM = "bt_executor"
 # Wall seconds spent spinning after a failure or an interruption so the zero
@@ -40,10 +40,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     context = Context()
-    try:
-        rclpy.init(args=[PROGRAM, *argv], context=context, signal_handler_options=SignalHandlerOptions.NO)
-    except RuntimeError as error:
-        print(f"{PROGRAM}: error: the ROS arguments are not valid: {str(error).split(', at ')[0]}", file=sys.stderr)
+    if not init_ros(PROGRAM, argv, context, SignalHandlerOptions.NO):
         return EXIT_BAD_INPUT
     try:
         node = ExecutorNode(context=context)
@@ -57,25 +54,23 @@ def main(argv: Optional[list[str]] = None) -> int:
     def on_signal(signum: int, _frame) -> None:
         node.request_stop(f"interrupted by {signal.Signals(signum).name}")
 
-    previous = {signum: signal.signal(signum, on_signal) for signum in (signal.SIGINT, signal.SIGTERM)}
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    try:
-        while not node.finished:
-            executor.spin_once(timeout_sec=_SPIN_SLICE_S)
-            if node.stop_request is not None:
-                node.finish(EXIT_MISSION_FAILED, node.stop_request)
-        _settle(executor, node.stow_settle_s if node.exit_code == 0 else _FLUSH_S)
-    except Exception as error:  # the robot must stop whatever went wrong
-        node.finish(EXIT_MISSION_FAILED, f"{type(error).__name__}: {error}")
-        _settle(executor, _FLUSH_S)
-    finally:
-        code, reason = node.exit_code, node.reason
-        executor.shutdown()
-        node.destroy_node()
-        context.try_shutdown()
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
+    with stop_signals_to(on_signal):
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        try:
+            while not node.finished:
+                executor.spin_once(timeout_sec=_SPIN_SLICE_S)
+                if node.stop_request is not None:
+                    node.finish(EXIT_MISSION_FAILED, node.stop_request)
+            _settle(executor, node.stow_settle_s if node.exit_code == 0 else _FLUSH_S)
+        except Exception as error:  # the robot must stop whatever went wrong
+            node.finish(EXIT_MISSION_FAILED, f"{type(error).__name__}: {error}")
+            _settle(executor, _FLUSH_S)
+        finally:
+            code, reason = node.exit_code, node.reason
+            executor.shutdown()
+            node.destroy_node()
+            context.try_shutdown()
     if reason:
         print(f"{PROGRAM}: mission failed: {reason}", file=sys.stderr)
     return code

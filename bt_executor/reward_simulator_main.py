@@ -11,6 +11,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from bt_executor.reward_simulator_node import RewardSimulatorNode
+from bt_executor.ros_startup import init_ros
 
 PROGRAM = "reward_simulator"
 
@@ -25,10 +26,7 @@ def main(argv: Optional[list[str]] = None) -> int:
         The exit code.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
-    try:
-        rclpy.init(args=[PROGRAM, *argv])
-    except RuntimeError as error:
-        print(f"{PROGRAM}: error: the ROS arguments are not valid: {str(error).split(', at ')[0]}", file=sys.stderr)
+    if not init_ros(PROGRAM, argv):
         return 2
     try:
         node = RewardSimulatorNode()

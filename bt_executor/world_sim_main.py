@@ -6,14 +6,13 @@ runs until SIGINT or SIGTERM (exit 0), writing the ground truth a last time when
 """
 from __future__ import annotations
 
-import signal
 import sys
 from typing import Optional
 
-import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 
+from bt_executor.ros_startup import init_ros, stop_signals_to
 from bt_executor.sim.layout import LayoutError
 from bt_executor.world_sim_node import WorldSimNode
 
@@ -33,10 +32,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     context = Context()
-    try:
-        rclpy.init(args=[PROGRAM, *argv], context=context)
-    except RuntimeError as error:
-        print(f"{PROGRAM}: error: the ROS arguments are not valid: {str(error).split(', at ')[0]}", file=sys.stderr)
+    if not init_ros(PROGRAM, argv, context):
         return 2
     try:
         node = WorldSimNode(context=context)
@@ -48,23 +44,20 @@ def main(argv: Optional[list[str]] = None) -> int:
     # started in the background by a shell inherits SIGINT as ignored: both signals
     # get an explicit handler that asks the loop below to stop.
     stop_requested: list[int] = []
-    previous = {signum: signal.signal(signum, lambda number, _frame: stop_requested.append(number))
-                for signum in (signal.SIGINT, signal.SIGTERM)}
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    try:
-        while not stop_requested and context.ok():
-            executor.spin_once(timeout_sec=_SPIN_SLICE_S)
-    finally:
+    with stop_signals_to(lambda number, _frame: stop_requested.append(number)):
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
         try:
-            node.write_truth()
-        except OSError as error:
-            print(f"{PROGRAM}: error: the last ground truth was not written: {error}", file=sys.stderr)
-        executor.shutdown()
-        node.destroy_node()
-        context.try_shutdown()
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
+            while not stop_requested and context.ok():
+                executor.spin_once(timeout_sec=_SPIN_SLICE_S)
+        finally:
+            try:
+                node.write_truth()
+            except OSError as error:
+                print(f"{PROGRAM}: error: the last ground truth was not written: {error}", file=sys.stderr)
+            executor.shutdown()
+            node.destroy_node()
+            context.try_shutdown()
     return 0
 
 

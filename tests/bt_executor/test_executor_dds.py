@@ -14,7 +14,7 @@ import signal
 import subprocess
 import time
 from pathlib import Path
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import pytest
 import rclpy
@@ -161,56 +161,85 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
     assert report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]]
 
 
-def test_killing_world_sim_mid_mission_stops_the_robot_and_exits_1_naming_the_lost_sensors(
-        tmp_path, domain, q_matrix_file):
-    processes, peer = ProcessGroup(tmp_path), Peer(domain)
-    namespace = f"tb{domain:02d}"
+class Disturbed(NamedTuple):
+    """What the peer heard from an executor disturbed mid-motion, and how the executor ended.
+
+    Args:
+        cmd_vel: every velocity command heard, ``(arrival, message)``.
+        heard_before: how many of them were heard before the disturbance.
+        exit_code: the executor's exit code.
+        log: what the executor printed.
+    """
+
+    cmd_vel: list[tuple[float, TwistStamped]]
+    heard_before: int
+    exit_code: int
+    log: str
+
+
+def disturb_mid_motion(folder: Path, domain: int, namespace: str, q_matrix: Path,
+                       driving: Callable[[list[tuple[float, TwistStamped]]], bool],
+                       disturb: Callable[[subprocess.Popen, subprocess.Popen], None],
+                       exit_within_s: float, still_running: str) -> Disturbed:
+    """Starts a robot, disturbs it once it drives and waits for the executor to exit.
+
+    Args:
+        folder: where the processes' logs, truth and report go.
+        domain: the test's ROS domain id.
+        namespace: the robot's namespace.
+        q_matrix: the Q-matrix file the executor runs.
+        driving: given the velocity commands heard so far, whether to disturb now.
+        disturb: called with the world_sim and the bt_executor process.
+        exit_within_s: wall seconds the executor gets to exit after the disturbance.
+        still_running: the failure message when it does not.
+
+    Returns:
+        What the peer heard and how the executor ended.
+    """
+    processes, peer = ProcessGroup(folder), Peer(domain)
     cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
     try:
-        world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path)
-        assert peer.spin_until(lambda: sum(is_moving(msg) for _, msg in cmd_vel) > 20, 40), \
-            processes.log(f"bt_executor {namespace}")
-        world.kill()
+        world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix, folder)
+        assert peer.spin_until(lambda: driving(cmd_vel), 40), processes.log(f"bt_executor {namespace}")
+        disturb(world, executor)
         heard_before = len(cmd_vel)
-        assert peer.spin_until(lambda: executor.poll() is not None, 20), "the executor kept running"
+        assert peer.spin_until(lambda: executor.poll() is not None, exit_within_s), still_running
         peer.drain()
     finally:
         processes.stop_all()
         peer.close()
-    log = processes.log(f"bt_executor {namespace}")
-    assert executor.returncode == 1, log
+    return Disturbed(cmd_vel, heard_before, executor.returncode, processes.log(f"bt_executor {namespace}"))
+
+
+def test_killing_world_sim_mid_mission_stops_the_robot_and_exits_1_naming_the_lost_sensors(
+        tmp_path, domain, q_matrix_file):
+    namespace = f"tb{domain:02d}"
+    run = disturb_mid_motion(tmp_path, domain, namespace, q_matrix_file,
+                             lambda cmd_vel: sum(is_moving(msg) for _, msg in cmd_vel) > 20,
+                             lambda world, _executor: world.kill(), 20, "the executor kept running")
+    assert run.exit_code == 1, run.log
     # Whichever sensor crossed the watchdog's limit first is named (the lidar's 7.5 Hz often).
     sensors = "|".join(("oakd/rgb/preview/image_raw/compressed", "scan", "odom", "joint_states"))
-    assert re.search(rf"mission failed: sensors lost: /{namespace}/({sensors}) silent for \d+\.\d s", log), log
+    assert re.search(rf"mission failed: sensors lost: /{namespace}/({sensors}) silent for \d+\.\d s", run.log), run.log
     # The executor's messages arrive in the order sent: the last one, sent after
     # it found the sensors lost, must be a stop.
-    assert len(cmd_vel) > heard_before and is_zero(cmd_vel[-1][1]), "the robot was not stopped before the exit"
+    assert len(run.cmd_vel) > run.heard_before and is_zero(run.cmd_vel[-1][1]), \
+        "the robot was not stopped before the exit"
     report = json.loads((tmp_path / f"report_{namespace}.json").read_text())
     assert report["exit_code"] == 1 and report["failure_reason"].startswith("sensors lost:")
 
 
 def test_sigint_mid_motion_publishes_a_zero_velocity_before_the_executor_exits(tmp_path, domain, q_matrix_file):
-    processes, peer = ProcessGroup(tmp_path), Peer(domain)
-    namespace = f"tb{domain:02d}"
-    cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
-    try:
-        _world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path)
-        assert peer.spin_until(lambda: sum(is_moving(msg) for _, msg in cmd_vel) > 20 and is_moving(cmd_vel[-1][1]),
-                               40), processes.log(f"bt_executor {namespace}")
-        executor.send_signal(signal.SIGINT)
-        heard_before = len(cmd_vel)
-        assert peer.spin_until(lambda: executor.poll() is not None, 10), "the executor ignored SIGINT"
-        peer.drain()
-    finally:
-        processes.stop_all()
-        peer.close()
-    log = processes.log(f"bt_executor {namespace}")
-    assert executor.returncode == 1, log
-    assert "mission failed: interrupted by SIGINT" in log
+    run = disturb_mid_motion(
+        tmp_path, domain, f"tb{domain:02d}", q_matrix_file,
+        lambda cmd_vel: sum(is_moving(msg) for _, msg in cmd_vel) > 20 and is_moving(cmd_vel[-1][1]),
+        lambda _world, executor: executor.send_signal(signal.SIGINT), 10, "the executor ignored SIGINT")
+    assert run.exit_code == 1, run.log
+    assert "mission failed: interrupted by SIGINT" in run.log
     # Moving when the signal came (the last command heard before it), stopped by the
     # last command sent before the process ended.
-    assert is_moving(cmd_vel[heard_before - 1][1])
-    assert len(cmd_vel) > heard_before and is_zero(cmd_vel[-1][1]), "no zero velocity after SIGINT"
+    assert is_moving(run.cmd_vel[run.heard_before - 1][1])
+    assert len(run.cmd_vel) > run.heard_before and is_zero(run.cmd_vel[-1][1]), "no zero velocity after SIGINT"
 
 
 def test_started_the_way_ros2_run_does_it_takes_ros_args_parameters(tmp_path, domain, q_matrix_file, monkeypatch):

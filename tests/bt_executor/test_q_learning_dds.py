@@ -9,14 +9,10 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 
 from q_learning_interfaces.msg import QLearningReward, RobotMoveObjectToTag
 
@@ -27,10 +23,10 @@ from bt_executor.qtable.reward_model import DEFAULT_GOAL
 from bt_executor.qtable.training import train_offline
 from bt_executor.qtable.world_model import COLOURS, TaskModel, action_of, state_positions
 from bt_executor.reward_simulator_node import CourseRewardWorld
+from dds_test_peer import DdsTestPeer, next_domain
 
 BIN = Path(sys.executable).parent
 VALID = TaskModel().valid
-_domains = itertools.count()
 
 
 def q_star(goal=DEFAULT_GOAL, gamma=0.8):
@@ -162,34 +158,9 @@ def test_an_action_matrix_that_disagrees_with_the_simulator_is_reported():
 
 # Over DDS: separate processes, each test on its own domain and namespace.
 
-class Peer:
-    """An rclpy node in the test process, in its own context on the test's domain."""
-
-    def __init__(self, domain: int) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("test_peer", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-
-    def spin_until(self, condition, timeout: float) -> bool:
-        deadline = time.monotonic() + timeout
-        while not condition():
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                return False
-            self.executor.spin_once(timeout_sec=min(remaining, 0.05))
-        return True
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self.context.try_shutdown()
-
-
 @pytest.fixture
-def domain():
-    return 100 + (os.getpid() + next(_domains)) % 100
+def domain() -> int:
+    return next_domain()
 
 
 def start(executable: str, domain: int, namespace: str, *parameters: str, stdout=subprocess.PIPE,
@@ -242,7 +213,7 @@ def test_q_learning_started_before_the_simulator_waits_for_it_and_saves_q_star(t
 def test_duplicate_rewards_over_dds_are_ignored(tmp_path, domain):
     namespace = f"tbtest{domain}"
     q_file = tmp_path / "q_matrix.txt"
-    peer = Peer(domain)
+    peer = DdsTestPeer(domain)
     world = CourseRewardWorld()
     rewards = peer.node.create_publisher(QLearningReward, f"/{namespace}/q_learning/reward", COURSE_QOS)
 
@@ -285,7 +256,7 @@ def test_without_a_simulator_q_learning_gives_the_discovery_timeout_and_exits_1(
 def test_a_simulator_that_stops_answering_gives_the_reward_timeout_and_exits_1(tmp_path, domain):
     namespace = f"tbtest{domain}"
     q_file = tmp_path / "q_matrix.txt"
-    peer = Peer(domain)
+    peer = DdsTestPeer(domain)
     received = []
     peer.node.create_publisher(QLearningReward, f"/{namespace}/q_learning/reward", COURSE_QOS)
     peer.node.create_subscription(RobotMoveObjectToTag, f"/{namespace}/q_learning/robot_action",
@@ -309,7 +280,7 @@ def test_a_simulator_left_mid_episode_by_an_earlier_run_still_yields_q_star_for_
     q_file = tmp_path / "q_matrix.txt"
     simulator = start("reward_simulator", domain, namespace, "goal:=pink:1,green:2,blue:3",
                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    peer = Peer(domain)
+    peer = DdsTestPeer(domain)
     try:
         answers = []
         actions = peer.node.create_publisher(RobotMoveObjectToTag, f"/{namespace}/q_learning/robot_action",

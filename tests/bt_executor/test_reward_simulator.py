@@ -4,27 +4,22 @@ After each action the object is recorded at the tag and one reward is published:
 100 when all three stand at their goal tags, else 0. Once all three are placed the
 reward goes out, then ``iteration_num`` counts up and the world resets.
 """
-import itertools
 import os
 import re
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 
 from q_learning_interfaces.msg import QLearningReward, RobotMoveObjectToTag
 
 from bt_executor.q_learning_node import COURSE_QOS
 from bt_executor.reward_simulator_node import CourseRewardWorld
+from dds_test_peer import DdsTestPeer, next_domain
 
 BIN = Path(sys.executable).parent
-_domains = itertools.count()
 LOG_LINE = re.compile(r"^\[INFO\] \[[0-9.]+\] \[reward_simulator\]: (.*)$")
 
 
@@ -68,34 +63,9 @@ def test_an_unknown_object_is_refused_and_nothing_is_recorded():
     assert world.positions == [0, 0, 0]
 
 
-class Peer:
-    """An rclpy node in the test process, in its own context on the test's domain."""
-
-    def __init__(self, domain: int) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("test_peer", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-
-    def spin_until(self, condition, timeout: float) -> bool:
-        deadline = time.monotonic() + timeout
-        while not condition():
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                return False
-            self.executor.spin_once(timeout_sec=min(remaining, 0.05))
-        return True
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self.context.try_shutdown()
-
-
 @pytest.fixture
-def domain():
-    return 100 + (os.getpid() + next(_domains)) % 100
+def domain() -> int:
+    return next_domain()
 
 
 def start_simulator(domain: int, namespace: str, output: Path, *parameters: str) -> subprocess.Popen:
@@ -112,7 +82,7 @@ def test_over_dds_it_answers_the_handouts_actions_with_the_handouts_output_lines
     namespace = f"tbtest{domain}"
     output = tmp_path / "reward_simulator.out"
     simulator = start_simulator(domain, namespace, output)
-    peer = Peer(domain)
+    peer = DdsTestPeer(domain)
     rewards: list[QLearningReward] = []
     try:
         actions = peer.node.create_publisher(RobotMoveObjectToTag, f"/{namespace}/q_learning/robot_action", COURSE_QOS)

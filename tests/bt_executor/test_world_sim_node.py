@@ -15,14 +15,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-import rclpy
 from builtin_interfaces.msg import Duration
 from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
 from rclpy.action import ActionClient
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
@@ -34,6 +31,7 @@ from bt_executor.ros_conversions import (
     camera_info_msg, clock_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg, sim_time_msg,
     trajectory_from_msg, velocity_from_msg,
 )
+from dds_test_peer import DdsTestPeer, next_domain
 
 BIN = Path(sys.executable).parent
 NAMESPACE = "tbtest"
@@ -115,33 +113,20 @@ def test_trajectory_messages_become_records_and_bad_ones_are_refused():
         trajectory_from_msg(_trajectory([(1.0, [0] * 3)]), "arm")
 
 
-class Peer:
-    """A plain rclpy node in the test process, on the test's own domain."""
+class Peer(DdsTestPeer):
+    """A peer that keeps the latest message heard on each topic it listens to.
+
+    Args:
+        domain: the test's ROS domain id.
+    """
 
     def __init__(self, domain: int) -> None:
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("world_sim_test_peer", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__(domain, "world_sim_test_peer", spin_slice_s=0.02)
         self.latest: dict[str, object] = {}
 
-    def listen(self, kind, name: str, qos) -> None:
+    def listen(self, kind: type, name: str, qos: QoSProfile) -> None:
+        """Subscribes to ``name``, keeping its latest message in ``latest[name]``."""
         self.node.create_subscription(kind, name, lambda msg: self.latest.__setitem__(name, msg), qos)
-
-    def spin_until(self, condition, timeout: float) -> bool:
-        deadline = time.monotonic() + timeout
-        while not condition():
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                return False
-            self.executor.spin_once(timeout_sec=min(remaining, 0.02))
-        return True
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self.context.try_shutdown()
 
 
 def _start_world_sim(domain: int, log: Path, *parameters: str) -> subprocess.Popen:
@@ -157,7 +142,7 @@ def _stamp(msg) -> float:
 
 
 def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tmp_path):
-    domain = 100 + os.getpid() % 100
+    domain = next_domain()
     log = tmp_path / "world_sim.log"
     process = _start_world_sim(domain, log)
     peer = Peer(domain)
@@ -237,7 +222,7 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
 
 def test_an_unknown_fault_parameter_exits_2_naming_it(tmp_path):
     log = tmp_path / "world_sim.log"
-    process = _start_world_sim(100 + (os.getpid() + 1) % 100, log, "faults:=grasp_slip,camera_blur")
+    process = _start_world_sim(next_domain(), log, "faults:=grasp_slip,camera_blur")
     assert process.wait(timeout=20) == 2
     errors = log.read_text().strip().splitlines()
     assert len(errors) == 1
