@@ -27,11 +27,15 @@ LEGACY_API = "detectMarkers"
 # by 30-45 % across a board; larger single windows lose small tags in uneven
 # light. The default minimum distance between candidates (0.125 of the perimeter)
 # lets the inner outline of a marker whose first row of bits is black (id 1)
-# displace the marker itself; 0.05 keeps the marker.
+# displace the marker itself; 0.05 keeps the marker. Candidates with a perimeter
+# under 0.1 of the frame's larger side (sides of 6 px at 250x250; the smallest tag
+# detected across whole missions has 11 px) cannot be decoded anyway, and skipping
+# them saves about a sixth of the detector's time.
 DETECTOR_TUNING = {
     "adaptiveThreshWinSizeMin": 7,
     "adaptiveThreshWinSizeMax": 7,
     "minMarkerDistanceRate": 0.05,
+    "minMarkerPerimeterRate": 0.1,
 }
 
 # ArUco's corners come from the contour of the thresholded marker, which runs
@@ -170,23 +174,19 @@ def _distance_by_pnp(quad: np.ndarray, camera_matrix: np.ndarray, tag_size_m: fl
 
 def _offset_edges(quad: np.ndarray, offset_px: float) -> np.ndarray:
     """Moves each edge of a convex quad outward by ``offset_px`` and returns the new corners."""
-    centre = quad.mean(axis=0)
-    anchors, directions = [], []
-    for start, end in zip(quad, np.roll(quad, -1, axis=0)):
-        direction = end - start
-        normal = np.array([direction[1], -direction[0]]) / np.linalg.norm(direction)
-        if np.dot(normal, start - centre) < 0.0:
-            normal = -normal
-        anchors.append(start + offset_px * normal)
-        directions.append(direction)
-    corners = []
-    for index in range(4):
-        # Corner ``index`` is where edge ``index - 1`` (ending at it) meets edge ``index``.
-        p, d = anchors[index - 1], directions[index - 1]
-        q, e = anchors[index], directions[index]
-        along = np.linalg.solve(np.column_stack([d, -e]), q - p)[0]
-        corners.append(p + along * d)
-    return np.array(corners)
+    directions = np.roll(quad, -1, axis=0) - quad  # edge i runs from corner i to corner i + 1
+    normals = np.column_stack([directions[:, 1], -directions[:, 0]]) / np.hypot(directions[:, 0],
+                                                                                directions[:, 1])[:, None]
+    inward = np.einsum("ij,ij->i", normals, quad - quad.mean(axis=0)) < 0.0
+    normals[inward] *= -1.0
+    anchors = quad + offset_px * normals
+    # Corner i is where edge i - 1 (through p along d, ending at it) meets edge i (through q
+    # along e): p + a d = q + b e, solved for a by Cramer's rule.
+    p, d = np.roll(anchors, 1, axis=0), np.roll(directions, 1, axis=0)
+    q, e = anchors, directions
+    r = q - p
+    a = (e[:, 0] * r[:, 1] - e[:, 1] * r[:, 0]) / (e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0])
+    return p + a[:, None] * d
 
 
 def _diagonal_crossing(quad: np.ndarray) -> tuple[float, float]:

@@ -52,14 +52,18 @@ class CameraRenderer:
         self.camera_matrix = np.array([[cam.fx, 0.0, cam.cx], [0.0, cam.fy, cam.cy], [0.0, 0.0, 1.0]])
         self._column_slope = (np.arange(cam.width) - cam.cx) / cam.fx
         self._row_offset = (np.arange(cam.height, dtype=np.float64) - cam.cy)[:, None]
+        # The per-pixel maps of the walls and boards are computed in float32: float64
+        # temporaries of a whole frame cost several times more here.
+        self._row_offset32 = self._row_offset.astype(np.float32)
         self._light = (math.cos(config.lighting.azimuth), math.sin(config.lighting.azimuth))
         self._rng = rng
         self._base = self._background()
-        self._wall_colours = np.array([self._shaded(config.arena.wall_bgr, normal)
-                                       for normal in ((-1, 0), (1, 0), (0, -1), (0, 1))], dtype=np.uint8)
+        self._wall_palette = np.array([[self._shaded(config.arena.wall_bgr, normal)
+                                        for normal in ((-1, 0), (1, 0), (0, -1), (0, 1))]], dtype=np.uint8)
         self._build_boards()
         self._noise = self._noise_bank(cam.noise_sigma)
         self._blur = cam.blur_sigma
+        self._blur_kernel = cv2.getGaussianKernel(3, cam.blur_sigma) if cam.blur_sigma > 0.0 else None
         self._jpeg_params = [int(cv2.IMWRITE_JPEG_QUALITY), cam.jpeg_quality]
         self._lut_key: Lighting | None = None
         self._lut = np.zeros((1, 256, 3), dtype=np.uint8)
@@ -132,9 +136,7 @@ class CameraRenderer:
                 tiles.append(column)
                 atlas_width += 1
         atlas = np.concatenate(tiles, axis=1)
-        self._atlas_width = atlas.shape[1]
-        self._atlas_height = atlas.shape[0]
-        self._atlas = atlas.reshape(-1, 3)
+        self._atlas = atlas
         self._segments = np.array(segments, dtype=np.float64)
         self._segment_offset = np.array(offsets, dtype=np.int64)
         self._segment_width = np.array(widths, dtype=np.int64)
@@ -188,13 +190,26 @@ class CameraRenderer:
         return self._finish(image, lighting)
 
     def _draw_walls(self, image: np.ndarray, depth: np.ndarray, wall: np.ndarray) -> None:
+        """Each column's wall span, drawn by one nearest-neighbour remap of the four wall
+        colours: a pixel's source row is its place in its column's span, scaled so the
+        span maps onto row 0 and every other row falls outside and is left as it was."""
         cam, arena = self._config.camera, self._config.arena
         inv = self._fy / depth
         top = -(arena.wall_height - cam.mount_height) * inv
         bottom = cam.mount_height * inv
-        rows = self._row_offset
-        mask = (rows >= top[None, :]) & (rows < bottom[None, :])
-        _copy_pixels(image, np.broadcast_to(self._wall_colours[wall][None, :, :], image.shape), mask)
+        row0 = max(0, int(math.floor(self._cy + float(np.min(top)))))
+        row1 = min(self._height, int(math.ceil(self._cy + float(np.max(bottom)))) + 1)
+        if row0 >= row1:
+            return
+        rows = self._row_offset32[row0:row1]
+        middle = (0.5 * (top + bottom)).astype(np.float32)
+        scale = (1.0 / (bottom - top)).astype(np.float32)
+        source_row = rows - middle
+        source_row *= scale
+        source_col = np.empty_like(source_row)
+        source_col[:] = wall
+        cv2.remap(self._wall_palette, source_col, source_row, cv2.INTER_NEAREST, dst=image[row0:row1],
+                  borderMode=cv2.BORDER_TRANSPARENT)
 
     def _draw_boards(self, image: np.ndarray, px: float, py: float, dx: np.ndarray, dy: np.ndarray,
                      wall_depth: np.ndarray, covered_tags: frozenset[int]) -> np.ndarray:
@@ -216,10 +231,6 @@ class CameraRenderer:
         row_end = min(self._height, int(math.ceil(self._cy + np.max(cam.mount_height * self._fy / t))) + 1)
         if row_top >= row_end:
             return np.minimum(wall_depth, board_depth)
-        rows = self._row_offset[row_top:row_end]
-        z = cam.mount_height - rows * (t / self._fy)[None, :]
-        mask = (z >= 0.0) & (z <= height)
-        tex_row = np.clip(((height - z) * self._texture_ppm).astype(np.int64), 0, self._atlas_height - 1)
         widths = self._segment_width[seg]
         offsets = self._segment_offset[seg].copy()
         if covered_tags:
@@ -227,11 +238,22 @@ class CameraRenderer:
                 front = self._front_segment.get(tag_id)
                 if front is not None:
                     offsets[seg == front] = self._covered_offset[tag_id]
-        tex_col = offsets + np.clip((s * widths).astype(np.int64), 0, widths - 1)
-        pixels = self._atlas[tex_row * self._atlas_width + tex_col[None, :]]
-        block = image[row_top:row_end, cols]
-        _copy_pixels(block, pixels, mask)
-        image[row_top:row_end, cols] = block
+        # One nearest-neighbour remap from the atlas draws every face: a pixel's texture row
+        # is floor((height - z) * ppm) with z = mount_height - row * t / fy, given as whole
+        # numbers because remap rounds halves to even (the horizon row would take the texel
+        # above). Rows off the board and columns of no face fall outside the atlas and keep
+        # what is drawn there.
+        texture_col = np.full(self._width, -1.0, dtype=np.float32)
+        texture_col[cols] = offsets + np.clip((s * widths).astype(np.int64), 0, widths - 1)
+        row_slope = np.zeros(self._width, dtype=np.float32)
+        row_slope[cols] = t * (self._texture_ppm / self._fy)
+        source_row = self._row_offset32[row_top:row_end] * row_slope
+        source_row += np.float32((height - cam.mount_height) * self._texture_ppm)
+        np.floor(source_row, out=source_row)
+        source_col = np.empty_like(source_row)
+        source_col[:] = texture_col
+        cv2.remap(self._atlas, source_col, source_row, cv2.INTER_NEAREST, dst=image[row_top:row_end],
+                  borderMode=cv2.BORDER_TRANSPARENT)
         return np.minimum(wall_depth, board_depth)
 
     def _tube_colour(self, tube: Tube) -> np.ndarray:
@@ -309,9 +331,13 @@ class CameraRenderer:
         image[mask.astype(bool)] = colour
 
     def _finish(self, image: np.ndarray, lighting: Lighting) -> np.ndarray:
+        # A light without tint scales every channel alike, so its gain rides in the blur's
+        # kernel instead of costing a lookup-table pass over the frame.
+        gain_in_blur = self._blur > 0.0 and lighting.tint == (1.0, 1.0, 1.0)
         if self._blur > 0.0:
-            image = cv2.GaussianBlur(image, (3, 3), self._blur)
-        if lighting != Lighting():
+            gain = lighting.gain if gain_in_blur else 1.0
+            image = cv2.sepFilter2D(image, -1, self._blur_kernel * gain, self._blur_kernel)
+        if not gain_in_blur and lighting != Lighting():
             if lighting != self._lut_key:
                 levels = np.arange(256, dtype=np.float64)
                 for channel in range(3):
@@ -330,19 +356,3 @@ class CameraRenderer:
         if not ok:
             raise RuntimeError("JPEG encoding of a camera frame failed")
         return buffer.tobytes()
-
-
-_PIXEL = np.dtype((np.void, 3))
-
-
-def _copy_pixels(dst: np.ndarray, src: np.ndarray, mask: np.ndarray) -> None:
-    """Copies the BGR pixels of ``src`` into ``dst`` where ``mask`` (HxW) is set.
-
-    Seen as one 3-byte item per pixel, the masked copy skips broadcasting the mask over
-    the channels, about five times faster than ``copyto(..., where=mask[:, :, None])``.
-    """
-    if dst.flags.c_contiguous:
-        source = np.ascontiguousarray(src)
-        np.copyto(dst.view(_PIXEL)[..., 0], source.view(_PIXEL)[..., 0], where=mask)
-    else:
-        np.copyto(dst, src, where=mask[:, :, None])

@@ -2,12 +2,15 @@
 and none that are not, tubes show where the world has them, nearer things hide farther."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import cv2
 import numpy as np
 import pytest
 
+from bt_executor.sim.camera import CameraRenderer, Lighting
+from bt_executor.sim.tubes import Tube
 from bt_executor.sim.world import SimWorld
 
 
@@ -219,3 +222,18 @@ def test_a_fallen_tube_lies_low_in_the_picture(sim_config):
     floor_row = max(_project(world, 0.1 + end, 0.0, 0.0)[1] for end in (-half, half))
     top_row = min(_project(world, 0.1 + end, 0.0, world.config.tubes.diameter)[1] for end in (-half, half))
     assert rows.min() >= top_row - 8 and rows.max() <= floor_row + 8
+
+
+def test_an_untinted_light_scales_the_picture_as_the_tinted_path_does(sim_config):
+    """The gain of a light without tint is applied inside the blur, a tinted light's by a
+    lookup table after it: for the same light both give the same picture, scaled by the gain."""
+    config = dataclasses.replace(sim_config, camera=dataclasses.replace(sim_config.camera, noise_sigma=0.0))
+    world = SimWorld(config, seed=0)
+    renderer = CameraRenderer(config, world.layout, np.random.default_rng(0))
+    tubes = [Tube(name, x, y) for name, (x, y) in world.layout.tube_starts.items()]
+    pose = world.robot_pose()
+    untinted = renderer.render(pose, tubes, Lighting(gain=0.6)).astype(int)
+    tinted = renderer.render(pose, tubes, Lighting(gain=0.6, tint=(1.0, 1.0, 1.0 + 1e-9))).astype(int)
+    assert np.abs(untinted - tinted).max() <= 1
+    unlit = renderer.render(pose, tubes, Lighting()).astype(float)
+    assert untinted.mean() / unlit.mean() == pytest.approx(0.6, abs=0.01)
