@@ -142,3 +142,14 @@ def tag_floor_position(
     horizontal = tag.distance_m * math.cos(elevation)
     return (config.camera_forward_offset + horizontal * math.cos(tag.bearing_rad),
             horizontal * math.sin(tag.bearing_rad))
+
+
+def tag_face_ratio(tag: TagDetection) -> float:
+    """Returns the marker's apparent width over its height in the image: about 1 seen
+    square on, about the cosine of the angle off its normal seen at a slant (the camera
+    is level, so the height is not foreshortened)."""
+    top_left, top_right, bottom_right, bottom_left = (np.asarray(corner, dtype=float) for corner in tag.corners)
+    width = np.hypot(*(top_right - top_left)) + np.hypot(*(bottom_right - bottom_left))
+    height = np.hypot(*(bottom_left - top_left)) + np.hypot(*(bottom_right - top_right))
+    return float(width / height) if height > 0.0 else 0.0
+

@@ -8,7 +8,7 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.behaviours.detections import FrameDetections, tag_by_id, tag_floor_position
+from bt_executor.behaviours.detections import FrameDetections, tag_by_id, tag_face_ratio, tag_floor_position
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.path_check import corridor_obstacle, scan_points, surface_normal
 from bt_executor.behaviours.pose_history import Pose2D, wrap_angle
@@ -20,9 +20,10 @@ class LineUpWithTag(BaseMotionBehaviour):
 
     The board's face is fitted to the lidar points around the tag's spot. Succeeds at
     once when the robot already sees the board nearly square on, or when the board's
-    face cannot be fitted (the approach then goes straight); stops short, and
-    succeeds, when something blocks the way to the stand-off point. Fails when the
-    tag is not in view to start from.
+    face cannot be fitted and the marker does not look foreshortened (the approach
+    then goes straight); stops short, and succeeds, when something blocks the way to
+    the stand-off point. Fails when the tag is not in view to start from, or is seen
+    nearly edge-on without its board in the scan.
 
     Args:
         name: the behaviour's name.
@@ -77,6 +78,10 @@ class LineUpWithTag(BaseMotionBehaviour):
                              self.parameters.mission.avoidance.spike_gap)
         normal = surface_normal(points, spot_here, self.line_up.fit_radius, self.line_up.min_points)
         if normal is None:
+            # Without the board in the scan only the marker's shape tells the angle: seen
+            # nearly edge-on, an approach would end beside the board, not in front of it.
+            if tag_face_ratio(tag) < self.line_up.min_face_ratio:
+                return self.fail(f"tag {self.tag_id} is seen nearly edge-on and its board is not in the scan")
             self.feedback_message = f"no board face fitted at tag {self.tag_id}: approaching as it is"
             return py_trees.common.Status.SUCCESS
         off_normal = math.atan2(-spot_here[0] * normal[1] + spot_here[1] * normal[0],

@@ -93,6 +93,7 @@ class LineUpConfig:
     max_off_normal: float
     fit_radius: float
     min_points: int
+    min_face_ratio: float
     speed: float
     goal_tolerance: float
     facing_tolerance: float

@@ -127,6 +127,11 @@ line_up:
   max_off_normal: 0.4
   fit_radius: 0.25
   min_points: 5
+  # A board edge-on to the lidar gives too few points to fit. The marker's width over
+  # its height is then the cosine of the angle off its normal; below this (about 60
+  # degrees off) the tag counts as seen from the side and the line-up fails, so a
+  # recovery looks from elsewhere.
+  min_face_ratio: 0.5
   speed: 0.25
   goal_tolerance: 0.05
   facing_tolerance: 0.08

@@ -1,5 +1,6 @@
 """LineUpWithTag: square on already, it goes straight on; seen at a slant, it drives to
 a point in front of the board and faces the tag."""
+import dataclasses
 import math
 
 import numpy as np
@@ -43,3 +44,36 @@ def test_at_a_slant_it_drives_in_front_of_the_board_and_faces_the_tag(parameters
     assert pose.x == pytest.approx(1.5 - parameters.mission.line_up.standoff, abs=0.08)
     assert pose.y == pytest.approx(0.0, abs=0.08)
     assert abs(math.atan2(-pose.y, 1.5 - pose.x) - pose.yaw) <= parameters.mission.line_up.facing_tolerance + 0.02
+
+
+def _board_out_of_the_scan(harness, face_ratio):
+    """The lidar sees no board at the tag, the camera sees its marker narrowed to ``face_ratio``."""
+    harness.robot.range_at = lambda bearing: np.full(np.shape(bearing), 5.0) if np.ndim(bearing) else 5.0
+    see = harness.eyes.see
+
+    def narrowed():
+        frame = see()
+        tags = []
+        for tag in frame.tags:
+            centre = tag.corners.mean(axis=0)
+            corners = centre + (tag.corners - centre) * np.array([face_ratio, 1.0])
+            tags.append(dataclasses.replace(tag, corners=corners))
+        return dataclasses.replace(frame, tags=tuple(tags))
+    harness.eyes.see = narrowed
+
+
+def test_without_the_board_in_the_scan_a_square_looking_marker_is_approached_as_it_is(parameters):
+    harness = _harness(parameters, (1.5, 0.0), Pose2D(0.0, 0.0, 0.0))
+    _board_out_of_the_scan(harness, face_ratio=0.9)
+
+    assert harness.tick() == Status.SUCCESS
+    assert harness.subject.feedback_message == "no board face fitted at tag 1: approaching as it is"
+
+
+def test_without_the_board_in_the_scan_a_marker_seen_edge_on_fails_the_line_up(parameters):
+    harness = _harness(parameters, (1.5, 0.0), Pose2D(0.0, 0.0, 0.0))
+    _board_out_of_the_scan(harness, face_ratio=0.2)
+
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure == "Line up: tag 1 is seen nearly edge-on and its board is not in the scan"
+    assert harness.robot.last_velocity() == (0.0, 0.0)
