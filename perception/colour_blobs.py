@@ -19,7 +19,7 @@ import numpy as np
 
 from bt_executor.perception.bgr_image import require_bgr_image
 from bt_executor.perception.camera_model import bearing_from_pixel
-from bt_executor.perception.config_fields import Fields, read_yaml_mapping
+from bt_executor.perception.config_fields import Fields
 
 TUBE_COLOURS: tuple[str, ...] = ("pink", "green", "blue")
 # A specular highlight splitting a near tube's mask spans at most this share of the
@@ -114,8 +114,7 @@ def load_hsv_config(path: Path | str) -> HsvConfig:
         PerceptionConfigError: naming the file and key, for a missing file, an unknown
             or missing colour, a hue outside 0..180 or a saturation/value outside 0..255.
     """
-    top = Fields(path, read_yaml_mapping(path))
-    return hsv_config_from_fields(top)
+    return hsv_config_from_fields(Fields.load(path))
 
 
 def hsv_config_from_fields(top: Fields) -> HsvConfig:

@@ -18,11 +18,7 @@ import yaml
 from bt_executor.atomic_files import atomic_write_text
 from bt_executor.perception.bgr_image import require_bgr_image
 from bt_executor.perception.colour_blobs import TUBE_COLOURS, HsvRange, hsv_config_from_fields
-from bt_executor.perception.config_fields import (
-    Fields,
-    PerceptionConfigError,
-    read_yaml_mapping,
-)
+from bt_executor.perception.config_fields import Fields, PerceptionConfigError
 from bt_executor.perception.perception_config import CalibrationConfig
 
 HUE_LEVELS = 180
@@ -155,7 +151,7 @@ def write_colour_range(path: Path | str, hsv_range: HsvRange) -> bool:
         PerceptionConfigError: the file is missing or invalid, before or after the change.
     """
     path = Path(path)
-    read_yaml_mapping(path)
+    Fields.read_mapping(path)
     text = path.read_text(encoding="utf-8")
     entry = format_range(hsv_range)
     updated = _replace_entry_line(text, hsv_range.colour, entry)

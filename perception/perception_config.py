@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from bt_executor.perception.colour_blobs import HsvConfig, hsv_config_from_fields
-from bt_executor.perception.config_fields import Fields, read_yaml_mapping
+from bt_executor.perception.config_fields import Fields
 
 SECTIONS: tuple[str, ...] = ("colours", "blobs", "tags", "camera", "lidar", "calibration")
 
@@ -87,9 +87,9 @@ def load_perception_config(path: Path | str, fallback: Path | str | None = None)
     Raises:
         PerceptionConfigError: naming the file and the key at fault.
     """
-    data = read_yaml_mapping(path)
+    data = Fields.read_mapping(path)
     if fallback is not None:
-        data = {**read_yaml_mapping(fallback), **data}
+        data = {**Fields.read_mapping(fallback), **data}
     top = Fields(path, data)
     top.reject_unknown(SECTIONS, what="section")
     tags = top.section("tags")

@@ -10,10 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
 
-import yaml
-
+from bt_executor.config_fields import Wording, YamlFields
 from bt_executor.paths import config_file
 
 Colour = tuple[int, int, int]
@@ -255,8 +253,8 @@ class SimConfig:
         Raises:
             SimConfigError: a file is missing or unreadable, or a value is missing or bad.
         """
-        sim = _Reader(_read_yaml(Path(path) if path is not None else config_file("sim.yaml")))
-        arm = _Reader(_read_yaml(Path(arm_path) if arm_path is not None else config_file("arm.yaml")))
+        sim = _Reader.load(path if path is not None else config_file("sim.yaml"))
+        arm = _Reader.load(arm_path if arm_path is not None else config_file("arm.yaml"))
         return cls(
             physics_dt=sim.number("physics_dt", positive=True),
             arena=_arena(sim.section("arena")),
@@ -276,113 +274,66 @@ class SimConfig:
         )
 
 
-def _read_yaml(path: Path) -> "_Source":
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise SimConfigError(f"{path}: cannot read the simulator configuration ({error.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise SimConfigError(f"{path}: not valid YAML ({error})") from None
-    if not isinstance(data, dict):
-        raise SimConfigError(f"{path}: expected a mapping at the top level")
-    return _Source(path, data)
+class _Reader(YamlFields):
+    """One mapping of a simulator or arm YAML file, read key by key; see ``YamlFields``."""
 
+    error_type = SimConfigError
+    wording = Wording(
+        after_key=" ",
+        file_not_found="cannot read the simulator configuration ({reason})",
+        unreadable="cannot read the simulator configuration ({reason})",
+        not_yaml="not valid YAML ({error})",
+        top_not_mapping="expected a mapping at the top level",
+        missing="is missing",
+        not_mapping="must be a mapping",
+        not_string="must be a non-empty string, got {value!r}",
+        not_boolean="must be true or false, got {value!r}",
+        not_number="must be a number, got {value!r}",
+        not_positive="must be positive, got {value!r}",
+        number_too_low="must be at least {minimum}, got {value!r}",
+        number_too_high="must be at most {maximum}, got {value!r}",
+        not_integer="must be an integer, got {value!r}",
+        integer_too_low="must be at least {minimum}, got {value!r}",
+        integer_too_high="must be at most {maximum}, got {value!r}",
+        not_list="must be a list of {numbers}, got {value!r}",
+        wrong_length="must be a list of {numbers}, got {value!r}",
+    )
 
-@dataclass(frozen=True)
-class _Source:
-    path: Path
-    data: Mapping[str, Any]
-
-
-class _Reader:
-    """Typed, checked access to one mapping of a YAML file; errors name file and key."""
-
-    def __init__(self, source: _Source, data: Mapping[str, Any] | None = None, prefix: str = ""):
-        self._path = source.path
-        self._source = source
-        self._data = source.data if data is None else data
-        self._prefix = prefix
-
-    def _fail(self, key: str, problem: str) -> SimConfigError:
-        return SimConfigError(f"{self._path}: {self._prefix}{key} {problem}")
-
-    def _raw(self, key: str) -> Any:
-        if key not in self._data:
-            raise self._fail(key, "is missing")
-        return self._data[key]
-
-    def section(self, key: str) -> "_Reader":
-        value = self._raw(key)
-        if not isinstance(value, dict):
-            raise self._fail(key, "must be a mapping")
-        return _Reader(self._source, value, f"{self._prefix}{key}.")
-
-    def keys(self) -> tuple[str, ...]:
-        return tuple(str(key) for key in self._data)
-
-    def number(self, key: str, *, positive: bool = False, minimum: float | None = None,
-               maximum: float | None = None) -> float:
-        return self._check_number(key, self._raw(key), positive, minimum, maximum)
-
-    def _check_number(self, key: str, value: Any, positive: bool, minimum: float | None,
-                      maximum: float | None) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise self._fail(key, f"must be a number, got {value!r}")
-        if positive and value <= 0:
-            raise self._fail(key, f"must be positive, got {value!r}")
-        if minimum is not None and value < minimum:
-            raise self._fail(key, f"must be at least {minimum}, got {value!r}")
-        if maximum is not None and value > maximum:
-            raise self._fail(key, f"must be at most {maximum}, got {value!r}")
-        return float(value)
+    def item_key(self, key: str, index: int) -> str:
+        """Returns ``key``: the simulator's messages name a bad list item by its list."""
+        return key
 
     def probability(self, key: str) -> float:
+        """Returns a number in ``[0, 1]``.
+
+        Raises:
+            SimConfigError: ``key`` is missing, not a number or outside ``[0, 1]``.
+        """
         return self.number(key, minimum=0.0, maximum=1.0)
 
-    def integer(self, key: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
-        value = self._raw(key)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self._fail(key, f"must be an integer, got {value!r}")
-        if minimum is not None and value < minimum:
-            raise self._fail(key, f"must be at least {minimum}, got {value!r}")
-        if maximum is not None and value > maximum:
-            raise self._fail(key, f"must be at most {maximum}, got {value!r}")
-        return value
-
-    def numbers(self, key: str, length: int | None = None, *, positive: bool = False) -> tuple[float, ...]:
-        value = self._raw(key)
-        if not isinstance(value, list) or (length is not None and len(value) != length):
-            wanted = f"a list of {length} numbers" if length is not None else "a list of numbers"
-            raise self._fail(key, f"must be {wanted}, got {value!r}")
-        return tuple(self._check_number(key, item, positive, None, None) for item in value)
-
     def range(self, key: str, *, minimum: float | None = None) -> Range:
+        """Returns ``[low, high]`` with ``low <= high`` (and ``low >= minimum`` when given).
+
+        Raises:
+            SimConfigError: ``key`` is missing or not such a pair.
+        """
         low, high = self.numbers(key, 2)
         if low > high or (minimum is not None and low < minimum):
             bound = f" and at least {minimum}" if minimum is not None else ""
-            raise self._fail(key, f"must be [low, high] with low <= high{bound}, got {[low, high]!r}")
+            raise self.error(key, f"must be [low, high] with low <= high{bound}, got {[low, high]!r}")
         return (low, high)
 
     def colour(self, key: str) -> Colour:
-        value = self._raw(key)
+        """Returns a BGR triple of integers 0..255.
+
+        Raises:
+            SimConfigError: ``key`` is missing or not such a triple.
+        """
+        value = self.value(key)
         if (not isinstance(value, list) or len(value) != 3
                 or not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in value)):
-            raise self._fail(key, f"must be a BGR triple of integers 0..255, got {value!r}")
+            raise self.error(key, f"must be a BGR triple of integers 0..255, got {value!r}")
         return (value[0], value[1], value[2])
-
-    def boolean(self, key: str) -> bool:
-        value = self._raw(key)
-        if not isinstance(value, bool):
-            raise self._fail(key, f"must be true or false, got {value!r}")
-        return value
-
-    def string(self, key: str) -> str:
-        value = self._raw(key)
-        if not isinstance(value, str) or not value:
-            raise self._fail(key, f"must be a non-empty string, got {value!r}")
-        return value
 
 
 def _arena(r: _Reader) -> ArenaConfig:
@@ -409,7 +360,7 @@ def _tubes(r: _Reader) -> TubeConfig:
     colours = r.section("colours_bgr")
     names = colours.keys()
     if not names:
-        raise r._fail("colours_bgr", "must name at least one tube")
+        raise r.error("colours_bgr", "must name at least one tube")
     return TubeConfig(diameter=r.number("diameter", positive=True), height=r.number("height", positive=True),
                       clearance=r.number("clearance", positive=True),
                       colours_bgr={name: colours.colour(name) for name in names})
@@ -418,7 +369,7 @@ def _tubes(r: _Reader) -> TubeConfig:
 def _tags(r: _Reader) -> TagConfig:
     ids = r.numbers("ids")
     if not ids or any(i != int(i) or not 0 <= i < 50 for i in ids) or len(set(ids)) != len(ids):
-        raise r._fail("ids", f"must be distinct DICT_4X4_50 ids (0..49), got {list(ids)!r}")
+        raise r.error("ids", f"must be distinct DICT_4X4_50 ids (0..49), got {list(ids)!r}")
     box = r.section("placement_box")
     tags = TagConfig(
         ids=tuple(int(i) for i in ids),
@@ -439,12 +390,12 @@ def _tags(r: _Reader) -> TagConfig:
         place_half_width=box.number("half_width", positive=True),
     )
     if tags.marker_side >= tags.board_width:
-        raise r._fail("marker_side", f"must be smaller than board_width {tags.board_width} (quiet zone)")
+        raise r.error("marker_side", f"must be smaller than board_width {tags.board_width} (quiet zone)")
     half = tags.marker_side / 2.0
     if not half < tags.marker_centre_height < tags.board_height - half:
-        raise r._fail("marker_centre_height", "must keep the marker on the board")
+        raise r.error("marker_centre_height", "must keep the marker on the board")
     if tags.place_far <= tags.place_near:
-        raise box._fail("far", "must be larger than near")
+        raise box.error("far", "must be larger than near")
     return tags
 
 
@@ -473,7 +424,7 @@ def _lidar(r: _Reader) -> LidarConfig:
         frame_id=r.string("frame_id"), mount_yaw=r.number("mount_yaw"),
     )
     if lidar.range_max <= lidar.range_min:
-        raise r._fail("range_max", "must be larger than range_min")
+        raise r.error("range_max", "must be larger than range_min")
     return lidar
 
 
@@ -489,7 +440,7 @@ def _arm(r: _Reader, arm_file: _Reader) -> ArmConfig:
     poses = {name: poses_section.numbers(name, joints) for name in poses_section.keys()}
     start = r.string("start_pose")
     if start not in poses:
-        raise r._fail("start_pose", f"names no pose of the arm configuration; known: {', '.join(poses)}")
+        raise r.error("start_pose", f"names no pose of the arm configuration; known: {', '.join(poses)}")
     link2_forward, link2_up = r.numbers("link2", 2)
     return ArmConfig(
         base_height=r.number("base_height", minimum=0.0), joint2_height=r.number("joint2_height", minimum=0.0),
@@ -511,9 +462,9 @@ def _gripper(r: _Reader, limits: _Reader) -> GripperConfig:
         standing_release_height=r.number("standing_release_height", positive=True),
     )
     if not gripper.position_min < gripper.stall_opening < gripper.position_max:
-        raise r._fail("stall_opening", "must lie inside the gripper's position limits")
+        raise r.error("stall_opening", "must lie inside the gripper's position limits")
     if gripper.contact_radius <= gripper.grasp_radius:
-        raise r._fail("contact_radius", "must be larger than grasp_radius")
+        raise r.error("contact_radius", "must be larger than grasp_radius")
     return gripper
 
 
@@ -542,7 +493,7 @@ def _faults(r: _Reader) -> FaultConfig:
 
 
 def _node(r: _Reader) -> NodeConfig:
-    faults = r._raw("faults")
+    faults = r.value("faults")
     return NodeConfig(seed=r.integer("seed", minimum=0), faults=str(faults),
                       real_time_factor=r.number("real_time_factor", positive=True),
                       cmd_vel_stamped=r.boolean("cmd_vel_stamped"), step_period=r.number("step_period", positive=True),
@@ -560,8 +511,8 @@ def _reward(r: _Reader, tubes: _Reader, tags: _Reader) -> RewardConfig:
     tag_ids = {int(i) for i in tags.numbers("ids")}
     goal = {name: goal_section.integer(name) for name in goal_section.keys()}
     if set(goal) != tube_names:
-        raise r._fail("goal", f"must give a tag for each tube ({', '.join(sorted(tube_names))})")
+        raise r.error("goal", f"must give a tag for each tube ({', '.join(sorted(tube_names))})")
     for name, tag in goal.items():
         if tag not in tag_ids:
-            raise goal_section._fail(name, f"is {tag}, not one of the tag ids {sorted(tag_ids)}")
+            raise goal_section.error(name, f"is {tag}, not one of the tag ids {sorted(tag_ids)}")
     return RewardConfig(goal=goal, value=r.integer("value"))
