@@ -22,7 +22,7 @@ from bt_executor.robot.types import LaserScan
 
 class ApproachTarget(BaseMotionBehaviour):
     """Drives towards ``target`` until the lidar reads ``stop_range`` to it with the
-    target centred in the image.
+    target centred in the image, on two scans in a row.
 
     The bearing seen in a frame is corrected by the turn made since the frame was
     taken, and the lidar range by the distance driven since the scan, so camera and
@@ -54,6 +54,7 @@ class ApproachTarget(BaseMotionBehaviour):
         self._progress: tuple[float, Pose2D] | None = None
         self._side: float | None = None
         self._passed_since_seen = False
+        self._stop_scan: float | None = None
         self._obstacle: CorridorObstacle | None = None
         self._clear_since = 0.0
         self._detour_heading = 0.0
@@ -69,6 +70,7 @@ class ApproachTarget(BaseMotionBehaviour):
         self._progress = None
         self._side = None
         self._passed_since_seen = False
+        self._stop_scan = None
         self._obstacle = None
         self._best_remaining = (math.inf, self.now())
         self._range = math.inf
@@ -102,8 +104,16 @@ class ApproachTarget(BaseMotionBehaviour):
             return self.fail(f"no progress towards {what} in {self.avoidance.progress_window_s:.0f} s")
         if abs(remaining) <= self.approach.range_tolerance and abs(bearing) <= self.approach.bearing_tolerance:
             self.stop_base()
-            self.feedback_message = f"at {what}"
-            return py_trees.common.Status.SUCCESS
+            # Stopped, the next scan confirms the range: a lone scan whose window holds
+            # spurious short echoes must not end the approach short of the target.
+            scan_stamp = self.read(keys.SCAN).stamp
+            if self._stop_scan is not None and scan_stamp != self._stop_scan:
+                self.feedback_message = f"at {what}"
+                return py_trees.common.Status.SUCCESS
+            self._stop_scan = scan_stamp if self._stop_scan is None else self._stop_scan
+            self.feedback_message = f"at {what}? confirming on the next scan"
+            return py_trees.common.Status.RUNNING
+        self._stop_scan = None
         heading = self._detour(bearing, pose)
         self._passed_since_seen = self._passed_since_seen or self._side is not None
         linear = 0.0

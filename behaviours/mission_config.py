@@ -31,6 +31,7 @@ class SensorConfig:
 
 @dataclasses.dataclass(frozen=True)
 class TubeConfig:
+    diameter: float
     min_area_px: float
     standing_min_aspect: float
     fallen_frames: int

@@ -110,19 +110,19 @@ class WorldSightings:
 
     def _colours_just_below(self, tag: TagDetection, spot: tuple[float, float], near: list[TubeDetection],
                             detections: FrameDetections) -> set[str]:
-        # Right after a release the tube stands too near for its foot to be in view;
-        # a standing blob under a tag whose spot is that near is then taken as standing
-        # in front of it (a nearer blob before a farther tag stands short of it).
-        if math.hypot(*spot) > self._nearest_floor_seen(detections) + self.config.at_tag_radius:
-            return set()
-        return {tube.colour for tube in near if abs(tube.bearing_rad - tag.bearing_rad) <= self.config.near_tag_bearing}
-
-    def _nearest_floor_seen(self, detections: FrameDetections) -> float:
-        """How far ahead of the robot's centre the bottom image row meets the floor."""
-        fy = float(detections.camera_matrix[1, 1])
-        cy = float(detections.camera_matrix[1, 2])
-        rows_below = max(detections.image_height - 1 - cy, 1.0)
-        return self.config.camera_forward_offset + self.config.camera_height * fy / rows_below
+        # Right after a release the tube stands too near for its foot to be in view; its
+        # distance then comes from its width, and a blob under the tag that stands
+        # within at_tag_radius short of the tag's spot is taken as standing in front of it.
+        board_distance = math.hypot(*spot)
+        fx = float(detections.camera_matrix[0, 0])
+        here = set()
+        for tube in near:
+            if abs(tube.bearing_rad - tag.bearing_rad) > self.config.near_tag_bearing or tube.bbox[2] <= 0:
+                continue
+            ahead = self.config.camera_forward_offset + fx * self.config.diameter / tube.bbox[2]
+            if 0.0 < board_distance - ahead <= self.config.at_tag_radius:
+                here.add(tube.colour)
+        return here
 
     def _remember(self, landmark: Landmark, robot_frame: tuple[float, float], pose: Pose2D | None,
                   stamp: float) -> None:

@@ -21,6 +21,8 @@ sensors:
   odometry_history_s: 3.0
 
 tubes:
+  # The tubes' diameter: a tube too near for its foot to show is ranged by its width.
+  diameter: 0.045
   # Tube detections are trusted from this many pixels of blob up.
   min_area_px: 40.0
   # A standing tube (25 cm tall, 4.5 cm across) is a tall blob; a fallen one is not.
@@ -29,8 +31,11 @@ tubes:
   # over (it cannot be grasped, so its action is given up on and the rest goes on).
   fallen_frames: 5
   # Placement is judged from the camera: a standing tube of the colour whose foot
-  # lies within this distance of the tag's spot on the floor is "at the tag".
-  at_tag_radius: 0.35
+  # lies within this distance of the tag's spot on the floor is "at the tag". A tube
+  # the robot sets down stands about 0.12 m out from the board; kept well short of
+  # the 0.35 m the simulator accepts, so a tube left short of the box is not taken
+  # as placed.
+  at_tag_radius: 0.28
   # A tag's placement box is judged only when the tag is seen this near, this far
   # and this close to the image centre (so the box is in view), over this many
   # frames in a row: present after present_frames, gone after absent_frames.
@@ -39,9 +44,9 @@ tubes:
   at_tag_view_bearing: 0.3
   present_frames: 2
   absent_frames: 5
-  # A standing blob too near for its foot to show (so nearer than the camera sees the
-  # floor) that lies within near_tag_bearing of a tag's bearing stands at the tag when
-  # the tag's spot is within at_tag_radius of that near zone.
+  # A standing blob too near for its foot to show, within near_tag_bearing of a tag's
+  # bearing, stands at the tag when its distance (from its width) is within
+  # at_tag_radius short of the tag's spot.
   near_tag_bearing: 0.15
   # The camera's height above the floor, for the distance to a tube's foot.
   camera_height: 0.25

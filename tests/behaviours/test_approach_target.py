@@ -132,3 +132,22 @@ def test_steering_by_memory_gives_up_after_lost_while_passing_s(parameters):
                                     f"{parameters.mission.avoidance.lost_while_passing_s:.1f} s")
     assert harness.robot.pose.x > 0.9 + 0.2
     assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
+def test_a_single_scan_reading_the_stop_range_does_not_end_the_approach(parameters):
+    harness = Harness(ApproachTarget(name="Approach tag 2", parameters=parameters, target=TagTarget(2),
+                                     approach=parameters.mission.approach_tag), parameters,
+                      Scene(tags=[SceneTag(2, 2.0, 0.0)]))
+    harness.tick(3)
+    stop_range = parameters.mission.approach_tag.stop_range
+
+    harness.robot.range_overrides[0.0] = stop_range  # spurious echoes in the window, one scan long
+    assert harness.tick() == Status.RUNNING
+    assert harness.subject.feedback_message == "at tag 2? confirming on the next scan"
+    del harness.robot.range_overrides[0.0]
+    assert harness.tick() == Status.RUNNING
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.SUCCESS
+    x, y = harness.robot.robot_frame(2.0, 0.0)
+    assert math.hypot(x, y) == pytest.approx(stop_range, abs=0.015)

@@ -43,10 +43,10 @@ def test_a_tube_too_near_for_its_foot_to_show_stands_at_a_tag_just_beyond_it(par
 
 
 def test_a_tube_too_near_for_its_foot_to_show_stands_short_of_a_farther_tag(parameters):
-    # A tube just set down (or slipped) in front of the robot, a tag a metre off behind it.
+    # A tube just set down (or slipped) in front of the robot, a tag 0.4 m behind it.
     sightings = WorldSightings(parameters.mission.tubes)
 
-    _look(sightings, 5, 1.0, [tube_detection("pink", 0.34, 0.0)], [tag_detection(3, 0.95, 0.0)])
+    _look(sightings, 5, 1.0, [tube_detection("pink", 0.34, 0.0)], [tag_detection(3, 0.75, 0.0)])
 
     assert not sightings.seen_at("pink", 3, since=0.0)
 

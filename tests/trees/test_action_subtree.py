@@ -117,7 +117,7 @@ def test_grasp_retry_path_re_grasps_after_a_slip_during_the_hold(parameters):
         (R, S, S, S, S, R, I, I, I), (R, S, S, S, S, S, S, R, I), (R, S, S, S, S, S, S, F, I),
         (R, S, S, S, S, S, S, F, R), (R, S, S, S, S, S, S, F, S),
         (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S), (R, S, S, S, S, R, I, I, S),
-        (R, S, S, S, S, S, R, I, S), (R, S, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S, S)]
+        (R, S, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S, S)]
     (record,) = harness.recoveries
     assert record.kind == "Re-grasp"
     assert record.cause == "Hold the pink tube low until the grasp is sure: the pink tube slipped from the gripper"
@@ -137,7 +137,7 @@ def test_grasp_retry_path_re_grasps_after_closing_empty(parameters):
         (R, S, S, S, S, R, I, I, I), (R, S, S, S, S, S, F, I, I),
         (R, S, S, S, S, S, F, I, R), (R, S, S, S, S, S, F, I, S),
         (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S), (R, S, S, S, S, R, I, I, S),
-        (R, S, S, S, S, S, R, I, S), (R, S, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S, S)]
+        (R, S, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S, S)]
     (record,) = harness.recoveries
     assert record.kind == "Re-grasp"
     assert record.cause == "Check the pink tube is held: the gripper closed empty (opening -0.0100 m)"
