@@ -65,6 +65,7 @@ class ArmModel:
         self._knots: list[np.ndarray] = []
         self._knot_velocities: list[np.ndarray] | None = None
         self._hold = self.positions.copy()
+        self._gripper_at: tuple[np.ndarray, GripperPose] | None = None
 
     def command(self, trajectory: JointTrajectory, now: float) -> None:
         """Replaces the trajectory being followed, starting now.
@@ -132,6 +133,8 @@ class ArmModel:
 
     def step(self, dt: float, now: float) -> None:
         """Moves the joints towards the setpoint at ``now + dt`` within their velocity limits."""
+        if self._at_rest(now + dt):
+            return
         target = np.clip(self.setpoint(now + dt), self._low, self._high)
         limit = self._max_velocity * dt
         move = np.clip(target - self.positions, -limit, limit)
@@ -140,4 +143,12 @@ class ArmModel:
 
     def gripper(self) -> GripperPose:
         """The gripper centre for the current joint positions."""
-        return gripper_pose(self.positions, self._config)
+        if self._gripper_at is None or not np.array_equal(self._gripper_at[0], self.positions):
+            self._gripper_at = (self.positions.copy(), gripper_pose(self.positions, self._config))
+        return self._gripper_at[1]
+
+    def _at_rest(self, then: float) -> bool:
+        # Past the trajectory's end, settled on the hold position, a step changes nothing:
+        # most of a mission's physics steps find the arm so.
+        return ((not self._times or then >= self._times[-1]) and not self.velocities.any()
+                and np.array_equal(self.positions, np.clip(self._hold, self._low, self._high)))

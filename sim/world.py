@@ -90,6 +90,7 @@ class SimWorld:
         self._odom_origin = (x0, y0, yaw0)
 
         self._steps = 0
+        self._time = 0.0
         self._pending = 0.0
         self._camera_rate = _Rate(self.config.camera.rate_hz)
         self._lidar_rate = _Rate(self.config.lidar.rate_hz)
@@ -109,6 +110,8 @@ class SimWorld:
         self._in_contact = False
         self._body_contacts: set[str] = set()
         self._gripper_point = self._gripper_world()
+        self._placement_of: tuple | None = None
+        self._penetrations: tuple = (((math.nan, math.nan), 0.0), ((math.nan, math.nan), 0.0))
 
         self.collisions = 0
         self.frames_rendered = 0
@@ -121,7 +124,7 @@ class SimWorld:
     @property
     def time(self) -> float:
         """Sim time, seconds since the world started."""
-        return round(self._steps * self.config.physics_dt, 9)
+        return self._time
 
     def step(self, dt: float) -> None:
         """Advances the world by ``dt`` seconds in fixed physics steps, producing sensor
@@ -272,6 +275,8 @@ class SimWorld:
         self._gripper_point = point
         self._carry_held_tube()
         self._steps += 1
+        # Counted in whole steps, rounded once, so sums of dt never drift.
+        self._time = round(self._steps * self.config.physics_dt, 9)
         self._timed_faults()
         self._update_placement()
         self._produce_sensors()
@@ -284,6 +289,15 @@ class SimWorld:
                             z=local.z, heading=base.yaw + local.heading)
 
     def _body_penetration(self, x: float, y: float) -> float:
+        # Asked twice per physics step, mostly for where the body already was.
+        for (seen_x, seen_y), depth in self._penetrations:
+            if seen_x == x and seen_y == y:
+                return depth
+        depth = self._body_penetration_at(x, y)
+        self._penetrations = (self._penetrations[-1], ((x, y), depth))
+        return depth
+
+    def _body_penetration_at(self, x: float, y: float) -> float:
         radius = self.config.base.body_radius
         layout = self.layout
         worst = radius - min(layout.half_x - abs(x), layout.half_y - abs(y))
@@ -509,6 +523,11 @@ class SimWorld:
         return self._room
 
     def _update_placement(self) -> None:
+        # Placement depends on the tubes' states alone; most physics steps move none.
+        states = tuple((tube.x, tube.y, tube.z, tube.standing, tube.held) for tube in self._tubes.values())
+        if states == self._placement_of:
+            return
+        self._placement_of = states
         for tube in self._tubes.values():
             tube.placed_tag = placement_tag(tube, self.layout.boards, self.config.tags)
 
