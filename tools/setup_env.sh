@@ -8,9 +8,11 @@ venv="$root/.venv"
 python="${PYTHON:-python3}"
 stamp="$venv/.bt_executor_setup_stamp"
 
+# The package folders and executables decide what gets installed; output folders
+# such as demo_output/ do not.
 inputs_hash() {
   (cd "$root" && { cat requirements.txt pyproject.toml setup.py setup.cfg package.xml tools/setup_env.sh \
-     $(find interfaces -type f | sort); ls -d */ bt_executor/*_main.py; } | sha256sum | cut -d' ' -f1)
+     $(find interfaces -type f | sort); ls -d */__init__.py bt_executor/*_main.py; } | sha256sum | cut -d' ' -f1)
 }
 
 want="$(inputs_hash)"
