@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
@@ -17,7 +18,6 @@ from bt_executor.behaviours.path_check import (
     CorridorObstacle, Surface, corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
 )
 from bt_executor.behaviours.pose_history import Pose2D, wrap_angle
-from bt_executor.robot.types import LaserScan
 
 
 class ApproachTarget(BaseMotionBehaviour):
@@ -110,7 +110,7 @@ class ApproachTarget(BaseMotionBehaviour):
             if self._stop_scan is not None and scan_stamp != self._stop_scan:
                 self.feedback_message = f"at {what}"
                 return py_trees.common.Status.SUCCESS
-            self._stop_scan = scan_stamp if self._stop_scan is None else self._stop_scan
+            self._stop_scan = scan_stamp
             self.feedback_message = f"at {what}? confirming on the next scan"
             return py_trees.common.Status.RUNNING
         self._stop_scan = None
@@ -176,9 +176,9 @@ class ApproachTarget(BaseMotionBehaviour):
         # Once passing, the corridor must stay clear a while (and narrower) before the
         # detour ends, so an obstacle at its edge does not switch it on and off.
         half_width = avoidance.corridor_half_width - (avoidance.exit_narrowing if self._side else 0.0)
-        front = self.parameters.perception.lidar.front_angle_rad
-        self._obstacle = corridor_obstacle(scan, front, distance - avoidance.target_margin, avoidance, half_width,
-                                           surface=self._target_surface(scan, pose))
+        points = scan_points(scan, self.parameters.perception.lidar.front_angle_rad, avoidance.spike_gap)
+        self._obstacle = corridor_obstacle(points, distance - avoidance.target_margin, avoidance, half_width,
+                                           surface=self._target_surface(points, pose))
         now = self.now()
         if self._obstacle is None:
             if self._side is not None and now - self._clear_since < avoidance.clear_for_s:
@@ -193,14 +193,13 @@ class ApproachTarget(BaseMotionBehaviour):
         self._detour_heading = wrap_angle(pose.yaw + heading)
         return heading
 
-    def _target_surface(self, scan: LaserScan, pose: Pose2D) -> Surface | None:
-        """The face of a tag's board (and of the wall it hangs on) fitted to the lidar
+    def _target_surface(self, points: np.ndarray, pose: Pose2D) -> Surface | None:
+        """The face of a tag's board (and of the wall it hangs on) fitted to the scan's
         points around the tag's spot; ``None`` for a tube or when nothing fits."""
         if not isinstance(self.target, TagTarget):
             return None
         spot = pose.to_robot(self._target_point)
         line_up = self.parameters.mission.line_up
-        points = scan_points(scan, self.parameters.perception.lidar.front_angle_rad, self.avoidance.spike_gap)
         normal = surface_normal(points, spot, line_up.fit_radius, line_up.min_points)
         return None if normal is None else Surface(spot, normal)
 

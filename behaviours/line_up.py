@@ -110,8 +110,8 @@ class LineUpWithTag(BaseMotionBehaviour):
         scan = self.read(keys.SCAN)
         avoidance = self.parameters.mission.avoidance
         blocked = scan is not None and corridor_obstacle(
-            scan, self.parameters.perception.lidar.front_angle_rad, distance + avoidance.pass_clearance,
-            avoidance) is not None
+            scan_points(scan, self.parameters.perception.lidar.front_angle_rad, avoidance.spike_gap),
+            distance + avoidance.pass_clearance, avoidance) is not None
         if blocked:
             self._arrived = True
             return self._face_tag(pose)

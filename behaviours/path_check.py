@@ -31,16 +31,23 @@ class Surface:
     normal: tuple[float, float]
 
 
-def corridor_obstacle(scan: LaserScan, front_angle_rad: float, ahead_max: float, avoidance: AvoidanceConfig,
+def corridor_obstacle(points: np.ndarray, ahead_max: float, avoidance: AvoidanceConfig,
                       half_width: float | None = None, surface: Surface | None = None) -> CorridorObstacle | None:
     """Returns the lidar points straight ahead nearer than ``ahead_max`` and within the
     corridor's half width (``avoidance.corridor_half_width`` unless given) of the
     robot's centre line, or ``None`` when the corridor is clear. Readings from the
-    robot itself and lone spikes are left out, and so are the points within
-    ``avoidance.surface_band`` of ``surface`` (the target's own board and wall, which
-    an oblique approach would otherwise take for something in the way)."""
+    robot itself are left out, and so are the points within ``avoidance.surface_band``
+    of ``surface`` (the target's own board and wall, which an oblique approach would
+    otherwise take for something in the way).
+
+    Args:
+        points: the scan's points without lone spikes, from ``scan_points``.
+        ahead_max: how far ahead the corridor reaches.
+        avoidance: the corridor's parameters.
+        half_width: the corridor's half width, if not the configured one.
+        surface: the target's own surface, if any.
+    """
     half_width = avoidance.corridor_half_width if half_width is None else half_width
-    points = scan_points(scan, front_angle_rad, avoidance.spike_gap)
     x, y = points[:, 0], points[:, 1]
     inside = (x > avoidance.min_reading_ahead) & (x < ahead_max) & (np.abs(y) < half_width)
     if surface is not None:

@@ -111,7 +111,7 @@ class SimWorld:
         self._body_contacts: set[str] = set()
         self._gripper_point = self._gripper_world()
         self._placement_of: tuple | None = None
-        self._penetrations: tuple = (((math.nan, math.nan), 0.0), ((math.nan, math.nan), 0.0))
+        self._penetration: tuple[float, float, float] = (math.nan, math.nan, 0.0)
 
         self.collisions = 0
         self.frames_rendered = 0
@@ -289,12 +289,11 @@ class SimWorld:
                             z=local.z, heading=base.yaw + local.heading)
 
     def _body_penetration(self, x: float, y: float) -> float:
-        # Asked twice per physics step, mostly for where the body already was.
-        for (seen_x, seen_y), depth in self._penetrations:
-            if seen_x == x and seen_y == y:
-                return depth
-        depth = self._body_penetration_at(x, y)
-        self._penetrations = (self._penetrations[-1], ((x, y), depth))
+        # Asked every physics step, mostly where the body already was (standing still).
+        seen_x, seen_y, depth = self._penetration
+        if seen_x != x or seen_y != y:
+            depth = self._body_penetration_at(x, y)
+            self._penetration = (x, y, depth)
         return depth
 
     def _body_penetration_at(self, x: float, y: float) -> float:
@@ -383,9 +382,13 @@ class SimWorld:
             tube.knock_over(heading, self.config.tubes.height)
             self._event("tube_knocked", f"{tube.name} knocked over by the gripper ({cause})")
         else:
-            reach = self.config.gripper.contact_radius + 1e-3
-            self._move_tube(tube, point.x + math.cos(heading) * reach, point.y + math.sin(heading) * reach)
+            self._move_tube(tube, *self._beyond_fingertips(point, heading))
             self._event("tube_pushed", f"{tube.name} pushed by the gripper ({cause})")
+
+    def _beyond_fingertips(self, point: GripperPoint, heading: float) -> tuple[float, float]:
+        """The floor point just out of the fingers' reach from ``point`` along ``heading``."""
+        reach = self.config.gripper.contact_radius + 1e-3
+        return point.x + math.cos(heading) * reach, point.y + math.sin(heading) * reach
 
     def _gripper_contacts(self, previous: GripperPoint, point: GripperPoint, opening_before: float) -> None:
         gripper_config = self.config.gripper
@@ -459,13 +462,9 @@ class SimWorld:
         fingertips, where the closing fingers do not strike it; from higher up it falls."""
         point = self._gripper_point
         stands = point.z < self.config.gripper.standing_release_height
-        if stands:
-            ahead = self.config.gripper.contact_radius + 1e-3
-            point = GripperPoint(point.x + math.cos(point.heading) * ahead, point.y + math.sin(point.heading) * ahead,
-                                 point.z, point.heading)
         tube = self._let_go(point, stands, self._fault_rng["grasp_slip"])
         if stands:
-            self._move_tube(tube, tube.x, tube.y)
+            self._move_tube(tube, *self._beyond_fingertips(point, point.heading))
             self._event("grasp_slip", f"{tube.name} slipped out of the gripper and stands at "
                                       f"({tube.x:.3f}, {tube.y:.3f})")
         else:

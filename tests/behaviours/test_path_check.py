@@ -28,13 +28,18 @@ def _tube_at(x, y, radius=0.0225, beyond=3.0):
     return range_at
 
 
+def _points(scan, avoidance):
+    """The scan's robot-frame points, lone spikes dropped."""
+    return scan_points(scan, FRONT, avoidance.spike_gap)
+
+
 @pytest.fixture
 def avoidance(parameters):
     return parameters.mission.avoidance
 
 
 def test_a_tube_just_right_of_the_path_is_in_the_corridor_and_passed_on_its_left(avoidance):
-    obstacle = corridor_obstacle(_scan(_tube_at(0.6, -0.1)), FRONT, 1.0, avoidance)
+    obstacle = corridor_obstacle(_points(_scan(_tube_at(0.6, -0.1)), avoidance), 1.0, avoidance)
 
     assert obstacle.ahead == pytest.approx(0.58, abs=0.02)
     assert obstacle.right < obstacle.left < 0.0
@@ -45,12 +50,12 @@ def test_a_tube_just_right_of_the_path_is_in_the_corridor_and_passed_on_its_left
 
 
 def test_nothing_beyond_the_target_or_outside_the_corridor_counts(avoidance):
-    assert corridor_obstacle(_scan(_tube_at(0.6, -0.4)), FRONT, 1.0, avoidance) is None
-    assert corridor_obstacle(_scan(_tube_at(1.4, 0.0)), FRONT, 1.0, avoidance) is None
+    assert corridor_obstacle(_points(_scan(_tube_at(0.6, -0.4)), avoidance), 1.0, avoidance) is None
+    assert corridor_obstacle(_points(_scan(_tube_at(1.4, 0.0)), avoidance), 1.0, avoidance) is None
 
 
 def test_the_detour_is_capped_so_the_target_stays_in_view(avoidance):
-    obstacle = corridor_obstacle(_scan(_tube_at(0.3, 0.0)), FRONT, 1.0, avoidance)
+    obstacle = corridor_obstacle(_points(_scan(_tube_at(0.3, 0.0)), avoidance), 1.0, avoidance)
 
     assert detour_bearing(obstacle, -1.0, 0.1, 0.25, max_detour=0.5) == pytest.approx(-0.4)
 
@@ -71,7 +76,7 @@ def test_a_lone_lidar_spike_is_not_an_obstacle(avoidance):
 
     scan = _scan(spiky)
     assert sum(r < 1.0 for r in scan.ranges) == 1
-    assert corridor_obstacle(scan, FRONT, 1.0, avoidance) is None
+    assert corridor_obstacle(_points(scan, avoidance), 1.0, avoidance) is None
 
 
 def _wall(direction, distance, beyond=5.0):
@@ -88,8 +93,8 @@ def test_the_target_boards_own_wall_seen_obliquely_is_not_in_the_way(avoidance):
     on_wall = Surface(point=(distance * math.cos(direction), distance * math.sin(direction)),
                       normal=(-math.cos(direction), -math.sin(direction)))
 
-    assert corridor_obstacle(scan, FRONT, 1.0, avoidance) is not None
-    assert corridor_obstacle(scan, FRONT, 1.0, avoidance, surface=on_wall) is None
+    assert corridor_obstacle(_points(scan, avoidance), 1.0, avoidance) is not None
+    assert corridor_obstacle(_points(scan, avoidance), 1.0, avoidance, surface=on_wall) is None
 
 
 def test_a_tube_before_the_targets_wall_is_still_in_the_way(avoidance):
@@ -99,6 +104,6 @@ def test_a_tube_before_the_targets_wall_is_still_in_the_way(avoidance):
     on_wall = Surface(point=(distance * math.cos(direction), distance * math.sin(direction)),
                       normal=(-math.cos(direction), -math.sin(direction)))
 
-    obstacle = corridor_obstacle(scan, FRONT, 1.0, avoidance, surface=on_wall)
+    obstacle = corridor_obstacle(_points(scan, avoidance), 1.0, avoidance, surface=on_wall)
 
     assert obstacle is not None and obstacle.ahead == pytest.approx(0.4 - 0.0225, abs=0.01)
