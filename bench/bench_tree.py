@@ -15,6 +15,7 @@ import argparse
 import statistics
 import time
 
+import cv2
 import py_trees
 
 from bt_executor.behaviours.data_gathering import DetectObjects
@@ -75,6 +76,7 @@ def main() -> None:
         ticks, perceiving = tick_costs(seed, q_matrix, parameters)
         all_ticks += ticks
         without_perception += [tick - seen for tick, seen in zip(ticks, perceiving)]
+    print(f"OpenCV {cv2.__version__}, py_trees {py_trees.version.__version__}")
     print(f"mission tree tick, {len(all_ticks)} ticks over {args.seeds} missions:")
     print(f"  without perception: median {statistics.median(without_perception) * 1e6:.0f} us, "
           f"p95 {_percentile(without_perception, 0.95) * 1e6:.0f} us (target < 1000 us)")
