@@ -35,6 +35,7 @@ from std_msgs.msg import String
 
 from bt_executor.atomic_files import atomic_write_text
 from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.mission_runner import stop_robot
 from bt_executor.namespace import default_robot_namespace, topic
@@ -139,9 +140,7 @@ class ExecutorNode(Node):
         self.root = create_mission_tree(self.parameters, self.q_matrix, self.steps)
         self.tree = py_trees.trees.BehaviourTree(self.root)
         self.tree.setup(robot=self.robot, clock=self.now_seconds)
-        self._records = py_trees.blackboard.Client(name="bt_executor node")
-        for key in (keys.RECOVERIES, keys.SAFETY_TRIPS, keys.LAST_FAILURE):
-            self._records.register_key(key=key, access=py_trees.common.Access.READ)
+        self._records = MissionRecords(name="bt_executor node")
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._tree_pub = self.create_publisher(String, "~/tree", latched)
@@ -231,7 +230,7 @@ class ExecutorNode(Node):
         if status == py_trees.common.Status.SUCCESS:
             self.finish(EXIT_SUCCESS, None)
         elif status == py_trees.common.Status.FAILURE:
-            self.finish(EXIT_MISSION_FAILED, str(self._read(keys.LAST_FAILURE) or "the mission tree failed"))
+            self.finish(EXIT_MISSION_FAILED, self._records.last_failure() or "the mission tree failed")
 
     def check_sensors(self) -> None:
         """Ends the mission when a sensor topic went quiet, measured in wall time: with
@@ -303,10 +302,7 @@ class ExecutorNode(Node):
         """
         start_clock, start_wall = self._first_tick or self._end or (self.now_seconds(), time.monotonic())
         end_clock, end_wall = self._end or (self.now_seconds(), time.monotonic())
-        recoveries = [record.as_dict() for record in self._read(keys.RECOVERIES) or ()]
-        recoveries += [{"kind": "safety stop", "step": "Safety guard", "time": round(trip.time, 3),
-                        "cause": trip.reason} for trip in self._read(keys.SAFETY_TRIPS) or ()]
-        recoveries.sort(key=lambda record: record["time"])
+        recoveries = self._records.as_report()
         return {
             "robot_namespace": self.namespace,
             "plan": describe(self.steps),
@@ -365,15 +361,9 @@ class ExecutorNode(Node):
         if step != self._last_step:
             self._last_step = step
             self.get_logger().info(f"now: {step}")
-        for key, describe_record in ((keys.RECOVERIES, lambda r: f"recovery ({r.kind}) for {r.step}: {r.cause}"),
-                                     (keys.SAFETY_TRIPS, lambda t: f"safety stop: {t.reason}")):
-            records = list(self._read(key) or ())
+        for key, records, describe_record in (
+                (keys.RECOVERIES, self._records.recoveries(), lambda r: f"recovery ({r.kind}) for {r.step}: {r.cause}"),
+                (keys.SAFETY_TRIPS, self._records.safety_trips(), lambda t: f"safety stop: {t.reason}")):
             for record in records[self._logged[key]:]:
                 self.get_logger().warning(describe_record(record))
             self._logged[key] = len(records)
-
-    def _read(self, key: str):
-        try:
-            return self._records.get(key)
-        except KeyError:
-            return None

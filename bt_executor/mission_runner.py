@@ -18,8 +18,8 @@ import cv2
 import numpy as np
 import py_trees
 
-from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.arm_motion import plan_to_pose, stop_arm_trajectory
+from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.qtable.planner import describe, plan
 from bt_executor.qtable.world_model import COLOURS
@@ -130,9 +130,7 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
     root = create_mission_tree(parameters, q_matrix, steps)
     tree = py_trees.trees.BehaviourTree(root)
     tree.setup(robot=robot, clock=lambda: world.time)
-    records = py_trees.blackboard.Client(name="mission runner")
-    for key in (keys.RECOVERIES, keys.SAFETY_TRIPS, keys.LAST_FAILURE):
-        records.register_key(key=key, access=py_trees.common.Access.READ)
+    records = MissionRecords(name="mission runner")
     period = parameters.mission.tick_period
     ticks = 0
     started = time.perf_counter()
@@ -171,7 +169,7 @@ def save_run(run: MissionRun, out_dir: str | Path) -> list[Path]:
     ]
 
 
-def _report(world: SimWorld, robot: SimRobot, records: py_trees.blackboard.Client, root: py_trees.behaviour.Behaviour,
+def _report(world: SimWorld, robot: SimRobot, records: MissionRecords, root: py_trees.behaviour.Behaviour,
             seed: int, faults: FaultSet, plan_text: str, sim_seconds: float, wall_seconds: float,
             ticks: int) -> MissionReport:
     tubes = world.tube_states()
@@ -179,14 +177,10 @@ def _report(world: SimWorld, robot: SimRobot, records: py_trees.blackboard.Clien
     placement = list(world.placement())
     success = all(tubes[colour].standing and not tubes[colour].held and tubes[colour].placed_tag == goal[colour]
                   for colour in COLOURS)
-    recoveries = [record.as_dict() for record in _read(records, keys.RECOVERIES) or ()]
-    recoveries += [{"kind": "safety stop", "step": "Safety guard", "time": round(trip.time, 3), "cause": trip.reason}
-                   for trip in _read(records, keys.SAFETY_TRIPS) or ()]
-    recoveries.sort(key=lambda record: record["time"])
     reason = None
     if not success:
         if root.status == py_trees.common.Status.FAILURE:
-            reason = _read(records, keys.LAST_FAILURE) or "the mission tree failed"
+            reason = records.last_failure() or "the mission tree failed"
         else:
             wrong = [f"{colour} {'lies' if not tubes[colour].standing else 'stands'} at "
                      f"{'tag ' + str(tubes[colour].placed_tag) if tubes[colour].placed_tag else 'no tag'}"
@@ -203,7 +197,7 @@ def _report(world: SimWorld, robot: SimRobot, records: py_trees.blackboard.Clien
         wall_seconds=wall_seconds,
         ticks=ticks,
         actions=[[colour, tag] for colour, tag in robot.announced],
-        recoveries=recoveries,
+        recoveries=records.as_report(),
         failure_reason=reason,
         tree_status=root.status.name,
         collisions=world.collisions,
@@ -211,9 +205,3 @@ def _report(world: SimWorld, robot: SimRobot, records: py_trees.blackboard.Clien
                         "held": state.held, "placed_tag": state.placed_tag} for colour, state in tubes.items()},
     )
 
-
-def _read(client: py_trees.blackboard.Client, key: str):
-    try:
-        return client.get(key)
-    except KeyError:
-        return None

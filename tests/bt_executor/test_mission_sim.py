@@ -2,6 +2,7 @@
 world; every seed 0..19 succeeds without faults; with faults the recoveries used are
 reported; bad input gets exit code 2; an interrupted mission stops the robot."""
 import json
+import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
 
@@ -27,7 +28,11 @@ def _mission(seed):
 
 
 def test_seeds_0_to_19_succeed_without_faults():
-    with ProcessPoolExecutor(max_workers=min(2, os.cpu_count() or 1)) as pool:
+    # Forked workers would inherit the DDS threads and rclpy handles of earlier tests
+    # in this process and can crash when those are collected; campaigns use
+    # forkserver for the same reason.
+    with ProcessPoolExecutor(max_workers=min(2, os.cpu_count() or 1),
+                             mp_context=multiprocessing.get_context("forkserver")) as pool:
         reports = list(pool.map(_mission, range(20)))
 
     failed = {report["seed"]: report["failure_reason"] for report in reports if not report["success"]}
