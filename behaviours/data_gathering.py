@@ -59,7 +59,8 @@ class DetectObjects(MissionBehaviour):
     def __init__(self, name: str, parameters: Parameters) -> None:
         super().__init__(name=name, reads=(keys.CAMERA, keys.ODOMETRY_HISTORY), writes=(keys.DETECTIONS,))
         self.perception = parameters.perception
-        self.tag_detector = TagDetector(parameters.perception.tags.accepted_ids)
+        self.tag_detector = TagDetector(parameters.perception.tags.accepted_ids,
+                                        tuning=parameters.perception.tags.detector)
         self._last_stamp: float | None = None
 
     def update(self) -> py_trees.common.Status:

@@ -61,7 +61,7 @@ def bench_size(width: int, height: int, tag_range: tuple[float, float], frames: 
     fov = config.horizontal_fov_rad
     scenes = [frame_factory.random_scene(rng, width, height, fov, tag_distance_m=tag_range) for _ in range(frames)]
     images = [decode_compressed(scene.jpeg, f"bench frame {i}") for i, scene in enumerate(scenes)]
-    detector = TagDetector(config.tags.accepted_ids)
+    detector = TagDetector(config.tags.accepted_ids, tuning=config.tags.detector)
     bare = bare_detector()
     side = config.tags.side_m
     camera_matrix = scenes[0].camera_matrix
@@ -95,7 +95,7 @@ def bench_size(width: int, height: int, tag_range: tuple[float, float], frames: 
 def report_limits(config, frames: int = 80) -> None:
     """Recall where the 250x250 preview runs out of pixels: tags at 2-3 m, tubes by distance."""
     rng = np.random.default_rng(7)
-    detector = TagDetector(config.tags.accepted_ids)
+    detector = TagDetector(config.tags.accepted_ids, tuning=config.tags.detector)
     tags = TagScore()
     tube_rows = []
     for index in range(frames):

@@ -121,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         except OSError as error:
             print(f"{PROGRAM}: error: {args.annotate}: cannot create ({error.strerror})", file=sys.stderr)
             return 2
-    detector = TagDetector(config.tags.accepted_ids)
+    detector = TagDetector(config.tags.accepted_ids, tuning=config.tags.detector)
     failures = 0
     for name in args.files:
         try:

@@ -24,6 +24,22 @@ blobs:
 tags:
   side_m: 0.20         # black square of the simulator's tag boards; measure real ones
   accepted_ids: [1, 2, 3]
+  # OpenCV's ArUco DetectorParameters, tuned against OpenCV's defaults on the
+  # generated suites (tests/perception). detect_image and calibrate_colour take
+  # this block from here when a user's file has `tags` without `detector`.
+  detector:
+    # adaptiveThreshWinSizeMin and adaptiveThreshWinSizeMax (odd, at least 3): one
+    # window instead of OpenCV's three (3, 13, 23) costs a third less and finds as
+    # many tags, also under light changing by 30-45 % across a board; larger
+    # single windows lose small tags in uneven light.
+    adaptive_threshold_window_px: 7
+    # minMarkerDistanceRate: OpenCV's 0.125 lets the inner outline of a tag whose
+    # first row of bits is black (id 1) displace the tag itself.
+    min_marker_distance_rate: 0.05
+    # minMarkerPerimeterRate, a share of the frame's larger side: smaller
+    # candidates (6 px sides at 250x250; the smallest tag seen in whole missions
+    # has 11 px) cannot be decoded, and skipping them saves a sixth of the time.
+    min_marker_perimeter_rate: 0.1
 
 camera:
   # Used only where no CameraInfo is at hand (detect_image on saved frames).

@@ -21,27 +21,27 @@ from bt_executor.perception.camera_model import bearing_from_pixel
 ARUCO_DETECTOR_API = "ArucoDetector"
 LEGACY_API = "detectMarkers"
 
-# Detector tuning measured on the generated suites (tests/perception), against
-# OpenCV's defaults. One adaptive-threshold window of 7 px instead of three (3, 13,
-# 23) costs a third less and finds as many tags, also under lighting that changes
-# by 30-45 % across a board; larger single windows lose small tags in uneven
-# light. The default minimum distance between candidates (0.125 of the perimeter)
-# lets the inner outline of a marker whose first row of bits is black (id 1)
-# displace the marker itself; 0.05 keeps the marker. Candidates with a perimeter
-# under 0.1 of the frame's larger side (sides of 6 px at 250x250; the smallest tag
-# detected across whole missions has 11 px) cannot be decoded anyway, and skipping
-# them saves about a sixth of the detector's time.
-DETECTOR_TUNING = {
-    "adaptiveThreshWinSizeMin": 7,
-    "adaptiveThreshWinSizeMax": 7,
-    "minMarkerDistanceRate": 0.05,
-    "minMarkerPerimeterRate": 0.1,
-}
-
 # ArUco's corners come from the contour of the thresholded marker, which runs
 # through the centres of its outermost pixels: half a pixel inside its true edges.
 # Left alone, that shrinks a 20-pixel tag by 5 % and puts it 5 % too far away.
 EDGE_OFFSET_PX = 0.5
+
+
+@dataclass(frozen=True)
+class DetectorTuning:
+    """How OpenCV's ArUco detector looks for candidates; the values, and why, are in
+    ``config/perception.yaml`` under ``tags.detector``.
+
+    Args:
+        adaptive_threshold_window_px: the one adaptive-threshold window, odd, in pixels
+            (``adaptiveThreshWinSizeMin`` and ``adaptiveThreshWinSizeMax``).
+        min_marker_distance_rate: ``minMarkerDistanceRate``, a share of the marker's perimeter.
+        min_marker_perimeter_rate: ``minMarkerPerimeterRate``, a share of the frame's larger side.
+    """
+
+    adaptive_threshold_window_px: int
+    min_marker_distance_rate: float
+    min_marker_perimeter_rate: float
 
 
 @dataclass(frozen=True)
@@ -75,9 +75,10 @@ class TagDetector:
 
     Args:
         accepted_ids: the ids reported; every other id (other groups' tags) is ignored.
+        tuning: the detector's parameters (``tags.detector`` of the perception config).
     """
 
-    def __init__(self, accepted_ids: Iterable[int] = (1, 2, 3)) -> None:
+    def __init__(self, accepted_ids: Iterable[int] = (1, 2, 3), *, tuning: DetectorTuning) -> None:
         self.accepted_ids = frozenset(int(tag_id) for tag_id in accepted_ids)
         self.api = aruco_api()
         dictionary = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
@@ -85,8 +86,10 @@ class TagDetector:
             parameters = cv2.aruco.DetectorParameters()
         else:
             parameters = cv2.aruco.DetectorParameters_create()
-        for name, value in DETECTOR_TUNING.items():
-            setattr(parameters, name, value)
+        parameters.adaptiveThreshWinSizeMin = tuning.adaptive_threshold_window_px
+        parameters.adaptiveThreshWinSizeMax = tuning.adaptive_threshold_window_px
+        parameters.minMarkerDistanceRate = tuning.min_marker_distance_rate
+        parameters.minMarkerPerimeterRate = tuning.min_marker_perimeter_rate
         if self.api == ARUCO_DETECTOR_API:
             self._detect = cv2.aruco.ArucoDetector(dictionary, parameters).detectMarkers
         else:
@@ -125,8 +128,8 @@ class TagDetector:
 
 
 @functools.lru_cache(maxsize=8)
-def _cached_detector(accepted_ids: tuple[int, ...]) -> TagDetector:
-    return TagDetector(accepted_ids)
+def _cached_detector(accepted_ids: tuple[int, ...], tuning: DetectorTuning) -> TagDetector:
+    return TagDetector(accepted_ids, tuning=tuning)
 
 
 def detect_tags(
@@ -134,19 +137,22 @@ def detect_tags(
     camera_matrix: np.ndarray,
     tag_size_m: float,
     accepted_ids: Iterable[int] = (1, 2, 3),
+    *,
+    tuning: DetectorTuning,
 ) -> list[TagDetection]:
-    """Finds the accepted tags in a frame with a detector cached per set of ids.
+    """Finds the accepted tags in a frame with a detector cached per set of ids and tuning.
 
     Args:
         image_bgr: HxWx3 uint8 BGR image.
         camera_matrix: 3x3 intrinsics.
         tag_size_m: side length of a tag's black square, metres.
         accepted_ids: ids to report.
+        tuning: the detector's parameters.
 
     Returns:
         One detection per accepted tag seen, nearest first.
     """
-    return _cached_detector(tuple(sorted(set(int(i) for i in accepted_ids)))).detect(
+    return _cached_detector(tuple(sorted(set(int(i) for i in accepted_ids))), tuning).detect(
         image_bgr, camera_matrix, tag_size_m
     )
 

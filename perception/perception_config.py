@@ -6,21 +6,33 @@ every section, for the tools and nodes that need more than colours.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
+from bt_executor.perception.aruco_tags import DetectorTuning
 from bt_executor.perception.colour_blobs import HsvConfig, hsv_config_from_fields
 from bt_executor.perception.config_fields import Fields
 
 SECTIONS: tuple[str, ...] = ("colours", "blobs", "tags", "camera", "lidar", "calibration")
+DETECTOR_KEYS: tuple[str, ...] = ("adaptive_threshold_window_px", "min_marker_distance_rate",
+                                  "min_marker_perimeter_rate")
 
 
 @dataclass(frozen=True)
 class TagConfig:
-    """ArUco tags: the black square's side length and the ids that count."""
+    """ArUco tags.
+
+    Args:
+        side_m: the black square's side length.
+        accepted_ids: the ids that count.
+        detector: the ArUco detector's tuning.
+    """
 
     side_m: float
     accepted_ids: tuple[int, ...]
+    detector: DetectorTuning
 
 
 @dataclass(frozen=True)
@@ -63,7 +75,7 @@ class PerceptionConfig:
 
     Args:
         hsv: tube colours and blob clean-up.
-        tags: tag side length and accepted ids.
+        tags: tag side length, accepted ids and the detector's tuning.
         horizontal_fov_rad: camera field of view, used where no ``CameraInfo`` is at hand.
         lidar: mounting and window.
         calibration: ``calibrate_colour`` settings.
@@ -82,18 +94,19 @@ def load_perception_config(path: Path | str, fallback: Path | str | None = None)
     Args:
         path: the file.
         fallback: a complete file (usually the shipped one) whose sections stand in
-            for those ``path`` leaves out, so a user's file may hold only ``colours``.
+            for those ``path`` leaves out, so a user's file may hold only ``colours``,
+            and whose ``tags.detector`` stands in for a ``tags`` section without one.
 
     Raises:
         PerceptionConfigError: naming the file and the key at fault.
     """
     data = Fields.read_mapping(path)
     if fallback is not None:
-        data = {**Fields.read_mapping(fallback), **data}
+        data = _with_fallback(data, Fields.read_mapping(fallback))
     top = Fields(path, data)
     top.reject_unknown(SECTIONS, what="section")
     tags = top.section("tags")
-    tags.reject_unknown(("side_m", "accepted_ids"))
+    tags.reject_unknown(("side_m", "accepted_ids", "detector"))
     camera = top.section("camera")
     camera.reject_unknown(("horizontal_fov_deg",))
     lidar = top.section("lidar")
@@ -102,11 +115,14 @@ def load_perception_config(path: Path | str, fallback: Path | str | None = None)
     calibration.reject_unknown(
         ("min_saturation", "min_value", "trim_percent", "hue_margin", "saturation_margin", "value_margin")
     )
+    detector = tags.section("detector")
+    detector.reject_unknown(DETECTOR_KEYS)
     return PerceptionConfig(
         hsv=hsv_config_from_fields(top),
         tags=TagConfig(
             side_m=tags.number("side_m", 0.001, 10.0),
             accepted_ids=tags.integer_list("accepted_ids", 0, 49),
+            detector=_detector_tuning(detector),
         ),
         horizontal_fov_rad=math.radians(camera.number("horizontal_fov_deg", 1.0, 179.0)),
         lidar=LidarConfig(
@@ -121,4 +137,29 @@ def load_perception_config(path: Path | str, fallback: Path | str | None = None)
             saturation_margin=calibration.integer("saturation_margin", 0, 255),
             value_margin=calibration.integer("value_margin", 0, 255),
         ),
+    )
+
+
+def _with_fallback(data: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
+    """Returns ``data`` with the sections it leaves out taken from ``defaults``.
+
+    A user's ``tags`` describes the boards (side, ids); the detector's tuning is the
+    package's, so a ``tags`` without ``detector`` keeps the fallback's.
+    """
+    merged = {**defaults, **data}
+    tags, default_tags = data.get("tags"), defaults.get("tags")
+    if isinstance(tags, Mapping) and isinstance(default_tags, Mapping) and "detector" in default_tags:
+        merged["tags"] = {"detector": default_tags["detector"], **tags}
+    return merged
+
+
+def _detector_tuning(detector: Fields) -> DetectorTuning:
+    window = detector.integer("adaptive_threshold_window_px", 3, 99)
+    if window % 2 == 0:
+        # OpenCV would quietly use the next odd window instead.
+        raise detector.error("adaptive_threshold_window_px", f"expected an odd number of pixels, got {window}")
+    return DetectorTuning(
+        adaptive_threshold_window_px=window,
+        min_marker_distance_rate=detector.number("min_marker_distance_rate", 0.0, 1.0, positive=True),
+        min_marker_perimeter_rate=detector.number("min_marker_perimeter_rate", 0.0, 4.0, positive=True),
     )

@@ -18,8 +18,8 @@ EVERY_ID = tuple(range(ff.DICTIONARY_SIZE))
 
 
 @pytest.fixture(scope="module")
-def detector() -> TagDetector:
-    return TagDetector()
+def detector(perception_config) -> TagDetector:
+    return TagDetector(tuning=perception_config.tags.detector)
 
 
 # Nearer than about 0.5 m a strongly turned board no longer fits the frame.
@@ -59,14 +59,16 @@ def test_a_tag_to_the_left_has_a_positive_bearing(detector):
         assert (tag.bearing_rad > 0) == left_of_centre
 
 
-def test_other_ids_are_ignored_unless_accepted():
+def test_other_ids_are_ignored_unless_accepted(perception_config):
     frame = ff.single_tag_frame(7, 1.0, 0.3, 250, 250, CAMERA_FOV_RAD, np.random.default_rng(2), nuisance=CLEAN)
-    assert detect_tags(frame.image, frame.camera_matrix, 0.20) == []
-    assert [t.tag_id for t in detect_tags(frame.image, frame.camera_matrix, 0.20, accepted_ids=[7])] == [7]
+    tuning = perception_config.tags.detector
+    assert detect_tags(frame.image, frame.camera_matrix, 0.20, tuning=tuning) == []
+    assert [t.tag_id for t in detect_tags(frame.image, frame.camera_matrix, 0.20, accepted_ids=[7],
+                                          tuning=tuning)] == [7]
 
 
-def test_square_patterns_in_no_dictionary_decode_to_no_id_at_all():
-    everything = TagDetector(EVERY_ID)
+def test_square_patterns_in_no_dictionary_decode_to_no_id_at_all(perception_config):
+    everything = TagDetector(EVERY_ID, tuning=perception_config.tags.detector)
     rng = np.random.default_rng(11)
     for _ in range(30):
         scene = ff.SceneRenderer(250, 250, CAMERA_FOV_RAD, rng)
@@ -77,8 +79,8 @@ def test_square_patterns_in_no_dictionary_decode_to_no_id_at_all():
         assert everything.detect(image, scene.camera_matrix, 0.2) == []
 
 
-def test_shoes_are_not_tags():
-    everything = TagDetector(EVERY_ID)
+def test_shoes_are_not_tags(perception_config):
+    everything = TagDetector(EVERY_ID, tuning=perception_config.tags.detector)
     rng = np.random.default_rng(12)
     for _ in range(30):
         scene = ff.SceneRenderer(250, 250, CAMERA_FOV_RAD, rng)

@@ -5,8 +5,10 @@ from __future__ import annotations
 import math
 
 import pytest
+import yaml
 
 from bt_executor.paths import config_file
+from bt_executor.perception.aruco_tags import DetectorTuning
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.perception_config import load_perception_config
 
@@ -19,6 +21,12 @@ def test_the_shipped_file_holds_the_simulator_tag_size_the_course_ids_and_the_tu
     assert perception_config.horizontal_fov_rad == pytest.approx(math.radians(69.0))
 
 
+def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_and_the_measured_rates(perception_config):
+    assert perception_config.tags.detector == DetectorTuning(
+        adaptive_threshold_window_px=7, min_marker_distance_rate=0.05, min_marker_perimeter_rate=0.1
+    )
+
+
 @pytest.mark.parametrize(
     "old, new, message",
     [
@@ -26,6 +34,18 @@ def test_the_shipped_file_holds_the_simulator_tag_size_the_course_ids_and_the_tu
         ("  side_m: 0.20", "  side_m: -0.20", r"tags\.side_m: -0\.2 is outside"),
         ("  accepted_ids: [1, 2, 3]", "  accepted_ids: [1, 99]", r"tags\.accepted_ids: expected integers in 0\.\.49"),
         ("  accepted_ids: [1, 2, 3]", "  accepted_ids: []", r"tags\.accepted_ids: expected a non-empty list"),
+        ("    min_marker_perimeter_rate:", "    min_marker_perimeter_ratio:",
+         r"unknown key min_marker_perimeter_ratio in tags\.detector; expected adaptive_threshold_window_px, "),
+        ("    adaptive_threshold_window_px: 7", "    adaptive_threshold_window_px: 1",
+         r"tags\.detector\.adaptive_threshold_window_px: 1 is outside 3\.\.99"),
+        ("    adaptive_threshold_window_px: 7", "    adaptive_threshold_window_px: 8",
+         r"tags\.detector\.adaptive_threshold_window_px: expected an odd number of pixels, got 8"),
+        ("    adaptive_threshold_window_px: 7", "    adaptive_threshold_window_px: 7.0",
+         r"tags\.detector\.adaptive_threshold_window_px: expected an integer, got 7\.0"),
+        ("    min_marker_distance_rate: 0.05", "    min_marker_distance_rate: 0",
+         r"tags\.detector\.min_marker_distance_rate: must be positive, got 0"),
+        ("    min_marker_perimeter_rate: 0.1", "    min_marker_perimeter_rate: 5",
+         r"tags\.detector\.min_marker_perimeter_rate: 5 is outside 0\.\.4"),
         ("  horizontal_fov_deg: 69.0", "  horizontal_fov_deg: 250", r"camera\.horizontal_fov_deg: 250 is outside"),
         ("  window_rad: 0.0873", "  window_rad: fast", r"lidar\.window_rad: expected a number, got 'fast'"),
         ("  trim_percent: 2.0", "  trim_percent: 40", r"calibration\.trim_percent: 40 is outside"),
@@ -53,4 +73,24 @@ def test_sections_a_file_leaves_out_come_from_the_fallback(tmp_path, perception_
         load_perception_config(path)
     merged = load_perception_config(path, fallback=config_file("perception.yaml"))
     assert (merged.tags.side_m, merged.tags.accepted_ids) == (0.1, (4, 5))
+    assert merged.tags.detector == perception_config.tags.detector
     assert merged.hsv == perception_config.hsv and merged.lidar == perception_config.lidar
+
+
+def test_a_tags_section_without_detector_takes_the_tuning_from_the_fallback_only(tmp_path, shipped_yaml_text,
+                                                                                  perception_config):
+    data = yaml.safe_load(shipped_yaml_text)
+    del data["tags"]["detector"]
+    path = tmp_path / "perception.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(PerceptionConfigError, match=rf"^{path}: tags\.detector: missing$"):
+        load_perception_config(path)
+    merged = load_perception_config(path, fallback=config_file("perception.yaml"))
+    assert merged.tags.detector == perception_config.tags.detector
+
+
+def test_a_users_detector_tuning_replaces_the_fallbacks_whole(tmp_path):
+    path = tmp_path / "tags_only.yaml"
+    path.write_text("tags: {side_m: 0.1, accepted_ids: [4, 5], detector: {adaptive_threshold_window_px: 9}}\n")
+    with pytest.raises(PerceptionConfigError, match=rf"^{path}: tags\.detector\.min_marker_distance_rate: missing"):
+        load_perception_config(path, fallback=config_file("perception.yaml"))

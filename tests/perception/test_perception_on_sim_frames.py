@@ -69,7 +69,7 @@ def _park_tubes_behind(world: SimWorld) -> None:
 
 
 def test_tags_in_sim_frames_are_found_with_their_distance_and_bearing(worlds, perception_config):
-    detector = TagDetector(perception_config.tags.accepted_ids)
+    detector = TagDetector(perception_config.tags.accepted_ids, tuning=perception_config.tags.detector)
     checked = 0
     for seed, tag_id, pose, distance, bearing in _tag_views():
         world = worlds[seed]

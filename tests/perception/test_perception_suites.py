@@ -50,7 +50,7 @@ class SuiteResult:
 def suite(request, perception_config) -> SuiteResult:
     spec = SUITES[request.param]
     rng = np.random.default_rng(spec.seed)
-    detector = TagDetector(perception_config.tags.accepted_ids)
+    detector = TagDetector(perception_config.tags.accepted_ids, tuning=perception_config.tags.detector)
     result = SuiteResult(spec, [], TagScore(), TubeScore())
     for index in range(spec.frames):
         frame = ff.random_scene(rng, spec.width, spec.height, CAMERA_FOV_RAD, tag_distance_m=spec.tag_distance_m)
