@@ -285,9 +285,13 @@ def test_a_simulator_left_mid_episode_by_an_earlier_run_still_yields_q_star_for_
         answers = []
         actions = peer.node.create_publisher(RobotMoveObjectToTag, f"/{namespace}/q_learning/robot_action",
                                              COURSE_QOS)
-        peer.node.create_subscription(QLearningReward, f"/{namespace}/q_learning/reward", answers.append, COURSE_QOS)
+        reward_sub = peer.node.create_subscription(QLearningReward, f"/{namespace}/q_learning/reward",
+                                                   answers.append, COURSE_QOS)
         assert peer.spin_until(lambda: actions.get_subscription_count() > 0
-                               and peer.node.count_publishers(f"/{namespace}/q_learning/reward") > 0, 20)
+                               and reward_sub.get_publisher_count() > 0, 20)
+        # Matched on this side; a moment more for the simulator's side, as a reward its
+        # publisher sends before it matches this subscription is lost.
+        peer.spin_until(lambda: False, 0.5)
         for number, (colour, tag) in enumerate((("green", 2), ("blue", 3)), start=1):
             actions.publish(RobotMoveObjectToTag(robot_object=colour, tag_id=tag))
             assert peer.spin_until(lambda: len(answers) >= number, 5)

@@ -86,9 +86,13 @@ def test_over_dds_it_answers_the_handouts_actions_with_the_handouts_output_lines
     rewards: list[QLearningReward] = []
     try:
         actions = peer.node.create_publisher(RobotMoveObjectToTag, f"/{namespace}/q_learning/robot_action", COURSE_QOS)
-        peer.node.create_subscription(QLearningReward, f"/{namespace}/q_learning/reward", rewards.append, COURSE_QOS)
+        reward_sub = peer.node.create_subscription(QLearningReward, f"/{namespace}/q_learning/reward",
+                                                   rewards.append, COURSE_QOS)
         assert peer.spin_until(lambda: actions.get_subscription_count() > 0
-                               and peer.node.count_publishers(f"/{namespace}/q_learning/reward") > 0, 20)
+                               and reward_sub.get_publisher_count() > 0, 20)
+        # Matched on this side; a moment more for the simulator's side, as a reward its
+        # publisher sends before it matches this subscription is lost.
+        peer.spin_until(lambda: False, 0.5)
         sent = [("blue", 3), ("pink", 2), ("green", 1), ("blue", 3), ("pink", 1), ("green", 2),
                 ("pink", 3), ("green", 1), ("blue", 2)]
         for number, (colour, tag) in enumerate(sent, start=1):
