@@ -189,6 +189,44 @@ def test_fetch_recovery_path_re_searches_when_sight_is_lost(parameters):
     assert record.cause == "Approach the pink tube: lost sight of the pink tube for 2.0 s"
 
 
+def test_fetch_recovery_path_re_searches_when_the_base_does_not_move(parameters):
+    harness = Harness(create_fetch_subtree(parameters, "pink"), parameters, Scene(tubes=[SceneTube("pink", 1.5, 0.0)]))
+    moves = harness.robot.send_velocity
+
+    def wheels_spin_in_place_until_the_first_recovery():
+        harness.robot.send_velocity = moves if harness.recoveries else (lambda linear, angular: None)
+
+    trace = harness.trace(*FETCH, each_tick=wheels_spin_in_place_until_the_first_recovery)
+
+    # The approach notices it is not moving long before its timeout; the re-search
+    # finds the tube again and the second approach gets there.
+    assert trace == [
+        (R, S, R, I, I, I, I), (R, S, S, R, I, I, I), (R, S, S, F, I, I, I), (R, S, S, F, I, I, S),
+        (R, S, R, I, I, I, S), (R, S, S, R, I, I, S), (R, S, S, S, R, I, S), (R, S, S, S, S, R, S),
+        (S, S, S, S, S, S, S)]
+    (record,) = harness.recoveries
+    assert record.kind == "Re-search"
+    assert record.cause == ("Approach the pink tube: blocked on the way to the pink tube: "
+                            "commanded forward but not moving")
+    assert record.time < parameters.mission.timeouts.approach_s
+
+
+def test_fetch_escalates_re_search_back_up_and_turn_a_new_vantage_point_then_gives_up(parameters):
+    harness = Harness(create_fetch_subtree(parameters, "pink"), parameters, Scene())
+
+    trace = harness.trace("Fetch the pink tube", "Find the pink tube", max_ticks=40000)
+
+    assert trace[-1] == (F, F)
+    fetch_level = [record for record in harness.recoveries if record.step == "Fetch the pink tube"]
+    assert [record.kind for record in fetch_level] == ["Re-search", "Back up and turn", "Move to a new vantage point"]
+    not_seen = "Look around for the pink tube: the pink tube not seen in a full turn"
+    assert all(record.cause == f"Find the pink tube: gave up after 4 attempts ({not_seen})" for record in fetch_level)
+    assert harness.last_failure == ("Fetch the pink tube: gave up after 4 attempts "
+                                    f"(Find the pink tube: gave up after 4 attempts ({not_seen}))")
+    assert harness.robot.joints["joint2"] == pytest.approx(parameters.arm.pose("stow")[1])
+    assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
 DELIVER = ("Deliver while holding the pink tube", "Still holding the pink tube?", "Find tag 3",
            "Line up in front of tag 3", "Approach tag 3", "Arm to place", "Release the pink tube", "Lift the arm clear")
 
@@ -225,6 +263,48 @@ def test_deliver_stops_when_the_tube_slips_in_transport(parameters):
     assert trace == [(R, S, R, I, I, I, I, I), (R, S, S, S, R, I, I, I), (F, F, I, I, I, I, I, I)]
     assert harness.last_failure == "Still holding the pink tube?: the pink tube slipped from the gripper"
     assert harness.state.carrying is None
+    assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
+DELIVER_RECOVERY = ("Deliver the pink tube to tag 3", "Find tag 3", "Line up in front of tag 3", "Approach tag 3",
+                    "Arm to place", "Release the pink tube", "Lift the arm clear")
+
+
+def test_deliver_recovery_path_backs_up_and_turns_when_the_tag_is_lost(parameters):
+    harness = _carrying_pink(parameters, create_deliver_subtree(parameters, "pink", 3))
+
+    def camera_blinks_during_the_first_approach():
+        harness.eyes.blind = harness.status("Approach tag 3") == R and not harness.recoveries
+
+    trace = harness.trace(*DELIVER_RECOVERY, each_tick=camera_blinks_during_the_first_approach)
+
+    # The failed approach stays on record while the robot backs up and turns; then
+    # the task starts again from finding the tag.
+    assert trace == [
+        (R, R, I, I, I, I, I), (R, S, S, R, I, I, I), (R, S, S, F, I, I, I),
+        (R, R, I, I, I, I, I), (R, S, S, R, I, I, I), (R, S, S, S, R, I, I), (R, S, S, S, S, R, I),
+        (R, S, S, S, S, S, R), (S, S, S, S, S, S, S)]
+    (record,) = harness.recoveries
+    assert (record.kind, record.step) == ("Back up and turn", "Deliver the pink tube to tag 3")
+    assert record.cause == "Approach tag 3: lost sight of tag 3 for 2.0 s"
+    assert harness.state.position_of("pink") == 3
+
+
+def test_deliver_gives_up_with_the_reason_after_backing_up_and_a_new_vantage_point(parameters):
+    harness = _carrying_pink(parameters, create_deliver_subtree(parameters, "pink", 3))
+
+    def arm_stuck_whenever_it_lowers_to_place():
+        harness.robot.arm_speed_factor = 0.0 if harness.status("Arm to place") == R else 1.0
+
+    trace = harness.trace(*DELIVER_RECOVERY, each_tick=arm_stuck_whenever_it_lowers_to_place, max_ticks=20000)
+
+    attempt = [(R, R, I, I, I, I, I), (R, S, S, R, I, I, I), (R, S, S, S, R, I, I), (R, S, S, S, F, I, I)]
+    assert trace == attempt + attempt + attempt[:3] + [(F, S, S, S, F, I, I)]
+    assert [record.kind for record in harness.recoveries] == ["Back up and turn", "Move to a new vantage point"]
+    assert harness.last_failure == ("Deliver the pink tube to tag 3: gave up after 3 attempts "
+                                    "(Arm to place: the arm did not reach place in time)")
+    # Still held: setting it down or giving it up is the action's decision.
+    assert harness.robot.holding == "pink"
     assert harness.robot.last_velocity() == (0.0, 0.0)
 
 
