@@ -131,7 +131,9 @@ class ExecutorNode(Node):
             arm_trajectory=values["arm_trajectory_topic"], gripper_action=values["gripper_action"],
             robot_action=values["robot_action_topic"]),
             cmd_vel_stamped=bool(values["cmd_vel_stamped"]), cmd_vel_rate_hz=float(values["cmd_vel_rate_hz"]),
-            command_hold_s=float(values["command_hold_s"]), zero_after_stop_s=float(values["zero_after_stop_s"]))
+            command_hold_s=float(values["command_hold_s"]), zero_after_stop_s=float(values["zero_after_stop_s"]),
+            clock_skew_warning_s=float(values["clock_skew_warning_s"]),
+            clock_skew_messages=int(values["clock_skew_messages"]))
         self.stow_settle_s = float(values["stow_settle_s"])
         self._report_path = Path(values["report_path"]) if values["report_path"] else None
         self._silent_after_s = float(values["sensor_watchdog_s"])
@@ -186,9 +188,14 @@ class ExecutorNode(Node):
                 "max_linear_speed": files.base.max_linear,
                 "max_angular_speed": files.base.max_angular,
             }))
-            for name in ("tick_rate_hz", "cmd_vel_rate_hz", "sensor_watchdog_s", "sensor_wait_s"):
+            for name in ("tick_rate_hz", "cmd_vel_rate_hz", "sensor_watchdog_s", "sensor_wait_s",
+                         "clock_skew_warning_s"):
                 if not float(values[name]) > 0.0:
                     raise ValueError(f"parameter {self.get_name()}.{name} must be positive, got {values[name]!r}")
+            messages = values["clock_skew_messages"]
+            if isinstance(messages, bool) or not isinstance(messages, int) or messages < 1:
+                raise ValueError(f"parameter {self.get_name()}.clock_skew_messages must be a whole number of "
+                                 f"at least 1, got {messages!r}")
             self.parameters = apply_overrides(files, values)
             self.q_matrix = load_q_matrix(values["q_matrix_path"])
             self.steps = plan(self.q_matrix)
@@ -316,6 +323,7 @@ class ExecutorNode(Node):
             "actions": [[colour, tag] for colour, tag in self.robot.announced],
             "recoveries": recoveries,
             "message_problems": dict(self.robot.problems),
+            "clock_skews_s": {topic: round(skew, 3) for topic, skew in self.robot.clock_skews.items()},
         }
 
     def render(self, folder: Path) -> list[Path]:

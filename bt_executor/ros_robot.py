@@ -32,6 +32,7 @@ from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor import message_records as records
+from bt_executor.clock_skew import ClockSkewMonitor, describe_skew
 from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
 
 # Camera frames tolerated before a camera_info (at 15 Hz, about two seconds).
@@ -66,11 +67,15 @@ class RosRobot:
         cmd_vel_rate_hz: wall-clock rate at which the latest velocity command is repeated.
         command_hold_s: wall seconds a command stays in force without a fresh one.
         zero_after_stop_s: wall seconds zero velocity keeps being published after a stop.
+        clock_skew_warning_s: a sensor topic whose stamps stay further than this from
+            the node's clock is reported once (``clock_skews``, and a warning).
+        clock_skew_messages: how many messages in a row make it stay.
     """
 
     def __init__(self, node: Node, namespace: str, topics: RobotTopics = RobotTopics(),
                  cmd_vel_stamped: bool = True, cmd_vel_rate_hz: float = 20.0,
-                 command_hold_s: float = 0.3, zero_after_stop_s: float = 1.0) -> None:
+                 command_hold_s: float = 0.3, zero_after_stop_s: float = 1.0,
+                 clock_skew_warning_s: float = 1.0, clock_skew_messages: int = 10) -> None:
         self._node = node
         self._prefix = "/" + namespace.strip("/") + "/" if namespace.strip("/") else "/"
         self._stamped = cmd_vel_stamped
@@ -87,6 +92,9 @@ class RosRobot:
         self._frames_without_info = 0
         self.problems: dict[str, str] = {}
         self.arrivals: dict[str, Optional[float]] = {}
+        self.clock_skews: dict[str, float] = {}
+        self._skew_monitors: dict[str, ClockSkewMonitor] = {}
+        self._skew_settings = (clock_skew_warning_s, clock_skew_messages)
         self.announced: list[tuple[str, int]] = []
 
         self.camera_topic = self.topic(topics.camera)
@@ -165,15 +173,27 @@ class RosRobot:
         topic = self.topic(name)
         if watched:
             self.arrivals[topic] = None
+            self._skew_monitors[topic] = ClockSkewMonitor(*self._skew_settings)
 
         def callback(msg) -> None:
             try:
                 if convert(msg, topic) and watched:
                     self.arrivals[topic] = time.monotonic()
+                    self._check_clock(topic, records.seconds(msg.header.stamp))
             except records.MessageError as error:
                 self._report_once(topic, str(error))
 
         self._node.create_subscription(msg_type, topic, callback, qos)
+
+    def _check_clock(self, topic: str, stamp: float) -> None:
+        now = self._node.get_clock().now().nanoseconds * 1e-9
+        if now == 0.0:
+            return  # use_sim_time before the first /clock: no time to compare with yet
+        monitor = self._skew_monitors[topic]
+        skew = monitor.observe(stamp, now)
+        if skew is not None:
+            self.clock_skews[topic] = skew
+            self._node.get_logger().warning(describe_skew(topic, skew, monitor.messages))
 
     def _report_once(self, topic: str, text: str) -> None:
         if topic not in self.problems:

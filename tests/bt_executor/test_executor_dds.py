@@ -159,6 +159,8 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
     report = json.loads((tmp_path / f"report_{namespace}.json").read_text())
     assert report["exit_code"] == 0 and report["tree_status"] == "SUCCESS"
     assert report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]]
+    # Over sim time the stamps and the executor's clock agree: nothing to warn about.
+    assert report["clock_skews_s"] == {}
 
 
 class Disturbed(NamedTuple):

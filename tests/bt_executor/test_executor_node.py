@@ -100,6 +100,8 @@ def test_a_missing_q_matrix_exits_2_naming_the_file(tmp_path, domain, capsys):
 @pytest.mark.parametrize("parameter, named", [
     ("tick_rate_hz:=0.0", "bt_executor.tick_rate_hz must be positive"),
     ("cmd_vel_stamped:=3", "bt_executor.cmd_vel_stamped must be bool"),
+    ("clock_skew_warning_s:=0.0", "bt_executor.clock_skew_warning_s must be positive"),
+    ("clock_skew_messages:=0", "bt_executor.clock_skew_messages must be a whole number of at least 1, got 0"),
     ("robot_namespace:=9lives", "parameter bt_executor.robot_namespace: robot namespace '9lives' is not"),
     ("scan_topic:=scan-front", "parameter bt_executor.scan_topic: topic name 'scan-front' is not a valid ROS 2 name"),
 ])

@@ -117,6 +117,30 @@ def test_sensor_messages_become_plain_records_and_mark_their_topics_alive(peer):
     assert robot.problems == {}
 
 
+def test_stamps_that_stay_seconds_behind_the_nodes_clock_are_reported_once_as_clock_skew(peer, capfd):
+    node = peer.add_node("robot")
+    robot = RosRobot(node, NS, clock_skew_warning_s=1.0, clock_skew_messages=5)
+    scan_pub = peer.node.create_publisher(LaserScan, f"/{NS}/scan", qos_profile_sensor_data)
+    odom_pub = peer.node.create_publisher(Odometry, f"/{NS}/odom", RELIABLE)
+
+    def publish_scan_5_s_behind_and_odometry_on_time():
+        now = node.get_clock().now().nanoseconds * 1e-9
+        for publisher, message, stamp in ((scan_pub, scan(0, [1.0]), now - 5.0), (odom_pub, odometry(0), now)):
+            message.header.stamp.sec, message.header.stamp.nanosec = int(stamp), int(stamp % 1.0 * 1e9)
+            publisher.publish(message)
+
+    scan_topic = f"/{NS}/scan"
+    assert feed_until(peer, publish_scan_5_s_behind_and_odometry_on_time, lambda: scan_topic in robot.clock_skews)
+    for _ in range(10):
+        publish_scan_5_s_behind_and_odometry_on_time()
+        peer.spin_until(lambda: False, 0.02)
+    assert robot.clock_skews[scan_topic] == pytest.approx(5.0, abs=0.5)
+    assert set(robot.clock_skews) == {scan_topic}
+    log = capfd.readouterr().err
+    assert log.count(f"{scan_topic}: stamps are") == 1
+    assert "s behind this computer's clock (5 messages in a row)" in log and "chrony" in log
+
+
 def test_a_garbled_message_is_logged_once_naming_its_topic_and_skipped(peer, capfd):
     robot = RosRobot(peer.add_node("robot"), NS)
     sensors = Sensors(peer)
