@@ -323,6 +323,7 @@ class ExecutorNode(Node):
             "actions": [[colour, tag] for colour, tag in self.robot.announced],
             "recoveries": recoveries,
             "message_problems": dict(self.robot.problems),
+            "gripper_failures": list(self.robot.gripper_failures),
             "clock_skews_s": {topic: round(skew, 3) for topic, skew in self.robot.clock_skews.items()},
         }
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 import numpy as np
+from action_msgs.msg import GoalStatus
 from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
@@ -39,6 +40,9 @@ from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, L
 _FRAMES_BEFORE_INFO_MISSING = 30
 # Actions kept for late-joining listeners: a mission's three and its re-plans.
 _ACTION_HISTORY = 20
+# Steady seconds between tries to send a gripper goal that waits for its server.
+_GRIPPER_RETRY_S = 0.1
+_GOAL_ENDINGS = {GoalStatus.STATUS_ABORTED: "aborted", GoalStatus.STATUS_CANCELED: "cancelled"}
 
 
 @dataclass(frozen=True)
@@ -112,6 +116,9 @@ class RosRobot:
         self._arm = node.create_publisher(JointTrajectoryMsg, self.topic(topics.arm_trajectory), reliable)
         self.gripper_action = self.topic(topics.gripper_action)
         self._gripper = ActionClient(node, GripperCommand, self.gripper_action)
+        self._gripper_goal = None
+        self._gripper_goals_sent = 0
+        self.gripper_failures: list[str] = []
         # The first action goes out on the first tick, often before a listener that
         # started with the executor has matched: a transient-local history lets such
         # a listener (subscribing transient-local) still get every action; volatile
@@ -121,6 +128,8 @@ class RosRobot:
         self._robot_action = node.create_publisher(RobotMoveObjectToTag, self.topic(topics.robot_action), history)
         self._timer = node.create_timer(1.0 / cmd_vel_rate_hz, self._repeat_velocity,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._gripper_timer = node.create_timer(_GRIPPER_RETRY_S, self._send_gripper_goal,
+                                                clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def topic(self, name: str) -> str:
         """Returns the absolute name of a topic under the robot namespace."""
@@ -148,11 +157,44 @@ class RosRobot:
         self._arm.publish(records.joint_trajectory_msg(trajectory))
 
     def send_gripper(self, position: float, max_effort: float) -> None:
+        self._gripper_goal = records.gripper_goal(position, max_effort)
+        self._send_gripper_goal()
+
+    def _send_gripper_goal(self) -> None:
+        # A goal waits for a server not discovered yet rather than being dropped: the
+        # tree would take the gripper that never moved for one that closed on nothing.
+        if self._gripper_goal is None:
+            return
         if not self._gripper.server_is_ready():
             self._report_once(self.gripper_action, f"{self.gripper_action}: gripper action server is not "
-                                                   "available; goal dropped")
+                                                   "available; the goal waits for it")
             return
-        self._gripper.send_goal_async(records.gripper_goal(position, max_effort))
+        goal, self._gripper_goal = self._gripper_goal, None
+        self._gripper_goals_sent += 1
+        number = self._gripper_goals_sent
+        self._gripper.send_goal_async(goal).add_done_callback(
+            lambda future: self._on_gripper_response(future.result(), number))
+
+    def _on_gripper_response(self, handle, number: int) -> None:
+        if not handle.accepted:
+            self._gripper_failed(number, "the gripper goal was rejected")
+            return
+        handle.get_result_async().add_done_callback(
+            lambda future: self._on_gripper_result(future.result(), number))
+
+    def _on_gripper_result(self, response, number: int) -> None:
+        if response.status != GoalStatus.STATUS_SUCCEEDED:
+            ending = _GOAL_ENDINGS.get(response.status, f"with status {response.status}")
+            self._gripper_failed(number, f"the gripper goal ended {ending}")
+
+    def _gripper_failed(self, number: int, text: str) -> None:
+        # An older goal ends aborted when a newer one preempts it: only the newest
+        # goal's end says something about the gripper.
+        if number != self._gripper_goals_sent:
+            return
+        failure = f"{self.gripper_action}: {text}"
+        self.gripper_failures.append(failure)
+        self._node.get_logger().warning(failure)
 
     def announce_action(self, robot_object: str, tag_id: int) -> None:
         self.announced.append((robot_object, int(tag_id)))

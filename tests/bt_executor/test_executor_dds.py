@@ -161,6 +161,7 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
     assert report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]]
     # Over sim time the stamps and the executor's clock agree: nothing to warn about.
     assert report["clock_skews_s"] == {}
+    assert report["gripper_failures"] == []
 
 
 class Disturbed(NamedTuple):

@@ -12,7 +12,7 @@ from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from q_learning_interfaces.msg import RobotMoveObjectToTag
-from rclpy.action import ActionServer
+from rclpy.action import ActionServer, GoalResponse
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
@@ -187,6 +187,26 @@ def test_cmd_vel_is_repeated_while_moving_then_zero_for_a_while_then_quiet(peer)
     assert len(stopped) >= 7
 
 
+@pytest.mark.parametrize("server, failure", [
+    ("rejects", "the gripper goal was rejected"),
+    ("aborts", "the gripper goal ended aborted"),
+])
+def test_a_gripper_goal_the_server_refuses_or_aborts_is_reported(peer, capfd, server, failure):
+    robot = RosRobot(peer.add_node("robot"), NS)
+    gripper = f"/{NS}/gripper_controller/gripper_cmd"
+
+    def execute(handle):
+        handle.abort()
+        return GripperCommand.Result(position=0.019, stalled=True)
+
+    ActionServer(peer.node, GripperCommand, gripper, execute,
+                 goal_callback=lambda goal: GoalResponse.REJECT if server == "rejects" else GoalResponse.ACCEPT)
+    robot.send_gripper(-0.01, 1.0)
+    assert peer.spin_until(lambda: bool(robot.gripper_failures), 10)
+    assert robot.gripper_failures == [f"{gripper}: {failure}"]
+    assert f"{gripper}: {failure}" in capfd.readouterr().err
+
+
 def test_cmd_vel_can_be_a_plain_twist(peer):
     robot = RosRobot(peer.add_node("robot"), NS, cmd_vel_stamped=False)
     heard = peer.record(Twist, f"/{NS}/cmd_vel")
@@ -201,7 +221,7 @@ def test_arm_trajectories_actions_and_gripper_goals_reach_their_topics(peer):
     actions = peer.record(RobotMoveObjectToTag, f"/{NS}/q_learning/robot_action", ACTION_HISTORY)
     gripper = f"/{NS}/gripper_controller/gripper_cmd"
     robot.send_gripper(-0.01, 1.0)
-    assert robot.problems == {gripper: f"{gripper}: gripper action server is not available; goal dropped"}
+    assert robot.problems == {gripper: f"{gripper}: gripper action server is not available; the goal waits for it"}
     goals = []
 
     def execute(handle):
@@ -210,8 +230,9 @@ def test_arm_trajectories_actions_and_gripper_goals_reach_their_topics(peer):
         return GripperCommand.Result(position=handle.request.command.position, reached_goal=True)
 
     ActionServer(peer.node, GripperCommand, gripper, execute)
-    assert feed_until(peer, lambda: robot.send_gripper(-0.01, 1.0), lambda: bool(goals))
-    assert goals[0] == (-0.01, 1.0)
+    # Sent once, before the server was there: it goes out when the server appears.
+    assert peer.spin_until(lambda: bool(goals), 10)
+    assert goals == [(-0.01, 1.0)] and robot.gripper_failures == []
     point = TrajectoryPoint(1.5, (0.0, -0.7, -0.35, 0.0), (0.0,) * 4, (0.0,) * 4)
     assert feed_until(peer, lambda: robot.send_arm_trajectory(JointTrajectory(ARM_JOINTS, (point,))),
                       lambda: bool(trajectories))
