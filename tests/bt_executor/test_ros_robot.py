@@ -192,8 +192,11 @@ def test_cmd_vel_is_repeated_while_moving_then_zero_for_a_while_then_quiet(peer)
     ("aborts", "the gripper goal ended aborted"),
 ])
 def test_a_gripper_goal_the_server_refuses_or_aborts_is_reported(peer, capfd, server, failure):
-    robot = RosRobot(peer.add_node("robot"), NS)
-    gripper = f"/{NS}/gripper_controller/gripper_cmd"
+    # A namespace of its own: the next test may get the same domain, and this server
+    # can linger in its graph for a moment after this test's context is shut down.
+    namespace = f"tbgripper{server}"
+    robot = RosRobot(peer.add_node("robot"), namespace)
+    gripper = f"/{namespace}/gripper_controller/gripper_cmd"
 
     def execute(handle):
         handle.abort()
