@@ -1,10 +1,15 @@
-"""The blackboard keys of the mission tree, in one place.
+"""The blackboard keys of the mission tree, in one place, and the one way to read a
+key that may not be set yet.
 
 ``/sensors/*`` and ``/perception/*`` are written only by the data gathering branch;
 ``/command/*`` by the behaviours that command the robot; ``/mission/*`` by the
 mission bookkeeping; ``/safety/stop_requested`` by whoever runs the tree.
 """
 from __future__ import annotations
+
+from typing import Any
+
+import py_trees
 
 CAMERA = "/sensors/camera"
 SCAN = "/sensors/scan"
@@ -23,3 +28,11 @@ LAST_FAILURE = "/mission/last_failure"
 
 STOP_REQUESTED = "/safety/stop_requested"
 SAFETY_TRIPS = "/safety/trips"
+
+
+def read_or_none(client: py_trees.blackboard.Client, key: str) -> Any:
+    """Returns the value of ``key`` through ``client``, or ``None`` when nothing wrote it yet."""
+    try:
+        return client.get(key)
+    except KeyError:
+        return None

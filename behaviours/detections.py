@@ -152,4 +152,3 @@ def tag_face_ratio(tag: TagDetection) -> float:
     width = np.hypot(*(top_right - top_left)) + np.hypot(*(bottom_right - bottom_left))
     height = np.hypot(*(bottom_left - top_left)) + np.hypot(*(bottom_right - top_right))
     return float(width / height) if height > 0.0 else 0.0
-

@@ -60,10 +60,7 @@ class MissionBehaviour(py_trees.behaviour.Behaviour):
 
     def read(self, key: str) -> Any:
         """Returns the value of ``key``, or ``None`` when nothing wrote it yet."""
-        try:
-            return self.blackboard.get(key)
-        except KeyError:
-            return None
+        return keys.read_or_none(self.blackboard, key)
 
     def write(self, key: str, value: Any) -> None:
         """Sets ``key`` to ``value``."""

@@ -29,11 +29,11 @@ class MissionRecords:
 
     def recoveries(self) -> tuple[RecoveryRecord, ...]:
         """Returns the recoveries used so far, oldest first (none before the tree has run)."""
-        return tuple(self._read(keys.RECOVERIES) or ())
+        return tuple(keys.read_or_none(self._client, keys.RECOVERIES) or ())
 
     def safety_trips(self) -> tuple[SafetyTrip, ...]:
         """Returns the safety guard's trips so far, oldest first."""
-        return tuple(self._read(keys.SAFETY_TRIPS) or ())
+        return tuple(keys.read_or_none(self._client, keys.SAFETY_TRIPS) or ())
 
     def as_report(self) -> list[dict]:
         """Returns the recoveries and the safety trips (as kind "safety stop") as
@@ -46,10 +46,4 @@ class MissionRecords:
 
     def last_failure(self) -> str | None:
         """Returns why the tree last gave up, or None when it has not."""
-        return self._read(keys.LAST_FAILURE)
-
-    def _read(self, key: str):
-        try:
-            return self._client.get(key)
-        except KeyError:
-            return None
+        return keys.read_or_none(self._client, keys.LAST_FAILURE)

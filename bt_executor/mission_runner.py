@@ -204,4 +204,3 @@ def _report(world: SimWorld, robot: SimRobot, records: MissionRecords, root: py_
         tubes={colour: {"x": round(state.x, 3), "y": round(state.y, 3), "standing": state.standing,
                         "held": state.held, "placed_tag": state.placed_tag} for colour, state in tubes.items()},
     )
-

@@ -83,7 +83,7 @@ class EscalatingRecovery(py_trees.composites.Composite):
         yield self
 
     def _after_task_failure(self) -> None:
-        cause = self._read(keys.LAST_FAILURE) or f"{self.task.name} failed"
+        cause = keys.read_or_none(self.blackboard, keys.LAST_FAILURE) or f"{self.task.name} failed"
         if self._next_recovery >= len(self.children):
             attempts = len(self.children)
             self.blackboard.set(keys.LAST_FAILURE,
@@ -93,18 +93,12 @@ class EscalatingRecovery(py_trees.composites.Composite):
             return
         recovery = self.children[self._next_recovery]
         self._next_recovery += 1
-        recoveries = self._read(keys.RECOVERIES) or ()
+        recoveries = keys.read_or_none(self.blackboard, keys.RECOVERIES) or ()
         self.blackboard.set(keys.RECOVERIES,
                             (*recoveries, RecoveryRecord(recovery.name, self.name, self.clock(), cause)),
                             overwrite=True)
         self.current_child = recovery
         self.status = _RUNNING
-
-    def _read(self, key: str) -> Any:
-        try:
-            return self.blackboard.get(key)
-        except KeyError:
-            return None
 
     def stop(self, new_status: py_trees.common.Status = _INVALID) -> None:
         """Stops a child still running (on an interrupt or when done)."""
