@@ -5,7 +5,9 @@ is the same one ``mission_sim`` runs in-process, ticked on a timer of the node's
 clock (sim time with ``use_sim_time``, so sensor stamps and the tree's clock agree).
 
 Observability: the tree as unicode text on the latched ``~/tree`` topic whenever it
-changes, each tick's running chain and status on ``~/tick_log``, a log line for each
+changes, each tick's running chain and status on ``~/tick_log`` (``12 t=3.45 RUNNING:
+a > b``, ending ``[fell behind: skipped 2 ticks]`` when the host could not keep the
+tick rate; see ``tick_pacing``), a log line for each
 new step, recovery and safety stop, and the running tree rendered (dot, svg, png)
 into ``render_tree_dir`` at start and whenever that parameter is set.
 
@@ -44,6 +46,7 @@ from bt_executor.qtable.planner import describe, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
 from bt_executor.ros_robot import RobotTopics, RosRobot
+from bt_executor.tick_pacing import TickPacer
 from bt_executor.trees.mission_tree import create_mission_tree
 from bt_executor.trees.rendering import GraphvizMissing, render_tree
 
@@ -151,6 +154,7 @@ class ExecutorNode(Node):
         self._last_step = ""
         self._logged = {keys.RECOVERIES: 0, keys.SAFETY_TRIPS: 0}
         self.ticks = 0
+        self._pacer = TickPacer(period_s=self.parameters.mission.tick_period)
         self.finished = False
         self.exit_code = EXIT_SUCCESS
         self.reason: Optional[str] = None
@@ -166,7 +170,7 @@ class ExecutorNode(Node):
         self.get_logger().info(f"robot /{self.namespace}: plan {describe(self.steps)}; ticking at "
                                f"{self.parameters.mission.tick_rate_hz:g} Hz on the "
                                f"{'sim' if self._uses_sim_time() else 'system'} clock")
-        self._timer = self.create_timer(1.0 / self.parameters.mission.tick_rate_hz, self.tick)
+        self._timer = self.create_timer(self.parameters.mission.tick_period, self.tick)
         self._watchdog = self.create_timer(_WATCHDOG_PERIOD_S, self.check_sensors,
                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -226,12 +230,19 @@ class ExecutorNode(Node):
                 return
             self._first_tick = (self.now_seconds(), time.monotonic())
             self.get_logger().info("every sensor heard from: the mission starts")
+        now = self.now_seconds()
+        skipped = self._pacer.tick(now)
         self.root.tick_once()
         self.ticks += 1
         chain = running_chain(self.root)
         status = self.root.status
-        self._tick_pub.publish(String(data=f"{self.ticks} t={self.now_seconds():.2f} {status.name}: "
-                                           f"{' > '.join(chain)}"))
+        behind = f" [fell behind: skipped {skipped} tick{'s' if skipped > 1 else ''}]" if skipped else ""
+        self._tick_pub.publish(String(data=f"{self.ticks} t={now:.2f} {status.name}: {' > '.join(chain)}{behind}"))
+        if skipped:
+            self.get_logger().warning(
+                f"the host fell behind the {self.parameters.mission.tick_rate_hz:g} Hz tick rate: skipped "
+                f"{self._pacer.skipped} ticks so far (each tick acts on the newest sensor messages)",
+                throttle_duration_sec=10.0)
         self._publish_tree()
         self._log_progress(chain)
         if status == py_trees.common.Status.SUCCESS:
@@ -317,6 +328,8 @@ class ExecutorNode(Node):
             "tree_status": self.root.status.name,
             "failure_reason": self.reason,
             "ticks": self.ticks,
+            "ticks_skipped": self._pacer.skipped,
+            "tick_rate_hz": self.parameters.mission.tick_rate_hz,
             "clock_start": round(start_clock, 3),
             "clock_seconds": round(end_clock - start_clock, 3),
             "wall_seconds": round(end_wall - start_wall, 3),

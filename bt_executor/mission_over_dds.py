@@ -304,6 +304,7 @@ def judge(truth: dict, executor: Optional[dict], executor_exit_code: int, seed: 
         sim_seconds=float(executor.get("clock_seconds", truth["sim_time"])),
         wall_seconds=float(executor.get("wall_seconds", 0.0)),
         ticks=int(executor.get("ticks", 0)),
+        ticks_skipped=int(executor.get("ticks_skipped", 0)),
         actions=[list(action) for action in executor.get("actions", [])],
         recoveries=list(executor.get("recoveries", [])),
         failure_reason=reason,

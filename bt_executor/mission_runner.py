@@ -54,6 +54,9 @@ class MissionReport:
     tree_status: str
     collisions: int
     tubes: dict[str, dict] = field(default_factory=dict)
+    # Ticks a busy host could not deliver on time (over DDS); in-process the
+    # simulator waits for every tick, so none are skipped.
+    ticks_skipped: int = 0
 
     def as_dict(self) -> dict:
         """Returns the report as plain JSON-ready values."""
@@ -69,6 +72,7 @@ class MissionReport:
             "faults": self.faults,
             "plan": self.plan,
             "ticks": self.ticks,
+            "ticks_skipped": self.ticks_skipped,
             "tree_status": self.tree_status,
             "collisions": self.collisions,
             "real_time_factor": round(self.sim_seconds / self.wall_seconds, 2) if self.wall_seconds > 0 else None,

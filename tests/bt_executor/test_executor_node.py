@@ -5,6 +5,7 @@ and that the running tree is rendered on request."""
 from __future__ import annotations
 
 import json
+import threading
 import time
 
 import pytest
@@ -12,7 +13,10 @@ import rclpy
 from geometry_msgs.msg import TwistStamped
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from builtin_interfaces.msg import Time
 from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
 
 from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.executor_main import main
@@ -23,6 +27,9 @@ from bt_executor.qtable.training import train_offline
 from bt_executor.ros_robot import RosRobot
 from bt_executor.trees.rendering import graphviz_available
 from test_executor_dds import RELIABLE
+
+# Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
+pytestmark = pytest.mark.dds
 
 
 @pytest.fixture(scope="module")
@@ -139,21 +146,24 @@ def test_without_sensors_the_watchdog_ends_the_mission_stops_the_robot_and_repor
 
 
 def test_setting_render_tree_dir_at_run_time_renders_the_running_tree_and_other_parameters_are_refused(
-        tmp_path, domain, q_matrix_file):
+        tmp_path, domain, q_matrix_file, monkeypatch):
     run = InProcessExecutor(domain, f"q_matrix_path:={q_matrix_file}")
+    # Graphviz takes about a second for the whole tree: the node must render on a
+    # thread of its own, so that its executor keeps ticking meanwhile.
+    rendered_on = []
+    original_render = ExecutorNode.render
+    monkeypatch.setattr(ExecutorNode, "render", lambda node, folder: rendered_on.append(threading.current_thread())
+                        or original_render(node, folder))
     try:
         run.spin_until(lambda: False, 0.2)
-        started = time.monotonic()
         [rendered] = run.node.set_parameters([Parameter("render_tree_dir", value=str(tmp_path / "tree"))])
-        answered = time.monotonic() - started
         [refused] = run.node.set_parameters([Parameter("tick_rate_hz", value=5.0)])
         last = tmp_path / "tree" / f"bt_executor_tree.{'png' if graphviz_available() else 'dot'}"
-        assert run.spin_until(last.exists, 10), "the tree was not rendered"
-        rendered_after = time.monotonic() - started
+        assert run.spin_until(last.exists, 30), "the tree was not rendered"
     finally:
         run.close()
     assert rendered.successful
-    assert answered < 0.5 * rendered_after, "rendering held up the node's executor"
+    assert rendered_on and threading.main_thread() not in rendered_on, "rendering held up the node's executor"
     dot = (tmp_path / "tree" / "bt_executor_tree.dot").read_text()
     leaves = [b.name for b in run.node.root.iterate() if not b.children]
     assert dot.startswith("digraph") and run.node.root.name in dot and all(name in dot for name in leaves)
@@ -186,3 +196,31 @@ def test_an_exception_in_a_tick_stops_the_robot_and_exits_1_naming_it(tmp_path, 
     assert capsys.readouterr().err.strip().endswith("mission failed: RuntimeError: a behaviour broke")
     assert commands[-1] == (3, 0.0, 0.0), "the robot was not stopped after the exception"
     assert json.loads(report.read_text())["failure_reason"] == "RuntimeError: a behaviour broke"
+
+
+def test_a_host_that_falls_behind_skips_ticks_says_so_in_the_tick_log_and_counts_them(tmp_path, domain, q_matrix_file,
+                                                                                     monkeypatch):
+    # As if every sensor had been heard from, so that the tree ticks on the clock alone.
+    monkeypatch.setattr(ExecutorNode, "_waiting_for", lambda node: [])
+    report = tmp_path / "report.json"
+    run = InProcessExecutor(domain, f"q_matrix_path:={q_matrix_file}", "robot_namespace:=tbbusy",
+                            "use_sim_time:=true", "sensor_wait_s:=120.0", f"report_path:={report}")
+    ticks = []
+    run.listener.create_subscription(String, "/bt_executor/tick_log", lambda msg: ticks.append(msg.data),
+                                     RELIABLE)
+    clock = run.listener.create_publisher(Clock, "/clock", RELIABLE)
+    try:
+        assert run.spin_until(lambda: clock.get_subscription_count() > 0
+                              and run.listener.count_publishers("/bt_executor/tick_log") > 0, 20)
+        run.spin_until(lambda: False, 0.5)  # for the tick log's publisher to match the listener too
+        # 20 Hz of sim time, then the clock runs 0.3 s ahead of a tick that is late.
+        for stamp_ns in (1_000_000_000, 1_050_000_000, 1_100_000_000, 1_400_000_000, 1_450_000_000):
+            clock.publish(Clock(clock=Time(sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9)))
+            assert run.spin_until(lambda: any(f" t={stamp_ns / 1e9:.2f} " in line for line in ticks), 20), ticks
+        run.node.finish(1, "the test is over")
+    finally:
+        run.close()
+    assert [line.endswith("[fell behind: skipped 5 ticks]") for line in ticks] == [False, False, False, True, False]
+    assert [int(line.split()[0]) for line in ticks] == [1, 2, 3, 4, 5]
+    written = json.loads(report.read_text())
+    assert (written["ticks"], written["ticks_skipped"], written["tick_rate_hz"]) == (5, 5, 20.0)
