@@ -3,7 +3,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 DEMO_OUT ?= demo_output
 
-.PHONY: setup demo test bench clean
+.PHONY: setup demo test test-fast bench clean
 
 setup:
 	@bash tools/setup_env.sh
@@ -17,6 +17,10 @@ test: setup
 	@$(PY) -m pytest -q tests
 	@bash tools/test_py_trees24.sh
 	@bash tools/test_opencv46.sh
+
+# While developing: everything that starts no DDS nodes or processes.
+test-fast: setup
+	@$(PY) -m pytest -q -m "not dds" tests
 
 bench: setup
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

@@ -6,8 +6,11 @@ domain over loopback. For a window of wall time from the executor's first tick, 
 bench reads the executor's ``~/tick_log`` (each line: tick number and the node's
 clock, here sim time) and prints ticks per sim second and per wall second against
 the configured rate (``tick_rate_hz`` of mission.yaml, scaled by the real-time
-factor for wall time), the median, 95th percentile and largest interval between
-ticks in sim time, and how many ticks went missing (intervals over 1.5 periods).
+factor for wall time), the real-time factor achieved, the median, 95th percentile
+and largest interval between ticks in sim time, how many ticks went missing
+(intervals over 1.5 periods) and how many of those the executor said it skipped
+(its tick log's ``[fell behind: skipped N ticks]``). These are the figures the DDS
+tests no longer assert, as a busy host cannot hold them.
 
 Camera frame to cmd_vel latency. Here the bench itself plays the robot, on the
 system clock (no simulator process, no sim time). It renders two OAK-D frames with
@@ -34,6 +37,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import re
 import sys
 import tempfile
 import time
@@ -106,9 +110,17 @@ class Listener:
         self.context.try_shutdown()
 
 
+_FELL_BEHIND = re.compile(r"\[fell behind: skipped (\d+) ticks?\]$")
+
+
 def _tick(msg: String) -> tuple[int, float, str]:
     number, clock, *chain = msg.data.split(" ", 3)
     return int(number), float(clock[2:]), chain[-1] if len(chain) > 1 else ""
+
+
+def _skipped(msg: String) -> int:
+    behind = _FELL_BEHIND.search(msg.data)
+    return int(behind.group(1)) if behind else 0
 
 
 def bench_tick_rate(rate: float, window_s: float, q_file: Path, folder: Path) -> dict:
@@ -117,9 +129,10 @@ def bench_tick_rate(rate: float, window_s: float, q_file: Path, folder: Path) ->
     with reserved_domain() as domain:
         namespace = f"tb{domain:02d}"
         processes, listener = ProcessGroup(folder), Listener(domain)
-        ticks: list[tuple[float, int, float]] = []
+        ticks: list[tuple[float, int, float, int]] = []
         listener.node.create_subscription(String, f"/{namespace}/bt_executor/tick_log",
-                                          lambda m: ticks.append((time.monotonic(), *_tick(m)[:2])), RELIABLE)
+                                          lambda m: ticks.append((time.monotonic(), *_tick(m)[:2], _skipped(m))),
+                                          RELIABLE)
         env = ros_environment(domain)
         try:
             processes.start("world_sim", world_sim_command(namespace, 1, FaultSet(), rate,
@@ -133,14 +146,15 @@ def bench_tick_rate(rate: float, window_s: float, q_file: Path, folder: Path) ->
             listener.close()
     first_wall = ticks[0][0]
     window = [tick for tick in ticks if tick[0] <= first_wall + window_s]
-    (wall0, n0, sim0), (wall1, n1, sim1) = window[0], window[-1]
-    intervals = np.diff([sim for _, _, sim in window])
+    (wall0, n0, sim0, _), (wall1, n1, sim1, _) = window[0], window[-1]
+    intervals = np.diff([sim for _, _, sim, _ in window])
     period = 1.0 / configured
     return {
         "rate": rate, "configured": configured,
         "per_sim_s": (n1 - n0) / (sim1 - sim0), "per_wall_s": (n1 - n0) / (wall1 - wall0),
         "median_ms": 1000 * float(np.median(intervals)), "p95_ms": 1000 * float(np.percentile(intervals, 95)),
         "max_ms": 1000 * float(intervals.max()), "missed": int(np.sum(intervals > 1.5 * period)),
+        "skipped": sum(skipped for *_, skipped in window[1:]), "achieved_rate": (sim1 - sim0) / (wall1 - wall0),
         "heard": len(window), "numbered": n1 - n0 + 1, "sim_s": sim1 - sim0, "wall_s": wall1 - wall0,
     }
 
@@ -316,9 +330,11 @@ def main(argv: list[str] | None = None) -> int:
             r = bench_tick_rate(rate, args.window_s, q_file, folder)
             print(f"  real-time factor {rate:g}: {r['per_sim_s']:.2f} ticks per sim s "
                   f"(configured {r['configured']:g}), {r['per_wall_s']:.2f} per wall s "
-                  f"(expected {r['configured'] * rate:g}); interval median {r['median_ms']:.1f} ms, "
-                  f"p95 {r['p95_ms']:.1f} ms, max {r['max_ms']:.1f} ms sim; {r['missed']} missed of "
-                  f"{r['numbered']} over {r['wall_s']:.1f} wall s ({r['heard']} tick_log messages heard)")
+                  f"(expected {r['configured'] * rate:g}); real-time factor achieved {r['achieved_rate']:.2f}; "
+                  f"interval median {r['median_ms']:.1f} ms, "
+                  f"p95 {r['p95_ms']:.1f} ms, max {r['max_ms']:.1f} ms sim; {r['missed']} intervals over 1.5 "
+                  f"periods, {r['skipped']} ticks said skipped, of {r['numbered']} over {r['wall_s']:.1f} wall s "
+                  f"({r['heard']} tick_log messages heard)")
         r = bench_latency(args.samples, args.flip_s, q_file, folder)
         print("camera frame to cmd_vel latency over DDS (bench as the robot, system clock):")
         print(f"  median {r['median_ms']:.1f} ms, p95 {r['p95_ms']:.1f} ms (min {r['min_ms']:.1f}, "

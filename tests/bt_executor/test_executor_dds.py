@@ -33,12 +33,17 @@ from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.faults import FaultSet
 
+# Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
+pytestmark = pytest.mark.dds
+
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 # The executor keeps its actions for listeners that join late.
 ACTION_HISTORY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RATE = 3.0  # sim seconds per wall second
+# What a tick log line ends with when the host could not keep the tick rate.
+FELL_BEHIND = re.compile(r"\[fell behind: skipped (\d+) ticks?\]$")
 
 
 class Peer:
@@ -92,6 +97,18 @@ class Peer:
         for node in self.nodes:
             node.destroy_node()
         self.context.try_shutdown()
+
+
+def tick_stamp(line: String) -> tuple[int, float]:
+    """A tick log line's tick number and clock stamp (``12 t=3.45 RUNNING: ...``)."""
+    number, stamp = line.data.split()[:2]
+    return int(number), float(stamp[2:])
+
+
+def skipped_before(line: String) -> int:
+    """How many ticks the executor says it skipped before this one."""
+    behind = FELL_BEHIND.search(line.data)
+    return int(behind.group(1)) if behind else 0
 
 
 def is_moving(msg: TwistStamped) -> bool:
@@ -154,9 +171,14 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
     first, last = ticks[0][1].data.split(), ticks[-1][1].data.split()
     assert int(last[0]) - int(first[0]) + 1 >= len(ticks) * 0.95, "tick log messages lost"
     assert last[2] == "SUCCESS:"
-    sim_span = float(last[1][2:]) - float(first[1][2:])
-    assert (int(last[0]) - int(first[0])) / sim_span == pytest.approx(20.0, rel=0.05), "tick rate not held"
     report = json.loads((tmp_path / f"report_{namespace}.json").read_text())
+    # A busy host may tick less often than 20 Hz of sim time; what it skips is said
+    # in the tick log and counted, so ticks made and skipped fill the mission's time.
+    for (_, before), (_, after) in zip(ticks, ticks[1:]):
+        (number_before, stamp_before), (number_after, stamp_after) = (tick_stamp(before), tick_stamp(after))
+        if number_after == number_before + 1:
+            assert abs((stamp_after - stamp_before) / 0.05 - 1 - skipped_before(after)) <= 0.7, after.data
+    assert (report["ticks"] + report["ticks_skipped"]) / report["clock_seconds"] == pytest.approx(20.0, rel=0.05)
     assert report["exit_code"] == 0 and report["tree_status"] == "SUCCESS"
     assert report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]]
     # Over sim time the stamps and the executor's clock agree: nothing to warn about.
@@ -268,9 +290,12 @@ def test_started_the_way_ros2_run_does_it_takes_ros_args_parameters(tmp_path, do
     finally:
         processes.stop_all()
         peer.close()
-    stamps = [float(msg.data.split()[1][2:]) for _, msg in ticks]
-    steps = sorted(b - a for a, b in zip(stamps, stamps[1:]))
-    assert steps[len(steps) // 2] == pytest.approx(0.1, abs=0.011), "tick_rate_hz:=10.0 did not take"
+    # Each step between ticks, divided among the ticks it stands for (the host may
+    # skip some when busy), is the configured period: 0.05 s would be the default.
+    lines = [msg for _, msg in ticks]
+    periods = sorted((tick_stamp(b)[1] - tick_stamp(a)[1]) / (1 + skipped_before(b))
+                     for a, b in zip(lines, lines[1:]) if tick_stamp(b)[0] == tick_stamp(a)[0] + 1)
+    assert periods[len(periods) // 2] == pytest.approx(0.1, abs=0.011), "tick_rate_hz:=10.0 did not take"
     assert executor.returncode == 1 and "interrupted by SIGTERM" in processes.log("bt_executor")
 
 

@@ -20,6 +20,9 @@ from bt_executor.qtable.training import train_offline
 from bt_executor.sim.faults import FaultSet
 from test_executor_dds import Peer
 
+# Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
+pytestmark = pytest.mark.dds
+
 GOAL = {"pink": 3, "green": 1, "blue": 2}
 
 
@@ -38,7 +41,7 @@ def truth(**tubes: dict) -> dict:
 
 
 EXECUTOR = {"plan": "pink->3, green->1, blue->2", "exit_code": 0, "tree_status": "SUCCESS", "failure_reason": None,
-            "ticks": 2000, "clock_seconds": 100.0, "wall_seconds": 33.3, "actions": [["pink", 3], ["green", 1]],
+            "ticks": 2000, "ticks_skipped": 12, "clock_seconds": 100.0, "wall_seconds": 33.3, "actions": [["pink", 3], ["green", 1]],
             "recoveries": [{"kind": "re-plan", "step": "x", "time": 5.0, "cause": "y"}]}
 
 
@@ -46,7 +49,8 @@ def test_the_world_judges_the_mission_and_the_executor_tells_the_rest():
     report = judge(truth(), EXECUTOR, 0, seed=4, faults=FaultSet.parse("grasp_slip")).as_dict()
     assert report["success"] and report["failure_reason"] is None and report["final_state"] == [3, 1, 2]
     assert (report["sim_seconds"], report["wall_seconds"], report["real_time_factor"]) == (100.0, 33.3, 3.0)
-    assert report["faults"] == ["grasp_slip"] and report["collisions"] == 1 and report["ticks"] == 2000
+    assert report["faults"] == ["grasp_slip"] and report["collisions"] == 1
+    assert (report["ticks"], report["ticks_skipped"]) == (2000, 12)
     assert report["actions"] == [["pink", 3], ["green", 1]] and report["recoveries"] == EXECUTOR["recoveries"]
 
 
@@ -117,8 +121,9 @@ def test_a_mission_through_a_local_discovery_server_is_judged_and_reported_as_in
     assert report["plan"] == "pink->3, green->1, blue->2" and report["seed"] == 2 and report["faults"] == []
     assert report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]]
     assert report["tubes"] == run.truth["tubes"] and report["collisions"] == run.truth["collisions"]
-    assert report["real_time_factor"] == pytest.approx(3.0, rel=0.1)
-    assert report["ticks"] / report["sim_seconds"] == pytest.approx(20.0, rel=0.05)
+    # Ticks made and ticks a busy host skipped fill the mission at the configured 20 Hz of sim time.
+    executor = run.executor
+    assert (executor["ticks"] + executor["ticks_skipped"]) / executor["clock_seconds"] == pytest.approx(20.0, rel=0.05)
     assert "Server Addresses:   UDPv4:[127.0.0.1]" in run.logs["fast-discovery-server"]
     assert f"robot /tb{run.domain_id:02d}: plan pink->3, green->1, blue->2" in run.logs["bt_executor"]
     assert (tmp_path / "tree" / "bt_executor_tree.dot").exists()

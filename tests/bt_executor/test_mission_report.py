@@ -92,7 +92,7 @@ def test_perception_is_drawn_on_the_key_frames(written):
     assert drawn >= 3  # at least the frames of each action's start show a detected tube
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (CI installs it)")
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt install chromium; CI installs it)")
 def test_headless_chromium_renders_every_part_and_every_picture(written, tmp_path):
     out, _code, report, _lines = written
     frames = len(list((out / "frames").iterdir()))

@@ -25,6 +25,9 @@ from bt_executor.qtable.world_model import COLOURS, TaskModel, action_of, state_
 from bt_executor.reward_simulator_node import CourseRewardWorld
 from dds_test_peer import DdsTestPeer, next_domain
 
+# Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
+pytestmark = pytest.mark.dds
+
 BIN = Path(sys.executable).parent
 VALID = TaskModel().valid
 

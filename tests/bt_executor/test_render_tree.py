@@ -74,7 +74,7 @@ def test_labels_are_plain_words_without_graph_asterisks(course_q, tmp_path):
     assert sum("(try, recover, try again)" in label for label in labels) >= 9
 
 
-@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed")
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed (apt install graphviz)")
 def test_svg_and_png_with_graphviz(course_q, tmp_path):
     assert _render(course_q, tmp_path) == 0
 
@@ -107,6 +107,8 @@ def test_an_unknown_format_is_refused(course_q, tmp_path, capsys):
     assert "choose from dot, svg, png" in capsys.readouterr().err
 
 
+@pytest.mark.skipif(shutil.which("dot") is None,
+                    reason="py-trees-render always writes png and svg: install Graphviz (apt install graphviz)")
 def test_py_trees_render_draws_the_default_tree(tmp_path):
     render = Path(sys.executable).parent / "py-trees-render"
     result = subprocess.run([str(render), "bt_executor.trees.mission_tree.create_root"], cwd=tmp_path,

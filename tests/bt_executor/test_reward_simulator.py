@@ -78,6 +78,7 @@ def start_simulator(domain: int, namespace: str, output: Path, *parameters: str)
         return subprocess.Popen(arguments, env=env, stdout=stream, stderr=subprocess.STDOUT)
 
 
+@pytest.mark.dds
 def test_over_dds_it_answers_the_handouts_actions_with_the_handouts_output_lines(tmp_path, domain):
     namespace = f"tbtest{domain}"
     output = tmp_path / "reward_simulator.out"
@@ -117,6 +118,7 @@ def test_over_dds_it_answers_the_handouts_actions_with_the_handouts_output_lines
     assert lines[1:] == handout
 
 
+@pytest.mark.dds
 def test_a_bad_goal_parameter_exits_2_naming_the_parameter(tmp_path, domain):
     output = tmp_path / "reward_simulator.out"
     simulator = start_simulator(domain, f"tbtest{domain}", output, "goal:=pink:3,green:3,blue:2")

@@ -22,6 +22,9 @@ from bt_executor.robot.types import ARM_JOINTS, JointTrajectory, TrajectoryPoint
 from bt_executor.ros_robot import RosRobot
 from test_executor_dds import ACTION_HISTORY, RELIABLE, Peer
 
+# Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
+pytestmark = pytest.mark.dds
+
 NS = "tbrobot"
 K = [180.0, 0.0, 125.0, 0.0, 180.0, 125.0, 0.0, 0.0, 1.0]
 

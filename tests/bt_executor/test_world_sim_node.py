@@ -33,6 +33,9 @@ from bt_executor.ros_conversions import (
 )
 from dds_test_peer import DdsTestPeer, next_domain
 
+# Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
+pytestmark = pytest.mark.dds
+
 BIN = Path(sys.executable).parent
 NAMESPACE = "tbtest"
 RELIABLE = QoSProfile(depth=10)

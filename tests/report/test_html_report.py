@@ -35,7 +35,7 @@ def test_the_report_folder_holds_page_json_and_pictures(tmp_path):
     assert not re.search(r"(src|href)=\"(/|https?:)", page)  # relative links only: no server needed
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (CI installs it)")
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt install chromium; CI installs it)")
 def test_headless_chromium_renders_every_part(tmp_path):
     index = sample_report(tmp_path)
     result = subprocess.run(
