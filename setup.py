@@ -10,7 +10,7 @@ import os
 from setuptools import setup
 
 PACKAGE = "bt_executor"
-SUBPACKAGES = ("qtable", "perception", "motion", "robot", "behaviours", "trees", "sim", "report")
+SUBPACKAGES = ("common", "qtable", "perception", "motion", "robot", "behaviours", "trees", "sim", "report")
 
 EXECUTABLES = {
     "bt_executor": "bt_executor.executor_main:main",

@@ -12,7 +12,7 @@ from typing import Any, get_type_hints
 
 import yaml
 
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 
 
 class MissionConfigError(ValueError):

@@ -62,7 +62,7 @@ from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.mission_over_dds import (
     BIN, ProcessGroup, executor_command, reserved_domain, ros_environment, world_sim_command,
 )
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import JointStates, Odometry

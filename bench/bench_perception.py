@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT / "tests" / "perception"))
 import frame_factory  # noqa: E402  (the test suite's frame generator)
 from detection_scoring import TagScore, TubeScore, score_tags, score_tubes  # noqa: E402
 
-from bt_executor.paths import config_file  # noqa: E402
+from bt_executor.common.paths import config_file  # noqa: E402
 from bt_executor.perception.aruco_tags import TagDetector, aruco_api  # noqa: E402
 from bt_executor.perception.colour_blobs import detect_tubes  # noqa: E402
 from bt_executor.perception.image_decode import decode_compressed  # noqa: E402

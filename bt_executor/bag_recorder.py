@@ -15,7 +15,7 @@ from typing import Any
 from mcap.writer import CompressionType, Writer
 from rclpy.serialization import serialize_message
 
-from bt_executor.paths import package_share
+from bt_executor.common.paths import package_share
 
 _PRIMITIVES = {
     "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32",

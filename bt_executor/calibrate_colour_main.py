@@ -14,10 +14,10 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 from bt_executor.perception.camera_model import camera_matrix_from_fov
 from bt_executor.perception.colour_blobs import TUBE_COLOURS, detect_tubes
-from bt_executor.atomic_files import atomic_write_text
+from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.hsv_calibration import (
     CalibrationError,

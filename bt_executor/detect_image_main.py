@@ -19,12 +19,12 @@ from pathlib import Path
 
 import cv2
 
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 from bt_executor.perception.annotation import draw_detections
 from bt_executor.perception.aruco_tags import TagDetection, TagDetector
 from bt_executor.perception.camera_model import camera_matrix_from_fov
 from bt_executor.perception.colour_blobs import TubeDetection, detect_tubes
-from bt_executor.atomic_files import atomic_write_bytes
+from bt_executor.common.atomic_files import atomic_write_bytes
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed
 from bt_executor.perception.perception_config import PerceptionConfig, load_perception_config

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Optional
 
-from bt_executor.atomic_files import atomic_write_text
+from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.mission_runner import MissionReport
 from bt_executor.qtable.world_model import COLOURS

@@ -30,7 +30,7 @@ from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.topdown import render_topdown
 from bt_executor.sim.world import SimWorld
 from bt_executor.trees.mission_tree import create_mission_tree
-from bt_executor.atomic_files import atomic_write_bytes
+from bt_executor.common.atomic_files import atomic_write_bytes
 
 # Sim seconds allowed after the tree ends for the arm to reach stow.
 _STOW_SETTLE_S = 4.0

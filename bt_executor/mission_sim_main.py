@@ -27,7 +27,7 @@ from typing import Callable, NoReturn, Optional
 import numpy as np
 import py_trees
 
-from bt_executor.atomic_files import atomic_write_text
+from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.campaign import in_process_mission, mission_line, run_campaign
 from bt_executor.mission_recording import MissionRecorder

@@ -13,7 +13,7 @@ import yaml
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 
 
 class ParameterFileError(ValueError):

@@ -37,7 +37,7 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
-from bt_executor.atomic_files import atomic_write_text
+from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.namespace import default_robot_namespace, topic
 from bt_executor.ros_conversions import (
     camera_info_msg, clock_msg, compressed_image_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg,

@@ -12,7 +12,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from bt_executor.motion.config_fields import ConfigFields
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 
 ARM_CONFIG_FILE = "arm.yaml"
 

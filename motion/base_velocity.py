@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from bt_executor.motion.config_fields import ConfigFields
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 
 BASE_CONFIG_FILE = "base.yaml"
 

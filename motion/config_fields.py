@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from bt_executor.config_fields import Wording, YamlFields
+from bt_executor.common.config_fields import Wording, YamlFields
 
 
 class ConfigError(ValueError):

@@ -6,7 +6,7 @@ reported where it is, not as a traceback inside OpenCV.
 """
 from __future__ import annotations
 
-from bt_executor.config_fields import Wording, YamlFields
+from bt_executor.common.config_fields import Wording, YamlFields
 
 
 class PerceptionConfigError(ValueError):

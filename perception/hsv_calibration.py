@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 import yaml
 
-from bt_executor.atomic_files import atomic_write_text
+from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.perception.bgr_image import require_bgr_image
 from bt_executor.perception.colour_blobs import TUBE_COLOURS, HsvRange, hsv_config_from_fields
 from bt_executor.perception.config_fields import Fields, PerceptionConfigError

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bt_executor.atomic_files import atomic_write_text
+from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.qtable import world_model
 
 ACTIONS_FILE = "actions.txt"

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bt_executor.atomic_files import atomic_write_text
+from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.qtable.world_model import NUM_ACTIONS, NUM_STATES
 
 

@@ -17,7 +17,7 @@ from typing import Any, Sequence
 import cv2
 import numpy as np
 
-from bt_executor.atomic_files import atomic_write_bytes
+from bt_executor.common.atomic_files import atomic_write_bytes
 from bt_executor.report.timeline import Span
 
 

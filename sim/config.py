@@ -11,8 +11,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from bt_executor.config_fields import Wording, YamlFields
-from bt_executor.paths import config_file
+from bt_executor.common.config_fields import Wording, YamlFields
+from bt_executor.common.paths import config_file
 
 Colour = tuple[int, int, int]
 Range = tuple[float, float]

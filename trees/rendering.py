@@ -12,7 +12,7 @@ from pathlib import Path
 import py_trees
 import pydot
 
-from bt_executor.atomic_files import atomic_write_bytes
+from bt_executor.common.atomic_files import atomic_write_bytes
 from bt_executor.trees.recovery import EscalatingRecovery
 
 FORMATS = ("dot", "svg", "png")

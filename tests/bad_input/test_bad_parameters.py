@@ -4,7 +4,7 @@ naming the file or option and the problem, before the robot moves."""
 import pytest
 
 from bt_executor import mission_sim_main
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 
 from bad_input_support import refused
 

@@ -2,7 +2,7 @@
 import pytest
 
 from bt_executor.behaviours.mission_config import MissionConfigError, load_mission_config
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 
 
 def _write(tmp_path, text):

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bt_executor.paths import config_file, matrices_dir
+from bt_executor.common.paths import config_file, matrices_dir
 from bt_executor.q_learning_main import main
 from bt_executor.parameter_file import ParameterFileError, parameter_defaults
 from bt_executor.qtable.q_matrix_io import load_q_matrix

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 from bt_executor.perception.perception_config import PerceptionConfig, load_perception_config
 
 

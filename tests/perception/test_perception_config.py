@@ -7,7 +7,7 @@ import math
 import pytest
 import yaml
 
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 from bt_executor.perception.aruco_tags import DetectorTuning
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.perception_config import load_perception_config

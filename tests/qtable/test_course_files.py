@@ -4,7 +4,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bt_executor.paths import matrices_dir
+from bt_executor.common.paths import matrices_dir
 from bt_executor.qtable import course_files
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from bt_executor.paths import config_file
+from bt_executor.common.paths import config_file
 from bt_executor.robot.interface import RobotInterface
 from bt_executor.robot.types import ARM_JOINTS, JointTrajectory, TrajectoryPoint
 from bt_executor.sim.config import SimConfig, SimConfigError

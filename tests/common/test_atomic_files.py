@@ -3,7 +3,7 @@ import os
 
 import pytest
 
-from bt_executor.atomic_files import atomic_write_bytes, atomic_write_text
+from bt_executor.common.atomic_files import atomic_write_bytes, atomic_write_text
 
 
 def test_files_are_replaced_whole_and_keep_their_permissions(tmp_path):
