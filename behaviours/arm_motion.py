@@ -7,7 +7,8 @@ from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.motion.arm_trajectory import ArmMotion, JointKinematicState, plan_arm_motion
-from bt_executor.robot.types import JointStates, JointTrajectory
+from bt_executor.robot.interface import RobotInterface
+from bt_executor.robot.types import JointStates, JointTrajectory, TrajectoryPoint
 
 
 def measured_arm_state(parameters: Parameters, joint_states: JointStates) -> JointKinematicState:
@@ -29,9 +30,29 @@ def plan_to_pose(parameters: Parameters, joint_states: JointStates, pose: str) -
     return plan_arm_motion(parameters.arm, measured_arm_state(parameters, joint_states), parameters.arm.pose(pose))
 
 
-def stop_arm_trajectory(parameters: Parameters) -> JointTrajectory:
-    """The empty trajectory that stops the arm where it is."""
-    return JointTrajectory(joint_names=parameters.arm.joints, points=())
+def hold_arm_trajectory(parameters: Parameters, joint_states: JointStates | None) -> JointTrajectory | None:
+    """The trajectory that stops the arm where it is: one point, at rest, at the
+    measured positions, one sample period from now (the JointTrajectoryController
+    rejects an empty trajectory and keeps driving to its old target).
+
+    Returns:
+        ``None`` without a reading of every arm joint (there is nothing to hold at).
+    """
+    if joint_states is None or any(joint not in joint_states.positions for joint in parameters.arm.joints):
+        return None
+    arm = parameters.arm
+    still = (0.0,) * len(arm.joints)
+    point = TrajectoryPoint(time_from_start=arm.sample_period,
+                            positions=measured_arm_state(parameters, joint_states).positions,
+                            velocities=still, accelerations=still)
+    return JointTrajectory(joint_names=arm.joints, points=(point,))
+
+
+def hold_arm(robot: RobotInterface, parameters: Parameters, joint_states: JointStates | None) -> None:
+    """Stops the arm where the joint states say it is (nothing is sent without them)."""
+    trajectory = hold_arm_trajectory(parameters, joint_states)
+    if trajectory is not None:
+        robot.send_arm_trajectory(trajectory)
 
 
 class MoveArmToPose(MissionBehaviour):
@@ -39,8 +60,8 @@ class MoveArmToPose(MissionBehaviour):
     once, then watches the joint states until every joint is within tolerance.
 
     Fails when the pose is not reached within ruckig's duration plus a margin. When
-    interrupted it stops the arm with an empty trajectory; started again, it plans
-    afresh from wherever the arm is.
+    interrupted it holds the arm where it is; started again, it plans afresh from
+    wherever the arm is.
 
     Args:
         name: the behaviour's name.
@@ -90,7 +111,7 @@ class MoveArmToPose(MissionBehaviour):
     def terminate(self, new_status: py_trees.common.Status) -> None:
         """Stops the arm in place when the motion did not complete."""
         if self.motion is not None and new_status != py_trees.common.Status.SUCCESS and self.robot is not None:
-            self.robot.send_arm_trajectory(stop_arm_trajectory(self.parameters))
+            hold_arm(self.robot, self.parameters, self.read(keys.JOINT_STATES))
         self.motion = None
 
     def _within_tolerance(self, joint_states: JointStates) -> bool:

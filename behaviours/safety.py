@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.arm_motion import plan_to_pose, stop_arm_trajectory
+from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.behaviours.base_motion import BaseCommand
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.behaviours.parameters import Parameters
@@ -125,8 +125,8 @@ class SafeStop(MissionBehaviour):
 
     def initialise(self) -> None:
         self._stop_base()
-        self.robot.send_arm_trajectory(stop_arm_trajectory(self.parameters))
         joint_states = self.read(keys.JOINT_STATES)
+        hold_arm(self.robot, self.parameters, joint_states)
         if joint_states is not None:
             try:
                 self.robot.send_arm_trajectory(plan_to_pose(self.parameters, joint_states, "stow").to_joint_trajectory())

@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 import py_trees
 
-from bt_executor.behaviours.arm_motion import plan_to_pose, stop_arm_trajectory
+from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.qtable.planner import describe, plan
@@ -86,10 +86,10 @@ class MissionRun:
 
 
 def stop_robot(robot: RobotInterface, parameters: Parameters) -> None:
-    """Zero velocity, and the arm stopped and sent to stow (planned from where it is)."""
+    """Zero velocity, and the arm held where it is and sent to stow (planned from there)."""
     robot.send_velocity(0.0, 0.0)
-    robot.send_arm_trajectory(stop_arm_trajectory(parameters))
     joint_states = robot.latest_joint_states()
+    hold_arm(robot, parameters, joint_states)
     if joint_states is not None:
         robot.send_arm_trajectory(plan_to_pose(parameters, joint_states, "stow").to_joint_trajectory())
 

@@ -31,7 +31,7 @@ class RobotInterface(Protocol):
         itself when commands stop arriving, so callers repeat this every tick."""
 
     def send_arm_trajectory(self, trajectory: JointTrajectory) -> None:
-        """Replace the arm's current trajectory; an empty one stops the arm in place."""
+        """Replace the arm's current trajectory (one point at the current position holds it)."""
 
     def send_gripper(self, position: float, max_effort: float) -> None:
         """Send a gripper goal: opening in metres of ``gripper_left_joint``."""

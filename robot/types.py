@@ -74,8 +74,8 @@ class TrajectoryPoint:
 
 @dataclass(frozen=True)
 class JointTrajectory:
-    """A joint trajectory; an empty ``points`` tuple means stop where you are,
-    as ros2_control's JointTrajectoryController treats an empty trajectory."""
+    """A joint trajectory. ros2_controllers' JointTrajectoryController rejects one
+    without points: to stop, send one point at the current position."""
 
     joint_names: tuple[str, ...]
     points: tuple[TrajectoryPoint, ...]

@@ -1,6 +1,7 @@
 """The OpenMANIPULATOR-X arm: forward kinematics to the gripper centre and a joint
 trajectory follower that behaves like ros2_control's JointTrajectoryController (points
-followed in time, an empty trajectory stops the arm where it is), within the joint limits.
+followed in time, a new trajectory replaces the old one, one the controller would reject
+changes nothing), within the joint limits.
 """
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bt_executor.motion.controller_rules import jtc_rejection
 from bt_executor.robot.types import ARM_JOINTS, JointTrajectory
 from bt_executor.sim.config import ArmConfig
 
@@ -70,38 +72,33 @@ class ArmModel:
     def command(self, trajectory: JointTrajectory, now: float) -> None:
         """Replaces the trajectory being followed, starting now.
 
+        As ROBOTIS' OMX configuration has it (``allow_partial_joints_goal: true``), a
+        joint left out holds where it is. Positions outside the limits are clamped.
+
         Args:
-            trajectory: joint names must be joint1..joint4 (any order); points strictly
-                increasing in time. Positions outside the limits are clamped.
+            trajectory: the trajectory, checked by the controller's rules.
             now: the current time.
 
         Raises:
-            ValueError: the trajectory names other joints or is malformed.
+            ValueError: the controller's reason for rejecting it (the arm's motion is unchanged).
         """
+        rejection = jtc_rejection(trajectory, ARM_JOINTS)
+        if rejection is not None:
+            raise ValueError(rejection)
         names = tuple(trajectory.joint_names)
-        if sorted(names) != sorted(ARM_JOINTS):
-            raise ValueError(f"arm trajectory must name exactly {', '.join(ARM_JOINTS)}, "
-                             f"got {', '.join(names) or 'none'}")
-        order = [names.index(joint) for joint in ARM_JOINTS]
-        if not trajectory.points:
-            self._hold = self.positions.copy()
-            self._times, self._knots, self._knot_velocities = [], [], None
-            return
+        given = [names.index(joint) if joint in names else None for joint in ARM_JOINTS]
+
+        def ordered(values, held: np.ndarray) -> np.ndarray:
+            return np.array([held[j] if i is None else values[i] for j, i in enumerate(given)], dtype=float)
+
         times = [now]
         knots = [self.positions.copy()]
         with_velocities = all(len(p.velocities) == len(names) for p in trajectory.points)
         velocities = [self.velocities.copy()]
-        previous = 0.0
-        for index, point in enumerate(trajectory.points):
-            if len(point.positions) != len(names):
-                raise ValueError(f"arm trajectory point {index} has {len(point.positions)} positions "
-                                 f"for {len(names)} joints")
-            if point.time_from_start < previous or (index > 0 and point.time_from_start == previous):
-                raise ValueError(f"arm trajectory point {index}: times from start must increase strictly")
-            previous = point.time_from_start
-            position = np.clip(np.array([point.positions[i] for i in order], dtype=float), self._low, self._high)
-            velocity = (np.array([point.velocities[i] for i in order], dtype=float) if with_velocities
-                        else np.zeros(len(names)))
+        still = np.zeros(len(ARM_JOINTS))
+        for point in trajectory.points:
+            position = np.clip(ordered(point.positions, self.positions), self._low, self._high)
+            velocity = ordered(point.velocities, still) if with_velocities else still
             if point.time_from_start <= 0.0:
                 knots[0], velocities[0] = position, velocity
                 continue

@@ -1,9 +1,11 @@
 """The gripper finger (``gripper_left_joint``) and its GripperCommand goals.
 
 The fingers move at their velocity limit towards the goal. Closing on a tube they stall
-at the tube's opening: the goal then ends with ``stalled=True`` and the joint stays there,
-as ros2_control's GripperActionController reports it. Whether a tube is between the
-fingers is the world's call (see :mod:`bt_executor.sim.grasp`).
+at the tube's opening: the goal then ends ABORTED with ``stalled=True`` and the joint
+stays there, as ros2_controllers' GripperActionController ends it with ``allow_stalling:
+false`` (its default, which ROBOTIS' OMX configuration keeps). A goal that a newer one
+replaces, or that is cancelled, ends CANCELED. Whether a tube is between the fingers is
+the world's call (see :mod:`bt_executor.sim.grasp`).
 """
 from __future__ import annotations
 
@@ -22,6 +24,9 @@ class GripperResult:
     reached_goal: bool
 
 
+SUCCEEDED, ABORTED, CANCELED = "succeeded", "aborted", "canceled"
+
+
 class GripperGoal:
     """One gripper goal; ``result`` is set when it ends (reached, stalled or preempted)."""
 
@@ -34,6 +39,16 @@ class GripperGoal:
     @property
     def done(self) -> bool:
         return self.result is not None
+
+    @property
+    def status(self) -> str | None:
+        """How the action ends (``SUCCEEDED``, ``ABORTED`` on a stall, ``CANCELED`` when
+        preempted), ``None`` while it runs."""
+        if self.result is None:
+            return None
+        if self.preempted:
+            return CANCELED
+        return ABORTED if self.result.stalled else SUCCEEDED
 
 
 class GripperModel:

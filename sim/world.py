@@ -147,10 +147,11 @@ class SimWorld:
         self._base.command(linear, angular, self.time)
 
     def command_arm(self, trajectory: JointTrajectory) -> None:
-        """Replaces the arm trajectory (an empty one stops the arm where it is).
+        """Replaces the arm trajectory, as the JointTrajectoryController does.
 
         Raises:
-            ValueError: the trajectory is malformed or names other joints.
+            ValueError: the controller's reason for rejecting it (an empty or malformed
+                trajectory); the arm's motion is unchanged.
         """
         self._arm.command(trajectory, self.time)
 
@@ -159,7 +160,7 @@ class SimWorld:
         return self._gripper.command(position, max_effort)
 
     def stop_gripper(self) -> None:
-        """Holds the fingers where they are (a cancelled goal); the running goal ends preempted."""
+        """Holds the fingers where they are (a cancelled goal); the running goal ends cancelled."""
         self._gripper.command(self._gripper.position, 0.0)
 
     def gripper_result(self) -> GripperResult | None:

@@ -37,6 +37,7 @@ def test_without_joint_states_the_arm_is_stopped_where_it_is(trained_q):
     assert not run.report.success and "no joint states received" in run.report.failure_reason
     robot = run.robot
     assert robot.velocities[-1] == (0.0, 0.0)
-    # No joint states, no plan to stow from where the arm is: an empty trajectory holds it.
-    assert robot.trajectories[-1].points == ()
+    # No joint states: nothing to hold the arm at nor to plan a stow from, and an
+    # empty trajectory would be rejected by the controller, so none is sent.
+    assert robot.trajectories == []
     assert run.world.latest_odometry().linear == 0.0

@@ -18,6 +18,7 @@ import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.motion.controller_rules import trajectory_problems
 from bt_executor.behaviours.detections import FrameDetections
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.pose_history import Pose2D
@@ -138,9 +139,13 @@ class ScriptedRobot:
         self.velocity_commands.append((self.clock(), linear, angular))
 
     def send_arm_trajectory(self, trajectory: JointTrajectory) -> None:
+        # Every trajectory a behaviour sends must pass the JointTrajectoryController's
+        # rules and the arm's limits: the real controller drops any other.
+        problems = trajectory_problems(trajectory, self.parameters.arm)
+        assert not problems, f"the controller would reject or the arm could not follow: {problems}"
         self.arm_trajectories.append((self.clock(), trajectory))
         start = {joint: self.joints[joint] for joint in trajectory.joint_names}
-        self._trajectory = (self.clock(), trajectory, start) if trajectory.points else None
+        self._trajectory = (self.clock(), trajectory, start)
 
     def send_gripper(self, position: float, max_effort: float) -> None:
         self.gripper_goals.append((self.clock(), position))

@@ -1,5 +1,5 @@
 """MoveArmToPose: one real ruckig trajectory from the measured joint states, watched
-until the pose is reached; stopped with an empty trajectory when interrupted, and
+until the pose is reached; held where it is (one point, at rest) when interrupted, and
 planned afresh from where the arm is when started again."""
 import pytest
 
@@ -7,6 +7,14 @@ from bt_executor.behaviours.arm_motion import MoveArmToPose
 from bt_executor.motion.arm_trajectory import JointKinematicState, plan_arm_motion
 from bt_executor.robot.types import ARM_JOINTS
 from tick_harness import TICK, Harness, Status
+
+
+def assert_holds(trajectory, joints):
+    """One point at rest where ``joints`` are, a little after now."""
+    (point,) = trajectory.points
+    assert trajectory.joint_names == ARM_JOINTS and point.time_from_start > 0.0
+    assert point.positions == pytest.approx([joints[joint] for joint in ARM_JOINTS])
+    assert point.velocities == (0.0,) * len(ARM_JOINTS)
 
 
 def _harness(parameters, pose="pre_grasp"):
@@ -43,7 +51,7 @@ def test_fails_with_the_reason_when_the_arm_does_not_get_there_in_time(parameter
 
     assert harness.subject.status == Status.FAILURE
     assert harness.last_failure == "Arm to pre-grasp: the arm did not reach pre_grasp in time"
-    assert harness.robot.arm_trajectories[-1][1].points == ()
+    assert_holds(harness.robot.arm_trajectories[-1][1], harness.robot.joints)
 
 
 def test_interrupted_it_stops_the_arm_and_restarted_it_replans_from_where_the_arm_is(parameters):
@@ -53,7 +61,7 @@ def test_interrupted_it_stops_the_arm_and_restarted_it_replans_from_where_the_ar
 
     harness.subject.stop(Status.INVALID)
 
-    assert harness.robot.arm_trajectories[-1][1].points == ()
+    assert_holds(harness.robot.arm_trajectories[-1][1], where)
     harness.tick()
     replanned = harness.robot.arm_trajectories[-1][1]
     assert len(harness.robot.arm_trajectories) == 3

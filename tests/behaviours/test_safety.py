@@ -104,7 +104,8 @@ def test_the_safe_stop_zeroes_the_base_at_once_stops_the_arm_and_stows_it(parame
     assert harness.tick() == Status.RUNNING
     assert harness.robot.last_velocity() == (0.0, 0.0)
     (_t1, stop), (_t2, stow) = harness.robot.arm_trajectories
-    assert stop.points == ()
+    (hold,) = stop.points
+    assert hold.positions == pytest.approx(parameters.arm.pose("grasp")) and hold.velocities == (0.0,) * 4
     assert stow.points[-1].positions == pytest.approx(parameters.arm.pose("stow"))
     harness.tick(3)
     assert [linear for _t, linear, _a in harness.robot.velocity_commands[-3:]] == [0.0, 0.0, 0.0]

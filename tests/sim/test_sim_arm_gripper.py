@@ -103,24 +103,40 @@ def test_positions_beyond_the_limits_are_clamped(sim_config):
     assert q[2] == pytest.approx(sim_config.arm.position_min[2])
 
 
-def test_an_empty_trajectory_stops_the_arm_where_it_is(sim_config):
+def test_an_empty_trajectory_is_rejected_and_the_arm_keeps_going_one_point_holds_it(sim_config):
     world = SimWorld(sim_config, seed=0)
     grasp = tuple(sim_config.arm.poses["grasp"])
     world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(3.0, grasp, (), ()),)))
     world.step(1.0)
-    world.command_arm(JointTrajectory(ARM_JOINTS, ()))
-    stopped = world.arm_positions()
+    with pytest.raises(ValueError, match="Empty trajectory received"):
+        world.command_arm(JointTrajectory(ARM_JOINTS, ()))
+    world.step(3.0)
+    np.testing.assert_allclose(world.arm_positions(), grasp, atol=0.01)
+    world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(3.0, (0.0,) * 4, (), ()),)))
+    world.step(1.0)
+    here = world.arm_positions()
+    world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(0.02, tuple(here), (0.0,) * 4, ()),)))
     world.step(2.0)
-    np.testing.assert_allclose(world.arm_positions(), stopped, atol=0.01)
+    np.testing.assert_allclose(world.arm_positions(), here, atol=0.01)
 
 
-def test_trajectories_naming_other_joints_or_going_back_in_time_are_refused(sim_config):
+def test_trajectories_the_controller_rejects_are_refused_with_its_reason(sim_config):
     world = SimWorld(sim_config, seed=0)
-    with pytest.raises(ValueError, match="joint1, joint2, joint3, joint4"):
-        world.command_arm(JointTrajectory(("joint1", "joint2"), (TrajectoryPoint(1.0, (0.0, 0.0), (), ()),)))
-    with pytest.raises(ValueError, match="increase"):
+    with pytest.raises(ValueError, match="Incoming joint gripper_left_joint doesn't match"):
+        world.command_arm(JointTrajectory(("joint1", "gripper_left_joint"), (TrajectoryPoint(1.0, (0.0, 0.0), (), ()),)))
+    with pytest.raises(ValueError, match="not strictly increasing"):
         world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(1.0, (0,) * 4, (), ()),
                                                        TrajectoryPoint(0.5, (0,) * 4, (), ()))))
+    with pytest.raises(ValueError, match="Velocity of last trajectory point of joint joint2 is not zero"):
+        world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(1.0, (0,) * 4, (0.0, 0.1, 0.0, 0.0), ()),)))
+
+
+def test_a_partial_trajectory_holds_the_joints_it_leaves_out(sim_config):
+    world = SimWorld(sim_config, seed=0)
+    before = world.arm_positions()
+    world.command_arm(JointTrajectory(("joint1",), (TrajectoryPoint(1.0, (0.5,), (), ()),)))
+    world.step(3.0)
+    np.testing.assert_allclose(world.arm_positions(), (0.5, *before[1:]), atol=0.01)
 
 
 def test_an_empty_close_reaches_the_closed_position(sim_config):
