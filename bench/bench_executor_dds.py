@@ -58,6 +58,8 @@ from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.mission_over_dds import (
     BIN, ProcessGroup, executor_command, reserved_domain, ros_environment, world_sim_command,
 )
+from bt_executor.namespace import RobotTopics
+from bt_executor.namespace import topic as resolve
 from bt_executor.paths import config_file
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
@@ -171,16 +173,17 @@ class StandInRobot:
         self.side = -1.0
         self.node = node
         topic = f"/{namespace}/"
-        self._arm_topic = topic + "arm_controller/joint_trajectory"
-        node.create_subscription(JointTrajectoryMsg, self._arm_topic, self._on_trajectory, RELIABLE)
-        self._gripper = ActionServer(node, GripperCommand, topic + "gripper_controller/gripper_cmd", self._on_gripper)
+        names = RobotTopics()
+        node.create_subscription(JointTrajectoryMsg, resolve(namespace, names.arm_trajectory), self._on_trajectory,
+                                 RELIABLE)
+        self._gripper = ActionServer(node, GripperCommand, resolve(namespace, names.gripper_action), self._on_gripper)
         self._stepped_at = time.monotonic()
         self.camera_pub = node.create_publisher(CompressedImage, topic + "oakd/rgb/preview/image_raw/compressed",
                                                 qos_profile_sensor_data)
         self.info_pub = node.create_publisher(CameraInfo, topic + "oakd/rgb/preview/camera_info", RELIABLE)
         self.scan_pub = node.create_publisher(LaserScanMsg, topic + "scan", qos_profile_sensor_data)
         self.odom_pub = node.create_publisher(OdometryMsg, topic + "odom", RELIABLE)
-        self.joint_pub = node.create_publisher(JointState, topic + "joint_states", RELIABLE)
+        self.joint_pub = node.create_publisher(JointState, resolve(namespace, names.joint_states), RELIABLE)
         self.frame_published_at = 0.0
         self._next = {"camera": 0.0, "scan": 0.0, "odom": 0.0, "joints": 0.0}
         self._periods = {"camera": 1.0 / self.config.camera.rate_hz, "scan": 1.0 / self.config.lidar.rate_hz,
@@ -188,7 +191,7 @@ class StandInRobot:
                          "joints": 1.0 / self.config.arm.joint_state_rate_hz}
 
     def _on_trajectory(self, msg: JointTrajectoryMsg) -> None:
-        self.world.command_arm(trajectory_from_msg(msg, self._arm_topic))
+        self.world.command_arm(trajectory_from_msg(msg))
 
     def _on_gripper(self, handle) -> GripperCommand.Result:
         command = handle.request.command

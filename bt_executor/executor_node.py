@@ -38,12 +38,12 @@ from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.mission_runner import stop_robot
-from bt_executor.namespace import default_robot_namespace, topic
+from bt_executor.namespace import RobotTopics, default_robot_namespace, topic
 from bt_executor.parameter_file import declare_defaults, parameter_defaults
 from bt_executor.qtable.planner import describe, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
-from bt_executor.ros_robot import RobotTopics, RosRobot
+from bt_executor.ros_robot import RosRobot
 from bt_executor.trees.mission_tree import create_mission_tree
 from bt_executor.trees.rendering import GraphvizMissing, render_tree
 
@@ -53,8 +53,11 @@ EXIT_SUCCESS, EXIT_MISSION_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 _WATCHDOG_PERIOD_S = 0.25
 # Wall seconds after the start before a mission still waiting for its sensors says so.
 _WAIT_NOTICE_S = 1.0
-_TOPIC_PARAMETERS = ("camera_topic", "camera_info_topic", "scan_topic", "odom_topic", "joint_states_topic",
-                     "cmd_vel_topic", "arm_trajectory_topic", "gripper_action", "robot_action_topic")
+# Each topic parameter and the RobotTopics field it sets.
+TOPIC_PARAMETERS = {"camera_topic": "camera", "camera_info_topic": "camera_info", "scan_topic": "scan",
+                    "odom_topic": "odom", "joint_states_topic": "joint_states", "cmd_vel_topic": "cmd_vel",
+                    "arm_trajectory_topic": "arm_trajectory", "gripper_action": "gripper_action",
+                    "robot_action_topic": "robot_action"}
 
 
 class ExecutorStartError(RuntimeError):
@@ -126,10 +129,7 @@ class ExecutorNode(Node):
                                          os.environ if environ is None else environ)
         self._check_topic_names(values)
         self.robot = RosRobot(self, self.namespace, RobotTopics(
-            camera=values["camera_topic"], camera_info=values["camera_info_topic"], scan=values["scan_topic"],
-            odom=values["odom_topic"], joint_states=values["joint_states_topic"], cmd_vel=values["cmd_vel_topic"],
-            arm_trajectory=values["arm_trajectory_topic"], gripper_action=values["gripper_action"],
-            robot_action=values["robot_action_topic"]),
+            **{field: str(values[parameter]) for parameter, field in TOPIC_PARAMETERS.items()}),
             cmd_vel_stamped=bool(values["cmd_vel_stamped"]), cmd_vel_rate_hz=float(values["cmd_vel_rate_hz"]),
             command_hold_s=float(values["command_hold_s"]), zero_after_stop_s=float(values["zero_after_stop_s"]),
             clock_skew_warning_s=float(values["clock_skew_warning_s"]),
@@ -205,7 +205,7 @@ class ExecutorNode(Node):
 
     def _check_topic_names(self, values: Mapping[str, object]) -> None:
         """Raises ``ExecutorStartError`` naming a namespace or topic parameter that is not a ROS name."""
-        for name in ("robot_namespace", *_TOPIC_PARAMETERS):
+        for name in ("robot_namespace", *TOPIC_PARAMETERS):
             try:
                 topic(self.namespace, "cmd_vel" if name == "robot_namespace" else str(values[name]))
             except ValueError as error:
@@ -324,6 +324,7 @@ class ExecutorNode(Node):
             "recoveries": recoveries,
             "message_problems": dict(self.robot.problems),
             "gripper_failures": list(self.robot.gripper_failures),
+            "arm_problems": list(self.robot.arm_problems),
             "clock_skews_s": {topic: round(skew, 3) for topic, skew in self.robot.clock_skews.items()},
         }
 

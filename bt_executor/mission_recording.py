@@ -16,21 +16,23 @@ import py_trees
 
 from bt_executor.bag_recorder import BagRecorder
 from bt_executor.message_records import joint_trajectory_msg, robot_action_msg, velocity_msg
-from bt_executor.namespace import topic
+from bt_executor.namespace import RobotTopics, topic
 from bt_executor.robot.types import JointTrajectory
 from bt_executor.ros_conversions import (camera_info_msg, compressed_image_msg, joint_state_msg, laser_scan_msg,
                                          odometry_msg, sim_time_msg)
 from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.world import SimWorld
 
-CAMERA_TOPIC = "oakd/rgb/preview/image_raw/compressed"
-CAMERA_INFO_TOPIC = "oakd/rgb/preview/camera_info"
-SCAN_TOPIC = "scan"
-ODOMETRY_TOPIC = "odom"
-JOINT_STATES_TOPIC = "joint_states"
-CMD_VEL_TOPIC = "cmd_vel"
-ARM_TOPIC = "arm_controller/joint_trajectory"
-ROBOT_ACTION_TOPIC = "q_learning/robot_action"
+# Recorded under the real robot's names, so a bag replays onto the same graph.
+_NAMES = RobotTopics()
+CAMERA_TOPIC = _NAMES.camera
+CAMERA_INFO_TOPIC = _NAMES.camera_info
+SCAN_TOPIC = _NAMES.scan
+ODOMETRY_TOPIC = _NAMES.odom
+JOINT_STATES_TOPIC = _NAMES.joint_states
+CMD_VEL_TOPIC = _NAMES.cmd_vel
+ARM_TOPIC = _NAMES.arm_trajectory
+ROBOT_ACTION_TOPIC = _NAMES.robot_action
 
 
 class MissionRecorder:

@@ -1,14 +1,16 @@
-"""The robot namespace every topic lives under, and topic names within it.
+"""The robot namespace, the robot's topic and action names, and how a name resolves.
 
 The lab gives each robot a number NN, sets ``ROS_DOMAIN_ID`` to it and puts the
 robot's topics under ``/tbNN`` (``tb09`` for robot 9). Without a domain id the
-course's examples use ``tb10``.
+course's examples use ``tb10``. ROBOTIS' OpenMANIPULATOR-X bringup starts the arm's
+controller manager in the root namespace, so the arm's names are absolute.
 """
 from __future__ import annotations
 
 import os
 import re
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 FALLBACK_NAMESPACE = "tb10"
 
@@ -30,28 +32,59 @@ def default_robot_namespace(environ: Mapping[str, str] = os.environ) -> str:
     return FALLBACK_NAMESPACE
 
 
+@dataclass(frozen=True)
+class RobotTopics:
+    """The names of a TurtleBot 4 + OpenMANIPULATOR-X's topics and actions, as the
+    real robot has them: relative ones resolve under the robot namespace, absolute
+    ones (leading ``/``) are the arm's, in the root namespace. Two robots sharing one
+    domain need their arm names namespaced, e.g. ``arm_controller/joint_trajectory``."""
+
+    camera: str = "oakd/rgb/preview/image_raw/compressed"
+    camera_info: str = "oakd/rgb/preview/camera_info"
+    scan: str = "scan"
+    odom: str = "odom"
+    joint_states: str = "/joint_states"
+    cmd_vel: str = "cmd_vel"
+    arm_trajectory: str = "/arm_controller/joint_trajectory"
+    gripper_action: str = "/gripper_controller/gripper_cmd"
+    robot_action: str = "q_learning/robot_action"
+
+
 def topic(namespace: str, name: str) -> str:
-    """Returns the absolute topic ``/<namespace>/<name>``.
+    """Resolves a topic or action name: an absolute name (leading ``/``) stays as it
+    is, a relative one goes under the robot namespace.
 
     Args:
         namespace: the robot namespace, with or without slashes (``tb10``, ``/tb10``).
-        name: the topic's name inside the namespace, e.g. ``q_learning/reward``.
+        name: ``q_learning/reward`` (becomes ``/<namespace>/q_learning/reward``) or
+            ``/joint_states`` (stays in the root namespace).
 
     Returns:
-        The absolute topic name, e.g. ``/tb10/q_learning/reward``.
+        The absolute name, e.g. ``/tb10/q_learning/reward``.
 
     Raises:
         ValueError: naming the part that is not a valid ROS 2 name.
     """
-    parts = []
-    for label, value in (("robot namespace", namespace), ("topic name", name)):
-        stripped = value.strip("/")
-        segments = stripped.split("/") if stripped else []
-        for segment in segments:
-            if not _SEGMENT.fullmatch(segment):
-                raise ValueError(f"{label} {value!r} is not a valid ROS 2 name: each part between slashes "
-                                 "must start with a letter or underscore and hold only letters, digits, underscores")
-        parts.extend(segments)
-    if not parts or not name.strip("/"):
+    namespace_parts = _segments("robot namespace", namespace)
+    name_parts = _segments("topic name", name)
+    if not name_parts:
         raise ValueError(f"topic name {name!r} is empty")
-    return "/" + "/".join(parts)
+    return "/" + "/".join(name_parts if name.startswith("/") else namespace_parts + name_parts)
+
+
+def controller_logger(command_topic: str) -> str:
+    """Returns the logger name of the ros2_control controller that serves a resolved
+    topic or action: ``/arm_controller/joint_trajectory`` is the ``~/joint_trajectory``
+    of the controller node ``/arm_controller``, whose logger is ``arm_controller``
+    (``tb01.arm_controller`` under ``/tb01``). Its errors reach ``/rosout`` under that name."""
+    return ".".join(command_topic.strip("/").split("/")[:-1])
+
+
+def _segments(label: str, value: str) -> list[str]:
+    stripped = value.strip("/")
+    segments = stripped.split("/") if stripped else []
+    for segment in segments:
+        if not _SEGMENT.fullmatch(segment):
+            raise ValueError(f"{label} {value!r} is not a valid ROS 2 name: each part between slashes "
+                             "must start with a letter or underscore and hold only letters, digits, underscores")
+    return segments

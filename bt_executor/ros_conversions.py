@@ -127,22 +127,13 @@ def velocity_from_msg(msg: Twist | TwistStamped, topic: str) -> tuple[float, flo
     return linear, angular
 
 
-def trajectory_from_msg(msg: JointTrajectoryMsg, topic: str) -> JointTrajectory:
-    """Returns the plain trajectory of a ``trajectory_msgs/JointTrajectory``.
-
-    Raises:
-        ValueError: a point's positions do not match the joint names, or times do not increase.
-    """
+def trajectory_from_msg(msg: JointTrajectoryMsg) -> JointTrajectory:
+    """Returns the plain trajectory of a ``trajectory_msgs/JointTrajectory``, as it is:
+    whether the controller takes it is ``controller_rules.jtc_rejection``'s call."""
     names = tuple(msg.joint_names)
     points = []
-    previous = -math.inf
-    for index, point in enumerate(msg.points):
+    for point in msg.points:
         time = point.time_from_start.sec + point.time_from_start.nanosec * 1e-9
-        if len(point.positions) != len(names):
-            raise ValueError(f"{topic}: point {index} has {len(point.positions)} positions for {len(names)} joints")
-        if time <= previous:
-            raise ValueError(f"{topic}: point {index} time_from_start {time:.3f} s does not increase")
-        previous = time
         points.append(TrajectoryPoint(time_from_start=time, positions=tuple(float(p) for p in point.positions),
                                       velocities=tuple(float(v) for v in point.velocities),
                                       accelerations=tuple(float(a) for a in point.accelerations)))

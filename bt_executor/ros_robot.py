@@ -4,8 +4,14 @@ Sensor callbacks convert each message once into a plain record and keep the newe
 a malformed message is logged once per topic and skipped. Commands go out as the
 robot expects them: ``cmd_vel`` repeated at a steady rate while a motion is
 commanded (the Create 3 stops without fresh commands) and zero for a short while
-after, arm trajectories on the reliable ``arm_controller/joint_trajectory`` topic,
-gripper goals on the ``gripper_controller/gripper_cmd`` action.
+after, arm trajectories on the reliable ``/arm_controller/joint_trajectory`` topic,
+gripper goals on the ``/gripper_controller/gripper_cmd`` action (see ``RobotTopics``).
+
+A topic gives no answer, so what goes wrong with the arm is found out and reported at
+once (``arm_problems``, and a warning saying what to do): no subscriber on the arm's
+topic, the controller's own error on ``/rosout`` when it rejects a trajectory, and an
+arm that does not start moving (a controller that is loaded but not active). A gripper
+goal that ends ABORTED after closing on a tube is a grasp, not a failure.
 
 The repetition of ``cmd_vel`` and the arrival times of sensor messages run on the
 host's steady clock, not the node's: the Create 3 times out in wall seconds, and a
@@ -27,6 +33,7 @@ from q_learning_interfaces.msg import RobotMoveObjectToTag
 from rclpy.action import ActionClient
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rcl_interfaces.msg import Log
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
@@ -34,6 +41,8 @@ from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor import message_records as records
 from bt_executor.clock_skew import ClockSkewMonitor, describe_skew
+from bt_executor.motion.controller_rules import closed_on_an_object
+from bt_executor.namespace import RobotTopics, controller_logger, topic
 from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
 
 # Camera frames tolerated before a camera_info (at 15 Hz, about two seconds).
@@ -43,21 +52,23 @@ _ACTION_HISTORY = 20
 # Steady seconds between tries to send a gripper goal that waits for its server.
 _GRIPPER_RETRY_S = 0.1
 _GOAL_ENDINGS = {GoalStatus.STATUS_ABORTED: "aborted", GoalStatus.STATUS_CANCELED: "cancelled"}
+# Steady seconds an arm that should be moving gets to show it in its joint states.
+_ARM_RESPONSE_S = 1.0
+# A trajectory whose target is this far (rad) from where the arm was is expected to
+# move some joint by at least _ARM_MOVED within _ARM_RESPONSE_S.
+_ARM_FAR, _ARM_MOVED = 0.05, 0.005
+_ARM_FIX = ("check that the arm's bringup runs and `ros2 control list_controllers` shows arm_controller "
+            "active (`ros2 control set_controller_state arm_controller active`), and that "
+            "arm_trajectory_topic names its topic")
 
 
 @dataclass(frozen=True)
-class RobotTopics:
-    """Topic and action names, relative to the robot namespace."""
+class _ArmCommand:
+    """A trajectory sent, waiting to be seen moving the arm."""
 
-    camera: str = "oakd/rgb/preview/image_raw/compressed"
-    camera_info: str = "oakd/rgb/preview/camera_info"
-    scan: str = "scan"
-    odom: str = "odom"
-    joint_states: str = "joint_states"
-    cmd_vel: str = "cmd_vel"
-    arm_trajectory: str = "arm_controller/joint_trajectory"
-    gripper_action: str = "gripper_controller/gripper_cmd"
-    robot_action: str = "q_learning/robot_action"
+    sent_at: float
+    start: dict[str, float]
+    target: dict[str, float]
 
 
 class RosRobot:
@@ -65,8 +76,8 @@ class RosRobot:
 
     Args:
         node: the node that owns the subscriptions, publishers and timers.
-        namespace: robot namespace such as ``tb09`` (topics become ``/tb09/...``).
-        topics: topic names relative to the namespace.
+        namespace: robot namespace such as ``tb09`` (relative names become ``/tb09/...``).
+        topics: topic and action names, absolute or relative to the namespace.
         cmd_vel_stamped: publish ``TwistStamped`` (Jazzy) or ``Twist``.
         cmd_vel_rate_hz: wall-clock rate at which the latest velocity command is repeated.
         command_hold_s: wall seconds a command stays in force without a fresh one.
@@ -81,7 +92,7 @@ class RosRobot:
                  command_hold_s: float = 0.3, zero_after_stop_s: float = 1.0,
                  clock_skew_warning_s: float = 1.0, clock_skew_messages: int = 10) -> None:
         self._node = node
-        self._prefix = "/" + namespace.strip("/") + "/" if namespace.strip("/") else "/"
+        self._namespace = namespace
         self._stamped = cmd_vel_stamped
         self._hold = command_hold_s
         self._zero_after_stop = zero_after_stop_s
@@ -113,7 +124,12 @@ class RosRobot:
         self.cmd_vel_topic = self.topic(topics.cmd_vel)
         self._cmd_vel = node.create_publisher(TwistStamped if cmd_vel_stamped else Twist,
                                               self.cmd_vel_topic, reliable)
-        self._arm = node.create_publisher(JointTrajectoryMsg, self.topic(topics.arm_trajectory), reliable)
+        self.arm_topic = self.topic(topics.arm_trajectory)
+        self._arm = node.create_publisher(JointTrajectoryMsg, self.arm_topic, reliable)
+        self.arm_problems: list[str] = []
+        self._arm_command: Optional[_ArmCommand] = None
+        self._arm_logger = controller_logger(self.arm_topic)
+        node.create_subscription(Log, "/rosout", self._on_log, QoSProfile(depth=100))
         self.gripper_action = self.topic(topics.gripper_action)
         self._gripper = ActionClient(node, GripperCommand, self.gripper_action)
         self._gripper_goal = None
@@ -128,12 +144,12 @@ class RosRobot:
         self._robot_action = node.create_publisher(RobotMoveObjectToTag, self.topic(topics.robot_action), history)
         self._timer = node.create_timer(1.0 / cmd_vel_rate_hz, self._repeat_velocity,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self._gripper_timer = node.create_timer(_GRIPPER_RETRY_S, self._send_gripper_goal,
+        self._gripper_timer = node.create_timer(_GRIPPER_RETRY_S, self._check_commands,
                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def topic(self, name: str) -> str:
-        """Returns the absolute name of a topic under the robot namespace."""
-        return self._prefix + name
+        """Returns the absolute name of a topic: as given when absolute, else under the robot namespace."""
+        return topic(self._namespace, name)
 
     def latest_camera(self) -> Optional[CameraFrame]:
         return self._camera
@@ -154,7 +170,43 @@ class RosRobot:
         self._publish_velocity(*self._velocity)
 
     def send_arm_trajectory(self, trajectory: JointTrajectory) -> None:
+        if self._arm.get_subscription_count() == 0:
+            self._arm_problem(f"{self.arm_topic}: no subscriber, the trajectory is lost: {_ARM_FIX}")
         self._arm.publish(records.joint_trajectory_msg(trajectory))
+        self._arm_command = None
+        joints = self._joint_states
+        if joints is not None and trajectory.points and all(j in joints.positions for j in trajectory.joint_names):
+            self._arm_command = _ArmCommand(
+                sent_at=time.monotonic(), start={j: joints.positions[j] for j in trajectory.joint_names},
+                target=dict(zip(trajectory.joint_names, trajectory.points[-1].positions)))
+
+    def _check_commands(self) -> None:
+        self._send_gripper_goal()
+        self._check_arm_moves()
+
+    def _check_arm_moves(self) -> None:
+        # A loaded but inactive controller takes trajectories without a word: only the
+        # joint states show that nothing happens.
+        command, joints = self._arm_command, self._joint_states
+        if command is None or time.monotonic() - command.sent_at < _ARM_RESPONSE_S:
+            return
+        self._arm_command = None
+        if joints is None or max(abs(command.target[j] - command.start[j]) for j in command.start) < _ARM_FAR:
+            return
+        if max(abs(joints.positions.get(j, command.start[j]) - command.start[j]) for j in command.start) < _ARM_MOVED:
+            self._arm_problem(f"{self.arm_topic}: the arm did not start moving {_ARM_RESPONSE_S:g} s after a "
+                              f"trajectory: {_ARM_FIX}")
+
+    def _on_log(self, msg: Log) -> None:
+        # The controller logs why it rejects a trajectory; a topic has no other answer.
+        if msg.level >= Log.ERROR and (msg.name == self._arm_logger or msg.name.endswith("." + self._arm_logger)):
+            self._arm_command = None
+            self._arm_problem(f"{self.arm_topic}: {msg.name} rejected a trajectory: {msg.msg}")
+
+    def _arm_problem(self, text: str) -> None:
+        if text not in self.arm_problems:
+            self.arm_problems.append(text)
+            self._node.get_logger().warning(text)
 
     def send_gripper(self, position: float, max_effort: float) -> None:
         self._gripper_goal = records.gripper_goal(position, max_effort)
@@ -167,25 +219,34 @@ class RosRobot:
             return
         if not self._gripper.server_is_ready():
             self._report_once(self.gripper_action, f"{self.gripper_action}: gripper action server is not "
-                                                   "available; the goal waits for it")
+                                                   "available; the goal waits for it: check that `ros2 control "
+                                                   "list_controllers` shows gripper_controller active, and that "
+                                                   "gripper_action names its action")
             return
         goal, self._gripper_goal = self._gripper_goal, None
         self._gripper_goals_sent += 1
         number = self._gripper_goals_sent
         self._gripper.send_goal_async(goal).add_done_callback(
-            lambda future: self._on_gripper_response(future.result(), number))
+            lambda future: self._on_gripper_response(future.result(), number, goal.command.position))
 
-    def _on_gripper_response(self, handle, number: int) -> None:
+    def _on_gripper_response(self, handle, number: int, position: float) -> None:
         if not handle.accepted:
             self._gripper_failed(number, "the gripper goal was rejected")
             return
         handle.get_result_async().add_done_callback(
-            lambda future: self._on_gripper_result(future.result(), number))
+            lambda future: self._on_gripper_result(future.result(), number, position))
 
-    def _on_gripper_result(self, response, number: int) -> None:
-        if response.status != GoalStatus.STATUS_SUCCEEDED:
-            ending = _GOAL_ENDINGS.get(response.status, f"with status {response.status}")
-            self._gripper_failed(number, f"the gripper goal ended {ending}")
+    def _on_gripper_result(self, response, number: int, position: float) -> None:
+        result = response.result
+        if response.status == GoalStatus.STATUS_SUCCEEDED:
+            return
+        if response.status == GoalStatus.STATUS_ABORTED and closed_on_an_object(position, result.position,
+                                                                                result.stalled):
+            # allow_stalling is false: a grasp ends ABORTED with the fingers on the tube.
+            self._node.get_logger().info(f"{self.gripper_action}: closed on an object at {result.position:.4f} m")
+            return
+        ending = _GOAL_ENDINGS.get(response.status, f"with status {response.status}")
+        self._gripper_failed(number, f"the gripper goal ended {ending} at {result.position:.4f} m")
 
     def _gripper_failed(self, number: int, text: str) -> None:
         # An older goal ends aborted when a newer one preempts it: only the newest

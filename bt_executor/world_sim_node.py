@@ -1,9 +1,16 @@
-"""The ``world_sim`` node: the embedded simulator on TurtleBot 4 topics.
+"""The ``world_sim`` node: the embedded simulator on TurtleBot 4 + OpenMANIPULATOR-X topics.
 
 Under the robot namespace it publishes the OAK-D preview (compressed JPEG and
-camera_info), ``scan``, ``odom``, ``joint_states`` and ``q_learning/reward`` (when the
-tubes' placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``,
-``arm_controller/joint_trajectory`` and the ``gripper_controller/gripper_cmd`` action.
+camera_info), ``scan``, ``odom`` and ``q_learning/reward`` (when the tubes' placement
+changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
+bringup has them, the arm's names are in the root namespace by default: the arm's joint
+states on ``/joint_states``, trajectories on ``/arm_controller/joint_trajectory`` and the
+``/gripper_controller/gripper_cmd`` action (parameters ``joint_states_topic``,
+``arm_trajectory_topic``, ``gripper_action``; relative names resolve under the robot
+namespace). The arm and the gripper answer as ros2_controllers' controllers do: a
+trajectory the JointTrajectoryController would reject is logged with its reason (on
+``/rosout``, under the controller's logger name) and changes nothing, a new one replaces
+the old, and a gripper goal that stalls on a tube ends ABORTED at the stall position.
 The world is plain Python (:class:`bt_executor.sim.world.SimWorld`); this node only steps
 it on a wall-clock timer, scaled by ``real_time_factor``, and converts at the edge.
 
@@ -38,14 +45,14 @@ from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.atomic_files import atomic_write_text
-from bt_executor.namespace import default_robot_namespace, topic
+from bt_executor.namespace import RobotTopics, controller_logger, default_robot_namespace, topic
 from bt_executor.ros_conversions import (
     camera_info_msg, clock_msg, compressed_image_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg,
     trajectory_from_msg, velocity_from_msg,
 )
 from bt_executor.sim.config import SimConfig
 from bt_executor.sim.faults import FaultSet
-from bt_executor.sim.gripper import GripperGoal
+from bt_executor.sim.gripper import ABORTED, GripperGoal
 from bt_executor.sim.reward import PlacementRewards
 from bt_executor.sim.world import SimWorld
 
@@ -62,7 +69,8 @@ class WorldSimNode(Node):
     Parameters: ``robot_namespace`` (default ``tbNN`` from ``ROS_DOMAIN_ID``, else ``tb10``),
     ``seed``, ``faults`` (``none``, ``all`` or a comma list), ``real_time_factor``,
     ``cmd_vel_stamped``, ``sim_config`` (a sim YAML file; empty for the shipped one),
-    ``truth_path`` (a JSON file for the ground truth; empty for none) and ``truth_period_s``.
+    ``truth_path`` (a JSON file for the ground truth; empty for none), ``truth_period_s``,
+    and the arm's names ``joint_states_topic``, ``arm_trajectory_topic`` and ``gripper_action``.
 
     Args:
         context: the rclpy context to create the node in.
@@ -84,6 +92,9 @@ class WorldSimNode(Node):
             stamped = self.declare_parameter("cmd_vel_stamped", defaults.cmd_vel_stamped).value
             truth_path = self.declare_parameter("truth_path", "").value
             self._truth_period = self.declare_parameter("truth_period_s", TRUTH_PERIOD_S).value
+            arm_names = {name: self.declare_parameter(name, default).value for name, default in (
+                ("joint_states_topic", RobotTopics.joint_states), ("arm_trajectory_topic", RobotTopics.arm_trajectory),
+                ("gripper_action", RobotTopics.gripper_action))}
         except InvalidParameterTypeException as error:
             raise ValueError(f"parameter {error.parameter.name}: {error}") from None
         if not self._rate > 0.0:
@@ -101,28 +112,35 @@ class WorldSimNode(Node):
         self._faults = faults
         self._truth_path = Path(truth_path) if truth_path else None
         self._truth_written_at = -float("inf")
-        self.commands = {"cmd_vel": 0, "arm_trajectory": 0, "gripper_goal": 0}
+        self.commands = {"cmd_vel": 0, "arm_trajectory": 0, "arm_trajectory_rejected": 0, "gripper_goal": 0}
         self._config = config
         self._rewards = PlacementRewards(config.tubes.names, config.reward)
         self._rewards.update(self.world.placement())
+        names = RobotTopics()
         self.topics = {name: topic(namespace, name) for name in (
-            "oakd/rgb/preview/image_raw/compressed", "oakd/rgb/preview/camera_info", "scan", "odom", "joint_states",
-            "cmd_vel", "arm_controller/joint_trajectory", "gripper_controller/gripper_cmd", "q_learning/reward")}
+            names.camera, names.camera_info, names.scan, names.odom, names.cmd_vel, "q_learning/reward")}
+        for parameter, name in arm_names.items():
+            try:
+                self.topics[parameter] = topic(namespace, name)
+            except ValueError as error:
+                raise ValueError(f"parameter {parameter}: {error}") from None
         t = self.topics
+        # Rejections are logged as the controller logs them, so that a listener on
+        # /rosout finds them where the real controller's are.
+        self._arm_logger = self.get_logger().get_child(controller_logger(t["arm_trajectory_topic"]))
         self._image_pub = self.create_publisher(CompressedImage, t["oakd/rgb/preview/image_raw/compressed"],
                                                 qos_profile_sensor_data)
         self._info_pub = self.create_publisher(CameraInfo, t["oakd/rgb/preview/camera_info"], RELIABLE)
         self._scan_pub = self.create_publisher(LaserScanMsg, t["scan"], qos_profile_sensor_data)
         self._odom_pub = self.create_publisher(OdometryMsg, t["odom"], RELIABLE)
-        self._joint_pub = self.create_publisher(JointState, t["joint_states"], RELIABLE)
+        self._joint_pub = self.create_publisher(JointState, t["joint_states_topic"], RELIABLE)
         self._reward_pub = self.create_publisher(QLearningReward, t["q_learning/reward"], RELIABLE)
         self._clock_pub = self.create_publisher(ClockMsg, "/clock", RELIABLE)
         self.create_subscription(TwistStamped if stamped else Twist, t["cmd_vel"], self._on_cmd_vel, RELIABLE)
-        self.create_subscription(JointTrajectoryMsg, t["arm_controller/joint_trajectory"], self._on_trajectory,
-                                 RELIABLE)
+        self.create_subscription(JointTrajectoryMsg, t["arm_trajectory_topic"], self._on_trajectory, RELIABLE)
         self._gripper_waits: list[tuple[GripperGoal, ServerGoalHandle, Future]] = []
         self._gripper_server = ActionServer(
-            self, GripperCommand, t["gripper_controller/gripper_cmd"], self._execute_gripper,
+            self, GripperCommand, t["gripper_action"], self._execute_gripper,
             goal_callback=lambda _request: GoalResponse.ACCEPT,
             cancel_callback=lambda _goal: CancelResponse.ACCEPT, callback_group=ReentrantCallbackGroup())
         self._sent: dict[str, float] = {}
@@ -173,12 +191,12 @@ class WorldSimNode(Node):
             self.get_logger().warning(str(error))
 
     def _on_trajectory(self, msg: JointTrajectoryMsg) -> None:
-        name = self.topics["arm_controller/joint_trajectory"]
         self.commands["arm_trajectory"] += 1
         try:
-            self.world.command_arm(trajectory_from_msg(msg, name))
+            self.world.command_arm(trajectory_from_msg(msg))
         except ValueError as error:
-            self.get_logger().error(f"{name}: trajectory rejected: {error}")
+            self.commands["arm_trajectory_rejected"] += 1
+            self._arm_logger.error(str(error))
 
     async def _execute_gripper(self, goal_handle: ServerGoalHandle) -> GripperCommand.Result:
         command = goal_handle.request.command
@@ -192,7 +210,7 @@ class WorldSimNode(Node):
                                        reached_goal=outcome.reached_goal)
         if goal_handle.is_cancel_requested:
             goal_handle.canceled()
-        elif goal.preempted:
+        elif goal.status == ABORTED:
             goal_handle.abort()
         else:
             goal_handle.succeed()

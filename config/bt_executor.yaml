@@ -6,8 +6,8 @@
 # files, so each value still has one home.
 /**:
   ros__parameters:
-    # Topics are /<robot_namespace>/...; empty means the node's own namespace
-    # (`--ros-args -r __ns:=/tb01`), else tbNN from ROS_DOMAIN_ID, else tb10.
+    # Relative topic names are /<robot_namespace>/...; empty means the node's own
+    # namespace (`--ros-args -r __ns:=/tb01`), else tbNN from ROS_DOMAIN_ID, else tb10.
     robot_namespace: ""
 
 bt_executor:
@@ -27,15 +27,20 @@ bt_executor:
     cmd_vel_rate_hz: 20.0
     command_hold_s: 0.3
     zero_after_stop_s: 1.0
-    # Topic and action names under the robot namespace.
+    # Topic and action names: relative ones resolve under the robot namespace,
+    # absolute ones (leading /) are kept. ROBOTIS' OpenMANIPULATOR-X bringup runs
+    # the arm's controllers in the root namespace, hence the arm's absolute names
+    # (the TurtleBot's own /<ns>/joint_states has the wheels only). With two robots
+    # in one domain, namespace the arm (e.g. arm_controller/joint_trajectory) and
+    # give world_sim the same names.
     camera_topic: oakd/rgb/preview/image_raw/compressed
     camera_info_topic: oakd/rgb/preview/camera_info
     scan_topic: scan
     odom_topic: odom
-    joint_states_topic: joint_states
+    joint_states_topic: /joint_states
     cmd_vel_topic: cmd_vel
-    arm_trajectory_topic: arm_controller/joint_trajectory
-    gripper_action: gripper_controller/gripper_cmd
+    arm_trajectory_topic: /arm_controller/joint_trajectory
+    gripper_action: /gripper_controller/gripper_cmd
     robot_action_topic: q_learning/robot_action
     # When set, the running tree is rendered (dot, and svg/png with Graphviz) here
     # at start, and again each time it is set at run time

@@ -4,8 +4,9 @@ The fingers move at their velocity limit towards the goal. Closing on a tube the
 at the tube's opening: the goal then ends ABORTED with ``stalled=True`` and the joint
 stays there, as ros2_controllers' GripperActionController ends it with ``allow_stalling:
 false`` (its default, which ROBOTIS' OMX configuration keeps). A goal that a newer one
-replaces, or that is cancelled, ends CANCELED. Whether a tube is between the fingers is
-the world's call (see :mod:`bt_executor.sim.grasp`).
+replaces ends ABORTED too: the controller marks it cancelled, which an rclpy action
+server can do only for a goal whose cancel was requested. Whether a tube is between the
+fingers is the world's call (see :mod:`bt_executor.sim.grasp`).
 """
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ class GripperResult:
     reached_goal: bool
 
 
-SUCCEEDED, ABORTED, CANCELED = "succeeded", "aborted", "canceled"
+SUCCEEDED, ABORTED = "succeeded", "aborted"
 
 
 class GripperGoal:
@@ -42,13 +43,11 @@ class GripperGoal:
 
     @property
     def status(self) -> str | None:
-        """How the action ends (``SUCCEEDED``, ``ABORTED`` on a stall, ``CANCELED`` when
-        preempted), ``None`` while it runs."""
+        """How the action ends: ``SUCCEEDED`` at the goal, ``ABORTED`` on a stall or when
+        preempted, ``None`` while it runs."""
         if self.result is None:
             return None
-        if self.preempted:
-            return CANCELED
-        return ABORTED if self.result.stalled else SUCCEEDED
+        return ABORTED if self.preempted or self.result.stalled else SUCCEEDED
 
 
 class GripperModel:

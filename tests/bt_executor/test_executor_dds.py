@@ -25,12 +25,16 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.mission_over_dds import (
     BIN, ProcessGroup, executor_command, reserved_domain, ros_environment, stop_process, world_sim_command,
 )
+from bt_executor.motion.arm_config import load_arm_config
+from bt_executor.motion.controller_rules import trajectory_problems
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
+from bt_executor.ros_conversions import trajectory_from_msg
 from bt_executor.sim.faults import FaultSet
 
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
@@ -39,6 +43,11 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 ACTION_HISTORY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RATE = 3.0  # sim seconds per wall second
+# The arm's names under the robot namespace, for world_sim and bt_executor alike: two
+# robots in one domain cannot both have their arm in the root namespace.
+ARM_UNDER_NAMESPACE = ("-p", "joint_states_topic:=joint_states",
+                       "-p", "arm_trajectory_topic:=arm_controller/joint_trajectory",
+                       "-p", "gripper_action:=gripper_controller/gripper_cmd")
 
 
 class Peer:
@@ -129,6 +138,8 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
     cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
     actions = peer.record(RobotMoveObjectToTag, f"/{namespace}/q_learning/robot_action", ACTION_HISTORY)
     ticks = peer.record(String, f"/{namespace}/bt_executor/tick_log")
+    # The arm's controller runs in the root namespace, as ROBOTIS' bringup starts it.
+    trajectories = peer.record(JointTrajectoryMsg, "/arm_controller/joint_trajectory")
     try:
         world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path)
         assert peer.spin_until(lambda: ticks and "SUCCESS:" in ticks[-1][1].data, 150), \
@@ -161,7 +172,13 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
     assert report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]]
     # Over sim time the stamps and the executor's clock agree: nothing to warn about.
     assert report["clock_skews_s"] == {}
-    assert report["gripper_failures"] == []
+    # Every grasp stalled on its tube and ended ABORTED, as the real gripper controller's do: none is a failure.
+    assert report["gripper_failures"] == [] and report["arm_problems"] == []
+    # Every trajectory the executor sent passes the JointTrajectoryController's rules and the URDF's limits.
+    arm = load_arm_config()
+    assert len(trajectories) >= 10 and truth["commands_received"]["arm_trajectory_rejected"] == 0
+    assert [problems for _, msg in trajectories if (problems := trajectory_problems(trajectory_from_msg(msg), arm))] \
+        == []
 
 
 class Disturbed(NamedTuple):
@@ -222,8 +239,9 @@ def test_killing_world_sim_mid_mission_stops_the_robot_and_exits_1_naming_the_lo
                              lambda world, _executor: world.kill(), 20, "the executor kept running")
     assert run.exit_code == 1, run.log
     # Whichever sensor crossed the watchdog's limit first is named (the lidar's 7.5 Hz often).
-    sensors = "|".join(("oakd/rgb/preview/image_raw/compressed", "scan", "odom", "joint_states"))
-    assert re.search(rf"mission failed: sensors lost: /{namespace}/({sensors}) silent for \d+\.\d s", run.log), run.log
+    sensors = "|".join((f"/{namespace}/oakd/rgb/preview/image_raw/compressed", f"/{namespace}/scan",
+                        f"/{namespace}/odom", "/joint_states"))
+    assert re.search(rf"mission failed: sensors lost: ({sensors}) silent for \d+\.\d s", run.log), run.log
     # The executor's messages arrive in the order sent: the last one, sent after
     # it found the sensors lost, must be a stop.
     assert len(run.cmd_vel) > run.heard_before and is_zero(run.cmd_vel[-1][1]), \
@@ -282,9 +300,10 @@ def test_two_robots_in_one_domain_each_drive_only_their_own_world(tmp_path, doma
     env = ros_environment(domain)
     try:
         for seed, ns in enumerate(robots, start=3):
-            # Each simulator's clock under its robot, so neither executor follows the other's.
-            clock = ("-r", f"/clock:=/{ns}/clock")
-            start_robot(processes, env, ns, q_matrix_file, tmp_path, clock, clock, seed=seed)
+            # Each simulator's clock under its robot, so neither executor follows the other's,
+            # and the arm's names (in the root namespace by default) namespaced by the user.
+            names = ("-r", f"/clock:=/{ns}/clock", *ARM_UNDER_NAMESPACE)
+            start_robot(processes, env, ns, q_matrix_file, tmp_path, names, names, seed=seed)
 
         def both_placed_a_tube() -> bool:
             truths = [tmp_path / f"truth_{ns}.json" for ns in robots]
@@ -293,10 +312,14 @@ def test_two_robots_in_one_domain_each_drive_only_their_own_world(tmp_path, doma
         assert peer.spin_until(both_placed_a_tube, 90), processes.logs()
         publishers = {ns: [(info.node_namespace, info.node_name)
                            for info in peer.node.get_publishers_info_by_topic(f"/{ns}/cmd_vel")] for ns in robots}
+        arm_publishers = {ns: [(info.node_namespace, info.node_name) for info in
+                               peer.node.get_publishers_info_by_topic(f"/{ns}/arm_controller/joint_trajectory")]
+                          for ns in robots}
     finally:
         processes.stop_all()
         peer.close()
     assert publishers == {ns: [(f"/{ns}", "bt_executor")] for ns in robots}
+    assert arm_publishers == {ns: [(f"/{ns}", "bt_executor")] for ns in robots}
     for seed, ns in enumerate(robots, start=3):
         truth = json.loads((tmp_path / f"truth_{ns}.json").read_text())
         assert truth["seed"] == seed and truth["commands_received"]["cmd_vel"] > 100

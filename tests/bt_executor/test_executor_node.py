@@ -130,7 +130,7 @@ def test_without_sensors_the_watchdog_ends_the_mission_stops_the_robot_and_repor
     assert run.node.exit_code == 1
     assert run.node.reason == ("sensors lost: /tbquiet/oakd/rgb/preview/image_raw/compressed never heard from in 1 s; "
                                "/tbquiet/scan never heard from in 1 s; /tbquiet/odom never heard from in 1 s; "
-                               "/tbquiet/joint_states never heard from in 1 s")
+                               "/joint_states never heard from in 1 s")
     assert all(msg.twist.linear.x == 0.0 and msg.twist.angular.z == 0.0 for msg in heard)
     written = json.loads(report.read_text())
     assert written["exit_code"] == 1 and written["failure_reason"] == run.node.reason

@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 
 import cv2
+import rclpy
 import numpy as np
 import pytest
 from control_msgs.action import GripperCommand
@@ -19,10 +20,15 @@ from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.mission_over_dds import reserved_domain
 from bt_executor.robot.types import ARM_JOINTS, JointTrajectory, TrajectoryPoint
+from bt_executor.namespace import RobotTopics
 from bt_executor.ros_robot import RosRobot
 from test_executor_dds import ACTION_HISTORY, RELIABLE, Peer
 
 NS = "tbrobot"
+# The arm's names under the robot namespace, as for two robots in one domain: tests
+# sharing a domain must not meet on the root namespace's arm names.
+ARM_UNDER_NS = RobotTopics(joint_states="joint_states", arm_trajectory="arm_controller/joint_trajectory",
+                           gripper_action="gripper_controller/gripper_cmd")
 K = [180.0, 0.0, 125.0, 0.0, 180.0, 125.0, 0.0, 0.0, 1.0]
 
 
@@ -99,7 +105,7 @@ def feed_until(peer: Peer, publish, condition, timeout: float = 10.0) -> bool:
 
 
 def test_sensor_messages_become_plain_records_and_mark_their_topics_alive(peer):
-    robot = RosRobot(peer.add_node("robot"), NS)
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
     sensors = Sensors(peer)
     everything = lambda: None not in (robot.latest_camera(), robot.latest_scan(), robot.latest_odometry(),
                                       robot.latest_joint_states())
@@ -119,7 +125,7 @@ def test_sensor_messages_become_plain_records_and_mark_their_topics_alive(peer):
 
 def test_stamps_that_stay_seconds_behind_the_nodes_clock_are_reported_once_as_clock_skew(peer, capfd):
     node = peer.add_node("robot")
-    robot = RosRobot(node, NS, clock_skew_warning_s=1.0, clock_skew_messages=5)
+    robot = RosRobot(node, NS, topics=ARM_UNDER_NS, clock_skew_warning_s=1.0, clock_skew_messages=5)
     scan_pub = peer.node.create_publisher(LaserScan, f"/{NS}/scan", qos_profile_sensor_data)
     odom_pub = peer.node.create_publisher(Odometry, f"/{NS}/odom", RELIABLE)
 
@@ -142,7 +148,7 @@ def test_stamps_that_stay_seconds_behind_the_nodes_clock_are_reported_once_as_cl
 
 
 def test_a_garbled_message_is_logged_once_naming_its_topic_and_skipped(peer, capfd):
-    robot = RosRobot(peer.add_node("robot"), NS)
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
     sensors = Sensors(peer)
     assert feed_until(peer, lambda: sensors.publish_good(7), lambda: robot.latest_joint_states() is not None
                       and robot.latest_camera() is not None and robot.latest_scan() is not None)
@@ -171,7 +177,7 @@ def test_a_garbled_message_is_logged_once_naming_its_topic_and_skipped(peer, cap
 
 
 def test_cmd_vel_is_repeated_while_moving_then_zero_for_a_while_then_quiet(peer):
-    robot = RosRobot(peer.add_node("robot"), NS, cmd_vel_rate_hz=20.0, command_hold_s=0.3, zero_after_stop_s=0.5)
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS, cmd_vel_rate_hz=20.0, command_hold_s=0.3, zero_after_stop_s=0.5)
     heard = peer.record(TwistStamped, f"/{NS}/cmd_vel")
     assert peer.spin_until(lambda: peer.node.count_publishers(f"/{NS}/cmd_vel") == 1, 5)
     peer.spin_until(lambda: False, 0.5)  # matched both ways
@@ -187,44 +193,58 @@ def test_cmd_vel_is_repeated_while_moving_then_zero_for_a_while_then_quiet(peer)
     assert len(stopped) >= 7
 
 
-@pytest.mark.parametrize("server, failure", [
-    ("rejects", "the gripper goal was rejected"),
-    ("aborts", "the gripper goal ended aborted"),
+@pytest.mark.parametrize("server, goal, failure", [
+    ("rejects", -0.01, "the gripper goal was rejected"),
+    ("aborts", 0.019, "the gripper goal ended aborted at 0.0050 m"),
+    ("stalls", -0.01, None),
 ])
-def test_a_gripper_goal_the_server_refuses_or_aborts_is_reported(peer, capfd, server, failure):
+def test_a_gripper_goal_refused_or_aborted_is_reported_but_a_stall_closing_on_a_tube_is_a_grasp(
+        peer, capfd, server, goal, failure):
     # A namespace of its own: the next test may get the same domain, and this server
     # can linger in its graph for a moment after this test's context is shut down.
     namespace = f"tbgripper{server}"
-    robot = RosRobot(peer.add_node("robot"), namespace)
+    robot = RosRobot(peer.add_node("robot"), namespace, topics=ARM_UNDER_NS)
     gripper = f"/{namespace}/gripper_controller/gripper_cmd"
+    ended = []
 
     def execute(handle):
+        # As GripperActionController with allow_stalling false: a stall aborts where the fingers stopped.
         handle.abort()
-        return GripperCommand.Result(position=0.019, stalled=True)
+        ended.append(handle.request.command.position)
+        return GripperCommand.Result(position=0.005, stalled=True)
 
     ActionServer(peer.node, GripperCommand, gripper, execute,
-                 goal_callback=lambda goal: GoalResponse.REJECT if server == "rejects" else GoalResponse.ACCEPT)
-    robot.send_gripper(-0.01, 1.0)
+                 goal_callback=lambda _goal: GoalResponse.REJECT if server == "rejects" else GoalResponse.ACCEPT)
+    robot.send_gripper(goal, 1.0)
+    if failure is None:
+        log = []
+        assert peer.spin_until(lambda: log.append(capfd.readouterr().err) or "closed on an object" in "".join(log),
+                               10)
+        assert f"{gripper}: closed on an object at 0.0050 m" in "".join(log)
+        assert ended == [-0.01] and robot.gripper_failures == []
+        return
     assert peer.spin_until(lambda: bool(robot.gripper_failures), 10)
     assert robot.gripper_failures == [f"{gripper}: {failure}"]
     assert f"{gripper}: {failure}" in capfd.readouterr().err
 
 
 def test_cmd_vel_can_be_a_plain_twist(peer):
-    robot = RosRobot(peer.add_node("robot"), NS, cmd_vel_stamped=False)
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS, cmd_vel_stamped=False)
     heard = peer.record(Twist, f"/{NS}/cmd_vel")
     assert feed_until(peer, lambda: robot.send_velocity(0.05, 0.5), lambda: bool(heard))
     assert (heard[-1][1].linear.x, heard[-1][1].angular.z) == (0.05, 0.5)
 
 
 def test_arm_trajectories_actions_and_gripper_goals_reach_their_topics(peer):
-    robot = RosRobot(peer.add_node("robot"), NS)
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
     trajectories = peer.record(JointTrajectoryMsg, f"/{NS}/arm_controller/joint_trajectory",
                                QoSProfile(depth=10))
     actions = peer.record(RobotMoveObjectToTag, f"/{NS}/q_learning/robot_action", ACTION_HISTORY)
     gripper = f"/{NS}/gripper_controller/gripper_cmd"
     robot.send_gripper(-0.01, 1.0)
-    assert robot.problems == {gripper: f"{gripper}: gripper action server is not available; the goal waits for it"}
+    assert robot.problems[gripper].startswith(f"{gripper}: gripper action server is not available; the goal waits "
+                                              "for it: check that `ros2 control list_controllers` shows "
+                                              "gripper_controller active")
     goals = []
 
     def execute(handle):
@@ -249,3 +269,47 @@ def test_arm_trajectories_actions_and_gripper_goals_reach_their_topics(peer):
                              lambda m: heard_late.append((m.robot_object, m.tag_id)), ACTION_HISTORY)
     assert peer.spin_until(lambda: heard_late and actions, 5)
     assert heard_late == [("green", 1)] and robot.announced == [("green", 1)]
+
+
+def _hold_far_from(positions: tuple[float, ...]) -> JointTrajectory:
+    return JointTrajectory(ARM_JOINTS, (TrajectoryPoint(2.0, positions, (0.0,) * 4, (0.0,) * 4),))
+
+
+def test_a_trajectory_without_a_subscriber_is_reported_at_once_with_what_to_do(peer):
+    robot = RosRobot(peer.add_node("robot"), "tbarmnobody", topics=ARM_UNDER_NS)
+    robot.send_arm_trajectory(_hold_far_from((0.0, -0.7, -0.35, 0.0)))
+    (problem,) = robot.arm_problems
+    assert problem.startswith("/tbarmnobody/arm_controller/joint_trajectory: no subscriber, the trajectory is lost")
+    assert "ros2 control list_controllers" in problem
+
+
+def test_the_controllers_rejection_on_rosout_is_reported_with_its_reason(peer):
+    namespace = "tbarmrejects"
+    robot = RosRobot(peer.add_node("robot"), namespace, topics=ARM_UNDER_NS)
+    # A node where ros2_control puts the controller: its errors reach /rosout under its logger name.
+    controller = rclpy.create_node("arm_controller", namespace=f"/{namespace}", context=peer.context)
+    peer.executor.add_node(controller)
+    peer.nodes.append(controller)
+    controller.create_subscription(JointTrajectoryMsg, f"/{namespace}/arm_controller/joint_trajectory",
+                                   lambda _msg: controller.get_logger().error("Empty trajectory received."),
+                                   QoSProfile(depth=10))
+    assert feed_until(peer, lambda: robot.send_arm_trajectory(_hold_far_from((0.0, -0.7, -0.35, 0.0))),
+                      lambda: bool(robot.arm_problems), 20)
+    assert robot.arm_problems == [f"/{namespace}/arm_controller/joint_trajectory: {namespace}.arm_controller "
+                                  "rejected a trajectory: Empty trajectory received."]
+
+
+def test_an_arm_that_does_not_start_moving_is_reported_as_a_controller_not_active(peer):
+    namespace = "tbarminactive"
+    robot = RosRobot(peer.add_node("robot"), namespace, topics=ARM_UNDER_NS)
+    # Subscribed, as an inactive controller is, and the arm stays where it is.
+    peer.record(JointTrajectoryMsg, f"/{namespace}/arm_controller/joint_trajectory", QoSProfile(depth=10))
+    states = peer.node.create_publisher(JointState, f"/{namespace}/joint_states", RELIABLE)
+    still = joints(1, list(ARM_JOINTS), [0.0, -0.7, -0.35, 0.0])
+    assert feed_until(peer, lambda: states.publish(still), lambda: robot.latest_joint_states() is not None)
+    assert peer.spin_until(lambda: robot._arm.get_subscription_count() > 0, 10)
+    robot.send_arm_trajectory(_hold_far_from((0.0, 0.6, -0.35, 0.05)))
+    assert feed_until(peer, lambda: states.publish(still), lambda: bool(robot.arm_problems), 20)
+    (problem,) = robot.arm_problems
+    assert problem.startswith(f"/{namespace}/arm_controller/joint_trajectory: the arm did not start moving")
+    assert "set_controller_state arm_controller active" in problem

@@ -102,15 +102,13 @@ def _trajectory(points: list[tuple[float, list[float]]]) -> JointTrajectoryMsg:
     return msg
 
 
-def test_trajectory_messages_become_records_and_bad_ones_are_refused():
-    record = trajectory_from_msg(_trajectory([(0.5, [0.1, 0.2, 0.3, 0.4]), (1.25, [0, 0, 0, 0])]), "arm")
+def test_trajectory_messages_become_records_as_they_are():
+    record = trajectory_from_msg(_trajectory([(0.5, [0.1, 0.2, 0.3, 0.4]), (1.25, [0, 0, 0, 0])]))
     assert record.joint_names == ("joint1", "joint2", "joint3", "joint4")
     assert [p.time_from_start for p in record.points] == [0.5, 1.25]
     assert record.points[0].positions == (0.1, 0.2, 0.3, 0.4) and record.points[0].velocities == ()
-    with pytest.raises(ValueError, match="point 1 time_from_start"):
-        trajectory_from_msg(_trajectory([(1.0, [0] * 4), (1.0, [0] * 4)]), "arm")
-    with pytest.raises(ValueError, match="3 positions for 4 joints"):
-        trajectory_from_msg(_trajectory([(1.0, [0] * 3)]), "arm")
+    # Whether the controller takes it is the controller rules' call, not the conversion's.
+    assert len(trajectory_from_msg(_trajectory([(1.0, [0] * 3)])).points[0].positions) == 3
 
 
 class Peer(DdsTestPeer):
@@ -152,7 +150,7 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         f"{ns}/oakd/rgb/preview/camera_info": (CameraInfo, RELIABLE),
         f"{ns}/scan": (LaserScan, qos_profile_sensor_data),
         f"{ns}/odom": (OdometryMsg, RELIABLE),
-        f"{ns}/joint_states": (JointState, RELIABLE),
+        "/joint_states": (JointState, RELIABLE),
         "/clock": (Clock, RELIABLE),
     }
     try:
@@ -171,7 +169,7 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         scan = peer.latest[f"{ns}/scan"]
         assert scan.header.frame_id == "rplidar_link" and len(scan.ranges) == 360
         assert scan.angle_min == pytest.approx(-3.124, abs=1e-3) and scan.range_max == 12.0
-        joints = peer.latest[f"{ns}/joint_states"]
+        joints = peer.latest["/joint_states"]
         assert set(joints.name) == {"joint1", "joint2", "joint3", "joint4", "gripper_left_joint"}
         clock = peer.latest["/clock"].clock
         first_clock = clock.sec + clock.nanosec * 1e-9
@@ -190,14 +188,14 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         assert odom.twist.twist.linear.x == pytest.approx(0.2, abs=0.01)
         assert math.hypot(odom.pose.pose.position.x - start, odom.pose.pose.position.y) > 0.1
 
-        arm = peer.node.create_publisher(JointTrajectoryMsg, f"{ns}/arm_controller/joint_trajectory", RELIABLE)
+        arm = peer.node.create_publisher(JointTrajectoryMsg, "/arm_controller/joint_trajectory", RELIABLE)
         peer.spin_until(lambda: arm.get_subscription_count() > 0, 3)
         arm.publish(_trajectory([(1.0, [0.5, -0.7, -0.35, 0.0])]))
-        assert peer.spin_until(lambda: abs(dict(zip(peer.latest[f"{ns}/joint_states"].name,
-                                                    peer.latest[f"{ns}/joint_states"].position))["joint1"] - 0.5)
+        assert peer.spin_until(lambda: abs(dict(zip(peer.latest["/joint_states"].name,
+                                                    peer.latest["/joint_states"].position))["joint1"] - 0.5)
                                < 1e-3, 5)
 
-        gripper = ActionClient(peer.node, GripperCommand, f"{ns}/gripper_controller/gripper_cmd")
+        gripper = ActionClient(peer.node, GripperCommand, "/gripper_controller/gripper_cmd")
         assert gripper.wait_for_server(timeout_sec=5)
         goal = GripperCommand.Goal()
         goal.command.position, goal.command.max_effort = -0.01, 1.0
