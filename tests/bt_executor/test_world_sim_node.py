@@ -15,22 +15,29 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+import rclpy
+from action_msgs.msg import GoalStatus
 from builtin_interfaces.msg import Duration
 from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
+from rcl_interfaces.msg import Log
 from rclpy.action import ActionClient
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from bt_executor.robot.types import JointStates, LaserScan as ScanRecord, Odometry
+from bt_executor.robot.types import ARM_JOINTS, JointStates, LaserScan as ScanRecord, Odometry
 from bt_executor.ros_conversions import (
     camera_info_msg, clock_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg, sim_time_msg,
     trajectory_from_msg, velocity_from_msg,
 )
+from bt_executor.sim.arm import gripper_pose
+from bt_executor.world_sim_node import WorldSimNode
 from dds_test_peer import DdsTestPeer, next_domain
 
 BIN = Path(sys.executable).parent
@@ -225,3 +232,89 @@ def test_an_unknown_fault_parameter_exits_2_naming_it(tmp_path):
     errors = log.read_text().strip().splitlines()
     assert len(errors) == 1
     assert errors[0].startswith("world_sim: error: parameter faults: unknown fault 'camera_blur'; valid faults:")
+
+
+def test_world_sim_answers_commands_as_the_ros2_controllers_do():
+    """Rejected trajectories change nothing, a new one replaces the old, a stall on a tube
+    ends ABORTED. The node runs in this process so the test can stand a tube between the
+    fingers; it is driven over DDS by a plain rclpy peer all the same."""
+    domain = next_domain()
+    context = Context()
+    rclpy.init(context=context, domain_id=domain, args=["world_sim", "--ros-args", "-p", "seed:=3",
+                                                        "-p", f"robot_namespace:={NAMESPACE}"])
+    world_sim = WorldSimNode(context=context)
+    sim_executor = SingleThreadedExecutor(context=context)
+    sim_executor.add_node(world_sim)
+    peer = Peer(domain)
+    rejections: list[str] = []
+
+    def spin_until(condition, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                return False
+            sim_executor.spin_once(timeout_sec=0.005)
+            peer.executor.spin_once(timeout_sec=0.005)
+        return True
+
+    def joint(name: str) -> float:
+        states = peer.latest["/joint_states"]
+        return dict(zip(states.name, states.position))[name]
+
+    def arm_to(joint1: float, seconds: float) -> JointTrajectoryMsg:
+        return _trajectory([(seconds, [joint1, -0.7, -0.35, 0.0])])
+
+    try:
+        peer.listen(JointState, "/joint_states", RELIABLE)
+        peer.node.create_subscription(Log, "/rosout", lambda msg: rejections.append(msg.msg)
+                                      if msg.name.endswith(".arm_controller") else None, QoSProfile(depth=100))
+        arm = peer.node.create_publisher(JointTrajectoryMsg, "/arm_controller/joint_trajectory", RELIABLE)
+        assert spin_until(lambda: arm.get_subscription_count() > 0 and "/joint_states" in peer.latest, 15)
+
+        arm.publish(arm_to(0.5, 2.0))
+        assert spin_until(lambda: joint("joint1") > 0.05, 10)
+        arm.publish(JointTrajectoryMsg(joint_names=list(ARM_JOINTS)))
+        arm.publish(_trajectory([(1.0, [0.0, -0.7, -0.35, 0.0]), (1.0, [-0.5, -0.7, -0.35, 0.0])]))
+        assert spin_until(lambda: len(rejections) == 2, 10), rejections
+        assert rejections[0] == "Empty trajectory received."
+        assert rejections[1].startswith("Time between points 0 and 1 is not strictly increasing")
+        # Neither changed the motion: the arm still gets to the first trajectory's target.
+        assert spin_until(lambda: abs(joint("joint1") - 0.5) < 1e-3, 10)
+
+        arm.publish(arm_to(-0.5, 3.0))
+        assert spin_until(lambda: joint("joint1") < 0.4, 10)
+        arm.publish(arm_to(0.2, 1.0))
+        assert spin_until(lambda: abs(joint("joint1") - 0.2) < 1e-3, 10)
+        spin_until(lambda: False, 1.0)
+        assert abs(joint("joint1") - 0.2) < 1e-3, "the replaced trajectory still pulled the arm"
+        assert world_sim.commands["arm_trajectory_rejected"] == 2
+
+        world = world_sim.world
+        world.set_robot_pose(0.0, 0.0, 0.0)
+        for index, name in enumerate(n for n in world.config.tubes.names if n != "pink"):
+            world.set_tube(name, -0.3, -0.1 + 0.1 * index)
+        reach = gripper_pose(world.config.arm.poses["grasp"], world.config.arm).x
+        world.set_tube("pink", reach, 0.0)
+        for pose in ("pre_grasp", "grasp"):
+            positions = list(world.config.arm.poses[pose])
+            arm.publish(_trajectory([(1.5, positions)]))
+            assert spin_until(lambda: abs(joint("joint2") - positions[1]) < 1e-3, 10)
+        gripper = ActionClient(peer.node, GripperCommand, "/gripper_controller/gripper_cmd")
+        assert spin_until(gripper.server_is_ready, 10)
+        goal = GripperCommand.Goal()
+        goal.command.position, goal.command.max_effort = -0.01, 1.0
+        sent = gripper.send_goal_async(goal)
+        assert spin_until(lambda: sent.done(), 10) and sent.result().accepted
+        result = sent.result().get_result_async()
+        assert spin_until(lambda: result.done(), 10)
+        assert result.result().status == GoalStatus.STATUS_ABORTED
+        outcome = result.result().result
+        assert outcome.stalled and not outcome.reached_goal
+        assert outcome.position == pytest.approx(world.config.gripper.stall_opening, abs=1e-3)
+        assert world.held_tube() == "pink"
+        gripper.destroy()
+    finally:
+        peer.close()
+        sim_executor.shutdown()
+        world_sim.destroy_node()
+        context.try_shutdown()
