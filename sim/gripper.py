@@ -1,8 +1,11 @@
 """The gripper finger (``gripper_left_joint``) and its GripperCommand goals.
 
 The fingers move at their velocity limit towards the goal. Closing on a tube they stall
-at the tube's opening: the goal then ends with ``stalled=True`` and the joint stays there,
-as ros2_control's GripperActionController reports it. Whether a tube is between the
+at the tube's opening: the goal then ends ABORTED with ``stalled=True`` and the joint
+stays there, as ros2_controllers' GripperActionController ends it with ``allow_stalling:
+false`` (its default, which ROBOTIS' OMX configuration keeps). A goal that a newer one
+replaces ends ABORTED too: the controller marks it cancelled, which an rclpy action
+server can do only for a goal whose cancel was requested. Whether a tube is between the
 fingers is the world's call (see :mod:`bt_executor.sim.grasp`).
 """
 from __future__ import annotations
@@ -22,6 +25,9 @@ class GripperResult:
     reached_goal: bool
 
 
+SUCCEEDED, ABORTED = "succeeded", "aborted"
+
+
 class GripperGoal:
     """One gripper goal; ``result`` is set when it ends (reached, stalled or preempted)."""
 
@@ -34,6 +40,14 @@ class GripperGoal:
     @property
     def done(self) -> bool:
         return self.result is not None
+
+    @property
+    def status(self) -> str | None:
+        """How the action ends: ``SUCCEEDED`` at the goal, ``ABORTED`` on a stall or when
+        preempted, ``None`` while it runs."""
+        if self.result is None:
+            return None
+        return ABORTED if self.preempted or self.result.stalled else SUCCEEDED
 
 
 class GripperModel:

@@ -15,22 +15,29 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+import rclpy
+from action_msgs.msg import GoalStatus
 from builtin_interfaces.msg import Duration
 from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
+from rcl_interfaces.msg import Log
 from rclpy.action import ActionClient
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from bt_executor.robot.types import JointStates, LaserScan as ScanRecord, Odometry
+from bt_executor.robot.types import ARM_JOINTS, JointStates, LaserScan as ScanRecord, Odometry
 from bt_executor.ros_conversions import (
     camera_info_msg, clock_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg, sim_time_msg,
     trajectory_from_msg, velocity_from_msg,
 )
+from bt_executor.sim.arm import gripper_pose
+from bt_executor.world_sim_node import WorldSimNode
 from dds_test_peer import DdsTestPeer, next_domain
 
 # Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
@@ -105,15 +112,13 @@ def _trajectory(points: list[tuple[float, list[float]]]) -> JointTrajectoryMsg:
     return msg
 
 
-def test_trajectory_messages_become_records_and_bad_ones_are_refused():
-    record = trajectory_from_msg(_trajectory([(0.5, [0.1, 0.2, 0.3, 0.4]), (1.25, [0, 0, 0, 0])]), "arm")
+def test_trajectory_messages_become_records_as_they_are():
+    record = trajectory_from_msg(_trajectory([(0.5, [0.1, 0.2, 0.3, 0.4]), (1.25, [0, 0, 0, 0])]))
     assert record.joint_names == ("joint1", "joint2", "joint3", "joint4")
     assert [p.time_from_start for p in record.points] == [0.5, 1.25]
     assert record.points[0].positions == (0.1, 0.2, 0.3, 0.4) and record.points[0].velocities == ()
-    with pytest.raises(ValueError, match="point 1 time_from_start"):
-        trajectory_from_msg(_trajectory([(1.0, [0] * 4), (1.0, [0] * 4)]), "arm")
-    with pytest.raises(ValueError, match="3 positions for 4 joints"):
-        trajectory_from_msg(_trajectory([(1.0, [0] * 3)]), "arm")
+    # Whether the controller takes it is the controller rules' call, not the conversion's.
+    assert len(trajectory_from_msg(_trajectory([(1.0, [0] * 3)])).points[0].positions) == 3
 
 
 class Peer(DdsTestPeer):
@@ -155,7 +160,7 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         f"{ns}/oakd/rgb/preview/camera_info": (CameraInfo, RELIABLE),
         f"{ns}/scan": (LaserScan, qos_profile_sensor_data),
         f"{ns}/odom": (OdometryMsg, RELIABLE),
-        f"{ns}/joint_states": (JointState, RELIABLE),
+        "/joint_states": (JointState, RELIABLE),
         "/clock": (Clock, RELIABLE),
     }
     try:
@@ -174,7 +179,7 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         scan = peer.latest[f"{ns}/scan"]
         assert scan.header.frame_id == "rplidar_link" and len(scan.ranges) == 360
         assert scan.angle_min == pytest.approx(-3.124, abs=1e-3) and scan.range_max == 12.0
-        joints = peer.latest[f"{ns}/joint_states"]
+        joints = peer.latest["/joint_states"]
         assert set(joints.name) == {"joint1", "joint2", "joint3", "joint4", "gripper_left_joint"}
         clock = peer.latest["/clock"].clock
         first_clock = clock.sec + clock.nanosec * 1e-9
@@ -193,14 +198,14 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         assert odom.twist.twist.linear.x == pytest.approx(0.2, abs=0.01)
         assert math.hypot(odom.pose.pose.position.x - start, odom.pose.pose.position.y) > 0.1
 
-        arm = peer.node.create_publisher(JointTrajectoryMsg, f"{ns}/arm_controller/joint_trajectory", RELIABLE)
+        arm = peer.node.create_publisher(JointTrajectoryMsg, "/arm_controller/joint_trajectory", RELIABLE)
         peer.spin_until(lambda: arm.get_subscription_count() > 0, 3)
         arm.publish(_trajectory([(1.0, [0.5, -0.7, -0.35, 0.0])]))
-        assert peer.spin_until(lambda: abs(dict(zip(peer.latest[f"{ns}/joint_states"].name,
-                                                    peer.latest[f"{ns}/joint_states"].position))["joint1"] - 0.5)
+        assert peer.spin_until(lambda: abs(dict(zip(peer.latest["/joint_states"].name,
+                                                    peer.latest["/joint_states"].position))["joint1"] - 0.5)
                                < 1e-3, 5)
 
-        gripper = ActionClient(peer.node, GripperCommand, f"{ns}/gripper_controller/gripper_cmd")
+        gripper = ActionClient(peer.node, GripperCommand, "/gripper_controller/gripper_cmd")
         assert gripper.wait_for_server(timeout_sec=5)
         goal = GripperCommand.Goal()
         goal.command.position, goal.command.max_effort = -0.01, 1.0
@@ -230,3 +235,89 @@ def test_an_unknown_fault_parameter_exits_2_naming_it(tmp_path):
     errors = log.read_text().strip().splitlines()
     assert len(errors) == 1
     assert errors[0].startswith("world_sim: error: parameter faults: unknown fault 'camera_blur'; valid faults:")
+
+
+def test_world_sim_answers_commands_as_the_ros2_controllers_do():
+    """Rejected trajectories change nothing, a new one replaces the old, a stall on a tube
+    ends ABORTED. The node runs in this process so the test can stand a tube between the
+    fingers; it is driven over DDS by a plain rclpy peer all the same."""
+    domain = next_domain()
+    context = Context()
+    rclpy.init(context=context, domain_id=domain, args=["world_sim", "--ros-args", "-p", "seed:=3",
+                                                        "-p", f"robot_namespace:={NAMESPACE}"])
+    world_sim = WorldSimNode(context=context)
+    sim_executor = SingleThreadedExecutor(context=context)
+    sim_executor.add_node(world_sim)
+    peer = Peer(domain)
+    rejections: list[str] = []
+
+    def spin_until(condition, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                return False
+            sim_executor.spin_once(timeout_sec=0.005)
+            peer.executor.spin_once(timeout_sec=0.005)
+        return True
+
+    def joint(name: str) -> float:
+        states = peer.latest["/joint_states"]
+        return dict(zip(states.name, states.position))[name]
+
+    def arm_to(joint1: float, seconds: float) -> JointTrajectoryMsg:
+        return _trajectory([(seconds, [joint1, -0.7, -0.35, 0.0])])
+
+    try:
+        peer.listen(JointState, "/joint_states", RELIABLE)
+        peer.node.create_subscription(Log, "/rosout", lambda msg: rejections.append(msg.msg)
+                                      if msg.name.endswith(".arm_controller") else None, QoSProfile(depth=100))
+        arm = peer.node.create_publisher(JointTrajectoryMsg, "/arm_controller/joint_trajectory", RELIABLE)
+        assert spin_until(lambda: arm.get_subscription_count() > 0 and "/joint_states" in peer.latest, 15)
+
+        arm.publish(arm_to(0.5, 2.0))
+        assert spin_until(lambda: joint("joint1") > 0.05, 10)
+        arm.publish(JointTrajectoryMsg(joint_names=list(ARM_JOINTS)))
+        arm.publish(_trajectory([(1.0, [0.0, -0.7, -0.35, 0.0]), (1.0, [-0.5, -0.7, -0.35, 0.0])]))
+        assert spin_until(lambda: len(rejections) == 2, 10), rejections
+        assert rejections[0] == "Empty trajectory received."
+        assert rejections[1].startswith("Time between points 0 and 1 is not strictly increasing")
+        # Neither changed the motion: the arm still gets to the first trajectory's target.
+        assert spin_until(lambda: abs(joint("joint1") - 0.5) < 1e-3, 10)
+
+        arm.publish(arm_to(-0.5, 3.0))
+        assert spin_until(lambda: joint("joint1") < 0.4, 10)
+        arm.publish(arm_to(0.2, 1.0))
+        assert spin_until(lambda: abs(joint("joint1") - 0.2) < 1e-3, 10)
+        spin_until(lambda: False, 1.0)
+        assert abs(joint("joint1") - 0.2) < 1e-3, "the replaced trajectory still pulled the arm"
+        assert world_sim.commands["arm_trajectory_rejected"] == 2
+
+        world = world_sim.world
+        world.set_robot_pose(0.0, 0.0, 0.0)
+        for index, name in enumerate(n for n in world.config.tubes.names if n != "pink"):
+            world.set_tube(name, -0.3, -0.1 + 0.1 * index)
+        reach = gripper_pose(world.config.arm.poses["grasp"], world.config.arm).x
+        world.set_tube("pink", reach, 0.0)
+        for pose in ("pre_grasp", "grasp"):
+            positions = list(world.config.arm.poses[pose])
+            arm.publish(_trajectory([(1.5, positions)]))
+            assert spin_until(lambda: abs(joint("joint2") - positions[1]) < 1e-3, 10)
+        gripper = ActionClient(peer.node, GripperCommand, "/gripper_controller/gripper_cmd")
+        assert spin_until(gripper.server_is_ready, 10)
+        goal = GripperCommand.Goal()
+        goal.command.position, goal.command.max_effort = -0.01, 1.0
+        sent = gripper.send_goal_async(goal)
+        assert spin_until(lambda: sent.done(), 10) and sent.result().accepted
+        result = sent.result().get_result_async()
+        assert spin_until(lambda: result.done(), 10)
+        assert result.result().status == GoalStatus.STATUS_ABORTED
+        outcome = result.result().result
+        assert outcome.stalled and not outcome.reached_goal
+        assert outcome.position == pytest.approx(world.config.gripper.stall_opening, abs=1e-3)
+        assert world.held_tube() == "pink"
+        gripper.destroy()
+    finally:
+        peer.close()
+        sim_executor.shutdown()
+        world_sim.destroy_node()
+        context.try_shutdown()
