@@ -20,22 +20,21 @@ import py_trees
 
 from bt_executor.behaviours.data_gathering import DetectObjects
 from bt_executor.behaviours.parameters import load_parameters
-from bt_executor.mission_runner import run_mission, stop_robot
+from bt_executor.mission_runner import run_mission
 from bt_executor.qtable.planner import plan
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.world import SimWorld
-from bt_executor.trees.mission_tree import create_mission_tree
+from bt_executor.trees.mission_host import MissionHost
 
 
 def tick_costs(seed: int, q_matrix, parameters) -> tuple[list[float], list[float]]:
     """Ticks one mission to its end; returns per tick the tree's wall time and the
     part of it spent in perception, seconds."""
     world = SimWorld(seed=seed)
-    robot = SimRobot(world)
-    py_trees.blackboard.Blackboard.clear()
-    root = create_mission_tree(parameters, q_matrix, plan(q_matrix))
-    py_trees.trees.setup(root, robot=robot, clock=lambda: world.time)
+    host = MissionHost(name="bench_tree", parameters=parameters, q_matrix=q_matrix, steps=plan(q_matrix),
+                       robot=SimRobot(world), clock=lambda: world.time)
+    root = host.root
     detect = next(node for node in root.iterate() if isinstance(node, DetectObjects))
     perception = [0.0]
     update = detect.update
@@ -48,14 +47,14 @@ def tick_costs(seed: int, q_matrix, parameters) -> tuple[list[float], list[float
 
     detect.update = timed_update
     ticks, perceiving = [], []
-    while root.status not in (py_trees.common.Status.SUCCESS, py_trees.common.Status.FAILURE):
+    while not host.done:
         world.step(parameters.mission.tick_period)
         perception[0] = 0.0
         started = time.perf_counter()
-        root.tick_once()
+        host.tick()
         ticks.append(time.perf_counter() - started)
         perceiving.append(perception[0])
-    stop_robot(robot, parameters)
+    host.stop_robot()
     return ticks, perceiving
 
 

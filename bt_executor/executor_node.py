@@ -37,17 +37,15 @@ from std_msgs.msg import String
 
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters, load_parameters
-from bt_executor.mission_runner import stop_robot
 from bt_executor.namespace import RobotTopics, default_robot_namespace, topic
 from bt_executor.parameter_file import declare_defaults, parameter_defaults
-from bt_executor.qtable.planner import describe, plan
+from bt_executor.qtable.planner import plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
 from bt_executor.ros_robot import RosRobot
 from bt_executor.tick_pacing import TickPacer
-from bt_executor.trees.mission_tree import create_mission_tree
+from bt_executor.trees.mission_host import MissionHost
 from bt_executor.trees.rendering import GraphvizMissing, render_tree
 
 PARAMETER_FILE = "bt_executor.yaml"
@@ -105,12 +103,12 @@ def lost_sensors(arrivals: Mapping[str, Optional[float]], now: float, started: f
         e.g. ``["/tb01/scan silent for 5.2 s", "/tb01/odom never heard from in 30 s"]``.
     """
     lost = []
-    for topic, arrival in arrivals.items():
+    for name, arrival in arrivals.items():
         if arrival is None:
             if now - started > first_within_s:
-                lost.append(f"{topic} never heard from in {first_within_s:g} s")
+                lost.append(f"{name} never heard from in {first_within_s:g} s")
         elif now - arrival > silent_after_s:
-            lost.append(f"{topic} silent for {now - arrival:.1f} s")
+            lost.append(f"{name} silent for {now - arrival:.1f} s")
     return lost
 
 
@@ -141,11 +139,8 @@ class ExecutorNode(Node):
         self._report_path = Path(values["report_path"]) if values["report_path"] else None
         self._silent_after_s = float(values["sensor_watchdog_s"])
         self._first_within_s = float(values["sensor_wait_s"])
-        py_trees.blackboard.Blackboard.clear()
-        self.root = create_mission_tree(self.parameters, self.q_matrix, self.steps)
-        self.tree = py_trees.trees.BehaviourTree(self.root)
-        self.tree.setup(robot=self.robot, clock=self.now_seconds)
-        self._records = MissionRecords(name="bt_executor node")
+        self.host = MissionHost(name="bt_executor node", parameters=self.parameters, q_matrix=self.q_matrix,
+                                steps=self.steps, robot=self.robot, clock=self.now_seconds)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._tree_pub = self.create_publisher(String, "~/tree", latched)
@@ -153,7 +148,6 @@ class ExecutorNode(Node):
         self._last_tree_text = ""
         self._last_step = ""
         self._logged = {keys.RECOVERIES: 0, keys.SAFETY_TRIPS: 0}
-        self.ticks = 0
         self._pacer = TickPacer(period_s=self.parameters.mission.tick_period)
         self.finished = False
         self.exit_code = EXIT_SUCCESS
@@ -167,7 +161,7 @@ class ExecutorNode(Node):
             self.render(Path(values["render_tree_dir"]))
         self.add_post_set_parameters_callback(self._on_parameters_set)
         self.add_on_set_parameters_callback(self._accept_only_render_requests)
-        self.get_logger().info(f"robot /{self.namespace}: plan {describe(self.steps)}; ticking at "
+        self.get_logger().info(f"robot /{self.namespace}: plan {self.host.plan_text}; ticking at "
                                f"{self.parameters.mission.tick_rate_hz:g} Hz on the "
                                f"{'sim' if self._uses_sim_time() else 'system'} clock")
         self._timer = self.create_timer(self.parameters.mission.tick_period, self.tick)
@@ -232,12 +226,11 @@ class ExecutorNode(Node):
             self.get_logger().info("every sensor heard from: the mission starts")
         now = self.now_seconds()
         skipped = self._pacer.tick(now)
-        self.root.tick_once()
-        self.ticks += 1
-        chain = running_chain(self.root)
-        status = self.root.status
+        status = self.host.tick()
+        chain = running_chain(self.host.root)
         behind = f" [fell behind: skipped {skipped} tick{'s' if skipped > 1 else ''}]" if skipped else ""
-        self._tick_pub.publish(String(data=f"{self.ticks} t={now:.2f} {status.name}: {' > '.join(chain)}{behind}"))
+        self._tick_pub.publish(String(data=f"{self.host.ticks} t={now:.2f} {status.name}: {' > '.join(chain)}"
+                                           f"{behind}"))
         if skipped:
             self.get_logger().warning(
                 f"the host fell behind the {self.parameters.mission.tick_rate_hz:g} Hz tick rate: skipped "
@@ -248,7 +241,7 @@ class ExecutorNode(Node):
         if status == py_trees.common.Status.SUCCESS:
             self.finish(EXIT_SUCCESS, None)
         elif status == py_trees.common.Status.FAILURE:
-            self.finish(EXIT_MISSION_FAILED, self._records.last_failure() or "the mission tree failed")
+            self.finish(EXIT_MISSION_FAILED, self.host.failure())
 
     def check_sensors(self) -> None:
         """Ends the mission when a sensor topic went quiet, measured in wall time: with
@@ -289,11 +282,10 @@ class ExecutorNode(Node):
         self.reason = reason
         self._end = (self.now_seconds(), time.monotonic())
         self.robot.send_velocity(0.0, 0.0)
-        if self.root.status == py_trees.common.Status.RUNNING:
-            try:
-                self.root.stop(py_trees.common.Status.INVALID)
-            except Exception as error:  # a broken behaviour must not keep the robot from stopping
-                self.get_logger().error(f"stopping the tree failed: {type(error).__name__}: {error}")
+        try:
+            self.host.stop_tree()
+        except Exception as error:  # a broken behaviour must not keep the robot from stopping
+            self.get_logger().error(f"stopping the tree failed: {type(error).__name__}: {error}")
         self.stop_robot()
         if reason:
             self.get_logger().error(f"mission failed: {reason}")
@@ -308,7 +300,7 @@ class ExecutorNode(Node):
     def stop_robot(self) -> None:
         """Zero velocity now, arm stopped and sent to stow when its joint states allow."""
         try:
-            stop_robot(self.robot, self.parameters)
+            self.host.stop_robot()
         except ValueError as error:
             self.get_logger().warning(f"arm left where it stopped: {error}")
 
@@ -320,14 +312,14 @@ class ExecutorNode(Node):
         """
         start_clock, start_wall = self._first_tick or self._end or (self.now_seconds(), time.monotonic())
         end_clock, end_wall = self._end or (self.now_seconds(), time.monotonic())
-        recoveries = self._records.as_report()
+        recoveries = self.host.records.as_report()
         return {
             "robot_namespace": self.namespace,
-            "plan": describe(self.steps),
+            "plan": self.host.plan_text,
             "exit_code": self.exit_code,
-            "tree_status": self.root.status.name,
+            "tree_status": self.host.root.status.name,
             "failure_reason": self.reason,
-            "ticks": self.ticks,
+            "ticks": self.host.ticks,
             "ticks_skipped": self._pacer.skipped,
             "tick_rate_hz": self.parameters.mission.tick_rate_hz,
             "clock_start": round(start_clock, 3),
@@ -344,7 +336,7 @@ class ExecutorNode(Node):
     def render(self, folder: Path) -> list[Path]:
         """Renders the running tree into ``folder`` (dot always, svg and png with Graphviz)."""
         try:
-            written = render_tree(self.root, folder, name="bt_executor_tree")
+            written = render_tree(self.host.root, folder, name="bt_executor_tree")
         except GraphvizMissing as missing:
             self.get_logger().warning(str(missing))
             written = missing.written
@@ -374,7 +366,7 @@ class ExecutorNode(Node):
                 threading.Thread(target=self.render, args=(Path(str(parameter.value)),), daemon=True).start()
 
     def _publish_tree(self) -> None:
-        text = py_trees.display.unicode_tree(self.root, show_status=True)
+        text = py_trees.display.unicode_tree(self.host.root, show_status=True)
         if text != self._last_tree_text:
             self._last_tree_text = text
             self._tree_pub.publish(String(data=text))
@@ -385,8 +377,8 @@ class ExecutorNode(Node):
             self._last_step = step
             self.get_logger().info(f"now: {step}")
         for key, records, describe_record in (
-                (keys.RECOVERIES, self._records.recoveries(), lambda r: f"recovery ({r.kind}) for {r.step}: {r.cause}"),
-                (keys.SAFETY_TRIPS, self._records.safety_trips(), lambda t: f"safety stop: {t.reason}")):
+                (keys.RECOVERIES, self.host.records.recoveries(), lambda r: f"recovery ({r.kind}) for {r.step}: {r.cause}"),
+                (keys.SAFETY_TRIPS, self.host.records.safety_trips(), lambda t: f"safety stop: {t.reason}")):
             for record in records[self._logged[key]:]:
                 self.get_logger().warning(describe_record(record))
             self._logged[key] = len(records)

@@ -30,8 +30,8 @@ from typing import IO, Optional
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.mission_runner import MissionReport
-from bt_executor.qtable.world_model import COLOURS
 from bt_executor.sim.faults import FaultSet
+from bt_executor.sim.judge import disagreement, tubes_at_goal
 
 BIN = Path(sys.executable).parent
 # Domains 1..99 are reserved through lock files; 0 is the lab default and other
@@ -278,10 +278,9 @@ def judge(truth: dict, executor: Optional[dict], executor_exit_code: int, seed: 
         faults: the faults injected.
         executor_log: its output, quoted when it left no report.
     """
-    tubes, goal = truth["tubes"], truth["goal"]
-    success = all(tubes[c]["standing"] and not tubes[c]["held"] and tubes[c]["placed_tag"] == goal[c]
-                  for c in COLOURS)
+    tubes = truth["tubes"]
     executor = executor or {}
+    success = tubes_at_goal(tubes, truth["goal"])
     reason = None
     if not success:
         if executor.get("failure_reason"):
@@ -290,11 +289,7 @@ def judge(truth: dict, executor: Optional[dict], executor_exit_code: int, seed: 
             tail = " | ".join(executor_log.strip().splitlines()[-3:])
             reason = f"bt_executor exited with code {executor_exit_code} without a report: {tail}"
         else:
-            wrong = [f"{c} {'lies' if not tubes[c]['standing'] else 'stands'} at "
-                     f"{'tag ' + str(tubes[c]['placed_tag']) if tubes[c]['placed_tag'] else 'no tag'}"
-                     f" (goal tag {goal[c]})" for c in COLOURS
-                     if not (tubes[c]["standing"] and tubes[c]["placed_tag"] == goal[c])]
-            reason = "the tree finished but the world disagrees: " + "; ".join(wrong)
+            reason = disagreement(tubes, truth["goal"])
     return MissionReport(
         seed=seed,
         faults=sorted(faults.enabled),

@@ -8,29 +8,21 @@ zero velocity, arm to stow.
 """
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Callable, Optional
 
-import cv2
 import numpy as np
 import py_trees
 
-from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
-from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters, load_parameters
-from bt_executor.qtable.planner import describe, plan
-from bt_executor.qtable.world_model import COLOURS
-from bt_executor.robot.interface import RobotInterface
+from bt_executor.qtable.planner import plan
 from bt_executor.sim.config import SimConfig
 from bt_executor.sim.faults import FaultSet
+from bt_executor.sim.judge import disagreement, tubes_at_goal
 from bt_executor.sim.robot_adapter import SimRobot
-from bt_executor.sim.topdown import render_topdown
 from bt_executor.sim.world import SimWorld
-from bt_executor.trees.mission_tree import create_mission_tree
-from bt_executor.common.atomic_files import atomic_write_bytes
+from bt_executor.trees.mission_host import MissionHost
 
 # Sim seconds allowed after the tree ends for the arm to reach stow.
 _STOW_SETTLE_S = 4.0
@@ -89,15 +81,6 @@ class MissionRun:
     robot: SimRobot
 
 
-def stop_robot(robot: RobotInterface, parameters: Parameters) -> None:
-    """Zero velocity, and the arm held where it is and sent to stow (planned from there)."""
-    robot.send_velocity(0.0, 0.0)
-    joint_states = robot.latest_joint_states()
-    hold_arm(robot, parameters, joint_states)
-    if joint_states is not None:
-        robot.send_arm_trajectory(plan_to_pose(parameters, joint_states, "stow").to_joint_trajectory())
-
-
 TickObserver = Callable[[py_trees.behaviour.Behaviour, SimWorld], None]
 
 
@@ -129,82 +112,47 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
     faults = faults or FaultSet()
     world = SimWorld(sim_config, seed=seed, faults=faults)
     robot = (robot_factory or SimRobot)(world)
-    steps = plan(q_matrix)
-    py_trees.blackboard.Blackboard.clear()
-    root = create_mission_tree(parameters, q_matrix, steps)
-    tree = py_trees.trees.BehaviourTree(root)
-    tree.setup(robot=robot, clock=lambda: world.time)
-    records = MissionRecords(name="mission runner")
+    host = MissionHost(name="mission runner", parameters=parameters, q_matrix=q_matrix, steps=plan(q_matrix),
+                       robot=robot, clock=lambda: world.time)
     period = parameters.mission.tick_period
-    ticks = 0
     started = time.perf_counter()
     try:
-        while root.status not in (py_trees.common.Status.SUCCESS, py_trees.common.Status.FAILURE):
+        while not host.done:
             world.step(period)
-            # BehaviourTree.tick walks every node after each tick for its visitors;
-            # with none attached, ticking the root alone does the same work faster.
-            root.tick_once()
-            ticks += 1
+            host.tick()
             if on_tick is not None:
-                on_tick(root, world)
+                on_tick(host.root, world)
     finally:
-        if root.status == py_trees.common.Status.RUNNING:
-            root.stop(py_trees.common.Status.INVALID)
-        stop_robot(robot, parameters)
-        tree.shutdown()
+        host.stop_tree()
+        host.stop_robot()
+        host.tree.shutdown()
     sim_end = world.time
     wall = time.perf_counter() - started
     world.step(_STOW_SETTLE_S)
-    return MissionRun(report=_report(world, robot, records, root, seed, faults, describe(steps), sim_end, wall, ticks),
-                      world=world, robot=robot)
+    return MissionRun(report=_report(world, robot, host, seed, faults, sim_end, wall), world=world, robot=robot)
 
 
-def save_run(run: MissionRun, out_dir: str | Path) -> list[Path]:
-    """Writes ``mission.json`` (the report) and ``topdown.png`` (the world from above,
-    with the robot's path) under ``out_dir``, atomically. Returns the files."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    ok, png = cv2.imencode(".png", render_topdown(run.world))
-    if not ok:
-        raise OSError(f"could not encode the top-down picture for {out_dir}")
-    return [
-        atomic_write_bytes(out_dir / "mission.json", (json.dumps(run.report.as_dict(), indent=2) + "\n").encode()),
-        atomic_write_bytes(out_dir / "topdown.png", png.tobytes()),
-    ]
-
-
-def _report(world: SimWorld, robot: SimRobot, records: MissionRecords, root: py_trees.behaviour.Behaviour,
-            seed: int, faults: FaultSet, plan_text: str, sim_seconds: float, wall_seconds: float,
-            ticks: int) -> MissionReport:
-    tubes = world.tube_states()
-    goal = world.config.reward.goal
-    placement = list(world.placement())
-    success = all(tubes[colour].standing and not tubes[colour].held and tubes[colour].placed_tag == goal[colour]
-                  for colour in COLOURS)
+def _report(world: SimWorld, robot: SimRobot, host: MissionHost, seed: int, faults: FaultSet, sim_seconds: float,
+            wall_seconds: float) -> MissionReport:
+    tubes = world.tube_records()
+    success = tubes_at_goal(tubes, world.config.reward.goal)
     reason = None
     if not success:
-        if root.status == py_trees.common.Status.FAILURE:
-            reason = records.last_failure() or "the mission tree failed"
-        else:
-            wrong = [f"{colour} {'lies' if not tubes[colour].standing else 'stands'} at "
-                     f"{'tag ' + str(tubes[colour].placed_tag) if tubes[colour].placed_tag else 'no tag'}"
-                     f" (goal tag {goal[colour]})" for colour in COLOURS
-                     if not (tubes[colour].standing and tubes[colour].placed_tag == goal[colour])]
-            reason = "the tree finished but the world disagrees: " + "; ".join(wrong)
+        reason = (host.failure() if host.root.status == py_trees.common.Status.FAILURE
+                  else disagreement(tubes, world.config.reward.goal))
     return MissionReport(
         seed=seed,
         faults=sorted(faults.enabled),
-        plan=plan_text,
+        plan=host.plan_text,
         success=success,
-        final_state=placement,
+        final_state=list(world.placement()),
         sim_seconds=sim_seconds,
         wall_seconds=wall_seconds,
-        ticks=ticks,
+        ticks=host.ticks,
         actions=[[colour, tag] for colour, tag in robot.announced],
-        recoveries=records.as_report(),
+        recoveries=host.records.as_report(),
         failure_reason=reason,
-        tree_status=root.status.name,
+        tree_status=host.root.status.name,
         collisions=world.collisions,
-        tubes={colour: {"x": round(state.x, 3), "y": round(state.y, 3), "standing": state.standing,
-                        "held": state.held, "placed_tag": state.placed_tag} for colour, state in tubes.items()},
+        tubes=tubes,
     )

@@ -167,9 +167,7 @@ class WorldSimNode(Node):
             "sim_time": round(world.time, 3),
             "placement": list(world.placement()),
             "goal": dict(self._config.reward.goal),
-            "tubes": {name: {"x": round(state.x, 3), "y": round(state.y, 3), "standing": state.standing,
-                             "held": state.held, "placed_tag": state.placed_tag}
-                      for name, state in world.tube_states().items()},
+            "tubes": world.tube_records(),
             "collisions": world.collisions,
             "robot_pose": [round(x, 3), round(y, 3), round(yaw, 3)],
             "commands_received": dict(self.commands),

@@ -206,6 +206,12 @@ class SimWorld:
         """Tube name -> its true state."""
         return {name: tube.state() for name, tube in self._tubes.items()}
 
+    def tube_records(self) -> dict[str, dict]:
+        """Tube name -> its true state as JSON-ready values (position to the millimetre)."""
+        return {name: {"x": round(state.x, 3), "y": round(state.y, 3), "standing": state.standing,
+                       "held": state.held, "placed_tag": state.placed_tag}
+                for name, state in self.tube_states().items()}
+
     def placement(self) -> tuple[int, ...]:
         """The tag each tube (pink, green, blue) stands at, 0 where none."""
         return tuple(tube.placed_tag for tube in self._tubes.values())

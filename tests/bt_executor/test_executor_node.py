@@ -165,8 +165,8 @@ def test_setting_render_tree_dir_at_run_time_renders_the_running_tree_and_other_
     assert rendered.successful
     assert rendered_on and threading.main_thread() not in rendered_on, "rendering held up the node's executor"
     dot = (tmp_path / "tree" / "bt_executor_tree.dot").read_text()
-    leaves = [b.name for b in run.node.root.iterate() if not b.children]
-    assert dot.startswith("digraph") and run.node.root.name in dot and all(name in dot for name in leaves)
+    leaves = [b.name for b in run.node.host.root.iterate() if not b.children]
+    assert dot.startswith("digraph") and run.node.host.root.name in dot and all(name in dot for name in leaves)
     assert (tmp_path / "tree" / "bt_executor_tree.svg").exists() == graphviz_available()
     assert not refused.successful and "take effect only at start" in refused.reason
     assert run.node.parameters.mission.tick_rate_hz == 20.0

@@ -1,0 +1,92 @@
+"""The mission host: one mission's life cycle over any robot.
+
+The ROS node ticks it on a timer of its clock, the in-process runner after each
+step of the simulator; both get the same life cycle from here: a fresh blackboard,
+the plan, the tree built and set up, ticks until the tree ends, and a stop that
+leaves the robot safe (zero velocity, the arm held and sent to stow) whatever
+ended the mission.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import py_trees
+
+from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
+from bt_executor.behaviours.mission_records import MissionRecords
+from bt_executor.behaviours.parameters import Parameters
+from bt_executor.qtable.planner import PlannedAction, describe
+from bt_executor.robot.interface import RobotInterface
+from bt_executor.trees.mission_tree import create_mission_tree
+
+_DONE = (py_trees.common.Status.SUCCESS, py_trees.common.Status.FAILURE)
+
+
+def stop_robot(robot: RobotInterface, parameters: Parameters) -> None:
+    """Zero velocity, and the arm held where it is and sent to stow (planned from there).
+
+    Raises:
+        ValueError: the stow cannot be planned from the measured joint states.
+    """
+    robot.send_velocity(0.0, 0.0)
+    joint_states = robot.latest_joint_states()
+    hold_arm(robot, parameters, joint_states)
+    if joint_states is not None:
+        robot.send_arm_trajectory(plan_to_pose(parameters, joint_states, "stow").to_joint_trajectory())
+
+
+class MissionHost:
+    """Builds the mission tree for a plan and ticks it against ``robot``.
+
+    Args:
+        name: who hosts the mission, for the blackboard client that reads its records.
+        parameters: the tree's parameters.
+        q_matrix: the trained 64x9 Q-matrix, for re-planning when the world surprises the tree.
+        steps: the plan from it (``qtable.planner.plan``), checked by the caller.
+        robot: the robot the tree drives.
+        clock: the tree's clock, in seconds.
+    """
+
+    def __init__(self, *, name: str, parameters: Parameters, q_matrix: np.ndarray, steps: list[PlannedAction],
+                 robot: RobotInterface, clock: Callable[[], float]) -> None:
+        self.parameters = parameters
+        self.robot = robot
+        self.steps = steps
+        py_trees.blackboard.Blackboard.clear()
+        self.root = create_mission_tree(parameters, q_matrix, self.steps)
+        self.tree = py_trees.trees.BehaviourTree(self.root)
+        self.tree.setup(robot=robot, clock=clock)
+        self.records = MissionRecords(name=name)
+        self.ticks = 0
+
+    @property
+    def plan_text(self) -> str:
+        """The plan as a person reads it, e.g. ``pink->3, green->1, blue->2``."""
+        return describe(self.steps)
+
+    @property
+    def done(self) -> bool:
+        """Whether the tree has ended, in success or failure."""
+        return self.root.status in _DONE
+
+    def tick(self) -> py_trees.common.Status:
+        """Ticks the tree once and returns its status."""
+        # BehaviourTree.tick walks every node after each tick for its visitors;
+        # with none attached, ticking the root alone does the same work faster.
+        self.root.tick_once()
+        self.ticks += 1
+        return self.root.status
+
+    def failure(self) -> str:
+        """Why the tree failed, in words."""
+        return self.records.last_failure() or "the mission tree failed"
+
+    def stop_tree(self) -> None:
+        """Stops a running tree, so every running behaviour's ``terminate`` undoes what it started."""
+        if self.root.status == py_trees.common.Status.RUNNING:
+            self.root.stop(py_trees.common.Status.INVALID)
+
+    def stop_robot(self) -> None:
+        """Zero velocity, arm held and sent to stow; see ``stop_robot``."""
+        stop_robot(self.robot, self.parameters)
