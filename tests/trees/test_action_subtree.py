@@ -154,7 +154,9 @@ def test_grasp_arm_timeout_path_gives_up_after_the_re_grasp(parameters):
     assert trace[-1][0] == F
     assert harness.last_failure == ("Grasp the pink tube: gave up after 2 attempts "
                                     "(Arm to pre-grasp: the arm did not reach pre_grasp in time)")
-    assert harness.robot.arm_trajectories[-1][1].points == ()
+    # Interrupted, the arm is held where it stands: one point at rest (the JTC rejects an empty trajectory).
+    (hold,) = harness.robot.arm_trajectories[-1][1].points
+    assert hold.velocities == (0.0,) * len(parameters.arm.joints)
 
 
 FETCH = ("Fetch the pink tube", "Stow the arm", "Find the pink tube", "Approach the pink tube",

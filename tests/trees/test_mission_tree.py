@@ -96,8 +96,9 @@ def test_a_stop_request_mid_approach_stops_the_base_cancels_the_arm_and_terminat
     assert approach.status == Status.INVALID and terminated == [Status.INVALID]
     assert mission.node("Until every tube is placed").status == Status.INVALID
     assert mission.robot.last_velocity() == (0.0, 0.0)
-    stop, stow = (trajectory for _t, trajectory in mission.robot.arm_trajectories[trajectories_before:])
-    assert stop.points == () and stow.points[-1].positions == pytest.approx(parameters.arm.pose("stow"))
+    hold, stow = (trajectory for _t, trajectory in mission.robot.arm_trajectories[trajectories_before:])
+    assert len(hold.points) == 1 and set(hold.points[0].velocities) == {0.0}
+    assert stow.points[-1].positions == pytest.approx(parameters.arm.pose("stow"))
 
     for _ in range(20):
         assert mission.tick() == Status.RUNNING
@@ -119,8 +120,9 @@ def test_stale_joint_states_mid_arm_motion_cancel_the_trajectory_then_the_missio
     mission.run_until(lambda: mission.node("Stop safely").status == Status.RUNNING)
 
     assert reach.status == Status.INVALID
-    cancelled = mission.robot.arm_trajectories[sent][1]
-    assert cancelled.points == ()
+    # Held at the last measured position: one point at rest.
+    (held,) = mission.robot.arm_trajectories[sent][1].points
+    assert set(held.velocities) == {0.0}
     assert mission.robot.last_velocity() == (0.0, 0.0)
     mission.robot.frozen.clear()
     mission.run_until(lambda: False)
