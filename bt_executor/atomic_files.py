@@ -10,12 +10,15 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     """Writes ``data`` to a temporary file beside ``path``, syncs it, then renames it over ``path``.
 
     The folder must exist: a missing one is the caller's error to report, not to guess.
+    A ``path`` that is a symbolic link is written through: its target gets the data
+    and the link stays.
 
     Returns:
-        The path written.
+        The path written (as given).
     """
-    path = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    # Renaming over the link itself would replace it with a file and leave its target stale.
+    target = Path(os.path.realpath(path))
+    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
@@ -23,13 +26,13 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
             os.fsync(stream.fileno())
         # mkstemp makes the file private: keep the replaced file's mode, else the mode
         # any new file would get.
-        os.chmod(temporary, path.stat().st_mode & 0o777 if path.exists() else 0o666 & ~_umask())
-        os.replace(temporary, path)
+        os.chmod(temporary, target.stat().st_mode & 0o777 if target.exists() else 0o666 & ~_umask())
+        os.replace(temporary, target)
     except BaseException:
         if os.path.exists(temporary):
             os.unlink(temporary)
         raise
-    return path
+    return Path(path)
 
 
 def atomic_write_text(path: str | Path, text: str) -> Path:

@@ -15,6 +15,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.utilities import remove_ros_args
 
+from bt_executor.output_paths import check_writable_file, file_in
 from bt_executor.parameter_file import parameter_defaults
 from bt_executor.q_learning_node import NODE_NAME, PARAMETER_FILE, QLearningNode
 from bt_executor.qtable.course_files import load_task_model
@@ -42,7 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--alpha", type=float, help="learning rate in (0, 1]")
     parser.add_argument("--seed", type=int, help="seed of the action generator")
     parser.add_argument("--mode", choices=EXPLORATION_MODES, help="exploration mode")
-    parser.add_argument("--out", type=Path, help="Q-matrix file to write")
+    parser.add_argument("--out", help="Q-matrix file to write; a folder (existing, or given with a trailing /) "
+                                      "gets q_matrix.txt inside it")
     parser.add_argument("--goal", help="goal tags, e.g. pink:3,green:1,blue:2")
     parser.add_argument("--max-episodes", type=int, help="episode cap")
     parser.add_argument("--matrices", type=Path, help="folder with the course's actions.txt, states.txt, "
@@ -86,7 +88,8 @@ def run_offline(options: argparse.Namespace) -> int:
         goal = parse_goal(options.goal or parameter_defaults(SIMULATOR_NODE_NAME, PARAMETER_FILE)["goal"])
         matrices = options.matrices or (Path(defaults["matrices_dir"]) if defaults["matrices_dir"] else None)
         task = load_task_model(matrices) if matrices else None
-        out = options.out or Path(defaults["q_matrix_path"])
+        default_out = Path(defaults["q_matrix_path"])
+        out = check_writable_file(file_in(options.out, default_out.name) if options.out else default_out, "--out")
         result = train_offline(
             gamma=_given(options.gamma, defaults["gamma"]), alpha=_given(options.alpha, defaults["alpha"]),
             seed=_given(options.seed, defaults["seed"]), mode=options.mode or defaults["exploration"], goal=goal,

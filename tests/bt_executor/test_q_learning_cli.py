@@ -96,12 +96,12 @@ def test_matrix_files_that_are_missing_exit_2_naming_the_file(capsys, tmp_path):
     assert err.splitlines() == [f"q_learning: error: {tmp_path / 'actions.txt'}: file not found"]
 
 
-def test_an_output_path_that_cannot_be_written_exits_2_naming_it(capsys, tmp_path):
+def test_an_output_path_that_cannot_be_written_exits_2_naming_it_before_training(capsys, tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    code, _out, err = run(capsys, "--offline", "--out", str(blocker / "q.txt"))
-    assert code == 2
-    assert err.startswith(f"q_learning: error: {blocker / 'q.txt'}: the Q-matrix cannot be saved")
+    code, out, err = run(capsys, "--offline", "--out", str(blocker / "q.txt"))
+    assert code == 2 and "Converged" not in out
+    assert err == f"q_learning: error: --out {blocker} is a file, not a folder\n"
 
 
 def test_help_exits_0(capsys):
