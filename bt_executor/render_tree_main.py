@@ -2,8 +2,10 @@
 
     render_tree --q-matrix PATH --out DIR [--format dot,svg,png]
 
-Dot is always written; svg and png need Graphviz's ``dot`` program, and without it a
-message says so (the dot file is still written). Exit codes: 0 done, 2 bad input.
+Dot is always written; svg and png need Graphviz's ``dot`` program. Without it the dot
+file is still written, a message names what to install, and the exit code is 2, as
+the pictures asked for are missing. Exit codes: 0 every format written, 2 bad input
+or Graphviz missing for svg/png.
 """
 from __future__ import annotations
 
@@ -18,7 +20,10 @@ from bt_executor.trees.rendering import FORMATS, GraphvizMissing, render_tree
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="render_tree", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="render_tree", description=__doc__.split("\n\n")[0],
+                                     epilog="Exit codes: 0 every format written; 2 bad input, or svg/png asked "
+                                            "for without Graphviz (the dot file is written all the same; "
+                                            "install Graphviz, e.g. apt install graphviz).")
     parser.add_argument("--q-matrix", required=True, help="the trained Q-matrix file (64 rows of 9 values)")
     parser.add_argument("--out", required=True, help="folder to write mission_tree.dot (and .svg, .png) to")
     parser.add_argument("--format", default="dot,svg,png", help="comma-separated: dot, svg, png (default all)")
@@ -45,8 +50,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         written = render_tree(root, args.out, formats)
     except GraphvizMissing as missing:
+        for path in missing.written:
+            print(f"wrote {path}")
         print(f"render_tree: {missing}", file=sys.stderr)
-        written = missing.written
+        return 2
     except OSError as error:
         print(f"render_tree: cannot write to {args.out}: {error.strerror}", file=sys.stderr)
         return 2

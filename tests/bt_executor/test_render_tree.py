@@ -82,13 +82,20 @@ def test_svg_and_png_with_graphviz(course_q, tmp_path):
     assert (tmp_path / "mission_tree.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_without_graphviz_the_dot_file_is_written_and_the_message_says_why(course_q, tmp_path, capsys, monkeypatch):
+@pytest.mark.parametrize("formats", ["dot,svg", "svg", "png"])
+def test_without_graphviz_the_dot_file_is_written_the_message_says_what_to_install_and_the_exit_is_2(
+        course_q, tmp_path, capsys, monkeypatch, formats):
     monkeypatch.setattr(rendering.shutil, "which", lambda program: None)
 
-    assert _render(course_q, tmp_path, "--format", "dot,svg") == 0
+    assert _render(course_q, tmp_path, "--format", formats) == 2
 
-    assert (tmp_path / "mission_tree.dot").exists() and not (tmp_path / "mission_tree.svg").exists()
-    assert "Graphviz's 'dot' program is not installed" in capsys.readouterr().err
+    assert (tmp_path / "mission_tree.dot").exists() and sorted(p.name for p in tmp_path.iterdir()) == [
+        "mission_tree.dot"]
+    captured = capsys.readouterr()
+    assert f"wrote {tmp_path / 'mission_tree.dot'}" in captured.out
+    assert captured.err.count("\n") == 1 and captured.err.startswith("render_tree: Graphviz's 'dot' program is "
+                                                                     "not installed")
+    assert "install Graphviz (e.g. apt install graphviz)" in captured.err
 
 
 def test_a_bad_q_matrix_is_refused_naming_the_file(tmp_path, capsys):
