@@ -4,7 +4,9 @@
 
 Each file gets one line: a summary, or with ``--json`` one JSON object
 ``{"file", "objects": [...], "tags": [...]}``. ``--annotate DIR`` also writes each
-frame with its detections drawn to ``DIR/<name>_annotated.png``. A file that is
+frame with its detections drawn to ``DIR/<name>_annotated.png``; two different files
+that would share that name (``a/frame.jpg b/frame.png``) are refused before any is
+processed (exit 2), so one annotation never overwrites another. A file that is
 missing or cannot be decoded gets a one-line error on stderr and the others are
 still processed; the exit status is then 1. The ``--config`` file may hold only
 the ``colours`` (and ``blobs``) sections; the others come from the shipped file.
@@ -100,7 +102,25 @@ def _process(name: str, config: PerceptionConfig, detector: TagDetector, fov_rad
         ok, encoded = cv2.imencode(".png", draw_detections(image, tubes, tags))
         if not ok:
             raise ImageDecodeError(f"{name}: the annotated frame could not be encoded")
-        atomic_write_bytes(args.annotate / f"{Path(name).stem}_annotated.png", encoded.tobytes())
+        atomic_write_bytes(annotation_path(args.annotate, name), encoded.tobytes())
+
+
+def annotation_path(folder: Path, name: str) -> Path:
+    """Where ``--annotate`` writes the frame read from ``name``."""
+    return folder / f"{Path(name).stem}_annotated.png"
+
+
+def shared_annotation(folder: Path, names: list[str]) -> str | None:
+    """Returns why two different input files would write one annotation, or ``None``."""
+    first_source: dict[Path, str] = {}
+    for name in names:
+        target = annotation_path(folder, name)
+        earlier = first_source.setdefault(target, name)
+        # The same file given twice writes the same picture twice: nothing is lost.
+        if Path(earlier).resolve() != Path(name).resolve():
+            return (f"{earlier} and {name} would both be annotated as {target}; "
+                    f"annotate them in separate runs with different --annotate folders, or rename one")
+    return None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -116,6 +136,10 @@ def main(argv: list[str] | None = None) -> int:
     if not 0.0 < fov_rad < math.pi:
         parser.error(f"--hfov-deg must be between 0 and 180, got {args.hfov_deg}")
     if args.annotate is not None:
+        clash = shared_annotation(args.annotate, args.files)
+        if clash:
+            print(f"{PROGRAM}: error: {clash}", file=sys.stderr)
+            return 2
         try:
             args.annotate.mkdir(parents=True, exist_ok=True)
         except OSError as error:
