@@ -39,6 +39,7 @@ from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.mission_runner import stop_robot
 from bt_executor.namespace import default_robot_namespace, topic
+from bt_executor.output_paths import check_writable_file
 from bt_executor.parameter_file import declare_defaults, parameter_defaults
 from bt_executor.qtable.planner import describe, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
@@ -178,6 +179,9 @@ class ExecutorNode(Node):
         """
         try:
             values = declare_defaults(self, parameter_defaults("bt_executor", PARAMETER_FILE))
+            if values["report_path"]:
+                # Found now, not when the mission ends and its report would be lost.
+                check_writable_file(values["report_path"], f"parameter {self.get_name()}.report_path")
             files = load_parameters(_optional_path(values["mission_config"]), _optional_path(values["arm_config"]),
                                     _optional_path(values["base_config"]), _optional_path(values["perception_config"]))
             values.update(declare_defaults(self, {

@@ -75,15 +75,13 @@ class ReportCapture:
 
         Args:
             run: the run this capture watched.
-            out_dir: the report folder; PNG files already in its ``frames/`` are replaced.
+            out_dir: the report folder; an earlier report's frames there are replaced,
+                files no report wrote are left alone (see ``html_report.write_report``).
 
         Returns:
             The path of ``index.html``.
         """
         report = run.report
-        # Frames of an earlier report in the same folder would show up as this run's.
-        for stale in Path(out_dir).glob("frames/*.png"):
-            stale.unlink()
         verdict = "end: success" if report.success else "end: failed"
         self._keep_frame(report.sim_seconds, "; ".join([*self._pending, verdict]))
         recoveries = [{**record, "detail": f"{record.get('step')}: {record.get('cause')}"}

@@ -35,9 +35,11 @@ from bt_executor.mission_report_writer import ReportCapture
 from bt_executor.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
 from bt_executor.mission_runner import run_mission
 from bt_executor.namespace import FALLBACK_NAMESPACE, topic
+from bt_executor.output_paths import check_writable_file, check_writable_folder
 from bt_executor.qtable.planner import PlanError, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
 from bt_executor.qtable.training import train_offline
+from bt_executor.report.html_report import foreign_frames
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.world import SimWorld
 
@@ -78,6 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
         _check_arguments(args)
+        _check_outputs(args)
         faults = FaultSet.parse(args.faults)
         parameters = None
         if args.hsv or args.mission_config:
@@ -124,6 +127,20 @@ def _check_arguments(args: argparse.Namespace) -> None:
     if args.ros and (args.record is not None or args.hsv or args.mission_config or args.jobs != 1):
         raise BadInput("--ros runs with the shipped configuration and --jobs 1; record over DDS with ros2 bag")
     topic(args.namespace, "scan")
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Checks every output path before the work, so the results of a long run are never
+    lost at its end for want of a folder."""
+    if args.out:
+        check_writable_folder(args.out, "--out")
+        foreign = foreign_frames(args.out) if args.campaign is None and not args.ros else []
+        if foreign:
+            raise BadInput(f"--out {args.out}: {foreign[0]} was not written by a mission report and a new report "
+                           f"could replace it ({len(foreign)} such file(s) in {foreign[0].parent}); choose a new "
+                           f"or empty folder")
+    if args.record is not None:
+        check_writable_file(_bag_path(args), "--record")
 
 
 def _one_line(error: Exception) -> str:

@@ -40,14 +40,9 @@ def check_writable_folder(folder: str | Path, option: str) -> Path:
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise OutputPathError(f"{option} {folder} is a file, not a folder")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        # Only a real write answers for root, read-only mounts and /proc alike.
-        handle, probe = tempfile.mkstemp(dir=folder, prefix=".write_check.")
-        os.close(handle)
-        os.unlink(probe)
-    except OSError as error:
-        raise OutputPathError(f"{option} {folder}: cannot write there ({error.strerror or error})") from None
+    problem = _write_problem(folder)
+    if problem:
+        raise OutputPathError(f"{option} {folder}: cannot write there ({problem})")
     return folder
 
 
@@ -55,10 +50,27 @@ def check_writable_file(path: str | Path, option: str) -> Path:
     """Checks that the file ``path`` can be written (its folder is created if needed).
 
     Raises:
-        OutputPathError: ``path`` is a folder, or its folder cannot be written.
+        OutputPathError: ``path`` is a folder, its folder is a file, or its folder cannot be written.
     """
     path = Path(path)
     if path.is_dir():
         raise OutputPathError(f"{option} {path} is a folder, not a file")
-    check_writable_folder(path.parent, option)
+    if path.parent.exists() and not path.parent.is_dir():
+        raise OutputPathError(f"{option} {path}: {path.parent} is a file, not a folder")
+    problem = _write_problem(path.parent)
+    if problem:
+        raise OutputPathError(f"{option} {path}: cannot write in {path.parent} ({problem})")
     return path
+
+
+def _write_problem(folder: Path) -> str | None:
+    """Creates ``folder`` if needed and writes a file in it; returns why that failed, or ``None``."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        # Only a real write answers for root, read-only mounts and /proc alike.
+        handle, probe = tempfile.mkstemp(dir=folder, prefix=".write_check.")
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as error:
+        return error.strerror or str(error)
+    return None

@@ -3,7 +3,9 @@
 ``index.html`` ties together the top-down path (``topdown.png``), a timeline of the
 subtrees and recoveries (inline SVG), the camera frames at key moments with
 perception drawn on them (``frames/``), and the mission JSON (``mission.json``).
-Every file is written atomically.
+Every file is written atomically, the page last. ``.report_files`` lists what the
+report wrote: a later report in the same folder removes the frames of this one that
+it does not write again, and never touches a file no report wrote.
 """
 from __future__ import annotations
 
@@ -19,6 +21,10 @@ import numpy as np
 
 from bt_executor.atomic_files import atomic_write_bytes
 from bt_executor.report.timeline import Span
+
+
+# The list of the files a report wrote, relative to its folder, one a line.
+WRITTEN_LIST = ".report_files"
 
 
 @dataclass(frozen=True)
@@ -48,16 +54,45 @@ def write_report(out_dir: str | Path, summary: dict[str, Any], topdown: np.ndarr
     """
     out = Path(out_dir)
     (out / "frames").mkdir(parents=True, exist_ok=True)
+    earlier = written_before(out)
+    frame_names = [f"frames/{index:02d}_{_slug(frame.label)}.png" for index, frame in enumerate(frames)]
+    names = {"mission.json", "topdown.png", "index.html", *frame_names}
+    # Listed before they exist: whatever happens next, no file of ours is taken for the user's.
+    _write_list(out, earlier | names)
     atomic_write_bytes(out / "mission.json", (json.dumps(summary, indent=2, sort_keys=True) + "\n").encode())
     _write_png(out / "topdown.png", topdown)
-    frame_names = []
-    for index, frame in enumerate(frames):
-        name = f"frames/{index:02d}_{_slug(frame.label)}.png"
+    for name, frame in zip(frame_names, frames):
         _write_png(out / name, frame.image)
-        frame_names.append(name)
     page = _page(summary, spans, recoveries, frames, frame_names)
     atomic_write_bytes(out / "index.html", page.encode())
+    # An earlier report's frames would show up beside this run's; only frames it listed go.
+    for name in sorted(earlier - names):
+        if Path(name).parent == Path("frames"):
+            (out / name).unlink(missing_ok=True)
+    _write_list(out, names)
     return out / "index.html"
+
+
+def written_before(out_dir: str | Path) -> set[str]:
+    """Returns the files (relative to ``out_dir``) an earlier report there listed as its own."""
+    try:
+        return set((Path(out_dir) / WRITTEN_LIST).read_text().split())
+    except FileNotFoundError:
+        return set()
+
+
+def foreign_frames(out_dir: str | Path) -> list[Path]:
+    """Returns what ``out_dir/frames`` holds that no report wrote: a new report there could
+    replace such a file with a frame of the same name, so a caller refuses the folder."""
+    frames = Path(out_dir) / "frames"
+    if not frames.is_dir():
+        return []
+    ours = written_before(out_dir)
+    return sorted(path for path in frames.iterdir() if f"frames/{path.name}" not in ours)
+
+
+def _write_list(out: Path, names: set[str]) -> None:
+    atomic_write_bytes(out / WRITTEN_LIST, "".join(f"{name}\n" for name in sorted(names)).encode())
 
 
 def _page(summary, spans, recoveries, frames, frame_names) -> str:

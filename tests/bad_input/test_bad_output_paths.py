@@ -3,8 +3,10 @@ written through, two inputs never write one output, and a path that cannot be wr
 is refused before the work starts, naming the option; nothing the user had is lost."""
 import cv2
 import numpy as np
+import pytest
 
-from bt_executor import detect_image_main, q_learning_main
+from bt_executor import detect_image_main, executor_main, mission_sim_main, q_learning_main
+from bt_executor.mission_over_dds import reserved_domain
 
 from bad_input_support import refused
 
@@ -68,3 +70,62 @@ def test_detect_image_annotates_one_frame_given_twice_once(tmp_path, capsys):
     assert detect_image_main.main([frame, frame, "--annotate", str(tmp_path / "ann")]) == 0
 
     assert [p.name for p in (tmp_path / "ann").iterdir()] == ["frame_annotated.png"]
+
+
+def test_mission_sim_out_with_frames_no_report_wrote_is_refused_before_the_mission_and_they_stay(
+        tmp_path, q_path, robots, capsys):
+    out = tmp_path / "p"
+    holiday = out / "frames" / "holiday.png"
+    holiday.parent.mkdir(parents=True)
+    holiday.write_bytes(b"the user's picture")
+
+    error = refused(mission_sim_main.main, ["--q-matrix", str(q_path), "--out", str(out)], capsys)
+
+    assert error == (f"mission_sim: bad input: --out {out}: {holiday} was not written by a mission report and a "
+                     f"new report could replace it (1 such file(s) in {holiday.parent}); choose a new or empty "
+                     f"folder\n")
+    assert robots == [] and holiday.read_bytes() == b"the user's picture"
+    assert sorted(p.name for p in out.rglob("*")) == ["frames", "holiday.png"]
+
+
+@pytest.mark.parametrize("extra", [[], ["--campaign", "200"]], ids=["mission", "campaign"])
+def test_mission_sim_out_that_is_a_file_is_refused_before_any_mission(tmp_path, q_path, robots, capsys, extra):
+    blocker = tmp_path / "results"
+    blocker.write_text("mine\n")
+
+    error = refused(mission_sim_main.main, [*extra, "--q-matrix", str(q_path), "--out", str(blocker)], capsys)
+
+    assert error == f"mission_sim: bad input: --out {blocker} is a file, not a folder\n"
+    assert robots == [] and blocker.read_text() == "mine\n"
+
+
+@pytest.mark.parametrize("option, path, expected", [
+    ("--out", "/proc/nope/out", "--out /proc/nope/out: cannot write there ("),
+    ("--record", "/proc/nope/run.mcap", "--record /proc/nope/run.mcap: cannot write in /proc/nope ("),
+])
+def test_mission_sim_output_that_cannot_be_written_is_refused_before_the_mission(q_path, robots, capsys, option,
+                                                                                 path, expected):
+    error = refused(mission_sim_main.main, ["--q-matrix", str(q_path), option, path], capsys)
+
+    assert error.startswith(f"mission_sim: bad input: {expected}")
+    assert robots == []
+
+
+def test_bt_executor_report_path_that_cannot_be_written_exits_2_naming_the_parameter(q_path, monkeypatch, capsys):
+    with reserved_domain() as domain:
+        monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
+        error = refused(executor_main.main, ["--ros-args", "-p", f"q_matrix_path:={q_path}",
+                                             "-p", "report_path:=/proc/nope/r.json"], capsys)
+
+    assert error.startswith("bt_executor: error: parameter bt_executor.report_path /proc/nope/r.json: cannot "
+                            "write in /proc/nope (")
+
+
+def test_bt_executor_report_path_that_is_a_folder_exits_2_naming_the_parameter(tmp_path, q_path, monkeypatch,
+                                                                               capsys):
+    with reserved_domain() as domain:
+        monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
+        error = refused(executor_main.main, ["--ros-args", "-p", f"q_matrix_path:={q_path}",
+                                             "-p", f"report_path:={tmp_path}"], capsys)
+
+    assert error == f"bt_executor: error: parameter bt_executor.report_path {tmp_path} is a folder, not a file\n"

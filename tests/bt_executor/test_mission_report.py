@@ -18,6 +18,7 @@ import pytest
 from bt_executor import mission_sim_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
+from bt_executor.report.html_report import KeyFrame, write_report
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 # BGR colours perception.annotation draws tube boxes and tag outlines in.
@@ -31,9 +32,9 @@ def written(tmp_path_factory):
     folder = tmp_path_factory.mktemp("report")
     q_path = save_q_matrix(folder / "q.txt", train_offline().q)
     out = folder / "out"
-    stale = out / "frames" / "99_from_an_earlier_run.png"
-    stale.parent.mkdir(parents=True)
-    stale.write_bytes(b"old")
+    image = np.zeros((8, 8, 3), np.uint8)
+    write_report(out, {"success": False}, image, [], [], [KeyFrame(99.0, "from an earlier run", image)] * 40)
+    (out / "notes.txt").write_text("the user's own\n")
     py_trees.blackboard.Blackboard.clear()
     stdout = io.StringIO()
     with contextlib.redirect_stdout(stdout):
@@ -51,7 +52,8 @@ def test_the_folder_holds_the_page_the_json_the_path_and_the_frames(written):
     topdown = cv2.imread(str(out / "topdown.png"))
     assert topdown is not None and topdown.shape[0] > 100 and topdown.shape[1] > 100
     frames = sorted((out / "frames").iterdir())
-    assert frames and all(cv2.imread(str(path)) is not None for path in frames)  # the stale file is gone
+    assert frames and all(cv2.imread(str(path)).shape[0] > 8 for path in frames)  # the earlier run's are gone
+    assert (out / "notes.txt").read_text() == "the user's own\n"
     page = (out / "index.html").read_text()
     assert not re.search(r"(src|href)=\"(/|https?:)", page)
 

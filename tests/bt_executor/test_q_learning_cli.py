@@ -101,7 +101,7 @@ def test_an_output_path_that_cannot_be_written_exits_2_naming_it_before_training
     blocker.write_text("")
     code, out, err = run(capsys, "--offline", "--out", str(blocker / "q.txt"))
     assert code == 2 and "Converged" not in out
-    assert err == f"q_learning: error: --out {blocker} is a file, not a folder\n"
+    assert err == f"q_learning: error: --out {blocker / 'q.txt'}: {blocker} is a file, not a folder\n"
 
 
 def test_help_exits_0(capsys):
