@@ -47,6 +47,7 @@ class ReportCapture:
         self._timeline = TimelineRecorder(clock=lambda: self._now)
         self._depths: Optional[list[int]] = None
         self._client: Optional[py_trees.blackboard.Client] = None
+        self._world: Optional[SimWorld] = None
         self._action: Optional[str] = None
         self._events_seen = 0
         self._recoveries_seen = 0
@@ -61,6 +62,7 @@ class ReportCapture:
             self._depths = timeline_depths(root)
             self._client = _reader()
         self._now = world.time
+        self._world = world
         self._timeline.record(root)
         self._pending += self._new_moments(root, world)
         if self._pending and self._keep_frame(world.time, "; ".join(self._pending)):
@@ -88,6 +90,22 @@ class ReportCapture:
                       for record in report.recoveries]
         return write_report(out_dir, report.as_dict(), render_topdown(run.world), self.spans(), recoveries,
                             self.frames)
+
+    def write_interrupted(self, summary: dict[str, Any], out_dir: str | Path) -> Optional[Path]:
+        """Writes the report folder of a run cut short, as far as the last tick watched.
+
+        Args:
+            summary: the mission JSON to show (seed, why it ended ...); ``sim_seconds`` is added.
+            out_dir: the report folder, as for ``write``.
+
+        Returns:
+            The path of ``index.html``, or ``None`` when no tick was watched.
+        """
+        if self._world is None:
+            return None
+        self._keep_frame(self._now, "; ".join([*self._pending, f"end: {summary.get('failure_reason')}"]))
+        return write_report(out_dir, {**summary, "sim_seconds": self._now}, render_topdown(self._world),
+                            self.spans(), [], self.frames)
 
     def _new_moments(self, root: py_trees.behaviour.Behaviour, world: SimWorld) -> list[str]:
         labels = []

@@ -12,16 +12,21 @@ summary. ``--out`` gets the mission report (``index.html`` with the path, the
 timeline, key camera frames and ``mission.json``), or a campaign's ``campaign.json``.
 ``--record`` writes the run's topics to an MCAP file (default ``<out>/mission.mcap``).
 Exit codes: 0 success (every mission), 1 a mission failed, 2 bad input, 130
-interrupted (the robot is stopped first).
+interrupted by SIGINT, 143 by SIGTERM. Either signal stops the robot (and with
+``--ros`` the ``world_sim`` and ``bt_executor`` processes; with ``--jobs`` the
+workers) and keeps what ran so far: ``--out`` then gets the partial mission report,
+or the campaign's ``campaign.json`` of the missions finished, marked ``interrupted``.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 import tempfile
 import time
 from pathlib import Path
+from types import FrameType
 from typing import Callable, NoReturn, Optional
 
 import numpy as np
@@ -29,7 +34,7 @@ import py_trees
 
 from bt_executor.atomic_files import atomic_write_text
 from bt_executor.behaviours.parameters import Parameters, load_parameters
-from bt_executor.campaign import in_process_mission, mission_line, run_campaign
+from bt_executor.campaign import in_process_mission, mission_line, run_campaign, summarise
 from bt_executor.mission_recording import MissionRecorder
 from bt_executor.mission_report_writer import ReportCapture
 from bt_executor.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
@@ -40,10 +45,36 @@ from bt_executor.qtable.planner import PlanError, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.report.html_report import foreign_frames
+from bt_executor.ros_startup import stop_signals_to
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.world import SimWorld
 
-INTERRUPTED = "mission_sim: interrupted; the robot was stopped and its arm sent to stow"
+INTERRUPTED = "mission_sim: interrupted by {signal}; the robot was stopped and its arm sent to stow"
+
+
+class Interrupted(KeyboardInterrupt):
+    """A stop signal arrived: the run winds down as on Ctrl-C, and exits with 128 + its number.
+
+    Args:
+        signum: the signal's number.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class _FirstStopSignal:
+    """Raises ``Interrupted`` at the first SIGINT or SIGTERM and ignores the later ones,
+    so that a repeated signal does not cut short the stopping of the robot and the children."""
+
+    def __init__(self) -> None:
+        self.received: Optional[int] = None
+
+    def __call__(self, signum: int, _frame: Optional[FrameType]) -> None:
+        if self.received is None:
+            self.received = signum
+            raise Interrupted(signum)
 
 
 class BadInput(ValueError):
@@ -77,6 +108,16 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Runs the mission or the campaign; returns the exit code."""
+    # SIGTERM too: left at its default it would kill this process and orphan the children.
+    with stop_signals_to(_FirstStopSignal()):
+        try:
+            return _run(argv)
+        except KeyboardInterrupt as interrupt:
+            print(INTERRUPTED.format(signal=_signal_name(interrupt)), file=sys.stderr)
+            return 128 + interrupt.signum if isinstance(interrupt, Interrupted) else 130
+
+
+def _run(argv: list[str] | None) -> int:
     try:
         args = _parser().parse_args(argv)
         _check_arguments(args)
@@ -102,9 +143,6 @@ def main(argv: list[str] | None = None) -> int:
         if args.campaign is not None:
             return _campaign(args, q_matrix)
         return _single(args, q_matrix, faults, parameters)
-    except KeyboardInterrupt:
-        print(INTERRUPTED, file=sys.stderr)
-        return 130
     except DdsMissionError as error:
         print(f"mission_sim: the mission over DDS could not run: {error}", file=sys.stderr)
         return 1
@@ -143,6 +181,10 @@ def _check_outputs(args: argparse.Namespace) -> None:
         check_writable_file(_bag_path(args), "--record")
 
 
+def _signal_name(interrupt: KeyboardInterrupt) -> str:
+    return signal.Signals(interrupt.signum).name if isinstance(interrupt, Interrupted) else "SIGINT"
+
+
 def _one_line(error: Exception) -> str:
     # Some loaders quote a YAML parser's multi-line message; one line keeps it greppable.
     return " ".join(line.strip() for line in str(error).splitlines() if line.strip())
@@ -155,7 +197,11 @@ def _source(args: argparse.Namespace) -> str:
 def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
             parameters: Optional[Parameters]) -> int:
     if args.ros:
-        report = _dds_mission(q_matrix, faults, args.out)(args.seed)
+        try:
+            report = _dds_mission(q_matrix, faults, args.out)(args.seed)
+        except KeyboardInterrupt as interrupt:
+            _save_interrupted(args, faults, None, interrupt)
+            raise
         _print_mission(report)
         if args.json:
             print(json.dumps(report))
@@ -166,10 +212,12 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
     try:
         run = run_mission(args.seed, q_matrix, faults, parameters, on_tick=_each(observers) if observers else None,
                           robot_factory=recorder.robot_factory if recorder else None)
-    except BaseException:
+    except BaseException as error:
         # What was recorded up to an interruption is kept: it shows how the run ended.
         if recorder is not None:
             recorder.close()
+        if isinstance(error, KeyboardInterrupt):
+            _save_interrupted(args, faults, capture, error)
         raise
     if recorder is not None:
         recorder.finish(run.world)
@@ -189,13 +237,22 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray) -> int:
     mission = _dds_mission(q_matrix, FaultSet.parse(args.faults), None) if args.ros \
         else in_process_mission(q_matrix, args.faults)
     sim_seconds = []
+    reports = []
 
     def on_result(report: dict) -> None:
+        reports.append(report)
         sim_seconds.append(float(report["sim_seconds"]))
         print(mission_line(report), flush=True)
 
     started = time.perf_counter()
-    summary = run_campaign(mission, seeds, jobs=args.jobs, on_result=on_result)
+    try:
+        summary = run_campaign(mission, seeds, jobs=args.jobs, on_result=on_result)
+    except KeyboardInterrupt as interrupt:
+        # The missions finished so far are kept; with --jobs the pool has stopped its workers.
+        partial = {**summarise(reports), "interrupted": _signal_name(interrupt), "missions_planned": args.campaign}
+        if args.out:
+            print(f"wrote {_write_campaign(args.out, partial)} ({len(reports)} of {args.campaign} missions)")
+        raise
     wall = time.perf_counter() - started
     summary["wall_seconds"] = round(wall, 3)
     summary["real_time_factor"] = round(sum(sim_seconds) / wall, 2) if wall > 0 else None
@@ -204,12 +261,30 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray) -> int:
           f"p95 {summary['sim_seconds_p95']:.1f}; {summary['collisions']} collision(s); {wall:.1f} wall s, "
           f"{summary['real_time_factor']}x real time")
     if args.out:
-        Path(args.out).mkdir(parents=True, exist_ok=True)
-        path = atomic_write_text(Path(args.out) / "campaign.json", json.dumps(summary, indent=2) + "\n")
-        print(f"wrote {path}")
+        print(f"wrote {_write_campaign(args.out, summary)}")
     if args.json:
         print(json.dumps(summary))
     return 0 if summary["successes"] == summary["missions"] else 1
+
+
+def _write_campaign(out: str, summary: dict) -> Path:
+    Path(out).mkdir(parents=True, exist_ok=True)
+    return atomic_write_text(Path(out) / "campaign.json", json.dumps(summary, indent=2) + "\n")
+
+
+def _save_interrupted(args: argparse.Namespace, faults: FaultSet, capture: Optional[ReportCapture],
+                      interrupt: KeyboardInterrupt) -> None:
+    """Writes the report of a single mission cut short: the page up to the last tick
+    when a capture saw one, else ``mission.json`` alone."""
+    if not args.out:
+        return
+    name = _signal_name(interrupt)
+    summary = {"seed": args.seed, "faults": sorted(faults.enabled), "success": False, "interrupted": name,
+               "failure_reason": f"interrupted by {name}"}
+    path = capture.write_interrupted(summary, args.out) if capture is not None else None
+    if path is None:
+        path = atomic_write_text(Path(args.out) / "mission.json", json.dumps(summary, indent=2) + "\n")
+    print(f"wrote {path}")
 
 
 def _each(observers: list[Callable[[py_trees.behaviour.Behaviour, SimWorld], None]]):
