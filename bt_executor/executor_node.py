@@ -40,7 +40,7 @@ from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.mission_runner import stop_robot
 from bt_executor.namespace import default_robot_namespace, topic
 from bt_executor.parameter_file import declare_defaults, parameter_defaults
-from bt_executor.qtable.planner import describe, plan
+from bt_executor.qtable.planner import PlanError, check_trained, describe, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
 from bt_executor.ros_robot import RobotTopics, RosRobot
@@ -199,6 +199,10 @@ class ExecutorNode(Node):
             self.parameters = apply_overrides(files, values)
             self.q_matrix = load_q_matrix(values["q_matrix_path"])
             self.steps = plan(self.q_matrix)
+            if not values["allow_untrained_q_matrix"]:
+                check_trained(self.steps, opt_in="-p allow_untrained_q_matrix:=true")
+        except PlanError as error:
+            raise ExecutorStartError(f"{values['q_matrix_path']}: {error}") from None
         except (ValueError, OSError) as error:
             raise ExecutorStartError(str(error)) from None
         return values

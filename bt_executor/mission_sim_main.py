@@ -5,7 +5,8 @@
     mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--json]
     mission_sim --ros ...   (the same over DDS: world_sim and bt_executor as processes)
 
-Without a Q-matrix one is trained offline first. A mission's outcome is judged from
+Without a Q-matrix one is trained offline first; an untrained one (no positive value
+along its plan) is refused unless ``--allow-untrained`` is given. A mission's outcome is judged from
 the simulated world (every tube standing in front of its goal tag). With ``--json``
 the last line printed is one JSON object: the mission's report, or the campaign's
 summary. ``--out`` gets the mission report (``index.html`` with the path, the
@@ -35,7 +36,7 @@ from bt_executor.mission_report_writer import ReportCapture
 from bt_executor.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
 from bt_executor.mission_runner import run_mission
 from bt_executor.namespace import FALLBACK_NAMESPACE, topic
-from bt_executor.qtable.planner import PlanError, plan
+from bt_executor.qtable.planner import PlanError, check_trained, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.faults import FaultSet
@@ -61,6 +62,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--first-seed", type=int, default=0, metavar="S", help="a campaign's first seed")
     parser.add_argument("--jobs", type=int, default=1, metavar="J", help="a campaign's worker processes")
     parser.add_argument("--q-matrix", help="a trained Q-matrix file; trained offline when left out")
+    parser.add_argument("--allow-untrained", action="store_true",
+                        help="run a Q-matrix that looks untrained (all zero or negative along its plan)")
     parser.add_argument("--faults", default="none", help="none, all, or a comma-separated list of fault names")
     parser.add_argument("--out", help="folder for the mission report (or a campaign's campaign.json)")
     parser.add_argument("--record", nargs="?", const="", metavar="PATH",
@@ -88,7 +91,9 @@ def main(argv: list[str] | None = None) -> int:
             started = time.perf_counter()
             q_matrix = train_offline().q
             print(f"trained a Q-matrix offline in {time.perf_counter() - started:.2f} s")
-        plan(q_matrix)
+        steps = plan(q_matrix)
+        if not args.allow_untrained:
+            check_trained(steps, opt_in="--allow-untrained")
     except PlanError as error:
         print(f"mission_sim: no plan: {_source(args)}{_one_line(error)}", file=sys.stderr)
         return 2

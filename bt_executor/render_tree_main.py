@@ -1,9 +1,10 @@
 """``render_tree``: draw the expanded mission tree for a Q-matrix's plan.
 
-    render_tree --q-matrix PATH --out DIR [--format dot,svg,png]
+    render_tree --q-matrix PATH --out DIR [--format dot,svg,png] [--allow-untrained]
 
 Dot is always written; svg and png need Graphviz's ``dot`` program, and without it a
-message says so (the dot file is still written). Exit codes: 0 done, 2 bad input.
+message says so (the dot file is still written). An untrained Q-matrix is refused
+unless ``--allow-untrained`` is given. Exit codes: 0 done, 2 bad input.
 """
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import argparse
 import sys
 
 from bt_executor.behaviours.parameters import load_parameters
-from bt_executor.qtable.planner import PlanError, describe, plan
+from bt_executor.qtable.planner import PlanError, check_trained, describe, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.trees.mission_tree import create_mission_tree
 from bt_executor.trees.rendering import FORMATS, GraphvizMissing, render_tree
@@ -22,6 +23,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--q-matrix", required=True, help="the trained Q-matrix file (64 rows of 9 values)")
     parser.add_argument("--out", required=True, help="folder to write mission_tree.dot (and .svg, .png) to")
     parser.add_argument("--format", default="dot,svg,png", help="comma-separated: dot, svg, png (default all)")
+    parser.add_argument("--allow-untrained", action="store_true",
+                        help="draw the plan of a Q-matrix that looks untrained (all zero or negative along it)")
     return parser
 
 
@@ -36,9 +39,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         q_matrix = load_q_matrix(args.q_matrix)
         steps = plan(q_matrix)
+        if not args.allow_untrained:
+            check_trained(steps, opt_in="--allow-untrained")
         root = create_mission_tree(load_parameters(), q_matrix, steps)
     except (ValueError, OSError) as error:
-        kind = "no plan" if isinstance(error, PlanError) else "bad input"
+        # A loader's message names the file; the planner's does not.
+        kind = f"no plan: {args.q_matrix}" if isinstance(error, PlanError) else "bad input"
         print(f"render_tree: {kind}: {error}", file=sys.stderr)
         return 2
     print(f"plan: {describe(steps)}")

@@ -14,6 +14,9 @@ bt_executor:
   ros__parameters:
     # The trained Q-matrix (64 rows x 9 columns), e.g. from `q_learning`.
     q_matrix_path: q_matrix.txt
+    # A Q-matrix with no positive value along its plan looks untrained and is
+    # refused; true drives its (meaningless) plan anyway.
+    allow_untrained_q_matrix: false
     # The tree's parameter files; empty means the shipped copy under config/.
     mission_config: ""
     arm_config: ""

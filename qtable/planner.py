@@ -1,7 +1,6 @@
 """The plan a Q-matrix implies: the greedy valid action, repeated to a terminal state."""
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 from typing import Optional
 
@@ -18,8 +17,11 @@ class PlanError(ValueError):
     """The Q-matrix gives no usable plan (wrong shape, no way to a terminal state)."""
 
 
-class UntrainedQMatrixWarning(UserWarning):
-    """The Q-matrix has no positive value along the plan: it looks untrained."""
+class UntrainedQMatrixError(PlanError):
+    """The Q-matrix has no positive value along its plan: it looks untrained."""
+
+# How a user gets a trained matrix; the refusal says so.
+TRAIN_HINT = "train one with `q_learning --offline --out q_matrix.txt`"
 
 
 @dataclass(frozen=True)
@@ -56,8 +58,6 @@ def plan(q_matrix: np.ndarray, start: Positions = (0, 0, 0),
          task: TaskModel = _DEFAULT_TASK) -> list[PlannedAction]:
     """Returns the greedy plan from ``start`` to a terminal state.
 
-    Warns with ``UntrainedQMatrixWarning`` when no step of the plan has a positive value.
-
     Raises:
         PlanError: when the Q-matrix has the wrong shape; when a state on the way prefers
             an invalid action to every valid one (a policy that follows the matrix, as the
@@ -71,13 +71,28 @@ def plan(q_matrix: np.ndarray, start: Positions = (0, 0, 0),
         _check_prefers_valid(q_matrix, positions, task)
         step = greedy_action(q_matrix, positions, task)
         if step is None:
-            if steps and max(s.q_value for s in steps) <= 0.0:
-                warnings.warn("the Q-matrix has no positive value along its plan; it looks untrained",
-                              UntrainedQMatrixWarning, stacklevel=2)
             return steps
         steps.append(step)
         positions = step.state_after
     raise PlanError(f"the plan from {tuple(start)} does not reach a terminal state in {len(COLOURS)} steps")
+
+
+def check_trained(steps: list[PlannedAction], opt_in: str) -> None:
+    """Refuses the plan of an untrained Q-matrix: one whose every step has a value of zero
+    or less (an all-zero or all-negative matrix), so its choices mean nothing.
+
+    Args:
+        steps: the plan from the mission's start.
+        opt_in: how the user says to run such a matrix anyway (an option or a parameter),
+            named in the message.
+
+    Raises:
+        UntrainedQMatrixError: saying how to train a matrix and how to opt in.
+    """
+    if steps and max(step.q_value for step in steps) <= 0.0:
+        raise UntrainedQMatrixError(
+            f"the Q-matrix looks untrained: no step of its plan ({describe(steps)}) has a positive "
+            f"Q-value; {TRAIN_HINT}, or give {opt_in} to run it anyway")
 
 
 def _check_prefers_valid(q_matrix: np.ndarray, positions: Positions, task: TaskModel) -> None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import time
 
+import numpy as np
 import pytest
 import rclpy
 from geometry_msgs.msg import TwistStamped
@@ -186,3 +187,28 @@ def test_an_exception_in_a_tick_stops_the_robot_and_exits_1_naming_it(tmp_path, 
     assert capsys.readouterr().err.strip().endswith("mission failed: RuntimeError: a behaviour broke")
     assert commands[-1] == (3, 0.0, 0.0), "the robot was not stopped after the exception"
     assert json.loads(report.read_text())["failure_reason"] == "RuntimeError: a behaviour broke"
+
+
+@pytest.fixture
+def untrained_file(tmp_path):
+    return save_q_matrix(tmp_path / "zeros.txt", np.zeros((64, 9)))
+
+
+def test_an_untrained_q_matrix_exits_2_naming_the_file_training_and_the_opt_in(domain, untrained_file, capsys):
+    before = untrained_file.read_bytes()
+
+    assert main(["--ros-args", "-p", f"q_matrix_path:={untrained_file}"]) == 2
+
+    error = capsys.readouterr().err.strip()
+    assert error.startswith("bt_executor: error:") and len(error.splitlines()) == 1
+    assert str(untrained_file) in error and "looks untrained" in error and "q_learning --offline" in error
+    assert "allow_untrained_q_matrix:=true" in error
+    assert untrained_file.read_bytes() == before
+
+
+def test_an_untrained_q_matrix_starts_when_the_parameter_allows_it(domain, untrained_file):
+    run = InProcessExecutor(domain, f"q_matrix_path:={untrained_file}", "allow_untrained_q_matrix:=true")
+    try:
+        assert [(step.colour, step.tag) for step in run.node.steps] == [("pink", 1), ("green", 2), ("blue", 3)]
+    finally:
+        run.close()

@@ -1,6 +1,4 @@
 """The planner follows the greedy valid action to a terminal state."""
-import warnings
-
 import numpy as np
 import pytest
 
@@ -27,8 +25,7 @@ def test_plan_from_a_partly_placed_state_finishes_the_goal(q):
 
 
 def test_a_wrongly_placed_object_still_leads_to_a_terminal_state(q):
-    with pytest.warns(planner.UntrainedQMatrixWarning):  # no reward is reachable from there
-        steps = planner.plan(q, start=(1, 0, 0))
+    steps = planner.plan(q, start=(1, 0, 0))  # no reward is reachable from there
     assert len(steps) == 2 and 0 not in steps[-1].state_after
 
 
@@ -53,15 +50,17 @@ def test_greedy_action_never_picks_an_invalid_action():
     assert (step.colour, step.tag) != ("green", 1)
 
 
-def test_an_untrained_matrix_warns():
-    with pytest.warns(planner.UntrainedQMatrixWarning):
-        planner.plan(np.zeros((64, 9)))
+@pytest.mark.parametrize("untrained", [np.zeros((64, 9)), np.full((64, 9), -1.0)])
+def test_an_untrained_matrix_is_refused_naming_training_and_the_opt_in(untrained):
+    steps = planner.plan(untrained)  # a plan exists; its values say nothing
+
+    with pytest.raises(planner.UntrainedQMatrixError, match=r"looks untrained: .*pink->1.*`q_learning --offline "
+                                                               r".* give --allow-untrained to run it anyway"):
+        planner.check_trained(steps, opt_in="--allow-untrained")
 
 
-def test_a_trained_matrix_does_not_warn(q):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        planner.plan(q)
+def test_a_trained_matrix_passes_the_check(q):
+    planner.check_trained(planner.plan(q), opt_in="--allow-untrained")
 
 
 def test_terminal_state_has_no_action(q):
