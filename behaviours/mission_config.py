@@ -12,6 +12,7 @@ from typing import Any, get_type_hints
 
 import yaml
 
+from bt_executor.input_files import read_input_text
 from bt_executor.paths import config_file
 
 
@@ -223,9 +224,12 @@ def load_mission_config(path: str | Path | None = None) -> MissionConfig:
     """
     path = Path(config_file("mission.yaml") if path is None else path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(read_input_text(path))
     except OSError as error:
         raise MissionConfigError(f"{path}: cannot read the mission config ({error.strerror})") from None
+    except UnicodeDecodeError as error:
+        raise MissionConfigError(f"{path}: the mission config is not UTF-8 text ({error.reason} at byte "
+                                 f"{error.start})") from None
     except yaml.YAMLError as error:
         raise MissionConfigError(f"{path}: not valid YAML ({error})") from None
     return _read_record(MissionConfig, data, path, prefix="")

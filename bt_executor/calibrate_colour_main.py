@@ -18,6 +18,7 @@ from bt_executor.paths import config_file
 from bt_executor.perception.camera_model import camera_matrix_from_fov
 from bt_executor.perception.colour_blobs import TUBE_COLOURS, detect_tubes
 from bt_executor.atomic_files import atomic_write_text
+from bt_executor.input_files import MAX_IMAGE_BYTES, read_input_bytes
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.hsv_calibration import (
     CalibrationError,
@@ -99,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _read(path: Path) -> bytes:
     try:
-        return path.read_bytes()
+        return read_input_bytes(path, MAX_IMAGE_BYTES)
     except OSError as error:
         raise ImageDecodeError(f"{path}: cannot read ({error.strerror or error})") from None
 

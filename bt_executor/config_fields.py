@@ -17,6 +17,8 @@ from typing import Any, ClassVar, Self
 
 import yaml
 
+from bt_executor.input_files import read_input_text
+
 
 @dataclass(frozen=True, kw_only=True)
 class Wording:
@@ -89,7 +91,7 @@ class YamlFields:
         path = Path(path)
         words = cls.wording
         try:
-            text = path.read_text(encoding="utf-8")
+            text = read_input_text(path)
         except FileNotFoundError as error:
             raise cls.error_type(f"{path}: {words.file_not_found.format(reason=error.strerror)}") from None
         except (OSError, UnicodeDecodeError) as error:

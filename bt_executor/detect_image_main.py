@@ -25,6 +25,7 @@ from bt_executor.perception.aruco_tags import TagDetection, TagDetector
 from bt_executor.perception.camera_model import camera_matrix_from_fov
 from bt_executor.perception.colour_blobs import TubeDetection, detect_tubes
 from bt_executor.atomic_files import atomic_write_bytes
+from bt_executor.input_files import MAX_IMAGE_BYTES, read_input_bytes
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed
 from bt_executor.perception.perception_config import PerceptionConfig, load_perception_config
@@ -84,7 +85,7 @@ def summary_line(name: str, tubes: list[TubeDetection], tags: list[TagDetection]
 def _process(name: str, config: PerceptionConfig, detector: TagDetector, fov_rad: float,
              args: argparse.Namespace) -> None:
     try:
-        data = Path(name).read_bytes()
+        data = read_input_bytes(name, MAX_IMAGE_BYTES)
     except OSError as error:
         raise ImageDecodeError(f"{name}: cannot read ({error.strerror or error})") from None
     image = decode_compressed(data, source=name)

@@ -13,6 +13,7 @@ import yaml
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
+from bt_executor.input_files import read_input_text
 from bt_executor.paths import config_file
 
 
@@ -39,9 +40,12 @@ def parameter_defaults(node_name: str, path: str | Path) -> dict[str, object]:
     """
     path = config_file(str(path)) if Path(path).name == str(path) else Path(path)
     try:
-        document = yaml.safe_load(path.read_text())
+        document = yaml.safe_load(read_input_text(path))
     except OSError as error:
         raise ParameterFileError(f"{path}: parameter file cannot be read ({error.strerror})") from None
+    except UnicodeDecodeError as error:
+        raise ParameterFileError(f"{path}: parameter file is not UTF-8 text ({error.reason} at byte "
+                                 f"{error.start})") from None
     except yaml.YAMLError as error:
         raise ParameterFileError(f"{path}: not valid YAML ({error})") from None
     if not isinstance(document, dict):

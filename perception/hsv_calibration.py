@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 
 from bt_executor.atomic_files import atomic_write_text
+from bt_executor.input_files import read_input_text
 from bt_executor.perception.bgr_image import require_bgr_image
 from bt_executor.perception.colour_blobs import TUBE_COLOURS, HsvRange, hsv_config_from_fields
 from bt_executor.perception.config_fields import Fields, PerceptionConfigError
@@ -152,7 +153,7 @@ def write_colour_range(path: Path | str, hsv_range: HsvRange) -> bool:
     """
     path = Path(path)
     Fields.read_mapping(path)
-    text = path.read_text(encoding="utf-8")
+    text = read_input_text(path)
     entry = format_range(hsv_range)
     updated = _replace_entry_line(text, hsv_range.colour, entry)
     kept_comments = updated is not None

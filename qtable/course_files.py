@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from bt_executor.atomic_files import atomic_write_text
+from bt_executor.input_files import read_input_text
 from bt_executor.qtable import world_model
 
 ACTIONS_FILE = "actions.txt"
@@ -52,7 +53,7 @@ def read_integer_table(path: Path, columns: int, rows: int) -> np.ndarray:
     """
     path = Path(path)
     try:
-        lines = path.read_text().splitlines()
+        lines = read_input_text(path).splitlines()
     except FileNotFoundError:
         raise CourseFileError(f"{path}: file not found") from None
     except OSError as error:

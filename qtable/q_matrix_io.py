@@ -1,7 +1,7 @@
 """Reading and writing ``q_matrix.txt``: 64 rows (states) by 9 columns (actions).
 
 Earlier solutions wrote the matrix whitespace separated or comma separated (numpy
-``savetxt`` or CSV); both load. Writing is atomic.
+``savetxt`` or CSV); both load, with or without a byte order mark. Writing is atomic.
 """
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from bt_executor.atomic_files import atomic_write_text
+from bt_executor.input_files import read_input_text
 from bt_executor.qtable.world_model import NUM_ACTIONS, NUM_STATES
 
 
@@ -28,12 +29,12 @@ def load_q_matrix(path: str | Path) -> np.ndarray:
         A 64x9 float array.
 
     Raises:
-        QMatrixError: for a missing, unreadable or empty file, text, NaN or infinity,
-            or a wrong number of rows or columns.
+        QMatrixError: for a missing, unreadable or empty file, one that is not a regular
+            file or is too large, text, NaN or infinity, or a wrong number of rows or columns.
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = read_input_text(path)
     except FileNotFoundError:
         raise QMatrixError(f"{path}: Q-matrix file not found") from None
     except (OSError, UnicodeDecodeError) as error:

@@ -26,6 +26,16 @@ def test_numpy_savetxt_and_csv_formats_load(tmp_path, q):
     assert np.allclose(load_q_matrix(tmp_path / "comma_space.txt"), q, atol=1e-3)
 
 
+def test_a_byte_order_mark_is_not_part_of_the_first_value(tmp_path, q):
+    # Windows editors (Notepad's "UTF-8 with BOM") start the file with U+FEFF.
+    path = tmp_path / "bom.txt"
+    path.write_bytes(b"\xef\xbb\xbf" + save_q_matrix(tmp_path / "plain.txt", q).read_bytes())
+    before = path.read_bytes()
+
+    assert np.array_equal(load_q_matrix(path), q)
+    assert path.read_bytes() == before
+
+
 def write_rows(path, rows):
     path.write_text("\n".join(rows) + "\n")
     return path
