@@ -6,6 +6,8 @@ The pixels are those of the largest saturated blob in the frame, or in the regio
 given. The range replaces that colour's line in the YAML file (comments kept); a
 file that does not exist yet is first copied from the shipped defaults. The tool
 then runs ``detect_tubes`` with the new range on the same frame and says what it finds.
+A blob whose hue is not the colour asked for is refused; a range reaching into
+another tube's is written with a warning. A read-only file is not changed.
 """
 from __future__ import annotations
 
@@ -22,6 +24,8 @@ from bt_executor.input_files import MAX_IMAGE_BYTES, read_input_bytes
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.hsv_calibration import (
     CalibrationError,
+    RegionError,
+    check_suggestion,
     format_range,
     parse_roi,
     suggest_hsv_range,
@@ -66,6 +70,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         hsv_range, sample = suggest_hsv_range(image, args.colour, config.calibration, roi)
+        overlaps = check_suggestion(hsv_range, sample, config.hsv.ranges)
+    except RegionError as error:
+        print(f"{PROGRAM}: error: {args.image}: --roi: {error}", file=sys.stderr)
+        return 2
     except CalibrationError as error:
         print(f"{PROGRAM}: error: {args.image}: {error}", file=sys.stderr)
         return 1
@@ -75,6 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     if share > LARGE_BLOB_SHARE:
         print(f"{PROGRAM}: warning: that blob covers {share:.0%} of the frame; if it is not the tube, give --roi",
               file=sys.stderr)
+    for overlap in overlaps:
+        print(f"{PROGRAM}: warning: {overlap}", file=sys.stderr)
     ranges = tuple(hsv_range if r.colour == args.colour else r for r in config.hsv.ranges)
     trial = dataclasses.replace(config.hsv, ranges=ranges)
     camera_matrix = camera_matrix_from_fov(image.shape[1], image.shape[0], config.horizontal_fov_rad)

@@ -2,12 +2,18 @@
 
 The pixels come from the largest saturated blob of the frame, or of a region the
 user names. Hue is treated as an angle, so a tube whose hue straddles 180/0 gets a
-wrapping range. The file is rewritten in place of the colour's one line, so the
-comments and the other settings stay as they were.
+wrapping range. A blob whose hue is not the colour's (an orange box taken for the
+green tube) is refused, and a range reaching into another tube's is flagged. The
+file is rewritten in place of the colour's one line, so the comments and the other
+settings stay as they were; a read-only file is refused.
 """
 from __future__ import annotations
 
+import errno
+import os
 import re
+import stat
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,10 +30,23 @@ from bt_executor.perception.perception_config import CalibrationConfig
 
 HUE_LEVELS = 180
 MIN_SAMPLE_PX = 20
+# The mean hue (OpenCV's 0..180) a blob of each tube colour can show: the course's
+# tubes (pink 140-170, green 30-85, blue 85-125) widened for other cameras and lamps;
+# pink reaches past 180 because under warm light it leans to red. A low end above
+# the high end wraps through 180/0.
+EXPECTED_HUES = {"pink": (130, 5), "green": (28, 90), "blue": (85, 135)}
 
 
 class CalibrationError(ValueError):
     """The frame or region holds nothing a colour range can be taken from."""
+
+
+class RegionError(CalibrationError):
+    """The region asked for does not lie inside the frame: the user's input is wrong."""
+
+
+class WrongColourError(CalibrationError):
+    """The blob found is not of the colour asked for (another object was taken)."""
 
 
 @dataclass(frozen=True)
@@ -37,10 +56,12 @@ class ColourSample:
     Args:
         bbox: (x, y, w, h) of the blob in the frame.
         pixel_count: number of pixels used.
+        hue: the blob's mean hue (circular, 0..180).
     """
 
     bbox: tuple[int, int, int, int]
     pixel_count: int
+    hue: float
 
 
 def parse_roi(text: str) -> tuple[int, int, int, int]:
@@ -79,7 +100,8 @@ def suggest_hsv_range(
         The suggested range and where its pixels came from.
 
     Raises:
-        CalibrationError: the region lies outside the frame or holds no saturated blob.
+        RegionError: the region reaches outside the frame.
+        CalibrationError: the region holds no saturated blob.
     """
     if colour not in TUBE_COLOURS:
         raise ValueError(f"unknown colour {colour!r}; expected one of {', '.join(TUBE_COLOURS)}")
@@ -87,7 +109,7 @@ def suggest_hsv_range(
     height, width = image_bgr.shape[:2]
     x, y, w, h = roi if roi is not None else (0, 0, width, height)
     if x + w > width or y + h > height:
-        raise CalibrationError(f"region {x},{y},{w},{h} reaches outside the {width}x{height} frame")
+        raise RegionError(f"region {x},{y},{w},{h} reaches outside the {width}x{height} frame")
     hsv = cv2.cvtColor(image_bgr[y : y + h, x : x + w], cv2.COLOR_BGR2HSV)
     saturated = ((hsv[..., 1] >= settings.min_saturation) & (hsv[..., 2] >= settings.min_value)).astype(np.uint8)
     count, labels, stats, _centroids = cv2.connectedComponentsWithStats(saturated, connectivity=8)
@@ -101,19 +123,59 @@ def suggest_hsv_range(
     if len(pixels) < MIN_SAMPLE_PX:
         raise CalibrationError(f"the largest saturated blob has only {len(pixels)} pixels; get closer to the tube")
     bx, by, bw, bh = (int(v) for v in stats[largest, :4])
+    mean_hue = _circular_mean(pixels[:, 0])
     hsv_range = HsvRange(
         colour=colour,
-        hue=_hue_range(pixels[:, 0], settings.trim_percent, settings.hue_margin),
+        hue=_hue_range(pixels[:, 0], mean_hue, settings.trim_percent, settings.hue_margin),
         saturation=(_low_end(pixels[:, 1], settings.trim_percent, settings.saturation_margin), 255),
         value=(_low_end(pixels[:, 2], settings.trim_percent, settings.value_margin), 255),
     )
-    return hsv_range, ColourSample((x + bx, y + by, bw, bh), len(pixels))
+    return hsv_range, ColourSample((x + bx, y + by, bw, bh), len(pixels), mean_hue)
 
 
-def _hue_range(hues: np.ndarray, trim_percent: float, margin: int) -> tuple[int, int]:
-    """The trimmed spread of the hues around their circular mean, widened by ``margin``."""
+def check_suggestion(hsv_range: HsvRange, sample: ColourSample, others: Sequence[HsvRange]) -> list[str]:
+    """Judges a suggested range against the colour asked for and the other tubes' ranges.
+
+    Args:
+        hsv_range: the suggestion (its ``colour`` is the one asked for).
+        sample: the blob it was taken from.
+        others: the ranges in force for every colour (the suggested colour's is skipped).
+
+    Returns:
+        One warning per other tube whose hue range the suggestion reaches into (that
+        tube could then be taken for this one).
+
+    Raises:
+        WrongColourError: the blob's hue is not one the colour shows, naming both.
+    """
+    low, high = EXPECTED_HUES[hsv_range.colour]
+    expected = HsvRange(hsv_range.colour, (low, high), (0, 255), (0, 255))
+    if not expected.contains_hue(np.array([round(sample.hue) % HUE_LEVELS]))[0]:
+        x, y, w, h = sample.bbox
+        raise WrongColourError(
+            f"the largest saturated blob ({w}x{h} at ({x}, {y})) has hue {sample.hue:.0f}, which is not "
+            f"{hsv_range.colour} (hue {low}..{high}); give --roi around the {hsv_range.colour} tube")
+    levels = np.arange(HUE_LEVELS)
+    warnings = []
+    for other in others:
+        shared = int(np.count_nonzero(hsv_range.contains_hue(levels) & other.contains_hue(levels)))
+        if other.colour != hsv_range.colour and shared:
+            warnings.append(
+                f"the {hsv_range.colour} hue [{hsv_range.hue[0]}, {hsv_range.hue[1]}] overlaps {other.colour}'s "
+                f"[{other.hue[0]}, {other.hue[1]}] in {shared} hue level(s): a {other.colour} tube may be taken "
+                f"for {hsv_range.colour}; narrow it with --roi or recalibrate {other.colour}")
+    return warnings
+
+
+def _circular_mean(hues: np.ndarray) -> float:
+    """The mean of hues as angles (179 and 1 average to 0, not 90), in 0..180."""
     angles = hues * (2 * np.pi / HUE_LEVELS)
     mean = np.arctan2(np.sin(angles).mean(), np.cos(angles).mean()) * HUE_LEVELS / (2 * np.pi)
+    return float(mean % HUE_LEVELS)
+
+
+def _hue_range(hues: np.ndarray, mean: float, trim_percent: float, margin: int) -> tuple[int, int]:
+    """The trimmed spread of the hues around their circular mean, widened by ``margin``."""
     offsets = (hues - mean + HUE_LEVELS / 2) % HUE_LEVELS - HUE_LEVELS / 2
     low = mean + np.percentile(offsets, trim_percent) - margin
     high = mean + np.percentile(offsets, 100.0 - trim_percent) + margin
@@ -150,9 +212,14 @@ def write_colour_range(path: Path | str, hsv_range: HsvRange) -> bool:
 
     Raises:
         PerceptionConfigError: the file is missing or invalid, before or after the change.
+        PermissionError: the file is read-only (the rename of an atomic write would
+            replace it all the same).
     """
     path = Path(path)
     Fields.read_mapping(path)
+    if not path.stat().st_mode & (stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH) or not os.access(path, os.W_OK):
+        raise PermissionError(errno.EACCES, "the file is read-only; make it writable or give another --config",
+                              str(path))
     text = read_input_text(path)
     entry = format_range(hsv_range)
     updated = _replace_entry_line(text, hsv_range.colour, entry)

@@ -73,7 +73,7 @@ def test_bad_arguments_are_refused_with_a_usage_error(red_leaning_pink_frame, tm
 
 def test_a_blob_covering_much_of_the_frame_is_flagged_as_likely_not_a_tube(tmp_path, capsys):
     image = np.full((250, 250, 3), 120, np.uint8)
-    image[100:] = ff.hsv_to_bgr(15, 110, 140)  # a brown wooden floor
+    image[100:] = ff.hsv_to_bgr(150, 110, 140)  # a pink carpet: the tube's hue, far larger than a tube
     path = tmp_path / "floor.png"
     path.write_bytes(cv2.imencode(".png", image)[1].tobytes())
     assert main([str(path), "--colour", "pink", "--config", str(tmp_path / "room.yaml"), "--dry-run"]) == 0

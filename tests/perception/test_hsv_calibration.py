@@ -14,6 +14,8 @@ from bt_executor.perception.colour_blobs import HsvConfig, HsvRange, detect_tube
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.hsv_calibration import (
     CalibrationError,
+    WrongColourError,
+    check_suggestion,
     parse_roi,
     suggest_hsv_range,
     write_colour_range,
@@ -52,6 +54,16 @@ def test_a_tube_whose_hue_straddles_180_gets_a_wrapping_range(perception_config)
     assert suggested.hue_wraps
     assert suggested.contains_hue(np.array([176, 178, 179, 0, 1, 3])).all()
     assert not suggested.contains_hue(np.array([150, 20])).any()
+
+
+def test_a_pink_straddling_180_is_pink_and_an_orange_blob_is_not_blue(perception_config):
+    pink_image = _frame_with(((60, 40, 6, 100), (177, 200, 220)), ((66, 40, 6, 100), (1, 200, 220)))
+    pink, sample = suggest_hsv_range(pink_image, "pink", perception_config.calibration)
+    assert check_suggestion(pink, sample, perception_config.hsv.ranges) == []
+    orange_image = _frame_with(((20, 60, 80, 60), (15, 220, 230)))
+    orange, sample = suggest_hsv_range(orange_image, "blue", perception_config.calibration)
+    with pytest.raises(WrongColourError, match=r"has hue 15, which is not blue \(hue 85..135\)"):
+        check_suggestion(orange, sample, perception_config.hsv.ranges)
 
 
 def test_the_largest_saturated_blob_wins_unless_a_region_is_given(perception_config):
