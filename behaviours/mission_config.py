@@ -12,6 +12,7 @@ from typing import Any, get_type_hints
 
 import yaml
 
+from bt_executor.config_fields import text_number_hint
 from bt_executor.input_files import read_input_text
 from bt_executor.paths import config_file
 
@@ -261,7 +262,7 @@ def _read_value(value_type: type, value: Any, path: Path, key: str) -> Any:
             raise MissionConfigError(f"{path}: {key} must be a name, got {value!r}")
         return value
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise MissionConfigError(f"{path}: {key} must be a number, got {value!r}")
+        raise MissionConfigError(f"{path}: {key} must be a number, got {value!r}{text_number_hint(value)}")
     if value_type is int and not float(value).is_integer():
         raise MissionConfigError(f"{path}: {key} must be a whole number, got {value!r}")
     if not math.isfinite(value):

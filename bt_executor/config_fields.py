@@ -10,6 +10,7 @@ planner, OpenCV or the simulator.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +19,27 @@ from typing import Any, ClassVar, Self
 import yaml
 
 from bt_executor.input_files import read_input_text
+
+
+def text_number_hint(value: object) -> str:
+    """Returns why a number written in a YAML file arrived as text, or "" when it did not.
+
+    PyYAML follows YAML 1.1, where a float with an exponent needs a dot and a signed
+    exponent: ``1.0e6`` and ``1e6`` load as strings, ``1.0e+6`` as a number. A message
+    saying only "not a number" leaves the user puzzled at a value that plainly is one.
+    """
+    # A value YAML would read as a number unquoted was quoted on purpose: no hint.
+    if not isinstance(value, str) or not _EXPONENT_FORM.fullmatch(value) or not isinstance(yaml.safe_load(value), str):
+        return ""
+    number = float(value)
+    mantissa, exponent = f"{number:e}".split("e")
+    mantissa = mantissa.rstrip("0") + ("0" if mantissa.rstrip("0").endswith(".") else "")
+    plain = f" or {number!r}" if "e" not in repr(number) else ""
+    return f" (YAML 1.1 reads {value} as text: write {mantissa}e{int(exponent):+d}{plain})"
+
+
+# A number with an exponent, as Python reads one (YAML 1.1 reads some of these as text).
+_EXPONENT_FORM = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -258,7 +280,7 @@ class YamlFields:
         words = self.wording
         # YAML's true/false load as bool, a subclass of int: never a number here.
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise self.error(key, words.not_number.format(value=value))
+            raise self.error(key, words.not_number.format(value=value) + text_number_hint(value))
         if positive and value <= 0:
             raise self.error(key, words.not_positive.format(value=value))
         if value < minimum:

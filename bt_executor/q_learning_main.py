@@ -40,11 +40,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--offline", action="store_true", help="train in-process against the course's reward rule")
     parser.add_argument("--gamma", type=float, help="discount factor in [0, 1)")
     parser.add_argument("--alpha", type=float, help="learning rate in (0, 1]")
-    parser.add_argument("--seed", type=int, help="seed of the action generator")
+    parser.add_argument("--seed", type=_whole_number(least=0), help="seed of the action generator (0 or more)")
     parser.add_argument("--mode", choices=EXPLORATION_MODES, help="exploration mode")
     parser.add_argument("--out", type=Path, help="Q-matrix file to write")
-    parser.add_argument("--goal", help="goal tags, e.g. pink:3,green:1,blue:2")
-    parser.add_argument("--max-episodes", type=int, help="episode cap")
+    parser.add_argument("--goal", type=_goal, help="goal tags, e.g. pink:3,green:1,blue:2")
+    parser.add_argument("--max-episodes", type=_whole_number(least=1), help="episode cap (1 or more)")
     parser.add_argument("--matrices", type=Path, help="folder with the course's actions.txt, states.txt, "
                                                         "action_matrix.txt (default: generated from the rules)")
     return parser
@@ -83,7 +83,8 @@ def run_offline(options: argparse.Namespace) -> int:
     """Trains in-process with the node's defaults where an option is not given."""
     try:
         defaults = parameter_defaults(NODE_NAME, PARAMETER_FILE)
-        goal = parse_goal(options.goal or parameter_defaults(SIMULATOR_NODE_NAME, PARAMETER_FILE)["goal"])
+        goal = options.goal if options.goal is not None else \
+            parse_goal(parameter_defaults(SIMULATOR_NODE_NAME, PARAMETER_FILE)["goal"])
         matrices = options.matrices or (Path(defaults["matrices_dir"]) if defaults["matrices_dir"] else None)
         task = load_task_model(matrices) if matrices else None
         out = options.out or Path(defaults["q_matrix_path"])
@@ -139,6 +140,28 @@ def _ros_arguments_error(error: RuntimeError) -> str:
     """Returns rcl's complaint about the ROS arguments without its source locations."""
     reason = str(error).split(", at ")[0].removeprefix("Failed to parse ROS arguments: ")
     return f"the ROS arguments are not valid: {reason}"
+
+
+def _whole_number(least: int):
+    """An argparse type: an integer of at least ``least`` (argparse names the option in its error)."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if value < least:
+            raise argparse.ArgumentTypeError(f"must be {least} or more, got {value}")
+        return value
+    return parse
+
+
+def _goal(text: str) -> tuple[int, int, int]:
+    """An argparse type: a goal such as ``pink:3,green:1,blue:2``; an empty one is refused, not
+    taken for the default."""
+    try:
+        return parse_goal(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 def _given(value: object, default: object) -> object:

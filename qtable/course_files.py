@@ -103,4 +103,25 @@ def load_task_model(folder: Path) -> world_model.TaskModel:
         raise CourseFileError(
             f"{folder / ACTION_MATRIX_FILE} line {row + 1}: value {matrix[row, column]} in column "
             f"{column + 1} is not an action 0..8 or -1")
-    return world_model.TaskModel(matrix)
+    task = world_model.TaskModel(matrix)
+    if not _reaches_all_placed(task):
+        # Learning and planning would have nothing to choose from (numpy's "high <= 0").
+        raise CourseFileError(
+            f"{folder / ACTION_MATRIX_FILE}: no sequence of actions leads from state (0, 0, 0) to every "
+            "object at a tag (a line of only -1 allows no action from that state); "
+            "the course's file is in the package's matrices/ folder")
+    return task
+
+
+def _reaches_all_placed(task: world_model.TaskModel) -> bool:
+    """True when some state with all three objects placed can be reached from the origin."""
+    seen, frontier = {world_model.ORIGIN_STATE}, [world_model.ORIGIN_STATE]
+    while frontier:
+        state = frontier.pop()
+        if all(world_model.state_positions(state)):
+            return True
+        for following in task.next_state[state][task.valid[state]]:
+            if int(following) not in seen:
+                seen.add(int(following))
+                frontier.append(int(following))
+    return False
