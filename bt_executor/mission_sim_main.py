@@ -5,8 +5,8 @@
     mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--json]
     mission_sim --ros ...   (the same over DDS: world_sim and bt_executor as processes)
 
-Without a Q-matrix one is trained offline first; an untrained one (no positive value
-along its plan) is refused unless ``--allow-untrained`` is given. A mission's outcome is judged from
+Without a Q-matrix one is trained offline first; an untrained one is refused unless
+``--allow-untrained`` is given. A mission's outcome is judged from
 the simulated world (every tube standing in front of its goal tag). With ``--json``
 the last line printed is one JSON object: the mission's report, or the campaign's
 summary. ``--out`` gets the mission report (``index.html`` with the path, the

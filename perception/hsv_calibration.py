@@ -217,9 +217,9 @@ def write_colour_range(path: Path | str, hsv_range: HsvRange) -> bool:
     """
     path = Path(path)
     Fields.read_mapping(path)
+    # The mode bits too: for root, os.access says any file is writable.
     if not path.stat().st_mode & (stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH) or not os.access(path, os.W_OK):
-        raise PermissionError(errno.EACCES, "the file is read-only; make it writable or give another --config",
-                              str(path))
+        raise PermissionError(errno.EACCES, "the file is read-only; make it writable to change it", str(path))
     text = read_input_text(path)
     entry = format_range(hsv_range)
     updated = _replace_entry_line(text, hsv_range.colour, entry)
