@@ -12,6 +12,8 @@ from typing import Any, get_type_hints
 
 import yaml
 
+from bt_executor.common.config_fields import text_number_hint
+from bt_executor.common.input_files import read_input_text
 from bt_executor.common.paths import config_file
 
 
@@ -223,9 +225,12 @@ def load_mission_config(path: str | Path | None = None) -> MissionConfig:
     """
     path = Path(config_file("mission.yaml") if path is None else path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(read_input_text(path))
     except OSError as error:
         raise MissionConfigError(f"{path}: cannot read the mission config ({error.strerror})") from None
+    except UnicodeDecodeError as error:
+        raise MissionConfigError(f"{path}: the mission config is not UTF-8 text ({error.reason} at byte "
+                                 f"{error.start})") from None
     except yaml.YAMLError as error:
         raise MissionConfigError(f"{path}: not valid YAML ({error})") from None
     return _read_record(MissionConfig, data, path, prefix="")
@@ -257,7 +262,7 @@ def _read_value(value_type: type, value: Any, path: Path, key: str) -> Any:
             raise MissionConfigError(f"{path}: {key} must be a name, got {value!r}")
         return value
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise MissionConfigError(f"{path}: {key} must be a number, got {value!r}")
+        raise MissionConfigError(f"{path}: {key} must be a number, got {value!r}{text_number_hint(value)}")
     if value_type is int and not float(value).is_integer():
         raise MissionConfigError(f"{path}: {key} must be a whole number, got {value!r}")
     if not math.isfinite(value):

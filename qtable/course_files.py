@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from bt_executor.common.atomic_files import atomic_write_text
+from bt_executor.common.input_files import read_input_text
 from bt_executor.qtable import world_model
 
 ACTIONS_FILE = "actions.txt"
@@ -52,7 +53,7 @@ def read_integer_table(path: Path, columns: int, rows: int) -> np.ndarray:
     """
     path = Path(path)
     try:
-        lines = path.read_text().splitlines()
+        lines = read_input_text(path).splitlines()
     except FileNotFoundError:
         raise CourseFileError(f"{path}: file not found") from None
     except OSError as error:
@@ -102,4 +103,25 @@ def load_task_model(folder: Path) -> world_model.TaskModel:
         raise CourseFileError(
             f"{folder / ACTION_MATRIX_FILE} line {row + 1}: value {matrix[row, column]} in column "
             f"{column + 1} is not an action 0..8 or -1")
-    return world_model.TaskModel(matrix)
+    task = world_model.TaskModel(matrix)
+    if not _reaches_all_placed(task):
+        # Learning and planning would have nothing to choose from (numpy's "high <= 0").
+        raise CourseFileError(
+            f"{folder / ACTION_MATRIX_FILE}: no sequence of actions leads from state (0, 0, 0) to every "
+            "object at a tag (a line of only -1 allows no action from that state); "
+            "the course's file is in the package's matrices/ folder")
+    return task
+
+
+def _reaches_all_placed(task: world_model.TaskModel) -> bool:
+    """True when some state with all three objects placed can be reached from the origin."""
+    seen, frontier = {world_model.ORIGIN_STATE}, [world_model.ORIGIN_STATE]
+    while frontier:
+        state = frontier.pop()
+        if all(world_model.state_positions(state)):
+            return True
+        for following in task.next_state[state][task.valid[state]]:
+            if int(following) not in seen:
+                seen.add(int(following))
+                frontier.append(int(following))
+    return False
