@@ -6,9 +6,14 @@ callers keep catching the error they know and its messages keep the words its te
 users match (``config/arm.yaml: arm.max_velocity: ...``). Every message names the file
 and the dotted key, so a typo is reported where it is, not as a traceback deep inside a
 planner, OpenCV or the simulator.
+
+A number's allowed range is a :class:`Bounds`, declared beside the record field it fills
+(:func:`bounded`): the file's reader and a node's ROS parameter of the same value check
+it with the same words, and the message states the range.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -52,6 +57,62 @@ class Wording:
     # {length} (wanted) and {count} (found).
     not_list: str = "expected a list of {numbers}, got {value!r}"
     wrong_length: str = "expected {length} numbers, got {count}"
+
+
+@dataclass(frozen=True, kw_only=True)
+class Bounds:
+    """The values a number may take: a finite number from ``low`` to ``high``.
+
+    Args:
+        low: the lowest value, itself allowed unless ``low_open``.
+        high: the highest value allowed.
+        low_open: ``low`` itself is refused (``(0, 1]``: positive, at most 1).
+        whole: only integers are allowed.
+        unit: the unit the message gives after the range (``"m/s"``).
+        why: why the range is what it is, for the message (``"the Create 3's limit"``).
+    """
+
+    low: float
+    high: float
+    low_open: bool = False
+    whole: bool = False
+    unit: str = ""
+    why: str = ""
+
+    def describe(self) -> str:
+        """Returns the range as a message states it: ``(0, 0.306] m/s (the Create 3's limit)``."""
+        def shown(end: float) -> str:
+            return str(int(end)) if self.whole else f"{end:g}"
+        text = f"{'(' if self.low_open else '['}{shown(self.low)}, {shown(self.high)}]"
+        if self.unit:
+            text += f" {self.unit}"
+        return f"{text} ({self.why})" if self.why else text
+
+    def problem(self, value: float) -> str | None:
+        """Returns what is wrong with ``value`` (a number) for a message, ``None`` when it is allowed.
+
+        Non-finite values are refused: NaN passes no comparison and infinity none of the uses.
+        """
+        allowed = (math.isfinite(value) and (value > self.low if self.low_open else value >= self.low)
+                   and value <= self.high and (not self.whole or float(value).is_integer()))
+        return None if allowed else f"must be in {self.describe()}, got {value!r}"
+
+
+_BOUNDS = "bounds"
+
+
+def bounded(bounds: Bounds) -> Any:
+    """Returns a dataclass field declared with its allowed range, for :func:`bounds_of` to find."""
+    return dataclasses.field(metadata={_BOUNDS: bounds})
+
+
+def bounds_of(record_type: type, name: str) -> Bounds:
+    """Returns the range declared for field ``name`` of the dataclass ``record_type``.
+
+    Raises:
+        KeyError: the field was declared without a range (a programming error).
+    """
+    return next(field for field in dataclasses.fields(record_type) if field.name == name).metadata[_BOUNDS]
 
 
 class YamlFields:
@@ -206,6 +267,22 @@ class YamlFields:
             error_type: ``key`` is missing, not a finite number or out of bounds.
         """
         return self._checked_number(key, self.value(key), minimum, maximum, positive)
+
+    def bounded(self, key: str, bounds: Bounds) -> float | int:
+        """Returns a number (an integer when ``bounds.whole``) within ``bounds``.
+
+        Raises:
+            error_type: ``key`` is missing, of the wrong type or outside ``bounds``.
+        """
+        value = self.value(key)
+        words = self.wording
+        # YAML's true/false load as bool, a subclass of int: never a number here.
+        if isinstance(value, bool) or not isinstance(value, int if bounds.whole else (int, float)):
+            raise self.error(key, (words.not_integer if bounds.whole else words.not_number).format(value=value))
+        problem = bounds.problem(value)
+        if problem is not None:
+            raise self.error(key, problem)
+        return value if bounds.whole else float(value)
 
     def numbers(self, key: str, length: int | None = None, *, positive: bool = False) -> tuple[float, ...]:
         """Returns a list of finite numbers (each > 0 when ``positive``).

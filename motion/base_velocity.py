@@ -10,10 +10,16 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from bt_executor.config_fields import Bounds, bounded
 from bt_executor.motion.config_fields import ConfigFields
 from bt_executor.paths import config_file
 
 BASE_CONFIG_FILE = "base.yaml"
+
+# The Create 3's speed limits (ROBOT_FACTS.md). A speed limit, or a step's speed, above
+# them cannot be honoured, so it is refused rather than clamped out of sight.
+LINEAR_SPEED = Bounds(low=0.0, high=0.306, low_open=True, unit="m/s", why="the Create 3's limit with safety on")
+ANGULAR_SPEED = Bounds(low=0.0, high=1.9, low_open=True, unit="rad/s", why="the Create 3's limit")
 
 _BASE_KEYS = (
     "max_linear",
@@ -31,8 +37,8 @@ class BaseLimits:
     ``allow_reverse`` false clamps backward linear commands to zero.
     """
 
-    max_linear: float
-    max_angular: float
+    max_linear: float = bounded(LINEAR_SPEED)
+    max_angular: float = bounded(ANGULAR_SPEED)
     max_linear_acceleration: float
     max_angular_acceleration: float
     allow_reverse: bool
@@ -49,15 +55,15 @@ def load_base_limits(path: Path | str | None = None) -> BaseLimits:
 
     Raises:
         ConfigError (a ValueError): naming the file and key for a missing, unknown,
-            non-numeric or non-positive value.
+            non-numeric or non-positive value, or a speed above the Create 3's limits.
     """
     top = ConfigFields.load(config_file(BASE_CONFIG_FILE) if path is None else path)
     top.reject_unknown(("base",))
     base = top.section("base")
     base.reject_unknown(_BASE_KEYS)
     return BaseLimits(
-        max_linear=base.number("max_linear", positive=True),
-        max_angular=base.number("max_angular", positive=True),
+        max_linear=base.bounded("max_linear", LINEAR_SPEED),
+        max_angular=base.bounded("max_angular", ANGULAR_SPEED),
         max_linear_acceleration=base.number("max_linear_acceleration", positive=True),
         max_angular_acceleration=base.number("max_angular_acceleration", positive=True),
         allow_reverse=base.boolean("allow_reverse"),

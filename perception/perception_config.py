@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from bt_executor.config_fields import Bounds, bounded
 from bt_executor.perception.aruco_tags import DetectorTuning
 from bt_executor.perception.colour_blobs import HsvConfig, hsv_config_from_fields
 from bt_executor.perception.config_fields import Fields
@@ -18,6 +19,9 @@ from bt_executor.perception.config_fields import Fields
 SECTIONS: tuple[str, ...] = ("colours", "blobs", "tags", "camera", "lidar", "calibration")
 DETECTOR_KEYS: tuple[str, ...] = ("adaptive_threshold_window_px", "min_marker_distance_rate",
                                   "min_marker_perimeter_rate")
+# Every tag distance scales with the side: from a millimetre (a typo still refused at
+# zero) to 10 m, wider than any board the course could hang, as the file always allowed.
+TAG_SIDE = Bounds(low=0.001, high=10.0, unit="m")
 
 
 @dataclass(frozen=True)
@@ -30,7 +34,7 @@ class TagConfig:
         detector: the ArUco detector's tuning.
     """
 
-    side_m: float
+    side_m: float = bounded(TAG_SIDE)
     accepted_ids: tuple[int, ...]
     detector: DetectorTuning
 
@@ -120,7 +124,7 @@ def load_perception_config(path: Path | str, fallback: Path | str | None = None)
     return PerceptionConfig(
         hsv=hsv_config_from_fields(top),
         tags=TagConfig(
-            side_m=tags.number("side_m", 0.001, 10.0),
+            side_m=tags.bounded("side_m", TAG_SIDE),
             accepted_ids=tags.integer_list("accepted_ids", 0, 49),
             detector=_detector_tuning(detector),
         ),

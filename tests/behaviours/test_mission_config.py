@@ -25,7 +25,7 @@ def test_a_missing_file_is_named(tmp_path):
 
 def test_a_missing_key_is_named(tmp_path):
     text = config_file("mission.yaml").read_text().replace("  stop_range: 0.46\n", "")
-    with pytest.raises(MissionConfigError, match=r"mission.yaml: missing key approach_tag.stop_range"):
+    with pytest.raises(MissionConfigError, match=r"mission.yaml: approach_tag.stop_range is missing"):
         load_mission_config(_write(tmp_path, text))
 
 
@@ -35,7 +35,8 @@ def test_an_unknown_key_is_named(tmp_path):
         load_mission_config(_write(tmp_path, text))
 
 
-@pytest.mark.parametrize("value, problem", [("-1.0", "must be positive"), ("fast", "must be a number"),
+@pytest.mark.parametrize("value, problem", [("-1", r"must be in \[1, 100\] frames, got -1"),
+                                            ("fast", "must be a whole number, got 'fast'"),
                                             ("2.5", "must be a whole number")])
 def test_a_bad_value_is_named(tmp_path, value, problem):
     text = config_file("mission.yaml").read_text().replace("  confirm_frames: 2\n", f"  confirm_frames: {value}\n")
@@ -54,3 +55,25 @@ def test_a_carry_pose_the_arm_does_not_know_is_refused(tmp_path):
     text = config_file("mission.yaml").read_text().replace("  carry_pose: stow\n", "  carry_pose: juggle\n")
     with pytest.raises(MissionConfigError, match="arm.carry_pose 'juggle' is not a pose of the arm config"):
         load_parameters(mission_path=_write(tmp_path, text))
+
+
+def test_every_number_is_declared_with_a_range_that_holds_the_shipped_value():
+    import dataclasses
+    from typing import get_type_hints
+
+    from bt_executor.behaviours.mission_config import MissionConfig
+    from bt_executor.config_fields import bounds_of
+
+    def check(record, record_type):
+        hints = get_type_hints(record_type)
+        for field in dataclasses.fields(record_type):
+            value = getattr(record, field.name)
+            if dataclasses.is_dataclass(hints[field.name]):
+                check(value, hints[field.name])
+            elif hints[field.name] is not str:
+                bounds = bounds_of(record_type, field.name)
+                assert bounds.problem(value) is None, (field.name, value)
+                assert bounds.whole == (hints[field.name] is int), field.name
+                assert type(value) is hints[field.name], field.name
+
+    check(load_mission_config(), MissionConfig)

@@ -123,12 +123,14 @@ def test_a_non_finite_velocity_is_rejected():
     ("change", "message"),
     [
         (lambda b: b.pop("max_angular"), r"base\.max_angular: missing"),
-        (lambda b: b.__setitem__("max_linear", -0.3), r"base\.max_linear: must be positive, got -0\.3"),
+        (lambda b: b.__setitem__("max_linear", -0.3),
+         r"base\.max_linear: must be in \(0, 0\.306\] m/s \(the Create 3's limit with safety on\), got -0\.3"),
+        (lambda b: b.__setitem__("max_angular", 2.5), r"base\.max_angular: must be in \(0, 1\.9\] rad/s"),
         (lambda b: b.__setitem__("max_linear_acceleration", "quick"), r"base\.max_linear_acceleration: expected a finite number"),
         (lambda b: b.__setitem__("allow_reverse", "yes please"), r"base\.allow_reverse: expected true or false"),
         (lambda b: b.__setitem__("max_speed", 1.0), r"unknown key\(s\) max_speed in base"),
     ],
-    ids=["missing key", "negative speed", "text for a number", "text for a flag", "misspelt key"],
+    ids=["missing key", "negative speed", "above the Create 3's limit", "text for a number", "text for a flag", "misspelt key"],
 )
 def test_bad_base_files_are_rejected_naming_file_and_key(tmp_path, change, message):
     data = yaml.safe_load(config_file("base.yaml").read_text())

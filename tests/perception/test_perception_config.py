@@ -31,7 +31,7 @@ def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_and_the_measured
     "old, new, message",
     [
         ("lidar:", "lidra:", r"unknown section lidra in the top level; expected colours, blobs, tags, camera, lidar"),
-        ("  side_m: 0.20", "  side_m: -0.20", r"tags\.side_m: -0\.2 is outside"),
+        ("  side_m: 0.20", "  side_m: -0.20", r"tags\.side_m: must be in \[0\.001, 10\] m, got -0\.2"),
         ("  accepted_ids: [1, 2, 3]", "  accepted_ids: [1, 99]", r"tags\.accepted_ids: expected integers in 0\.\.49"),
         ("  accepted_ids: [1, 2, 3]", "  accepted_ids: []", r"tags\.accepted_ids: expected a non-empty list"),
         ("    min_marker_perimeter_rate:", "    min_marker_perimeter_ratio:",
