@@ -18,7 +18,7 @@ import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar, Self
+from typing import Any, ClassVar, Self, get_type_hints
 
 import yaml
 
@@ -106,12 +106,20 @@ def bounded(bounds: Bounds) -> Any:
     return dataclasses.field(metadata={_BOUNDS: bounds})
 
 
-def bounds_of(record_type: type, name: str) -> Bounds:
-    """Returns the range declared for field ``name`` of the dataclass ``record_type``.
+def bounds_of(record_type: type, *path: str) -> Bounds:
+    """Returns the range declared for a field of the dataclass ``record_type``.
+
+    Args:
+        record_type: the dataclass.
+        path: the field's name, after the names of the nested records holding it
+            (``"timeouts", "mission_s"``).
 
     Raises:
         KeyError: the field was declared without a range (a programming error).
     """
+    *records, name = path
+    for record in records:
+        record_type = get_type_hints(record_type)[record]
     return next(field for field in dataclasses.fields(record_type) if field.name == name).metadata[_BOUNDS]
 
 

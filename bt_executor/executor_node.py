@@ -16,18 +16,20 @@ Whatever ends the mission (success, failure, lost sensors, a signal, an exceptio
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import os
 import threading
 import time
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional
 
 import py_trees
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -37,9 +39,10 @@ from bt_executor.atomic_files import atomic_write_text
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters, load_parameters
+from bt_executor.config_fields import Bounds, bounds_of
 from bt_executor.mission_runner import stop_robot
 from bt_executor.namespace import default_robot_namespace, topic
-from bt_executor.parameter_file import declare_defaults, parameter_defaults
+from bt_executor.parameter_file import declare_defaults, parameter_defaults, rclpy_type_problem
 from bt_executor.qtable.planner import describe, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
@@ -57,6 +60,34 @@ _TOPIC_PARAMETERS = ("camera_topic", "camera_info_topic", "scan_topic", "odom_to
                      "cmd_vel_topic", "arm_trajectory_topic", "gripper_action", "robot_action_topic")
 
 
+# The values of the tree's files the node exposes as parameters: parameter name -> the
+# field of ``Parameters`` it sets. The field gives its default, its range (declared
+# beside it) and where an override lands, so mission.yaml and `-p` get one check.
+EXPOSED_FIELDS: dict[str, tuple[str, ...]] = {
+    "tick_rate_hz": ("mission", "tick_rate_hz"),
+    "mission_timeout_s": ("mission", "timeouts", "mission_s"),
+    "sensor_lost_after_s": ("mission", "sensors", "lost_after_s"),
+    "tag_size_m": ("perception", "tags", "side_m"),
+    "max_linear_speed": ("base", "max_linear"),
+    "max_angular_speed": ("base", "max_angular"),
+}
+# The ranges of the node's own numbers (config/bt_executor.yaml).
+NODE_BOUNDS: dict[str, Bounds] = {
+    # The Create 3 stops 0.5 s after its last command, so at least 2 Hz keeps it moving.
+    "cmd_vel_rate_hz": Bounds(low=2.0, high=100.0, unit="Hz"),
+    # Repeating a command longer than the Create 3's own 0.5 s would keep the base
+    # driving on a command the tree, stalled, no longer gives.
+    "command_hold_s": Bounds(low=0.0, high=0.5, low_open=True, unit="s"),
+    "zero_after_stop_s": Bounds(low=0.0, high=10.0, unit="s"),
+    "stow_settle_s": Bounds(low=0.0, high=60.0, unit="s"),
+    # The watchdog backs up the tree's sensor_lost_after_s, which stops at a minute.
+    "sensor_watchdog_s": Bounds(low=0.0, high=60.0, low_open=True, unit="s"),
+    "sensor_wait_s": Bounds(low=0.0, high=600.0, low_open=True, unit="s"),
+    "clock_skew_warning_s": Bounds(low=0.0, high=3600.0, low_open=True, unit="s"),
+    "clock_skew_messages": Bounds(low=1, high=10000, whole=True, unit="messages"),
+}
+
+
 class ExecutorStartError(RuntimeError):
     """The node cannot start its mission (bad Q-matrix or parameter file); exit code 2."""
 
@@ -67,15 +98,17 @@ def _optional_path(value: str) -> Optional[str]:
 
 def apply_overrides(parameters: Parameters, values: Mapping[str, object]) -> Parameters:
     """Returns ``parameters`` with the node's exposed values written into the right file's record."""
-    mission = dataclasses.replace(
-        parameters.mission, tick_rate_hz=float(values["tick_rate_hz"]),
-        timeouts=dataclasses.replace(parameters.mission.timeouts, mission_s=float(values["mission_timeout_s"])),
-        sensors=dataclasses.replace(parameters.mission.sensors, lost_after_s=float(values["sensor_lost_after_s"])))
-    perception = dataclasses.replace(
-        parameters.perception, tags=dataclasses.replace(parameters.perception.tags, side_m=float(values["tag_size_m"])))
-    base = dataclasses.replace(parameters.base, max_linear=float(values["max_linear_speed"]),
-                               max_angular=float(values["max_angular_speed"]))
-    return dataclasses.replace(parameters, mission=mission, perception=perception, base=base)
+    for name, path in EXPOSED_FIELDS.items():
+        parameters = _replaced(parameters, path, values[name])
+    return parameters
+
+
+def _replaced(record: Any, path: tuple[str, ...], value: object) -> Any:
+    """Returns ``record`` with the field at ``path`` (inside nested records) set to ``value``."""
+    name, *inner = path
+    if inner:
+        value = _replaced(getattr(record, name), tuple(inner), value)
+    return dataclasses.replace(record, **{name: value})
 
 
 def robot_namespace(parameter: str, node_namespace: str, environ: Mapping[str, str]) -> str:
@@ -120,7 +153,10 @@ class ExecutorNode(Node):
     """
 
     def __init__(self, *, context: Optional[Context] = None, environ: Optional[Mapping[str, str]] = None) -> None:
-        super().__init__("bt_executor", context=context)
+        try:
+            super().__init__("bt_executor", context=context)
+        except InvalidParameterTypeException as error:
+            raise ExecutorStartError(rclpy_type_problem("bt_executor", error)) from None
         values = self._declare_parameters()
         self.namespace = robot_namespace(values["robot_namespace"], self.get_namespace(),
                                          os.environ if environ is None else environ)
@@ -177,25 +213,12 @@ class ExecutorNode(Node):
             ExecutorStartError: naming the file or parameter at fault.
         """
         try:
-            values = declare_defaults(self, parameter_defaults("bt_executor", PARAMETER_FILE))
+            values = declare_defaults(self, parameter_defaults("bt_executor", PARAMETER_FILE), NODE_BOUNDS)
             files = load_parameters(_optional_path(values["mission_config"]), _optional_path(values["arm_config"]),
                                     _optional_path(values["base_config"]), _optional_path(values["perception_config"]))
-            values.update(declare_defaults(self, {
-                "tick_rate_hz": files.mission.tick_rate_hz,
-                "mission_timeout_s": files.mission.timeouts.mission_s,
-                "sensor_lost_after_s": files.mission.sensors.lost_after_s,
-                "tag_size_m": files.perception.tags.side_m,
-                "max_linear_speed": files.base.max_linear,
-                "max_angular_speed": files.base.max_angular,
-            }))
-            for name in ("tick_rate_hz", "cmd_vel_rate_hz", "sensor_watchdog_s", "sensor_wait_s",
-                         "clock_skew_warning_s"):
-                if not float(values[name]) > 0.0:
-                    raise ValueError(f"parameter {self.get_name()}.{name} must be positive, got {values[name]!r}")
-            messages = values["clock_skew_messages"]
-            if isinstance(messages, bool) or not isinstance(messages, int) or messages < 1:
-                raise ValueError(f"parameter {self.get_name()}.clock_skew_messages must be a whole number of "
-                                 f"at least 1, got {messages!r}")
+            values.update(declare_defaults(
+                self, {name: functools.reduce(getattr, path, files) for name, path in EXPOSED_FIELDS.items()},
+                {name: bounds_of(Parameters, *path) for name, path in EXPOSED_FIELDS.items()}))
             self.parameters = apply_overrides(files, values)
             self.q_matrix = load_q_matrix(values["q_matrix_path"])
             self.steps = plan(self.q_matrix)

@@ -38,6 +38,7 @@ from bt_executor.namespace import FALLBACK_NAMESPACE, topic
 from bt_executor.qtable.planner import PlanError, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
 from bt_executor.qtable.training import train_offline
+from bt_executor.sim.config import SEED
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.world import SimWorld
 
@@ -111,12 +112,16 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _check_arguments(args: argparse.Namespace) -> None:
-    if args.seed < 0:
-        raise BadInput(f"--seed must be 0 or more, got {args.seed}")
-    if args.first_seed < 0:
-        raise BadInput(f"--first-seed must be 0 or more, got {args.first_seed}")
+    # world_sim's seed range, so a seed --ros would pass on is refused here, not by world_sim.
+    for option, seed in (("--seed", args.seed), ("--first-seed", args.first_seed)):
+        problem = SEED.problem(seed)
+        if problem is not None:
+            raise BadInput(f"{option} {problem}")
     if args.campaign is not None and args.campaign < 1:
         raise BadInput(f"--campaign must be at least 1 mission, got {args.campaign}")
+    if args.campaign is not None and SEED.problem(args.first_seed + args.campaign - 1) is not None:
+        raise BadInput(f"--first-seed {args.first_seed} with --campaign {args.campaign} runs seeds beyond "
+                       f"{SEED.describe()}")
     if args.jobs < 1:
         raise BadInput(f"--jobs must be at least 1, got {args.jobs}")
     if args.campaign is not None and (args.record is not None or args.hsv or args.mission_config):

@@ -2,17 +2,21 @@
 
 A node reads its defaults from its YAML (the ``/**`` section, then its own), declares
 one ROS parameter per default, and so takes ``--ros-args -p`` and ``--params-file``
-overrides as any ROS 2 node does.
+overrides as any ROS 2 node does. Each value in force is checked for the default's type
+and, for a number, against its :class:`Bounds`: an override gets the check a file gets.
 """
 from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from types import MappingProxyType
 
 import yaml
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.node import Node
 
+from bt_executor.config_fields import Bounds
 from bt_executor.paths import config_file
 
 
@@ -56,19 +60,38 @@ def parameter_defaults(node_name: str, path: str | Path) -> dict[str, object]:
     return defaults
 
 
-def declare_defaults(node: Node, defaults: Mapping[str, object]) -> dict[str, object]:
+def declare_defaults(node: Node, defaults: Mapping[str, object],
+                     bounds: Mapping[str, Bounds] = MappingProxyType({})) -> dict[str, object]:
     """Declares one parameter per default and returns the values in force.
 
     An integer given for a float parameter (``-p alpha:=1``) is taken as a float.
 
+    Args:
+        node: the node to declare the parameters on.
+        defaults: parameter names to default values.
+        bounds: the allowed range of each numeric parameter that has one.
+
     Raises:
-        ParameterError: naming the parameter whose value has the wrong type.
+        ParameterError: naming the parameter whose value has the wrong type or, with
+            its range, lies outside it.
     """
     values: dict[str, object] = {}
     for name, default in defaults.items():
         value = node.declare_parameter(name, default, ParameterDescriptor(dynamic_typing=True)).value
-        values[name] = _typed_like(default, value, f"{node.get_name()}.{name}")
+        label = f"{node.get_name()}.{name}"
+        values[name] = _typed_like(default, value, label)
+        problem = bounds[name].problem(values[name]) if name in bounds else None
+        if problem is not None:
+            raise ParameterError(f"parameter {label} {problem}")
     return values
+
+
+def rclpy_type_problem(node_name: str, error: InvalidParameterTypeException) -> str:
+    """Returns a one-line message for rclpy's own type check of a parameter it declares
+    while creating the node (``use_sim_time:=abc``), naming the parameter."""
+    # rclpy's text says which value and type it got, then ": <name>".
+    detail, _, name = str(error).rpartition(": ")
+    return f"parameter {node_name}.{name}: {detail}"
 
 
 def _typed_like(default: object, value: object, label: str) -> object:

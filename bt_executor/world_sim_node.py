@@ -38,12 +38,14 @@ from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.atomic_files import atomic_write_text
+from bt_executor.config_fields import Bounds
 from bt_executor.namespace import default_robot_namespace, topic
+from bt_executor.parameter_file import declare_defaults, rclpy_type_problem
 from bt_executor.ros_conversions import (
     camera_info_msg, clock_msg, compressed_image_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg,
     trajectory_from_msg, velocity_from_msg,
 )
-from bt_executor.sim.config import SimConfig
+from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, SimConfig
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.gripper import GripperGoal
 from bt_executor.sim.reward import PlacementRewards
@@ -54,6 +56,8 @@ RELIABLE = QoSProfile(depth=10)
 # Sim seconds between ground-truth snapshots (when truth_path is set): often enough
 # that a run whose simulator was killed still has a recent truth to be judged by.
 TRUTH_PERIOD_S = 2.0
+# Beyond 10 minutes the last truth of a killed simulator is too old to judge by.
+TRUTH_PERIOD = Bounds(low=0.0, high=600.0, low_open=True, unit="s")
 
 
 class WorldSimNode(Node):
@@ -72,28 +76,26 @@ class WorldSimNode(Node):
     """
 
     def __init__(self, *, context: Optional[Context] = None) -> None:
-        super().__init__(NODE_NAME, context=context)
         try:
-            config_path = self.declare_parameter("sim_config", "").value
-            config = SimConfig.load(config_path or None)
-            defaults = config.node
-            namespace = self.declare_parameter("robot_namespace", "").value or default_robot_namespace()
-            seed = self.declare_parameter("seed", defaults.seed).value
-            faults_text = self.declare_parameter("faults", defaults.faults).value
-            self._rate = self.declare_parameter("real_time_factor", defaults.real_time_factor).value
-            stamped = self.declare_parameter("cmd_vel_stamped", defaults.cmd_vel_stamped).value
-            truth_path = self.declare_parameter("truth_path", "").value
-            self._truth_period = self.declare_parameter("truth_period_s", TRUTH_PERIOD_S).value
+            super().__init__(NODE_NAME, context=context)
         except InvalidParameterTypeException as error:
-            raise ValueError(f"parameter {error.parameter.name}: {error}") from None
-        if not self._rate > 0.0:
-            raise ValueError(f"parameter real_time_factor must be positive, got {self._rate}")
-        if seed < 0:
-            raise ValueError(f"parameter seed must be non-negative, got {seed}")
-        if not self._truth_period > 0.0:
-            raise ValueError(f"parameter truth_period_s must be positive, got {self._truth_period}")
+            raise ValueError(rclpy_type_problem(NODE_NAME, error)) from None
+        config_path = declare_defaults(self, {"sim_config": ""})["sim_config"]
+        config = SimConfig.load(config_path or None)
+        defaults = config.node
+        values = declare_defaults(self, {
+            "robot_namespace": "", "seed": defaults.seed, "faults": defaults.faults,
+            "real_time_factor": defaults.real_time_factor, "cmd_vel_stamped": defaults.cmd_vel_stamped,
+            "truth_path": "", "truth_period_s": TRUTH_PERIOD_S,
+        }, {"seed": SEED, "real_time_factor": REAL_TIME_FACTOR, "truth_period_s": TRUTH_PERIOD})
+        namespace = values["robot_namespace"] or default_robot_namespace()
+        seed = values["seed"]
+        self._rate = values["real_time_factor"]
+        stamped = values["cmd_vel_stamped"]
+        truth_path = values["truth_path"]
+        self._truth_period = values["truth_period_s"]
         try:
-            faults = FaultSet.parse(faults_text)
+            faults = FaultSet.parse(values["faults"])
         except ValueError as error:
             raise ValueError(f"parameter faults: {error}") from None
         self.world = SimWorld(config, seed=seed, faults=faults)

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from bt_executor.config_fields import Wording, YamlFields
+from bt_executor.config_fields import Bounds, Wording, YamlFields, bounded
 from bt_executor.paths import config_file
 
 Colour = tuple[int, int, int]
@@ -195,13 +195,22 @@ class FaultConfig:
     lighting_tint: float
 
 
+# A seed travels to world_sim as a ROS 2 integer parameter (64-bit signed); a larger one
+# would arrive as a string.
+SEED = Bounds(low=0, high=2**63 - 1, whole=True, why="a ROS 2 integer parameter")
+# Sim seconds per wall second. The world renders the camera at 15 Hz of sim time, so
+# at 20 it already renders 300 frames a wall second; beyond that the host falls behind
+# and the executor judges its sensors stale.
+REAL_TIME_FACTOR = Bounds(low=0.0, high=20.0, low_open=True)
+
+
 @dataclass(frozen=True)
 class NodeConfig:
     """Defaults of the ``world_sim`` node's parameters and its stepping."""
 
-    seed: int
+    seed: int = bounded(SEED)
     faults: str
-    real_time_factor: float
+    real_time_factor: float = bounded(REAL_TIME_FACTOR)
     cmd_vel_stamped: bool
     step_period: float
     max_lag: float
@@ -494,8 +503,8 @@ def _faults(r: _Reader) -> FaultConfig:
 
 def _node(r: _Reader) -> NodeConfig:
     faults = r.value("faults")
-    return NodeConfig(seed=r.integer("seed", minimum=0), faults=str(faults),
-                      real_time_factor=r.number("real_time_factor", positive=True),
+    return NodeConfig(seed=r.bounded("seed", SEED), faults=str(faults),
+                      real_time_factor=r.bounded("real_time_factor", REAL_TIME_FACTOR),
                       cmd_vel_stamped=r.boolean("cmd_vel_stamped"), step_period=r.number("step_period", positive=True),
                       max_lag=r.number("max_lag", positive=True))
 

@@ -41,10 +41,15 @@ def test_a_mission_yaml_with_a_bad_value_names_the_file_and_key(tmp_path, q_path
 @pytest.mark.parametrize("argv, expected", [
     (["--faults", "gremlins"], "unknown fault 'gremlins'; valid faults: grasp_slip"),
     (["--faults", "grasp_slip,all"], "unknown fault 'all'"),
-    (["--seed", "-1"], "--seed must be 0 or more, got -1"),
+    (["--seed", "-1"], "--seed must be in [0, 9223372036854775807] (a ROS 2 integer parameter), got -1"),
+    # world_sim takes the seed as a ROS 2 integer: a larger one is refused before anything starts.
+    (["--ros", "--seed", "99999999999999999999"], "--seed must be in [0, 9223372036854775807]"),
+    (["--seed", "9223372036854775808"], "--seed must be in [0, 9223372036854775807]"),
+    (["--campaign", "3", "--first-seed", "9223372036854775806"],
+     "--first-seed 9223372036854775806 with --campaign 3 runs seeds beyond [0, 9223372036854775807]"),
     (["--seed", "three"], "argument --seed: invalid int value: 'three'"),
     (["--campaign", "0"], "--campaign must be at least 1 mission, got 0"),
-    (["--campaign", "3", "--first-seed", "-4"], "--first-seed must be 0 or more, got -4"),
+    (["--campaign", "3", "--first-seed", "-4"], "--first-seed must be in [0, 9223372036854775807]"),
     (["--campaign", "3", "--jobs", "0"], "--jobs must be at least 1, got 0"),
     (["--campaign", "3", "--record"], "--record, --hsv and --mission-config apply to a single mission"),
     (["--namespace", "9lives", "--record"], "robot namespace '9lives' is not a valid ROS 2 name"),

@@ -98,10 +98,10 @@ def test_a_missing_q_matrix_exits_2_naming_the_file(tmp_path, domain, capsys):
 
 
 @pytest.mark.parametrize("parameter, named", [
-    ("tick_rate_hz:=0.0", "bt_executor.tick_rate_hz must be positive"),
+    ("tick_rate_hz:=0.0", "bt_executor.tick_rate_hz must be in [2, 100] Hz, got 0.0"),
     ("cmd_vel_stamped:=3", "bt_executor.cmd_vel_stamped must be bool"),
-    ("clock_skew_warning_s:=0.0", "bt_executor.clock_skew_warning_s must be positive"),
-    ("clock_skew_messages:=0", "bt_executor.clock_skew_messages must be a whole number of at least 1, got 0"),
+    ("clock_skew_warning_s:=0.0", "bt_executor.clock_skew_warning_s must be in (0, 3600] s, got 0.0"),
+    ("clock_skew_messages:=0", "bt_executor.clock_skew_messages must be in [1, 10000] messages, got 0"),
     ("robot_namespace:=9lives", "parameter bt_executor.robot_namespace: robot namespace '9lives' is not"),
     ("scan_topic:=scan-front", "parameter bt_executor.scan_topic: topic name 'scan-front' is not a valid ROS 2 name"),
 ])
