@@ -265,6 +265,7 @@ class _MissionFields(YamlFields):
         after_key=" ",
         file_not_found="cannot read the mission config ({reason})",
         unreadable="cannot read the mission config ({reason})",
+        not_text="the mission config is not UTF-8 text ({reason} at byte {start})",
         not_yaml="not valid YAML ({error})",
         top_not_mapping="the top level must be a mapping of keys to values",
         missing="is missing",

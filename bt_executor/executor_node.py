@@ -93,6 +93,10 @@ NODE_BOUNDS: dict[str, Bounds] = {
 }
 
 
+# Parameters naming a file the node reads at start (empty: the shipped one, or none).
+_FILE_PARAMETERS = ("mission_config", "arm_config", "base_config", "perception_config", "q_matrix_path")
+
+
 class ExecutorStartError(RuntimeError):
     """The node cannot start its mission (bad Q-matrix or parameter file); exit code 2."""
 
@@ -216,6 +220,9 @@ class ExecutorNode(Node):
             if values["report_path"]:
                 # Found now, not when the mission ends and its report would be lost.
                 check_writable_file(values["report_path"], f"parameter {self.get_name()}.report_path")
+            for name in _FILE_PARAMETERS:
+                if values[name] and not Path(str(values[name])).is_file():
+                    raise ValueError(f"parameter {self.get_name()}.{name}: {values[name]}: no such file")
             files = load_parameters(_optional_path(values["mission_config"]), _optional_path(values["arm_config"]),
                                     _optional_path(values["base_config"]), _optional_path(values["perception_config"]))
             values.update(declare_defaults(

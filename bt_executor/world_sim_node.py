@@ -89,6 +89,8 @@ class WorldSimNode(Node):
         except InvalidParameterTypeException as error:
             raise ValueError(rclpy_type_problem(NODE_NAME, error)) from None
         config_path = declare_defaults(self, {"sim_config": ""})["sim_config"]
+        if config_path and not Path(config_path).is_file():
+            raise ValueError(f"parameter {NODE_NAME}.sim_config: {config_path}: no such file")
         config = SimConfig.load(config_path or None)
         defaults = config.node
         values = declare_defaults(self, {
@@ -98,6 +100,10 @@ class WorldSimNode(Node):
             "arm_trajectory_topic": RobotTopics.arm_trajectory, "gripper_action": RobotTopics.gripper_action,
         }, {"seed": SEED, "real_time_factor": REAL_TIME_FACTOR, "truth_period_s": TRUTH_PERIOD})
         namespace = values["robot_namespace"] or default_robot_namespace()
+        try:
+            topic(namespace, "scan")
+        except ValueError as error:
+            raise ValueError(f"parameter {NODE_NAME}.robot_namespace: {error}") from None
         seed = values["seed"]
         self._rate = values["real_time_factor"]
         stamped = values["cmd_vel_stamped"]
@@ -107,7 +113,7 @@ class WorldSimNode(Node):
         try:
             faults = FaultSet.parse(values["faults"])
         except ValueError as error:
-            raise ValueError(f"parameter faults: {error}") from None
+            raise ValueError(f"parameter {NODE_NAME}.faults: {error}") from None
         self.world = SimWorld(config, seed=seed, faults=faults)
         self.namespace = namespace.strip("/")
         self._faults = faults

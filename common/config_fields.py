@@ -64,6 +64,8 @@ class Wording:
     # (" at line 4" or "") and {error} (the YAML error).
     file_not_found: str = "file not found"
     unreadable: str = "cannot be read ({reason})"
+    # May use {reason} (the decoder's) and {start} (the first bad byte).
+    not_text: str = "not UTF-8 text ({reason} at byte {start})"
     not_yaml: str = "not valid YAML{at_line}"
     top_not_mapping: str = "expected a mapping of keys at the top level"
     # One key; may use {value}, the value read.
@@ -185,10 +187,10 @@ class YamlFields:
             text = read_input_text(path)
         except FileNotFoundError as error:
             raise cls.error_type(f"{path}: {words.file_not_found.format(reason=error.strerror)}") from None
-        except (OSError, UnicodeDecodeError) as error:
-            # A decoding error has no strerror; its own text says which byte is wrong.
-            reason = getattr(error, "strerror", None) or str(error)
-            raise cls.error_type(f"{path}: {words.unreadable.format(reason=reason)}") from None
+        except UnicodeDecodeError as error:
+            raise cls.error_type(f"{path}: {words.not_text.format(reason=error.reason, start=error.start)}") from None
+        except OSError as error:
+            raise cls.error_type(f"{path}: {words.unreadable.format(reason=error.strerror)}") from None
         try:
             data = yaml.safe_load(text)
         except yaml.YAMLError as error:
@@ -310,7 +312,8 @@ class YamlFields:
         words = self.wording
         # YAML's true/false load as bool, a subclass of int: never a number here.
         if isinstance(value, bool) or not isinstance(value, int if bounds.whole else (int, float)):
-            raise self.error(key, (words.not_integer if bounds.whole else words.not_number).format(value=value))
+            raise self.error(key, (words.not_integer if bounds.whole else words.not_number).format(value=value)
+                             + text_number_hint(value))
         problem = bounds.problem(value)
         if problem is not None:
             raise self.error(key, problem)

@@ -16,7 +16,7 @@ def parse_goal(text: str) -> Positions:
         ValueError: naming the offending part when a colour or tag is unknown, missing or repeated.
     """
     if not text.strip():
-        raise ValueError("the goal is empty; give a tag for each colour, e.g. pink:3,green:1,blue:2")
+        raise ValueError("goal is empty; give a tag for each colour, e.g. pink:3,green:1,blue:2")
     goal: dict[str, int] = {}
     for part in text.split(","):
         colour, sep, tag = part.strip().partition(":")

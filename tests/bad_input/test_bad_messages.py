@@ -18,7 +18,7 @@ def last_error_line(capsys):
     (["--seed", "-1"], "q_learning: error: argument --seed: must be 0 or more, got -1"),
     (["--max-episodes", "-5"], "q_learning: error: argument --max-episodes: must be 1 or more, got -5"),
     (["--max-episodes", "many"], "q_learning: error: argument --max-episodes: 'many' is not a whole number"),
-    (["--goal", ""], "q_learning: error: argument --goal: the goal is empty; give a tag for each colour, "
+    (["--goal", ""], "q_learning: error: argument --goal: goal is empty; give a tag for each colour, "
                      "e.g. pink:3,green:1,blue:2"),
 ])
 def test_q_learning_names_the_option_and_exits_2(tmp_path, capsys, argv, message):

@@ -30,9 +30,9 @@ TYPES = {
     "/tb07/oakd/rgb/preview/camera_info": CameraInfo,
     "/tb07/scan": LaserScan,
     "/tb07/odom": Odometry,
-    "/tb07/joint_states": JointState,
+    "/joint_states": JointState,  # the arm's names are in the root namespace, as on the robot
     "/tb07/cmd_vel": TwistStamped,
-    "/tb07/arm_controller/joint_trajectory": JointTrajectory,
+    "/arm_controller/joint_trajectory": JointTrajectory,
     "/tb07/q_learning/robot_action": RobotMoveObjectToTag,
 }
 
@@ -91,7 +91,7 @@ def test_sensor_counts_follow_their_rates_over_the_run(bag):
             for logged, msg in messages["/tb07/cmd_vel"]]
     assert all(logged == pytest.approx(stamp, abs=1e-6) for logged, stamp in sent)  # stamped when sent
     assert sent[-1][0] == pytest.approx(seconds, abs=0.1)  # the final stop, when the tree ended
-    for topic in ("/tb07/oakd/rgb/preview/image_raw/compressed", "/tb07/scan", "/tb07/odom", "/tb07/joint_states"):
+    for topic in ("/tb07/oakd/rgb/preview/image_raw/compressed", "/tb07/scan", "/tb07/odom", "/joint_states"):
         stamps = [msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 for _, msg in messages[topic]]
         assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps), topic  # each record once
         assert all(stamp <= logged + 1e-9 for stamp, (logged, _) in zip(stamps, messages[topic]))
@@ -106,7 +106,7 @@ def test_messages_carry_what_the_robot_saw(bag):
     assert info.header.stamp == image_msg.header.stamp and info.k[0] > 0
     _, scan = messages["/tb07/scan"][5]
     assert scan.header.frame_id == "rplidar_link" and len(scan.ranges) > 100 and scan.angle_increment > 0
-    _, joints = messages["/tb07/joint_states"][-1]
+    _, joints = messages["/joint_states"][-1]
     assert set(joints.name) == {*ARM_JOINTS, GRIPPER_JOINT}
     final = dict(zip(joints.name, joints.position))
     stow = load_parameters().arm.pose("stow")
@@ -120,7 +120,7 @@ def test_commands_are_what_the_robot_was_told(bag):
     velocities = [(msg.twist.linear.x, msg.twist.angular.z) for _, msg in messages["/tb07/cmd_vel"]]
     assert velocities[-1] == (0.0, 0.0) and any(linear > 0.05 for linear, _ in velocities)
     assert Counter(msg.header.frame_id for _, msg in messages["/tb07/cmd_vel"]) == {"base_link": len(velocities)}
-    _, last_arm = messages["/tb07/arm_controller/joint_trajectory"][-1]
+    _, last_arm = messages["/arm_controller/joint_trajectory"][-1]
     assert list(last_arm.joint_names) == list(ARM_JOINTS)
     assert list(last_arm.points[-1].positions) == pytest.approx(load_parameters().arm.pose("stow"))
 

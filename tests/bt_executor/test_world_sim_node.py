@@ -234,7 +234,7 @@ def test_an_unknown_fault_parameter_exits_2_naming_it(tmp_path):
     assert process.wait(timeout=20) == 2
     errors = log.read_text().strip().splitlines()
     assert len(errors) == 1
-    assert errors[0].startswith("world_sim: error: parameter faults: unknown fault 'camera_blur'; valid faults:")
+    assert errors[0].startswith("world_sim: error: parameter world_sim.faults: unknown fault 'camera_blur'; valid faults:")
 
 
 def test_world_sim_answers_commands_as_the_ros2_controllers_do():
