@@ -3,11 +3,18 @@
 The product's folders sit at the repository root (``qtable/``, ``perception/``,
 ``behaviours/``, ...) and install as sub-packages of ``bt_executor`` so that no
 generic top-level name such as ``trees`` is claimed in a user's environment.
+
+Each of them is reached through a committed symlink ``bt_executor/<folder>`` ->
+``../<folder>``, so the import tree ``bt_executor.qtable`` exists on disk as it
+is. A ``package_dir`` mapping would say the same to setuptools, but
+``colcon build --symlink-install`` refuses a mapping of ``bt_executor`` onto
+itself and, in develop mode, puts only the ``bt_executor`` folder on PYTHONPATH,
+where mapped sub-packages are not found.
 """
 import glob
 import os
 
-from setuptools import setup
+from setuptools import find_packages, setup
 
 PACKAGE = "bt_executor"
 SUBPACKAGES = ("qtable", "perception", "motion", "robot", "behaviours", "trees", "sim", "report")
@@ -34,27 +41,24 @@ def _existing_executables():
     return found
 
 
-def _packages():
-    packages = [PACKAGE]
-    package_dir = {PACKAGE: PACKAGE}
+def _check_subpackage_links():
+    """A folder added to SUBPACKAGES without its link would silently not install."""
+    here = os.path.dirname(os.path.abspath(__file__))
     for sub in SUBPACKAGES:
-        if not os.path.isdir(sub):
-            continue
-        for root, _dirs, files in os.walk(sub):
-            if "__init__.py" in files:
-                dotted = root.replace(os.sep, ".")
-                packages.append(f"{PACKAGE}.{dotted}")
-                package_dir[f"{PACKAGE}.{dotted}"] = root
-    return packages, package_dir
+        link = os.path.join(here, PACKAGE, sub)
+        # colcon's develop step runs from its build folder, which holds only the
+        # ``bt_executor`` link: the top-level folders are not there to check.
+        if os.path.isdir(os.path.join(here, sub)) and not os.path.islink(link):
+            raise SystemExit(f"setup.py: {PACKAGE}/{sub} must be a symlink to ../{sub} "
+                             f"(ln -s ../{sub} {PACKAGE}/{sub})")
 
 
-packages, package_dir = _packages()
+_check_subpackage_links()
 
 setup(
     name=PACKAGE,
     version="0.1.0",
-    packages=packages,
-    package_dir=package_dir,
+    packages=find_packages(include=[PACKAGE, PACKAGE + ".*"]),
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
