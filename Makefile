@@ -18,9 +18,9 @@ test: setup
 	@bash tools/test_py_trees24.sh
 	@bash tools/test_opencv46.sh
 
-# While developing: everything that starts no DDS nodes or processes.
+# While developing: everything that starts no DDS nodes or processes and builds no workspace.
 test-fast: setup
-	@$(PY) -m pytest -q -m "not dds" tests
+	@$(PY) -m pytest -q -m "not dds and not build" tests
 
 bench: setup
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
