@@ -25,7 +25,12 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- ruckig has no rosdep key on Jazzy; it installs from PyPI (see README). -->
+  <!-- ruckig's Python module comes from PyPI: rosdep has no key for it on Jazzy (rosdistro's
+       `ruckig` key is the ROS release of the C++ library, ros-jazzy-ruckig 0.9, which is not the
+       Python package imported here). The name follows rosdep's convention for pip keys; until a
+       key exists, `rosdep install` must be told to skip this key, and ruckig is installed with
+       pip (README, "Running on a real TurtleBot 4"). -->
+  <exec_depend>python3-ruckig-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
