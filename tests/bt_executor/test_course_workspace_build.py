@@ -86,7 +86,7 @@ IMPORT_CHECK = """
 import json
 import bt_executor.qtable, bt_executor.trees, q_learning_interfaces.msg
 from ament_index_python.packages import get_package_share_directory
-from bt_executor import paths
+from bt_executor.common import paths
 print(json.dumps({
     "qtable": bt_executor.qtable.__file__,
     "trees": bt_executor.trees.__file__,

@@ -138,7 +138,7 @@ def test_world_sim_stops_on_sigint_even_if_started_with_it_ignored_and_leaves_it
     with reserved_domain() as domain:
         # A shell starts background jobs with SIGINT ignored, and children inherit that.
         process = subprocess.Popen(
-            world_sim_command("tbsigint", 5, FaultSet(), 2.0, truth_path, ("-p", "truth_period_s:=1000.0")),
+            world_sim_command("tbsigint", 5, FaultSet(), 2.0, truth_path, ("-p", "truth_period_s:=600.0")),
             env=ros_environment(domain), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
         try:
