@@ -13,14 +13,19 @@ demo: setup
 
 # The whole suite on the venv (py_trees 2.6, OpenCV 4.7+), then the tree tests on
 # py_trees 2.4 and the perception tests on OpenCV 4.6, what a stock Jazzy robot has.
+# What starts no DDS processes runs on every core (a module's tests stay together in
+# one worker, sharing its fixtures); the DDS tests run one at a time, each in its own
+# domain, as a robot and its laptop would.
+XDIST := -n auto --dist loadfile
 test: setup
-	@$(PY) -m pytest -q tests
-	@bash tools/test_py_trees24.sh
-	@bash tools/test_opencv46.sh
+	@$(PY) -m pytest -q $(XDIST) -m "not dds" tests
+	@$(PY) -m pytest -q -m dds tests
+	@bash tools/test_py_trees24.sh $(XDIST)
+	@bash tools/test_opencv46.sh $(XDIST)
 
 # While developing: everything that starts no DDS nodes or processes and builds no workspace.
 test-fast: setup
-	@$(PY) -m pytest -q -m "not dds and not build" tests
+	@$(PY) -m pytest -q $(XDIST) -m "not dds and not build" tests
 
 bench: setup
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

@@ -39,4 +39,4 @@ fi
 
 cd "$root"
 echo "opencv46: running tests/perception on OpenCV $(installed_version)"
-PYTHONPATH="$target" "$python" -m pytest -q -p no:cacheprovider tests/perception
+PYTHONPATH="$target" "$python" -m pytest -q -p no:cacheprovider tests/perception "$@"
