@@ -1,8 +1,12 @@
 """``render_tree``: draw the expanded mission tree for a Q-matrix's plan.
 
-    render_tree --q-matrix PATH --out DIR [--format dot,svg,png] [--allow-untrained]
+    render_tree --q-matrix PATH --out DIR [--level overview|subtrees|full] [--format dot,svg,png]
+                [--allow-untrained]
 
-Dot is always written; svg and png need Graphviz's ``dot`` program. Without it the dot
+``--level overview`` (the default) draws mission_tree: data gathering, the safety
+guard and one box per planned action; ``subtrees`` adds one picture per kind of
+subtree (mission_tree_action, _fetch, _deliver, _find, _grasp); ``full`` draws every
+behaviour into mission_tree. Dot is always written; svg and png need Graphviz's ``dot`` program. Without it the dot
 file is still written, a message names what to install, and the exit code is 2, as
 the pictures asked for are missing. An untrained Q-matrix is refused unless
 ``--allow-untrained`` is given. Exit codes: 0 every format written, 2 bad input or
@@ -17,7 +21,7 @@ from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.qtable.planner import PlanError, check_trained, describe, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.trees.mission_tree import create_mission_tree
-from bt_executor.trees.rendering import FORMATS, GraphvizMissing, render_tree
+from bt_executor.trees.rendering import FORMATS, LEVELS, GraphvizMissing, render_tree
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -27,6 +31,9 @@ def _parser() -> argparse.ArgumentParser:
                                             "install Graphviz, e.g. apt install graphviz).")
     parser.add_argument("--q-matrix", required=True, help="the trained Q-matrix file (64 rows of 9 values)")
     parser.add_argument("--out", required=True, help="folder to write mission_tree.dot (and .svg, .png) to")
+    parser.add_argument("--level", choices=LEVELS, default="overview",
+                        help="overview (default): one box per planned action; subtrees: also one picture per "
+                             "kind of subtree; full: every behaviour in one picture")
     parser.add_argument("--format", default="dot,svg,png", help="comma-separated: dot, svg, png (default all)")
     parser.add_argument("--allow-untrained", action="store_true",
                         help="draw the plan of a Q-matrix that looks untrained (all zero or negative along it)")
@@ -54,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"plan: {describe(steps)}")
     try:
-        written = render_tree(root, args.out, formats)
+        written = render_tree(root, args.out, formats, level=args.level)
     except GraphvizMissing as missing:
         for path in missing.written:
             print(f"wrote {path}")

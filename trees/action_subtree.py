@@ -5,6 +5,11 @@ carry); deliver it while still holding it (find the tag, approach, set down); ch
 the placement and re-plan. Each part skips itself when the mission state says it is
 done, so after a safety stop the tree picks up where it left off. Each part has its
 own timeout and escalating recoveries; names read as what the robot does.
+
+Each factory's subtree is a py_trees blackbox, so a picture can draw it as one box:
+an action at ``BIG_PICTURE``, fetch and deliver at ``COMPONENT``, find and grasp at
+``DETAIL``. A blackbox's name starts with what it does (Fetch, Deliver, Find, Grasp),
+which ``trees.rendering`` names its picture by.
 """
 from __future__ import annotations
 
@@ -34,6 +39,14 @@ from bt_executor.trees.clock_timeout import ClockTimeout
 from bt_executor.trees.recovery import EscalatingRecovery
 
 Behaviour = py_trees.behaviour.Behaviour
+BlackBoxLevel = py_trees.common.BlackBoxLevel
+
+
+def _blackbox(subtree: Behaviour, level: BlackBoxLevel) -> Behaviour:
+    """Marks ``subtree`` as a py_trees blackbox: a picture drawn at a coarser
+    visibility shows it as one box (see ``trees.rendering``)."""
+    subtree.blackbox_level = level
+    return subtree
 
 
 def _sequence(name: str, children: list[Behaviour], memory: bool = True) -> py_trees.composites.Sequence:
@@ -69,13 +82,13 @@ def create_find_subtree(parameters: Parameters, target: Target) -> Behaviour:
     turning, then another vantage point, before giving up."""
     what = target.describe()
     look = LookAround(name=f"Look around for {what}", parameters=parameters, target=target)
-    return EscalatingRecovery(name=f"Find {what}", task=ClockTimeout(
+    return _blackbox(EscalatingRecovery(name=f"Find {what}", task=ClockTimeout(
         name=f"Look around at most {parameters.mission.timeouts.look_around_s:.0f} s", child=look,
         duration=parameters.mission.timeouts.look_around_s), recoveries=[
         MoveToVantagePoint(name="Move to a new vantage point", parameters=parameters),
         create_back_up_and_turn(parameters),
         MoveToVantagePoint(name="Move to another vantage point", parameters=parameters),
-    ])
+    ]), BlackBoxLevel.DETAIL)
 
 
 def _approach(parameters: Parameters, target: Target, name: str) -> Behaviour:
@@ -105,8 +118,9 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
         ApproachTarget(name=f"Re-centre on the {colour} tube", parameters=parameters,
                        target=TubeTarget(colour), approach=parameters.mission.approach_tube),
     ])
-    return EscalatingRecovery(name=f"Grasp the {colour} tube", task=ClockTimeout(
-        name=f"Grasp within {timeout:.0f} s", child=grasp, duration=timeout), recoveries=[regrasp])
+    return _blackbox(EscalatingRecovery(name=f"Grasp the {colour} tube", task=ClockTimeout(
+        name=f"Grasp within {timeout:.0f} s", child=grasp, duration=timeout), recoveries=[regrasp]),
+        BlackBoxLevel.DETAIL)
 
 
 def create_fetch_subtree(parameters: Parameters, colour: str) -> Behaviour:
@@ -130,14 +144,14 @@ def create_fetch_subtree(parameters: Parameters, colour: str) -> Behaviour:
     ])
     # A failed grasp leaves the arm reaching out low: each recovery first empties the
     # gripper and stows the arm, or turning would sweep it through nearby tubes.
-    return EscalatingRecovery(name=f"Fetch the {colour} tube", task=task, recoveries=[
+    return _blackbox(EscalatingRecovery(name=f"Fetch the {colour} tube", task=task, recoveries=[
         _sequence("Re-search", _empty_and_stow(parameters)),
         create_back_up_and_turn(parameters, first=_empty_and_stow(parameters)),
         _sequence("Move to a new vantage point", [
             *_empty_and_stow(parameters),
             MoveToVantagePoint(name="Drive to a new vantage point", parameters=parameters),
         ]),
-    ])
+    ]), BlackBoxLevel.COMPONENT)
 
 
 def _empty_and_stow(parameters: Parameters) -> tuple[Behaviour, ...]:
@@ -168,10 +182,10 @@ def create_deliver_subtree(parameters: Parameters, colour: str, tag: int) -> Beh
         create_back_up_and_turn(parameters),
         MoveToVantagePoint(name="Move to a new vantage point", parameters=parameters),
     ])
-    return _sequence(f"Deliver while holding the {colour} tube", memory=False, children=[
+    return _blackbox(_sequence(f"Deliver while holding the {colour} tube", memory=False, children=[
         StillHolding(name=f"Still holding the {colour} tube?", parameters=parameters, colour=colour),
         deliver,
-    ])
+    ]), BlackBoxLevel.COMPONENT)
 
 
 def create_check_subtree(parameters: Parameters, q_matrix: np.ndarray, action: Action) -> Behaviour:
@@ -247,7 +261,7 @@ def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: 
             MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
         ]),
     ])
-    return _selector(label, [
+    return _blackbox(_selector(label, [
         IsActionDone(name=f"The {colour} tube seen at tag {tag}?", action=action),
         ClockTimeout(name=f"{label} within {timeout:.0f} s", duration=timeout, child=EscalatingRecovery(
             name=f"Put the {colour} tube at tag {tag}", task=body, recoveries=[start_over])),
@@ -255,4 +269,4 @@ def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: 
             py_trees.decorators.FailureIsSuccess(name="Whether or not it can be set down", child=set_down),
             AbandonAction(name=f"Give up on {label}, go on with the rest", q_matrix=q_matrix, action=action),
         ]),
-    ])
+    ]), BlackBoxLevel.BIG_PICTURE)

@@ -1,5 +1,6 @@
-"""render_tree: the expanded mission tree of a Q-matrix's plan, one subtree per planned
-action with names a person reads; dot always, svg and png with Graphviz."""
+"""render_tree: the mission tree of a Q-matrix's plan, one subtree per planned action
+with names a person reads, drawn as an overview (the default), one picture per kind of
+subtree, or whole; dot always, svg and png with Graphviz."""
 import re
 import shutil
 import subprocess
@@ -65,13 +66,52 @@ def test_every_behaviour_is_its_own_node_in_the_graph(course_q):
     assert not [node.name for node in root.iterate() if ":" in node.name]
 
 
-def test_labels_are_plain_words_without_graph_asterisks(course_q, tmp_path):
-    _render(course_q, tmp_path, "--format", "dot")
+def _labels(dot_file):
+    """The labels of a dot file, their wrapped lines joined by spaces."""
+    return [label.replace("\\n", " ") for label in re.findall(r'label="([^"]*)"', dot_file.read_text())]
 
-    labels = re.findall(r'label="([^"]*)"', (tmp_path / "mission_tree.dot").read_text())
+
+def test_labels_are_plain_words_without_graph_asterisks(course_q, tmp_path):
+    _render(course_q, tmp_path, "--format", "dot", "--level", "full")
+
+    labels = _labels(tmp_path / "mission_tree.dot")
     assert "Look around for the pink tube" in labels and "Approach tag 3" in labels
     assert not [label for label in labels if label.endswith("*")]
     assert sum("(try, recover, try again)" in label for label in labels) >= 9
+
+
+def test_the_overview_draws_data_gathering_the_safety_guard_and_one_box_per_action(course_q, tmp_path):
+    assert _render(course_q, tmp_path, "--format", "dot") == 0
+
+    labels = _labels(tmp_path / "mission_tree.dot")
+    assert {"Gather data", "Detect tubes and tags", "Safety guard", "Hazard?"} <= set(labels)
+    actions = [label for label in labels if re.match(r"(pink|green|blue) to tag \d \[", label)]
+    assert len(actions) == 3 and all("see mission_tree_action]" in label for label in actions)
+    assert "Look around for the pink tube" not in labels and len(labels) < 40
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mission_tree.dot"]
+
+
+def test_subtrees_adds_one_picture_per_kind_of_subtree(course_q, tmp_path, capsys):
+    assert _render(course_q, tmp_path, "--format", "dot", "--level", "subtrees") == 0
+
+    kinds = ["action", "deliver", "fetch", "find", "grasp"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mission_tree.dot"] + [
+        f"mission_tree_{kind}.dot" for kind in kinds]
+    fetch = _labels(tmp_path / "mission_tree_fetch.dot")
+    assert "Fetch the pink tube (try, recover, try again)" in fetch and "Re-search" in fetch
+    assert any(label.startswith("Find the pink tube") and "see mission_tree_find]" in label for label in fetch)
+    assert "Look around for the pink tube" not in fetch  # drawn in mission_tree_find instead
+    assert "Look around for the pink tube" in _labels(tmp_path / "mission_tree_find.dot")
+    assert "Open the gripper" in _labels(tmp_path / "mission_tree_grasp.dot")
+    assert "Line up in front of tag 3" in _labels(tmp_path / "mission_tree_deliver.dot")
+    assert "Start the action over" in _labels(tmp_path / "mission_tree_action.dot")
+    assert capsys.readouterr().out.count("wrote ") == 6
+
+
+def test_an_unknown_level_is_refused(course_q, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        _render(course_q, tmp_path, "--level", "everything")
+    assert exit_.value.code == 2 and "overview" in capsys.readouterr().err
 
 
 @pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed (apt install graphviz)")
@@ -80,6 +120,25 @@ def test_svg_and_png_with_graphviz(course_q, tmp_path):
 
     assert (tmp_path / "mission_tree.svg").read_text().lstrip().startswith(("<?xml", "<svg"))
     assert (tmp_path / "mission_tree.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed (apt install graphviz)")
+def test_the_overview_and_subtree_pictures_fit_a_few_screens_at_100_percent(course_q, tmp_path):
+    assert _render(course_q, tmp_path / "parts", "--level", "subtrees", "--format", "png") == 0
+    assert _render(course_q, tmp_path / "full", "--level", "full", "--format", "png") == 0
+
+    sizes = {path.name: _png_size(path) for path in sorted((tmp_path / "parts").glob("*.png"))}
+    assert len(sizes) == 6
+    # The whole tree in one picture is what nobody can read; each part is a fraction of it.
+    full_width, full_height = _png_size(tmp_path / "full" / "mission_tree.png")
+    for name, (width, height) in sizes.items():
+        assert width <= 2800 and height <= 1200, (name, width, height)
+        assert width * height < full_width * full_height / 8, name
+
+
+def _png_size(path):
+    header = path.read_bytes()[16:24]
+    return int.from_bytes(header[:4], "big"), int.from_bytes(header[4:], "big")
 
 
 @pytest.mark.parametrize("formats", ["dot,svg", "svg", "png"])
@@ -96,6 +155,15 @@ def test_without_graphviz_the_dot_file_is_written_the_message_says_what_to_insta
     assert captured.err.count("\n") == 1 and captured.err.startswith("render_tree: Graphviz's 'dot' program is "
                                                                      "not installed")
     assert "install Graphviz (e.g. apt install graphviz)" in captured.err
+
+
+def test_without_graphviz_every_level_writes_its_dot_files_and_exits_2(course_q, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(rendering.shutil, "which", lambda program: None)
+
+    assert _render(course_q, tmp_path, "--level", "subtrees", "--format", "png") == 2
+
+    assert len(list(tmp_path.glob("*.dot"))) == 6 and not list(tmp_path.glob("*.png"))
+    assert "install Graphviz (e.g. apt install graphviz) for png" in capsys.readouterr().err
 
 
 def test_a_bad_q_matrix_is_refused_naming_the_file(tmp_path, capsys):
