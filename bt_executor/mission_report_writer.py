@@ -4,7 +4,9 @@
 records the running chain for the timeline and keeps the camera frame, with what
 perception found drawn on it, at each key moment (an action starts, a tube is
 grasped, released, slips or is knocked over, a recovery or a safety stop begins,
-the mission ends). ``write`` then hands everything to ``report.html_report``.
+the mission ends), and where the tubes stood at the start. ``write`` then hands
+everything to ``report.html_report``, with the world as a path scene and the tree's
+overview picture.
 """
 from __future__ import annotations
 
@@ -20,11 +22,12 @@ from bt_executor.behaviours.detections import FrameDetections
 from bt_executor.mission_runner import MissionRun
 from bt_executor.perception.annotation import draw_detections
 from bt_executor.qtable.world_model import COLOURS
-from bt_executor.report.html_report import KeyFrame, write_report
+from bt_executor.report.html_report import KeyFrame, TreePicture, write_report
+from bt_executor.report.path_plot import Board, PathScene, TubeTrack
 from bt_executor.report.timeline import Span, TimelineRecorder, running_chain
 from bt_executor.robot.types import CameraFrame
-from bt_executor.sim.topdown import render_topdown
 from bt_executor.sim.world import SimWorld
+from bt_executor.trees.rendering import graphviz_available, tree_pictures
 
 _COLOUR = "(" + "|".join(COLOURS) + ")"
 # The timeline's rows, found in the tree by the names the tree factories give:
@@ -48,6 +51,8 @@ class ReportCapture:
         self._depths: Optional[list[int]] = None
         self._client: Optional[py_trees.blackboard.Client] = None
         self._world: Optional[SimWorld] = None
+        self._root: Optional[py_trees.behaviour.Behaviour] = None
+        self._tube_starts: dict[str, tuple[float, float]] = {}
         self._action: Optional[str] = None
         self._events_seen = 0
         self._recoveries_seen = 0
@@ -61,6 +66,8 @@ class ReportCapture:
         if self._depths is None:
             self._depths = timeline_depths(root)
             self._client = _reader()
+            self._root = root
+            self._tube_starts = {name: (state.x, state.y) for name, state in world.tube_states().items()}
         self._now = world.time
         self._world = world
         self._timeline.record(root)
@@ -88,8 +95,8 @@ class ReportCapture:
         self._keep_frame(report.sim_seconds, "; ".join([*self._pending, verdict]))
         recoveries = [{**record, "detail": f"{record.get('step')}: {record.get('cause')}"}
                       for record in report.recoveries]
-        return write_report(out_dir, report.as_dict(), render_topdown(run.world), self.spans(), recoveries,
-                            self.frames)
+        return write_report(out_dir, report.as_dict(), self._scene(run.world), self.spans(), recoveries,
+                            self.frames, self._tree_picture())
 
     def write_interrupted(self, summary: dict[str, Any], out_dir: str | Path) -> Optional[Path]:
         """Writes the report folder of a run cut short, as far as the last tick watched.
@@ -104,8 +111,26 @@ class ReportCapture:
         if self._world is None:
             return None
         self._keep_frame(self._now, "; ".join([*self._pending, f"end: {summary.get('failure_reason')}"]))
-        return write_report(out_dir, {**summary, "sim_seconds": self._now}, render_topdown(self._world),
-                            self.spans(), [], self.frames)
+        return write_report(out_dir, {**summary, "sim_seconds": self._now}, self._scene(self._world),
+                            self.spans(), [], self.frames, self._tree_picture())
+
+    def _scene(self, world: SimWorld) -> PathScene:
+        """The world as the path picture shows it: true positions, the tubes' from the first tick."""
+        layout = world.layout
+        return PathScene(
+            half_x=layout.half_x, half_y=layout.half_y, path=list(world.path), robot=world.robot_pose(),
+            boards=[Board(tag_id=board.tag_id, corners=tuple(board.corners())) for board in layout.boards],
+            tubes=[TubeTrack(name=name, start=self._tube_starts.get(name), end=(state.x, state.y),
+                             standing=state.standing, held=state.held, placed_tag=state.placed_tag)
+                   for name, state in world.tube_states().items()])
+
+    def _tree_picture(self) -> Optional[TreePicture]:
+        """The overview of the tree that ran (svg only with Graphviz)."""
+        if self._root is None:
+            return None
+        graph = tree_pictures(self._root, level="overview", name="tree")["tree"]
+        return TreePicture(dot=graph.to_string(),
+                           svg=graph.create(prog="dot", format="svg") if graphviz_available() else None)
 
     def _new_moments(self, root: py_trees.behaviour.Behaviour, world: SimWorld) -> list[str]:
         labels = []

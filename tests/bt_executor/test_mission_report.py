@@ -1,7 +1,8 @@
-"""mission_sim --out writes a report a person can read: the top-down path, a timeline
-of the action subtrees and their steps with each recovery, camera frames at key moments
-with perception drawn on them, and the JSON, tied together by an index.html that opens
-in a browser without a server (checked in headless Chromium)."""
+"""mission_sim --out writes a report a person can read: a summary without raw JSON,
+tables of the tubes (start and end) and the recoveries, the top-down path, a timeline
+of the action subtrees and their steps with each recovery, the tree's overview, camera
+frames at key moments with perception drawn on them, and the JSON, tied together by an
+index.html that opens in a browser without a server (checked in headless Chromium)."""
 import contextlib
 import html
 import io
@@ -19,6 +20,8 @@ from bt_executor import mission_sim_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.report.html_report import KeyFrame, write_report
+from bt_executor.report.path_plot import PathScene
+from bt_executor.trees.rendering import graphviz_available
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 # BGR colours perception.annotation draws tube boxes and tag outlines in.
@@ -33,7 +36,8 @@ def written(tmp_path_factory):
     q_path = save_q_matrix(folder / "q.txt", train_offline().q)
     out = folder / "out"
     image = np.zeros((8, 8, 3), np.uint8)
-    write_report(out, {"success": False}, image, [], [], [KeyFrame(99.0, "from an earlier run", image)] * 40)
+    write_report(out, {"success": False}, PathScene(half_x=1.0, half_y=1.0), [], [],
+                 [KeyFrame(99.0, "from an earlier run", image)] * 40)
     (out / "notes.txt").write_text("the user's own\n")
     py_trees.blackboard.Blackboard.clear()
     stdout = io.StringIO()
@@ -63,12 +67,27 @@ def test_the_timeline_shows_each_action_subtree_and_every_recovery(written):
     page = (out / "index.html").read_text()
     assert report["recoveries"], "grasp_slip on seed 2 should cost at least one recovery"
     assert page.count('class="recovery"') == len(report["recoveries"])
-    action_spans = re.findall(r"<title>((?:pink|green|blue) to tag \d): ", page)
+    spans = [re.findall(r"<td>(.*?)</td>", row)[0] for row in re.findall(r'<tr class="span">(.*?)</tr>', page)]
+    action_spans = [name for name in spans if re.fullmatch(r"(pink|green|blue) to tag \d", name)]
     assert list(dict.fromkeys(action_spans)) == [f"{colour} to tag {tag}" for colour, tag in report["actions"]]
     for step in ("Fetch the pink tube", "Find the pink tube", "Find tag 3"):
-        assert f"<title>{step}: " in page, step
+        assert step in spans, step
     for record in report["recoveries"]:
-        assert html.escape(f"{record['kind']} - {record['step']}: ") in page
+        assert f"<td>{html.escape(record['kind'])}</td><td>{html.escape(record['step'])}</td>" in page
+
+
+def test_the_tubes_table_shows_where_each_tube_started_and_ended(written):
+    out, _code, report, _lines = written
+    page = (out / "index.html").read_text()
+    rows = {cells[0]: cells for cells in (re.findall(r"<td>(.*?)</td>", row)
+                                          for row in re.findall(r'<tr class="tube">(.*?)</tr>', page))}
+    assert sorted(rows) == sorted(report["tubes"])
+    for name, tube in report["tubes"].items():
+        start, end = ([float(v) for v in cell.split(", ")] for cell in rows[name][1:3])
+        assert end == pytest.approx([tube["x"], tube["y"]], abs=0.006)
+        assert rows[name][5] == (str(tube["placed_tag"]) if tube["placed_tag"] else "none")
+        if tube["placed_tag"]:
+            assert start != pytest.approx(end, abs=0.05)  # a placed tube was carried there
 
 
 def test_key_frames_mark_each_action_grasp_placement_recovery_and_the_end(written):
@@ -98,6 +117,7 @@ def test_perception_is_drawn_on_the_key_frames(written):
 def test_headless_chromium_renders_every_part_and_every_picture(written, tmp_path):
     out, _code, report, _lines = written
     frames = len(list((out / "frames").iterdir()))
+    pictures = frames + 2 + graphviz_available()  # the frames, path, timeline, and the tree with Graphviz
     result = subprocess.run(
         [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -105,9 +125,11 @@ def test_headless_chromium_renders_every_part_and_every_picture(written, tmp_pat
          (out / "index.html").as_uri()], capture_output=True, text=True, timeout=90)
     dom = result.stdout
     assert result.returncode == 0, result.stderr[-2000:]
-    for part in ('id="verdict"', 'id="summary"', 'id="topdown"', 'id="timeline-svg"', 'id="recoveries"',
-                 'class="keyframe"'):
+    for part in ('id="verdict"', 'id="summary"', 'id="tubes-table"', 'id="topdown"', 'id="timeline-svg"',
+                 'id="recoveries"', 'id="tree-overview"', 'class="keyframe"'):
         assert part in dom, part
-    assert f'data-images-total="{frames + 1}"' in dom
-    assert f'data-images-loaded="{frames + 1}"' in dom
+    assert f'data-images-total="{pictures}"' in dom
+    assert f'data-images-loaded="{pictures}"' in dom
     assert ("succeeded" if report["success"] else "failed") in dom
+    summary = re.sub(r"<[^>]+>", " ", re.search(r'<section id="summary">(.*?)</section>', dom, flags=re.S).group(1))
+    assert "final_state" in summary and not re.search(r'[\[\]{}"]', summary), summary  # no raw JSON

@@ -1,4 +1,6 @@
-"""The mission report opens in a browser without a server and shows all its parts."""
+"""The mission report opens in a browser without a server and shows all its parts: a
+summary without raw JSON, tables of the tubes and the recoveries, the path with the
+tubes' start and end, the timeline, the tree's overview and the key frames."""
 import json
 import re
 import shutil
@@ -8,20 +10,27 @@ import numpy as np
 import pytest
 import py_trees
 
-from bt_executor.report.html_report import KeyFrame, write_report
+from bt_executor.report.html_report import KeyFrame, TreePicture, plain, write_report
+from bt_executor.report.path_plot import Board, PathScene, TubeTrack
 from bt_executor.report.timeline import Span, TimelineRecorder, running_chain
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+TREE_SVG = b'<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect width="40" height="20"/></svg>'
+SUMMARY = {"success": True, "final_state": [3, 1, 2], "sim_seconds": 30.0, "actions": [["pink", 3], ["green", 1]],
+           "failure_reason": None, "clock_skews_s": {"scan": 1.5},
+           "recoveries": [{"time": 8.5, "kind": "re-search", "step": "Fetch the pink tube", "cause": "lost pink"}],
+           "tubes": {"pink": {"x": 1.2, "y": 0.6, "standing": True, "held": False, "placed_tag": 3}}}
 
 
-def sample_report(tmp_path):
-    topdown = np.full((200, 200, 3), 255, np.uint8)
+def sample_report(tmp_path, tree=TreePicture(dot="digraph tree {}", svg=TREE_SVG)):
+    scene = PathScene(half_x=1.5, half_y=1.0, path=[(0.0, 0.0), (1.0, 0.5)], robot=(1.0, 0.5, 0.3),
+                      boards=[Board(3, ((1.3, 0.8), (1.45, 0.8), (1.45, 0.82), (1.3, 0.82)))],
+                      tubes=[TubeTrack("pink", start=(0.3, -0.5), end=(1.2, 0.6), placed_tag=3),
+                             TubeTrack("green", start=(-0.5, 0.5), end=(-0.4, 0.45), standing=False)])
     frame = np.zeros((250, 250, 3), np.uint8)
     spans = [Span(0.0, 12.0, "pink->3", 1), Span(12.0, 30.0, "green->1", 1), Span(0.0, 4.0, "search pink", 2)]
-    recoveries = [{"time": 8.5, "kind": "re-search", "detail": "lost pink"}]
     frames = [KeyFrame(3.0, "pink found", frame), KeyFrame(11.0, "placed at tag 3", frame)]
-    summary = {"success": True, "final_state": [3, 1, 2], "sim_seconds": 30.0}
-    return write_report(tmp_path / "report", summary, topdown, spans, recoveries, frames)
+    return write_report(tmp_path / "report", SUMMARY, scene, spans, SUMMARY["recoveries"], frames, tree)
 
 
 def test_the_report_folder_holds_page_json_and_pictures(tmp_path):
@@ -29,28 +38,68 @@ def test_the_report_folder_holds_page_json_and_pictures(tmp_path):
     folder = index.parent
     assert json.loads((folder / "mission.json").read_text())["final_state"] == [3, 1, 2]
     assert (folder / "topdown.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert b"<svg" in (folder / "timeline.svg").read_bytes()[:400]
+    assert (folder / "tree.svg").read_bytes() == TREE_SVG and (folder / "tree.dot").read_text() == "digraph tree {}"
     assert sorted(p.name for p in (folder / "frames").iterdir()) == ["00_pink_found.png", "01_placed_at_tag_3.png"]
     page = index.read_text()
     assert page.count('class="span"') == 3 and page.count('class="recovery"') == 1
     assert not re.search(r"(src|href)=\"(/|https?:)", page)  # relative links only: no server needed
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt install chromium; CI installs it)")
-def test_headless_chromium_renders_every_part(tmp_path):
-    index = sample_report(tmp_path)
+def test_the_tubes_table_gives_each_tubes_start_and_end(tmp_path):
+    page = sample_report(tmp_path).read_text()
+
+    rows = re.findall(r'<tr class="tube">(.*?)</tr>', page)
+    cells = [re.findall(r"<td>(.*?)</td>", row) for row in rows]
+    assert cells == [["pink", "0.30, -0.50", "1.20, 0.60", "yes", "no", "3"],
+                     ["green", "-0.50, 0.50", "-0.40, 0.45", "no", "no", "none"]]
+
+
+def test_summary_values_read_as_words_and_numbers_not_json():
+    assert plain([3, 1, 2]) == "3, 1, 2"
+    assert plain([["pink", 3], ["green", 1]]) == "(pink, 3), (green, 1)"
+    assert plain({"scan": 1.5}) == "scan: 1.5"
+    assert plain(None) == "none" and plain(True) == "yes" and plain([]) == "none"
+
+
+def test_without_graphviz_the_page_says_what_to_install_for_the_tree(tmp_path):
+    page = sample_report(tmp_path, tree=TreePicture(dot="digraph tree {}")).read_text()
+
+    assert "needs Graphviz (apt install graphviz)" in page and 'href="tree.dot"' in page
+    assert not (tmp_path / "report" / "tree.svg").exists()
+
+
+def chromium_dom(index, profile):
+    """The page as headless Chromium renders it, once its pictures loaded."""
     result = subprocess.run(
         [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=3000", "--dump-dom",
+         f"--user-data-dir={profile}", "--virtual-time-budget=3000", "--dump-dom",
          index.as_uri()], capture_output=True, text=True, timeout=90)
-    dom = result.stdout
     assert result.returncode == 0, result.stderr[-2000:]
-    for part in ('id="verdict"', 'id="summary"', 'id="topdown"', 'id="timeline-svg"', 'id="recoveries"',
-                 'class="keyframe"'):
+    return result.stdout
+
+
+def summary_text(dom):
+    """The text of the summary section, tags stripped."""
+    section = re.search(r'<section id="summary">(.*?)</section>', dom, flags=re.S).group(1)
+    return re.sub(r"<[^>]+>", " ", section)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt install chromium; CI installs it)")
+def test_headless_chromium_renders_every_part(tmp_path):
+    dom = chromium_dom(sample_report(tmp_path), tmp_path / "profile")
+
+    for part in ('id="verdict"', 'id="summary"', 'id="tubes-table"', 'id="topdown"', 'id="timeline-svg"',
+                 'id="recoveries"', 'id="tree-overview"', 'class="keyframe"'):
         assert part in dom, part
-    assert 'data-images-total="3"' in dom
-    assert 'data-images-loaded="3"' in dom  # every picture decoded from its relative path
-    assert "succeeded" in dom and "re-search" in dom
+    assert 'data-images-total="5"' in dom  # path, timeline, tree, two frames
+    assert 'data-images-loaded="5"' in dom  # every picture decoded from its relative path
+    assert "succeeded" in dom and "re-search" in dom and "lost pink" in dom
+    text = summary_text(dom)
+    assert "3, 1, 2" in text and "(pink, 3)" in text
+    assert not re.search(r'[\[\]{}"]', text), text  # no raw JSON
+    assert "re-search" not in text  # recoveries and tubes have tables of their own
 
 
 def test_timeline_folds_ticks_into_spans():
