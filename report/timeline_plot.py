@@ -51,8 +51,11 @@ def draw_timeline(spans: Sequence[Span], recoveries: Sequence[dict[str, Any]], d
         colour = palette(zlib.crc32(span.name.encode()) % 20)
         axes.barh(row, max(span.end - span.start, 1e-6), left=span.start, height=0.8, color=colour,
                   edgecolor="dimgray", linewidth=0.5)
+        red, green, blue, _ = colour
+        # Dark bars take white text: black on them would not read.
+        ink = "white" if 0.299 * red + 0.587 * green + 0.114 * blue < 0.5 else "black"
         label = axes.text(span.start + (span.end - span.start) / 2.0, row, span.name, ha="center", va="center",
-                          fontsize=8, clip_on=True)
+                          fontsize=8, color=ink, clip_on=True)
         if label.get_window_extent(renderer).width > _pixels(axes, span.end - span.start) - 4:
             label.remove()
     _mark_recoveries(axes, renderer, [float(recovery.get("time", t0)) for recovery in recoveries])
