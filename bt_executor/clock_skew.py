@@ -1,13 +1,62 @@
-"""Whether a sensor's stamps and this computer's clock disagree for good.
+"""Whether a sensor's stamps and this computer's clock disagree, and stamps that cannot be fooled by it.
 
 The tree judges how old sensor data is from its stamps against the node's clock
-(``sensors.*_stale_s`` in mission.yaml). When the robot's clock is not synchronised
-with the computer that runs the executor, fresh data looks old, and the safety
-guard stops the robot for no visible reason, or old data looks fresh. One late
-message is lag; many in a row off by the same seconds are clocks that disagree,
-and the executor says so once, with the offset.
+(``sensors.*_stale_s`` in mission.yaml). The robot's Raspberry Pi has no real-time
+clock: unsynchronised, its stamps are seconds off, and fresh data would look old
+(the safety guard stops the robot for the whole mission) or old data fresh.
+``StampCorrector`` moves each topic's stamps onto the judging clock, so the tree
+judges age by the judging clock alone. ``ClockSkewMonitor`` still tells the user:
+one late message is lag; many in a row off by the same seconds are clocks that
+disagree, and the executor says so once, with the offset.
 """
 from __future__ import annotations
+
+# Seconds per second by which a topic's estimated offset may grow. Growth is either
+# the robot's clock stepping back or the messages falling behind; only the first must
+# be learned, so it is learned slowly: a topic that starts lagging by 1.5 s still
+# looks older than 1 s for about 10 s, and a clock stepped back by 5 s is followed
+# within about 100 s.
+OFFSET_GROWTH = 0.05
+
+
+class StampCorrector:
+    """Puts one topic's stamps on the clock that judges them.
+
+    The offset of a message is ``arrival - stamp``: the clocks' difference plus the
+    message's latency. Latency is never negative, so the smallest offset seen is the
+    best bound of the clocks' difference; it is adopted at once. A larger offset is
+    followed only at ``growth`` seconds per second, so a message that comes late keeps
+    its age: a delayed camera frame still looks old.
+
+    Args:
+        growth: how fast (seconds per second of arrivals) the offset may grow.
+    """
+
+    def __init__(self, growth: float = OFFSET_GROWTH) -> None:
+        if growth < 0.0:
+            raise ValueError(f"offset growth must not be negative, got {growth}")
+        self.growth = growth
+        self.offset_s: float | None = None
+        self._last_arrival = 0.0
+
+    def correct(self, stamp: float, arrival: float) -> float:
+        """Adds one message.
+
+        Args:
+            stamp: the message's stamp, seconds on the sender's clock.
+            arrival: the judging clock when it arrived, seconds.
+
+        Returns:
+            The stamp on the judging clock: ``stamp`` plus the estimated offset.
+        """
+        offset = arrival - stamp
+        if self.offset_s is None or offset <= self.offset_s:
+            self.offset_s = offset
+        else:
+            allowed = self.growth * max(0.0, arrival - self._last_arrival)
+            self.offset_s = min(offset, self.offset_s + allowed)
+        self._last_arrival = arrival
+        return stamp + self.offset_s
 
 
 class ClockSkewMonitor:
@@ -53,5 +102,5 @@ def describe_skew(topic: str, skew_s: float, messages: int) -> str:
     """Returns the warning for a topic whose stamps are ``skew_s`` behind the clock (ahead when negative)."""
     direction = "behind" if skew_s > 0 else "ahead of"
     return (f"{topic}: stamps are {abs(skew_s):.1f} s {direction} this computer's clock ({messages} messages "
-            f"in a row); the safety guard judges sensor age by these stamps, so synchronise the robot's "
-            f"clock with this computer's (e.g. chrony)")
+            f"in a row); the safety guard judges sensor age on this computer's clock from the offset it learned, "
+            f"but synchronise the robot's clock with this computer's (e.g. chrony)")

@@ -17,9 +17,14 @@ The repetition of ``cmd_vel`` and the arrival times of sensor messages run on th
 host's steady clock, not the node's: the Create 3 times out in wall seconds, and a
 simulator's ``/clock`` stops when the simulator dies, which must not stop the
 zero commands nor hide that the sensors went quiet.
+
+The records' stamps are on the node's clock: each topic's stamps are moved by the
+offset learned from its arrivals (``StampCorrector``), so a robot whose clock is
+seconds off neither stops the tree for stale data nor hides data that is late.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from typing import Callable, Optional
@@ -40,7 +45,7 @@ from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor import message_records as records
-from bt_executor.clock_skew import ClockSkewMonitor, describe_skew
+from bt_executor.clock_skew import ClockSkewMonitor, StampCorrector, describe_skew
 from bt_executor.motion.controller_rules import closed_on_an_object
 from bt_executor.namespace import RobotTopics, controller_logger, topic
 from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
@@ -109,6 +114,7 @@ class RosRobot:
         self.arrivals: dict[str, Optional[float]] = {}
         self.clock_skews: dict[str, float] = {}
         self._skew_monitors: dict[str, ClockSkewMonitor] = {}
+        self._stamp_correctors: dict[str, StampCorrector] = {}
         self._skew_settings = (clock_skew_warning_s, clock_skew_messages)
         self.announced: list[tuple[str, int]] = []
 
@@ -280,35 +286,38 @@ class RosRobot:
 
         def callback(msg) -> None:
             try:
-                if convert(msg, topic) and watched:
+                stamp = self._judged_stamp(topic, records.seconds(msg.header.stamp)) if watched else None
+                if convert(msg, topic, stamp) and watched:
                     self.arrivals[topic] = time.monotonic()
-                    self._check_clock(topic, records.seconds(msg.header.stamp))
             except records.MessageError as error:
                 self._report_once(topic, str(error))
 
         self._node.create_subscription(msg_type, topic, callback, qos)
 
-    def _check_clock(self, topic: str, stamp: float) -> None:
+    def _judged_stamp(self, topic: str, stamp: float) -> float:
+        """Returns a sensor message's stamp on the node's clock, and warns once of a lasting skew."""
         now = self._node.get_clock().now().nanoseconds * 1e-9
         if now == 0.0:
-            return  # use_sim_time before the first /clock: no time to compare with yet
+            return stamp  # use_sim_time before the first /clock: no time to compare with yet
         monitor = self._skew_monitors[topic]
         skew = monitor.observe(stamp, now)
         if skew is not None:
             self.clock_skews[topic] = skew
             self._node.get_logger().warning(describe_skew(topic, skew, monitor.messages))
+        return self._stamp_correctors.setdefault(topic, StampCorrector()).correct(stamp, now)
 
     def _report_once(self, topic: str, text: str) -> None:
         if topic not in self.problems:
             self.problems[topic] = text
             self._node.get_logger().warning(f"{text} (further problems on {topic} are not logged)")
 
-    # Each converter returns whether the message gave a usable record.
-    def _on_camera_info(self, msg: CameraInfo, topic: str) -> bool:
+    # Each converter returns whether the message gave a usable record; a sensor's
+    # record takes the stamp on the node's clock.
+    def _on_camera_info(self, msg: CameraInfo, topic: str, _stamp: None) -> bool:
         self._camera_matrix = records.camera_matrix_from_info(msg, topic)
         return True
 
-    def _on_camera(self, msg: CompressedImage, topic: str) -> bool:
+    def _on_camera(self, msg: CompressedImage, topic: str, stamp: float) -> bool:
         if self._camera_matrix is None:
             # The first frames often come just before their camera_info; only a
             # lasting absence is worth a warning.
@@ -317,17 +326,18 @@ class RosRobot:
                 self._report_once(self.camera_info_topic, f"{topic}: {self._frames_without_info} frames skipped: "
                                                           f"no camera_info on {self.camera_info_topic}")
             return False
-        self._camera = records.camera_frame_from_msg(msg, self._camera_matrix, topic)
+        self._camera = dataclasses.replace(records.camera_frame_from_msg(msg, self._camera_matrix, topic),
+                                           stamp=stamp)
         return True
 
-    def _on_scan(self, msg: LaserScanMsg, topic: str) -> bool:
-        self._scan = records.scan_from_msg(msg, topic)
+    def _on_scan(self, msg: LaserScanMsg, topic: str, stamp: float) -> bool:
+        self._scan = dataclasses.replace(records.scan_from_msg(msg, topic), stamp=stamp)
         return True
 
-    def _on_odometry(self, msg: OdometryMsg, topic: str) -> bool:
-        self._odometry = records.odometry_from_msg(msg, topic)
+    def _on_odometry(self, msg: OdometryMsg, topic: str, stamp: float) -> bool:
+        self._odometry = dataclasses.replace(records.odometry_from_msg(msg, topic), stamp=stamp)
         return True
 
-    def _on_joint_states(self, msg: JointState, topic: str) -> bool:
-        self._joint_states = records.joint_states_from_msg(msg, topic)
+    def _on_joint_states(self, msg: JointState, topic: str, stamp: float) -> bool:
+        self._joint_states = dataclasses.replace(records.joint_states_from_msg(msg, topic), stamp=stamp)
         return True

@@ -114,7 +114,9 @@ def test_sensor_messages_become_plain_records_and_mark_their_topics_alive(peer):
                                       robot.latest_joint_states())
     assert feed_until(peer, lambda: sensors.publish_good(7), everything)
     frame = robot.latest_camera()
-    assert frame.stamp == 7.0 and frame.image.shape == (250, 250, 3)
+    # Stamped in 1970 by the sender's clock: the record's stamp is on the node's clock.
+    now = peer.node.get_clock().now().nanoseconds * 1e-9
+    assert now - 10.0 < frame.stamp <= now and frame.image.shape == (250, 250, 3)
     assert np.abs(frame.image[125, 200].astype(int) - (200, 90, 30)).max() < 12
     assert frame.camera_matrix[0, 0] == 180.0 and frame.camera_matrix[1, 2] == 125.0
     assert list(robot.latest_scan().ranges[[0, 2]]) == [1.0, 0.5]
@@ -173,7 +175,10 @@ def test_a_garbled_message_is_logged_once_naming_its_topic_and_skipped(peer, cap
     assert robot.problems[camera] == f"{camera}: image format '16UC1; compressedDepth' is not a colour JPEG or PNG"
     assert robot.problems[scan_topic] == f"{scan_topic}: empty scan (no ranges)"
     assert robot.problems[joint_topic] == f"{joint_topic}: 2 joint names but 1 positions"
-    assert (robot.latest_camera().stamp, robot.latest_scan().stamp, robot.latest_joint_states().stamp) == (7, 7, 7)
+    # The newest records are still good ones.
+    assert robot.latest_camera().image.shape == (250, 250, 3)
+    assert list(robot.latest_scan().ranges) == [1.0, float("inf"), 0.5]
+    assert robot.latest_joint_states().positions == {"joint1": 0.25, "gripper_left_joint": 0.004}
     log = capfd.readouterr().err
     for topic in (camera, scan_topic, joint_topic):
         assert log.count(f"(further problems on {topic} are not logged)") == 1
@@ -316,3 +321,28 @@ def test_an_arm_that_does_not_start_moving_is_reported_as_a_controller_not_activ
     (problem,) = robot.arm_problems
     assert problem.startswith(f"/{namespace}/arm_controller/joint_trajectory: the arm did not start moving")
     assert "set_controller_state arm_controller active" in problem
+
+
+@pytest.mark.parametrize("skew_s", [5.0, -5.0])
+def test_records_of_a_robot_whose_clock_is_seconds_off_are_stamped_on_the_nodes_clock(peer, skew_s):
+    node = peer.add_node("robot")
+    robot = RosRobot(node, NS, topics=ARM_UNDER_NS)
+    scan_pub = peer.node.create_publisher(LaserScan, f"/{NS}/scan", qos_profile_sensor_data)
+    stamps: list[float] = []
+
+    def publish_scan_off_by_skew():
+        stamp = node.get_clock().now().nanoseconds * 1e-9 - skew_s
+        message = scan(0, [1.0])
+        message.header.stamp.sec, message.header.stamp.nanosec = int(stamp), int(stamp % 1.0 * 1e9)
+        scan_pub.publish(message)
+
+    def seen_twenty() -> bool:
+        record = robot.latest_scan()
+        if record is not None and (not stamps or stamps[-1] != record.stamp):
+            stamps.append(record.stamp)
+        return len(stamps) >= 20
+
+    assert feed_until(peer, publish_scan_off_by_skew, seen_twenty)
+    now = node.get_clock().now().nanoseconds * 1e-9
+    # Fresh scans look fresh (younger than the guard's 0.6 s), not 5 s old nor 5 s ahead.
+    assert 0.0 <= now - robot.latest_scan().stamp < 0.6
