@@ -14,12 +14,12 @@ from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
 from q_learning_interfaces.msg import RobotMoveObjectToTag
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed
+from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed, decode_raw
 from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
 
 
@@ -70,6 +70,19 @@ def camera_frame_from_msg(msg: CompressedImage, camera_matrix: np.ndarray, topic
         raise MessageError(f"{topic}: empty image data (format {msg.format!r})")
     try:
         image = decode_compressed(bytes(msg.data), source=topic)
+    except ImageDecodeError as error:
+        raise MessageError(str(error)) from None
+    return CameraFrame(stamp=seconds(msg.header.stamp), image=image, camera_matrix=camera_matrix)
+
+
+def camera_frame_from_image(msg: Image, camera_matrix: np.ndarray, topic: str) -> CameraFrame:
+    """Returns the camera frame of a raw colour image (``bgr8``, ``rgb8``, ``bgra8``, ``rgba8``).
+
+    Raises:
+        MessageError: for another encoding, or data too short for its size.
+    """
+    try:
+        image = decode_raw(bytes(msg.data), msg.width, msg.height, msg.step, msg.encoding, source=topic)
     except ImageDecodeError as error:
         raise MessageError(str(error)) from None
     return CameraFrame(stamp=seconds(msg.header.stamp), image=image, camera_matrix=camera_matrix)

@@ -40,6 +40,7 @@ class RobotTopics:
     domain need their arm names namespaced, e.g. ``arm_controller/joint_trajectory``."""
 
     camera: str = "oakd/rgb/preview/image_raw/compressed"
+    camera_raw: str = "oakd/rgb/preview/image_raw"
     camera_info: str = "oakd/rgb/preview/camera_info"
     scan: str = "scan"
     odom: str = "odom"

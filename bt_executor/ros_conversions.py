@@ -14,7 +14,7 @@ from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
 from q_learning_interfaces.msg import QLearningReward
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
@@ -39,6 +39,18 @@ def compressed_image_msg(stamp: float, jpeg: bytes, frame_id: str) -> Compressed
     msg.header.frame_id = frame_id
     msg.format = "jpeg"
     msg.data = jpeg
+    return msg
+
+
+def image_msg(stamp: float, image: np.ndarray, frame_id: str) -> Image:
+    """Wraps a BGR frame as a raw ``sensor_msgs/Image`` (``bgr8``, as the OAK-D preview)."""
+    msg = Image()
+    msg.header.stamp = sim_time_msg(stamp)
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = int(image.shape[0]), int(image.shape[1])
+    msg.encoding = "bgr8"
+    msg.step = msg.width * 3
+    msg.data = np.ascontiguousarray(image, dtype=np.uint8).tobytes()
     return msg
 
 

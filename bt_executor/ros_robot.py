@@ -18,6 +18,12 @@ host's steady clock, not the node's: the Create 3 times out in wall seconds, and
 simulator's ``/clock`` stops when the simulator dies, which must not stop the
 zero commands nor hide that the sensors went quiet.
 
+The camera is the compressed preview; when that topic has had no publisher for
+``_RAW_FALLBACK_S`` and the raw ``image_raw`` has one (a bringup without
+image_transport's compressed plugin), the raw preview is taken instead, once and for
+good. Raw images are not taken beside compressed ones: over the robot's WiFi they
+cost ten times the bandwidth. The intrinsics always come from ``camera_info``.
+
 The records' stamps are on the node's clock: each topic's stamps are moved by the
 offset learned from its arrivals (``StampCorrector``), so a robot whose clock is
 seconds off neither stops the tree for stale data nor hides data that is late.
@@ -40,7 +46,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rcl_interfaces.msg import Log
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
@@ -52,6 +58,10 @@ from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, L
 
 # Camera frames tolerated before a camera_info (at 15 Hz, about two seconds).
 _FRAMES_BEFORE_INFO_MISSING = 30
+# Steady seconds the compressed camera topic may have no publisher before the raw one is taken.
+_RAW_FALLBACK_S = 3.0
+# Steady seconds between looks for the camera's publishers, until one is chosen.
+_CAMERA_CHECK_S = 0.5
 # Actions kept for late-joining listeners: a mission's three and its re-plans.
 _ACTION_HISTORY = 20
 # Steady seconds between tries to send a gripper goal that waits for its server.
@@ -119,6 +129,7 @@ class RosRobot:
         self.announced: list[tuple[str, int]] = []
 
         self.camera_topic = self.topic(topics.camera)
+        self._camera_raw_topic = self.topic(topics.camera_raw)
         self.camera_info_topic = self.topic(topics.camera_info)
         sensor_qos = qos_profile_sensor_data
         self._subscribe(CompressedImage, topics.camera, self._on_camera, sensor_qos, watched=True)
@@ -152,6 +163,9 @@ class RosRobot:
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._gripper_timer = node.create_timer(_GRIPPER_RETRY_S, self._check_commands,
                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._camera_started = time.monotonic()
+        self._camera_timer = node.create_timer(_CAMERA_CHECK_S, self._choose_camera,
+                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def topic(self, name: str) -> str:
         """Returns the absolute name of a topic: as given when absolute, else under the robot namespace."""
@@ -185,6 +199,20 @@ class RosRobot:
             self._arm_command = _ArmCommand(
                 sent_at=time.monotonic(), start={j: joints.positions[j] for j in trajectory.joint_names},
                 target=dict(zip(trajectory.joint_names, trajectory.points[-1].positions)))
+
+    def _choose_camera(self) -> None:
+        if self._node.count_publishers(self.camera_topic) > 0:
+            self._node.destroy_timer(self._camera_timer)
+            return
+        if time.monotonic() - self._camera_started < _RAW_FALLBACK_S or \
+                self._node.count_publishers(self._camera_raw_topic) == 0:
+            return
+        self._node.destroy_timer(self._camera_timer)
+        self._node.get_logger().info(f"{self.camera_topic}: no publisher for {_RAW_FALLBACK_S:g} s; taking the raw "
+                                     f"preview on {self._camera_raw_topic}")
+        del self.arrivals[self.camera_topic]
+        self.camera_topic = self._camera_raw_topic
+        self._subscribe(Image, self._camera_raw_topic, self._on_raw_camera, qos_profile_sensor_data, watched=True)
 
     def _check_commands(self) -> None:
         self._send_gripper_goal()
@@ -318,6 +346,12 @@ class RosRobot:
         return True
 
     def _on_camera(self, msg: CompressedImage, topic: str, stamp: float) -> bool:
+        return self._take_frame(records.camera_frame_from_msg, msg, topic, stamp)
+
+    def _on_raw_camera(self, msg: Image, topic: str, stamp: float) -> bool:
+        return self._take_frame(records.camera_frame_from_image, msg, topic, stamp)
+
+    def _take_frame(self, convert: Callable, msg, topic: str, stamp: float) -> bool:
         if self._camera_matrix is None:
             # The first frames often come just before their camera_info; only a
             # lasting absence is worth a warning.
@@ -326,8 +360,7 @@ class RosRobot:
                 self._report_once(self.camera_info_topic, f"{topic}: {self._frames_without_info} frames skipped: "
                                                           f"no camera_info on {self.camera_info_topic}")
             return False
-        self._camera = dataclasses.replace(records.camera_frame_from_msg(msg, self._camera_matrix, topic),
-                                           stamp=stamp)
+        self._camera = dataclasses.replace(convert(msg, self._camera_matrix, topic), stamp=stamp)
         return True
 
     def _on_scan(self, msg: LaserScanMsg, topic: str, stamp: float) -> bool:

@@ -1,7 +1,7 @@
 """The ``world_sim`` node: the embedded simulator on TurtleBot 4 + OpenMANIPULATOR-X topics.
 
-Under the robot namespace it publishes the OAK-D preview (compressed JPEG and
-camera_info), ``scan``, ``odom`` and ``q_learning/reward`` (when the tubes' placement
+Under the robot namespace it publishes the OAK-D preview (compressed JPEG, or the raw
+``image_raw`` with ``camera_raw``, and camera_info), ``scan``, ``odom`` and ``q_learning/reward`` (when the tubes' placement
 changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
 bringup has them, the arm's names are in the root namespace by default: the arm's joint
 states on ``/joint_states``, trajectories on ``/arm_controller/joint_trajectory`` and the
@@ -14,6 +14,9 @@ the old, and a gripper goal that stalls on a tube ends ABORTED at the stall posi
 The world is plain Python (:class:`bt_executor.sim.world.SimWorld`); this node only steps
 it on a wall-clock timer, scaled by ``real_time_factor``, and converts at the edge.
 
+``stamp_offset_s`` puts the sensors' stamps that many seconds ahead of ``/clock``
+(behind when negative), as a robot whose clock is not synchronised stamps them.
+
 With ``truth_path`` set, the world's ground truth (placement, tube states, collisions,
 sim time, commands received, the robot's path) is written there as JSON, atomically, every
 ``truth_period_s`` sim seconds and by ``write_truth`` when the node stops: that is how
@@ -21,6 +24,7 @@ a mission run over DDS is judged, while the executor only ever sees the sensors.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from pathlib import Path
@@ -40,7 +44,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
@@ -49,7 +53,7 @@ from bt_executor.common.config_fields import Bounds
 from bt_executor.namespace import RobotTopics, controller_logger, default_robot_namespace, topic
 from bt_executor.parameter_file import declare_defaults, rclpy_type_problem
 from bt_executor.ros_conversions import (
-    camera_info_msg, clock_msg, compressed_image_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg,
+    camera_info_msg, clock_msg, compressed_image_msg, image_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg,
     trajectory_from_msg, velocity_from_msg,
 )
 from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, SimConfig
@@ -65,6 +69,8 @@ RELIABLE = QoSProfile(depth=10)
 TRUTH_PERIOD_S = 2.0
 # Beyond 10 minutes the last truth of a killed simulator is too old to judge by.
 TRUTH_PERIOD = Bounds(low=0.0, high=600.0, low_open=True, unit="s")
+# A Raspberry Pi without network time is seconds off, not hours.
+STAMP_OFFSET = Bounds(low=-600.0, high=600.0, unit="s")
 
 
 class WorldSimNode(Node):
@@ -74,6 +80,8 @@ class WorldSimNode(Node):
     ``seed``, ``faults`` (``none``, ``all`` or a comma list), ``real_time_factor``,
     ``cmd_vel_stamped``, ``sim_config`` (a sim YAML file; empty for the shipped one),
     ``truth_path`` (a JSON file for the ground truth; empty for none), ``truth_period_s``,
+    ``stamp_offset_s`` (the sensors' stamps ahead of ``/clock``), ``camera_raw`` (publish
+    the raw preview instead of the compressed one),
     and the arm's names ``joint_states_topic``, ``arm_trajectory_topic`` and ``gripper_action``.
 
     Args:
@@ -98,7 +106,9 @@ class WorldSimNode(Node):
             "real_time_factor": defaults.real_time_factor, "cmd_vel_stamped": defaults.cmd_vel_stamped,
             "truth_path": "", "truth_period_s": TRUTH_PERIOD_S, "joint_states_topic": RobotTopics.joint_states,
             "arm_trajectory_topic": RobotTopics.arm_trajectory, "gripper_action": RobotTopics.gripper_action,
-        }, {"seed": SEED, "real_time_factor": REAL_TIME_FACTOR, "truth_period_s": TRUTH_PERIOD})
+            "stamp_offset_s": 0.0, "camera_raw": False,
+        }, {"seed": SEED, "real_time_factor": REAL_TIME_FACTOR, "truth_period_s": TRUTH_PERIOD,
+            "stamp_offset_s": STAMP_OFFSET})
         namespace = values["robot_namespace"] or default_robot_namespace()
         try:
             topic(namespace, "scan")
@@ -109,6 +119,8 @@ class WorldSimNode(Node):
         stamped = values["cmd_vel_stamped"]
         truth_path = values["truth_path"]
         self._truth_period = values["truth_period_s"]
+        self._stamp_offset = values["stamp_offset_s"]
+        self._camera_raw = values["camera_raw"]
         arm_names = {name: values[name] for name in ("joint_states_topic", "arm_trajectory_topic", "gripper_action")}
         try:
             faults = FaultSet.parse(values["faults"])
@@ -125,7 +137,7 @@ class WorldSimNode(Node):
         self._rewards.update(self.world.placement())
         names = RobotTopics()
         self.topics = {name: topic(namespace, name) for name in (
-            names.camera, names.camera_info, names.scan, names.odom, names.cmd_vel, "q_learning/reward")}
+            names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.cmd_vel, "q_learning/reward")}
         for parameter, name in arm_names.items():
             try:
                 self.topics[parameter] = topic(namespace, name)
@@ -135,8 +147,9 @@ class WorldSimNode(Node):
         # Rejections are logged as the controller logs them, so that a listener on
         # /rosout finds them where the real controller's are.
         self._arm_logger = self.get_logger().get_child(controller_logger(t["arm_trajectory_topic"]))
-        self._image_pub = self.create_publisher(CompressedImage, t["oakd/rgb/preview/image_raw/compressed"],
-                                                qos_profile_sensor_data)
+        self._image_pub = (self.create_publisher(Image, t[names.camera_raw], qos_profile_sensor_data)
+                           if self._camera_raw else
+                           self.create_publisher(CompressedImage, t[names.camera], qos_profile_sensor_data))
         self._info_pub = self.create_publisher(CameraInfo, t["oakd/rgb/preview/camera_info"], RELIABLE)
         self._scan_pub = self.create_publisher(LaserScanMsg, t["scan"], qos_profile_sensor_data)
         self._odom_pub = self.create_publisher(OdometryMsg, t["odom"], RELIABLE)
@@ -245,22 +258,26 @@ class WorldSimNode(Node):
         return True
 
     def _publish_sensors(self) -> None:
-        world, config = self.world, self._config
+        world, config, offset = self.world, self._config, self._stamp_offset
         frame = world.latest_camera_jpeg()
         if frame is not None and self._fresh("camera", frame[0]):
-            stamp, jpeg = frame
-            self._image_pub.publish(compressed_image_msg(stamp, jpeg, config.camera.frame_id))
+            stamp, jpeg = frame[0] + offset, frame[1]
+            frame_id = config.camera.frame_id
+            self._image_pub.publish(image_msg(stamp, world.latest_camera().image, frame_id) if self._camera_raw
+                                    else compressed_image_msg(stamp, jpeg, frame_id))
             self._info_pub.publish(camera_info_msg(stamp, world.camera_matrix, config.camera.width,
-                                                   config.camera.height, config.camera.frame_id))
+                                                   config.camera.height, frame_id))
         scan = world.latest_scan()
         if scan is not None and self._fresh("scan", scan.stamp):
-            self._scan_pub.publish(laser_scan_msg(scan, config.lidar.frame_id, 1.0 / config.lidar.rate_hz))
+            self._scan_pub.publish(laser_scan_msg(dataclasses.replace(scan, stamp=scan.stamp + offset),
+                                                  config.lidar.frame_id, 1.0 / config.lidar.rate_hz))
         odometry = world.latest_odometry()
         if odometry is not None and self._fresh("odom", odometry.stamp):
-            self._odom_pub.publish(odometry_msg(odometry, config.odometry.frame_id, config.odometry.child_frame_id))
+            self._odom_pub.publish(odometry_msg(dataclasses.replace(odometry, stamp=odometry.stamp + offset),
+                                                config.odometry.frame_id, config.odometry.child_frame_id))
         joints = world.latest_joint_states()
         if joints is not None and self._fresh("joints", joints.stamp):
-            self._joint_pub.publish(joint_state_msg(joints))
+            self._joint_pub.publish(joint_state_msg(dataclasses.replace(joints, stamp=joints.stamp + offset)))
 
     def _serve_gripper_goals(self) -> None:
         waiting = []

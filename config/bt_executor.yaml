@@ -37,6 +37,9 @@ bt_executor:
     # in one domain, namespace the arm (e.g. arm_controller/joint_trajectory) and
     # give world_sim the same names.
     camera_topic: oakd/rgb/preview/image_raw/compressed
+    # The raw sensor_msgs/Image preview, taken instead when camera_topic has had no
+    # publisher for 3 s (a bringup without image_transport's compressed plugin).
+    camera_raw_topic: oakd/rgb/preview/image_raw
     camera_info_topic: oakd/rgb/preview/camera_info
     scan_topic: scan
     odom_topic: odom

@@ -1,4 +1,4 @@
-"""Decoding ``sensor_msgs/CompressedImage`` data (JPEG or PNG) without cv_bridge."""
+"""Decoding ``sensor_msgs/CompressedImage`` data (JPEG or PNG) and ``sensor_msgs/Image`` pixels without cv_bridge."""
 from __future__ import annotations
 
 import cv2
@@ -40,3 +40,37 @@ def decode_compressed(data: bytes, source: str = "image") -> np.ndarray:
     if image is None:
         raise ImageDecodeError(f"{source}: corrupt image data ({len(raw)} bytes could not be decoded)")
     return image
+
+
+# Raw encodings of a colour camera, and the conversion of each to BGR (None: already BGR).
+_RAW_COLOUR = {"bgr8": None, "rgb8": cv2.COLOR_RGB2BGR, "bgra8": cv2.COLOR_BGRA2BGR, "rgba8": cv2.COLOR_RGBA2BGR}
+
+
+def decode_raw(data: bytes, width: int, height: int, step: int, encoding: str, source: str = "image") -> np.ndarray:
+    """Returns the BGR image held in a raw ``sensor_msgs/Image``'s fields.
+
+    Args:
+        data: the pixel bytes, ``height`` rows of ``step`` bytes (rows may be padded).
+        width: pixels per row.
+        height: rows.
+        step: bytes per row.
+        encoding: ``bgr8``, ``rgb8``, ``bgra8`` or ``rgba8``.
+        source: what the pixels came from, for the error message.
+
+    Returns:
+        HxWx3 uint8 BGR image.
+
+    Raises:
+        ImageDecodeError: another encoding, or a size the data does not hold.
+    """
+    if encoding not in _RAW_COLOUR:
+        raise ImageDecodeError(f"{source}: raw encoding {encoding!r} is not one of {', '.join(_RAW_COLOUR)}")
+    channels = 4 if encoding.endswith("a8") else 3
+    raw = bytes(data)
+    if width <= 0 or height <= 0 or step < width * channels or len(raw) < step * height:
+        raise ImageDecodeError(f"{source}: {len(raw)} bytes do not hold a {width}x{height} {encoding} image "
+                               f"with {step} bytes per row")
+    rows = np.frombuffer(raw, dtype=np.uint8, count=step * height).reshape(height, step)
+    image = rows[:, :width * channels].reshape(height, width, channels)
+    conversion = _RAW_COLOUR[encoding]
+    return np.ascontiguousarray(image) if conversion is None else cv2.cvtColor(image, conversion)

@@ -15,7 +15,7 @@ from nav_msgs.msg import Odometry
 from q_learning_interfaces.msg import RobotMoveObjectToTag
 from rclpy.action import ActionServer, GoalResponse
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, LaserScan
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.mission_over_dds import reserved_domain
@@ -346,3 +346,49 @@ def test_records_of_a_robot_whose_clock_is_seconds_off_are_stamped_on_the_nodes_
     now = node.get_clock().now().nanoseconds * 1e-9
     # Fresh scans look fresh (younger than the guard's 0.6 s), not 5 s old nor 5 s ahead.
     assert 0.0 <= now - robot.latest_scan().stamp < 0.6
+
+
+def raw_image(stamp_s: int) -> Image:
+    msg = Image(height=250, width=250, encoding="rgb8", step=750)
+    pixels = np.zeros((250, 250, 3), np.uint8)
+    pixels[:, 125:] = (30, 90, 200)  # rgb of the jpeg_image's bgr (200, 90, 30)
+    msg.data = pixels.tobytes()
+    msg.header.stamp.sec = stamp_s
+    return msg
+
+
+def test_without_a_compressed_camera_the_raw_preview_is_taken_with_camera_infos_intrinsics(peer, capfd):
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
+    info = peer.node.create_publisher(CameraInfo, f"/{NS}/oakd/rgb/preview/camera_info", RELIABLE)
+    raw = peer.node.create_publisher(Image, f"/{NS}/oakd/rgb/preview/image_raw", qos_profile_sensor_data)
+
+    def publish():
+        info.publish(camera_info())
+        raw.publish(raw_image(3))
+
+    assert feed_until(peer, publish, lambda: robot.latest_camera() is not None, timeout=20.0)
+    frame = robot.latest_camera()
+    assert np.array_equal(frame.image[125, 200], (200, 90, 30))
+    assert frame.camera_matrix[0, 0] == 180.0
+    raw_topic = f"/{NS}/oakd/rgb/preview/image_raw"
+    assert robot.camera_topic == raw_topic and robot.arrivals[raw_topic] is not None
+    assert f"/{NS}/oakd/rgb/preview/image_raw/compressed" not in robot.arrivals
+    assert f"taking the raw preview on {raw_topic}" in capfd.readouterr().err
+
+
+def test_with_a_compressed_camera_the_raw_preview_is_left_alone(peer):
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
+    sensors = Sensors(peer)
+    raw = peer.node.create_publisher(Image, f"/{NS}/oakd/rgb/preview/image_raw", qos_profile_sensor_data)
+    started = time.monotonic()
+
+    def publish_both():
+        sensors.publish_good(7)
+        raw.publish(raw_image(3))
+
+    # Well past the fallback's wait, the frames are still the compressed ones.
+    assert not feed_until(peer, publish_both, lambda: False, timeout=5.0)
+    assert time.monotonic() - started > 4.0
+    assert robot.camera_topic == f"/{NS}/oakd/rgb/preview/image_raw/compressed"
+    assert set(robot.arrivals) == {f"/{NS}/oakd/rgb/preview/image_raw/compressed", f"/{NS}/scan", f"/{NS}/odom",
+                                   f"/{NS}/joint_states"}

@@ -1,5 +1,6 @@
 """CompressedImage bytes decode to BGR frames; bytes that are not a whole JPEG or PNG
-raise an ImageDecodeError that names where they came from."""
+raise an ImageDecodeError that names where they came from; raw Image pixels in any
+colour channel order become BGR too."""
 from __future__ import annotations
 
 import array
@@ -8,7 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed
+from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed, decode_raw
 
 
 @pytest.fixture()
@@ -76,3 +77,35 @@ def test_a_jpeg_with_a_garbled_header_is_an_error(picture):
     data[3:200] = bytes(197)
     with pytest.raises(ImageDecodeError, match="corrupt image data"):
         decode_compressed(bytes(data), source="camera")
+
+
+def _gradient() -> np.ndarray:
+    image = np.zeros((4, 5, 3), np.uint8)
+    image[..., 0] = np.arange(5) * 40        # blue grows to the right
+    image[..., 2] = np.arange(4)[:, None] * 60  # red grows downwards
+    return image
+
+
+@pytest.mark.parametrize("encoding, convert", [("bgr8", None), ("rgb8", cv2.COLOR_BGR2RGB),
+                                               ("bgra8", cv2.COLOR_BGR2BGRA), ("rgba8", cv2.COLOR_BGR2RGBA)])
+def test_a_raw_colour_image_becomes_bgr_whatever_its_channel_order(encoding, convert):
+    bgr = _gradient()
+    pixels = bgr if convert is None else cv2.cvtColor(bgr, convert)
+    step = 5 * pixels.shape[2]
+    assert np.array_equal(decode_raw(pixels.tobytes(), 5, 4, step, encoding), bgr)
+
+
+def test_padded_rows_of_a_raw_image_are_cut_off():
+    bgr = _gradient()
+    padded = np.zeros((4, 20), np.uint8)
+    padded[:, :15] = bgr.reshape(4, 15)
+    assert np.array_equal(decode_raw(padded.tobytes(), 5, 4, 20, "bgr8"), bgr)
+
+
+@pytest.mark.parametrize("data, encoding, problem", [
+    (bytes(60), "mono16", "raw encoding 'mono16' is not one of bgr8"),
+    (bytes(59), "bgr8", "59 bytes do not hold a 5x4 bgr8 image with 15 bytes per row"),
+])
+def test_a_raw_image_in_another_encoding_or_too_short_is_refused_naming_its_source(data, encoding, problem):
+    with pytest.raises(ImageDecodeError, match=f"/tb09/camera: {problem}"):
+        decode_raw(data, 5, 4, 15, encoding, source="/tb09/camera")
