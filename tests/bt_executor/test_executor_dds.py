@@ -203,6 +203,45 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
         == []
 
 
+def run_mission(folder: Path, domain: int, q_matrix: Path, world_arguments: tuple[str, ...]) -> tuple[dict, dict]:
+    """Runs one whole mission over DDS; returns the world's truth and the executor's report."""
+    processes, peer = ProcessGroup(folder), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    try:
+        _, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix, folder, world_arguments)
+        assert peer.spin_until(lambda: executor.poll() is not None, 180), processes.log(f"bt_executor {namespace}")
+        assert executor.returncode == 0, processes.log(f"bt_executor {namespace}")
+    finally:
+        processes.stop_all()
+        peer.close()
+    return (json.loads((folder / f"truth_{namespace}.json").read_text()),
+            json.loads((folder / f"report_{namespace}.json").read_text()))
+
+
+@pytest.mark.parametrize("offset_s", [5.0, -5.0], ids=["robot clock 5 s ahead", "robot clock 5 s behind"])
+def test_a_mission_succeeds_whichever_way_the_robots_clock_is_seconds_off_and_the_skew_is_reported(
+        tmp_path, domain, q_matrix_file, offset_s):
+    truth, report = run_mission(tmp_path, domain, q_matrix_file, ("-p", f"stamp_offset_s:={offset_s}"))
+    assert truth["placement"] == [3, 1, 2] and report["tree_status"] == "SUCCESS"
+    # A busy host may make data a fraction of a second late; judged by the robot's clock
+    # it would have looked 5 s old (or never old at all).
+    ages = [float(age) for entry in report["recoveries"] if entry["kind"] == "safety stop"
+            for age in re.findall(r"([0-9.]+) s(?: old)?$", entry["cause"])]
+    assert all(age < 2.5 for age in ages), report["recoveries"]
+    namespace = f"/tb{domain:02d}"
+    skewed = {f"{namespace}/oakd/rgb/preview/image_raw/compressed", f"{namespace}/scan", f"{namespace}/odom",
+              "/joint_states"}
+    assert set(report["clock_skews_s"]) == skewed
+    # Positive skews are stamps behind the executor's clock: a robot clock ahead gives negative ones.
+    assert all(skew == pytest.approx(-offset_s, abs=0.5) for skew in report["clock_skews_s"].values())
+
+
+def test_a_mission_succeeds_on_the_raw_camera_preview_alone(tmp_path, domain, q_matrix_file):
+    truth, report = run_mission(tmp_path, domain, q_matrix_file, ("-p", "camera_raw:=true"))
+    assert truth["placement"] == [3, 1, 2] and report["tree_status"] == "SUCCESS"
+    assert report["message_problems"] == {}
+
+
 class Disturbed(NamedTuple):
     """What the peer heard from an executor disturbed mid-motion, and how the executor ended.
 

@@ -330,8 +330,8 @@ def test_records_of_a_robot_whose_clock_is_seconds_off_are_stamped_on_the_nodes_
     scan_pub = peer.node.create_publisher(LaserScan, f"/{NS}/scan", qos_profile_sensor_data)
     stamps: list[float] = []
 
-    def publish_scan_off_by_skew():
-        stamp = node.get_clock().now().nanoseconds * 1e-9 - skew_s
+    def publish_scan_off_by_skew(late_s: float = 0.0):
+        stamp = node.get_clock().now().nanoseconds * 1e-9 - skew_s - late_s
         message = scan(0, [1.0])
         message.header.stamp.sec, message.header.stamp.nanosec = int(stamp), int(stamp % 1.0 * 1e9)
         scan_pub.publish(message)
@@ -346,6 +346,10 @@ def test_records_of_a_robot_whose_clock_is_seconds_off_are_stamped_on_the_nodes_
     now = node.get_clock().now().nanoseconds * 1e-9
     # Fresh scans look fresh (younger than the guard's 0.6 s), not 5 s old nor 5 s ahead.
     assert 0.0 <= now - robot.latest_scan().stamp < 0.6
+    # A scan that comes 2 s late still looks 2 s old, whichever way the robot's clock is off.
+    count = len(stamps)
+    assert feed_until(peer, lambda: publish_scan_off_by_skew(late_s=2.0), lambda: seen_twenty() and len(stamps) > count)
+    assert node.get_clock().now().nanoseconds * 1e-9 - robot.latest_scan().stamp > 1.5
 
 
 def raw_image(stamp_s: int) -> Image:

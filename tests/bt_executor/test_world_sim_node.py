@@ -27,7 +27,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, LaserScan
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
@@ -235,6 +235,50 @@ def test_an_unknown_fault_parameter_exits_2_naming_it(tmp_path):
     errors = log.read_text().strip().splitlines()
     assert len(errors) == 1
     assert errors[0].startswith("world_sim: error: parameter world_sim.faults: unknown fault 'camera_blur'; valid faults:")
+
+
+def test_world_sim_can_stamp_its_sensors_ahead_of_its_clock_and_publish_the_raw_preview_only(tmp_path):
+    domain = next_domain()
+    log = tmp_path / "world_sim.log"
+    process = _start_world_sim(domain, log, "stamp_offset_s:=5.0", "camera_raw:=true")
+    peer = Peer(domain)
+    ns = f"/{NAMESPACE}"
+    raw_topic = f"{ns}/oakd/rgb/preview/image_raw"
+    topics = {raw_topic: (Image, qos_profile_sensor_data), f"{ns}/scan": (LaserScan, qos_profile_sensor_data),
+              f"{ns}/odom": (OdometryMsg, RELIABLE), "/joint_states": (JointState, RELIABLE),
+              f"{ns}/oakd/rgb/preview/camera_info": (CameraInfo, RELIABLE), "/clock": (Clock, RELIABLE)}
+    try:
+        for name, (kind, qos) in topics.items():
+            peer.listen(kind, name, qos)
+        assert peer.spin_until(lambda: len(peer.latest) == len(topics), 15), \
+            f"topics never heard: {sorted(set(topics) - set(peer.latest))}; log: {log.read_text()}"
+        clock = peer.latest["/clock"].clock
+        now = clock.sec + clock.nanosec * 1e-9
+        for name in topics:
+            if name != "/clock":
+                # The newest stamp is 5 s ahead of /clock, give or take a frame period.
+                assert _stamp(peer.latest[name]) - now == pytest.approx(5.0, abs=0.5), name
+        image = peer.latest[raw_topic]
+        assert (image.width, image.height, image.encoding, image.step) == (250, 250, "bgr8", 750)
+        assert len(image.data) == 250 * 750
+        assert peer.node.count_publishers(f"{raw_topic}/compressed") == 0
+    finally:
+        peer.close()
+        process.send_signal(signal.SIGINT)
+        try:
+            code = process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            raise
+    assert code == 0, log.read_text()
+
+
+def test_a_stamp_offset_beyond_ten_minutes_exits_2_naming_it(tmp_path):
+    log = tmp_path / "world_sim.log"
+    process = _start_world_sim(next_domain(), log, "stamp_offset_s:=3600.0")
+    assert process.wait(timeout=20) == 2
+    errors = log.read_text().strip().splitlines()
+    assert len(errors) == 1 and "stamp_offset_s" in errors[0] and "3600" in errors[0], errors
 
 
 def test_world_sim_answers_commands_as_the_ros2_controllers_do():
