@@ -63,8 +63,9 @@ bt_executor:
     # simulator's /clock under use_sim_time.
     sensor_watchdog_s: 5.0
     sensor_wait_s: 30.0
-    # The tree judges sensor age by the messages' stamps against this node's clock.
-    # A sensor topic whose stamps stay more than clock_skew_warning_s from it, for
+    # The tree judges sensor age on this node's clock: each topic's stamps are moved
+    # by the offset learned from their arrivals, so a robot clock seconds off does
+    # not matter. A sensor topic whose stamps stay more than clock_skew_warning_s from it, for
     # clock_skew_messages messages in a row, is reported once (a warning, and
     # clock_skews_s in the report): the robot's clock and this computer's disagree.
     clock_skew_warning_s: 1.0

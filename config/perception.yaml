@@ -42,9 +42,11 @@ tags:
     min_marker_perimeter_rate: 0.1
 
 camera:
-  # Used only where no CameraInfo is at hand (detect_image on saved frames).
-  # OAK-D RGB: about 69 degrees across; the 250x250 preview keeps the full width.
-  horizontal_fov_deg: 69.0
+  # Used only where no CameraInfo is at hand (detect_image and calibrate_colour
+  # on saved frames); the executor takes K from camera_info. The OAK-D's colour
+  # sensor sees about 69 degrees across, but the 250x250 preview is cropped from its
+  # centre: about 42 degrees (2 * atan(125 / fx) with a recorded camera_info's fx).
+  horizontal_fov_deg: 42.0
 
 lidar:
   front_angle_rad: -1.5707963267948966   # RPLIDAR turned +pi/2: robot front at -pi/2

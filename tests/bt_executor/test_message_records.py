@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, LaserScan
 
 from bt_executor import message_records as records
 from bt_executor.robot.types import JointTrajectory, TrajectoryPoint
@@ -44,6 +44,23 @@ def test_compressed_jpeg_decodes_to_the_image_sent():
 def test_empty_or_corrupt_images_name_the_topic(data, message):
     with pytest.raises(records.MessageError, match=message):
         records.camera_frame_from_msg(CompressedImage(format="jpeg", data=data), np.eye(3), TOPIC)
+
+
+def test_a_raw_rgb_image_becomes_a_bgr_frame_with_the_given_intrinsics():
+    pixels = np.zeros((250, 250, 3), np.uint8)
+    pixels[:, 125:] = (30, 90, 200)
+    msg = Image(height=250, width=250, encoding="rgb8", step=750, data=pixels.tobytes())
+    msg.header.stamp = Time(sec=4, nanosec=500_000_000)
+    k = np.array([[180.0, 0, 125], [0, 180.0, 125], [0, 0, 1]])
+    frame = records.camera_frame_from_image(msg, k, TOPIC)
+    assert frame.stamp == 4.5 and frame.camera_matrix is k
+    assert tuple(frame.image[125, 200]) == (200, 90, 30) and tuple(frame.image[125, 20]) == (0, 0, 0)
+
+
+def test_a_raw_depth_image_is_refused_naming_the_topic():
+    msg = Image(height=2, width=2, encoding="16UC1", step=4, data=bytes(8))
+    with pytest.raises(records.MessageError, match=f"{TOPIC}: raw encoding '16UC1' is not one of"):
+        records.camera_frame_from_image(msg, np.eye(3), TOPIC)
 
 
 def test_scan_converts_and_bad_scans_are_named():

@@ -13,18 +13,21 @@ import numpy as np
 import pytest
 
 import frame_factory as ff
-from frame_factory import CAMERA_FOV_RAD
+from bt_executor.common.paths import config_file
 from bt_executor.detect_image_main import main
+from bt_executor.perception.perception_config import load_perception_config
 
 
 @pytest.fixture(scope="module")
 def frames(tmp_path_factory) -> list[tuple[Path, ff.Frame]]:
-    """Three saved preview frames, each with at least one tag and one tube."""
+    """Three saved preview frames, each with at least one tag and one tube, seen as
+    through the real preview's field of view (the one detect_image assumes)."""
     folder = tmp_path_factory.mktemp("frames")
     rng = np.random.default_rng(33)
+    preview_fov = load_perception_config(config_file("perception.yaml")).horizontal_fov_rad
     saved = []
     while len(saved) < 3:
-        frame = ff.random_scene(rng, 250, 250, CAMERA_FOV_RAD, tag_distance_m=(0.5, 1.5),
+        frame = ff.random_scene(rng, 250, 250, preview_fov, tag_distance_m=(0.5, 1.5),
                                 nuisance=ff.Nuisance(noise_sigma=2.0, jpeg_quality=80))
         if frame.tags and frame.tubes:
             path = folder / f"frame_{len(saved)}.jpg"

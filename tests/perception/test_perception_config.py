@@ -18,7 +18,8 @@ def test_the_shipped_file_holds_the_simulator_tag_size_the_course_ids_and_the_tu
     assert perception_config.tags.accepted_ids == (1, 2, 3)
     assert perception_config.lidar.front_angle_rad == pytest.approx(-math.pi / 2)
     assert 0.0 < perception_config.lidar.window_rad < 0.5
-    assert perception_config.horizontal_fov_rad == pytest.approx(math.radians(69.0))
+    # The cropped 250x250 preview's, not the full sensor's 69 degrees.
+    assert perception_config.horizontal_fov_rad == pytest.approx(math.radians(42.0))
 
 
 def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_and_the_measured_rates(perception_config):
@@ -46,7 +47,7 @@ def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_and_the_measured
          r"tags\.detector\.min_marker_distance_rate: must be positive, got 0"),
         ("    min_marker_perimeter_rate: 0.1", "    min_marker_perimeter_rate: 5",
          r"tags\.detector\.min_marker_perimeter_rate: 5 is outside 0\.\.4"),
-        ("  horizontal_fov_deg: 69.0", "  horizontal_fov_deg: 250", r"camera\.horizontal_fov_deg: 250 is outside"),
+        ("  horizontal_fov_deg: 42.0", "  horizontal_fov_deg: 250", r"camera\.horizontal_fov_deg: 250 is outside"),
         ("  window_rad: 0.0873", "  window_rad: fast", r"lidar\.window_rad: expected a number, got 'fast'"),
         ("  trim_percent: 2.0", "  trim_percent: 40", r"calibration\.trim_percent: 40 is outside"),
     ],
