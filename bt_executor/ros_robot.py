@@ -44,6 +44,7 @@ from q_learning_interfaces.msg import RobotMoveObjectToTag
 from rclpy.action import ActionClient
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.subscription import Subscription
 from rcl_interfaces.msg import Log
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
@@ -132,7 +133,7 @@ class RosRobot:
         self._camera_raw_topic = self.topic(topics.camera_raw)
         self.camera_info_topic = self.topic(topics.camera_info)
         sensor_qos = qos_profile_sensor_data
-        self._subscribe(CompressedImage, topics.camera, self._on_camera, sensor_qos, watched=True)
+        self._compressed = self._subscribe(CompressedImage, topics.camera, self._on_camera, sensor_qos, watched=True)
         self._subscribe(CameraInfo, topics.camera_info, self._on_camera_info, sensor_qos, watched=False)
         self._subscribe(LaserScanMsg, topics.scan, self._on_scan, sensor_qos, watched=True)
         self._subscribe(OdometryMsg, topics.odom, self._on_odometry, sensor_qos, watched=True)
@@ -210,6 +211,7 @@ class RosRobot:
         self._node.destroy_timer(self._camera_timer)
         self._node.get_logger().info(f"{self.camera_topic}: no publisher for {_RAW_FALLBACK_S:g} s; taking the raw "
                                      f"preview on {self._camera_raw_topic}")
+        self._node.destroy_subscription(self._compressed)
         del self.arrivals[self.camera_topic]
         self.camera_topic = self._camera_raw_topic
         self._subscribe(Image, self._camera_raw_topic, self._on_raw_camera, qos_profile_sensor_data, watched=True)
@@ -306,11 +308,12 @@ class RosRobot:
         elif age <= self._hold + self._zero_after_stop:
             self._publish_velocity(0.0, 0.0)
 
-    def _subscribe(self, msg_type, name: str, convert: Callable, qos, watched: bool) -> None:
+    def _subscribe(self, msg_type, name: str, convert: Callable, qos, watched: bool) -> Subscription:
         topic = self.topic(name)
         if watched:
             self.arrivals[topic] = None
             self._skew_monitors[topic] = ClockSkewMonitor(*self._skew_settings)
+            self._stamp_correctors[topic] = StampCorrector()
 
         def callback(msg) -> None:
             try:
@@ -320,7 +323,7 @@ class RosRobot:
             except records.MessageError as error:
                 self._report_once(topic, str(error))
 
-        self._node.create_subscription(msg_type, topic, callback, qos)
+        return self._node.create_subscription(msg_type, topic, callback, qos)
 
     def _judged_stamp(self, topic: str, stamp: float) -> float:
         """Returns a sensor message's stamp on the node's clock, and warns once of a lasting skew."""
@@ -332,7 +335,7 @@ class RosRobot:
         if skew is not None:
             self.clock_skews[topic] = skew
             self._node.get_logger().warning(describe_skew(topic, skew, monitor.messages))
-        return self._stamp_correctors.setdefault(topic, StampCorrector()).correct(stamp, now)
+        return self._stamp_correctors[topic].correct(stamp, now)
 
     def _report_once(self, topic: str, text: str) -> None:
         if topic not in self.problems:
