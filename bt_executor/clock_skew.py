@@ -11,32 +11,48 @@ disagree, and the executor says so once, with the offset.
 """
 from __future__ import annotations
 
+from collections import deque
+
 # Seconds per second by which a topic's estimated offset may grow. Growth is either
 # the robot's clock stepping back or the messages falling behind; only the first must
 # be learned, so it is learned slowly: a topic that starts lagging by 1.5 s still
 # looks older than 1 s for about 10 s, and a clock stepped back by 5 s is followed
 # within about 100 s.
 OFFSET_GROWTH = 0.05
+# The offset is a low quantile of the newest offsets, not their minimum: a judging
+# clock that lags now and then (a busy host's /clock under use_sim_time) gives a few
+# offsets too low, and the minimum would make every later message look that much older.
+OFFSET_WINDOW = 50
+OFFSET_QUANTILE = 0.1
 
 
 class StampCorrector:
     """Puts one topic's stamps on the clock that judges them.
 
     The offset of a message is ``arrival - stamp``: the clocks' difference plus the
-    message's latency. Latency is never negative, so the smallest offset seen is the
-    best bound of the clocks' difference; it is adopted at once. A larger offset is
-    followed only at ``growth`` seconds per second, so a message that comes late keeps
-    its age: a delayed camera frame still looks old.
+    message's latency. The messages that came quickest tell the clocks' difference,
+    so the estimate is a low quantile of the newest offsets. Once ``window`` messages
+    came, a lower quantile is adopted at once and a higher one followed only at
+    ``growth`` seconds per second, so a message that comes late keeps its age: a
+    camera whose frames start coming late still looks old.
 
     Args:
         growth: how fast (seconds per second of arrivals) the offset may grow.
+        window: how many of the newest offsets the quantile is taken over.
+        quantile: which quantile, in [0, 1) (0: the minimum).
     """
 
-    def __init__(self, growth: float = OFFSET_GROWTH) -> None:
+    def __init__(self, growth: float = OFFSET_GROWTH, window: int = OFFSET_WINDOW,
+                 quantile: float = OFFSET_QUANTILE) -> None:
         if growth < 0.0:
             raise ValueError(f"offset growth must not be negative, got {growth}")
+        if window < 1 or not 0.0 <= quantile < 1.0:
+            raise ValueError(f"offset window must hold a message and the quantile be in [0, 1), "
+                             f"got {window} and {quantile}")
         self.growth = growth
+        self.quantile = quantile
         self.offset_s: float | None = None
+        self._offsets: deque[float] = deque(maxlen=window)
         self._last_arrival = 0.0
 
     def correct(self, stamp: float, arrival: float) -> float:
@@ -49,12 +65,16 @@ class StampCorrector:
         Returns:
             The stamp on the judging clock: ``stamp`` plus the estimated offset.
         """
-        offset = arrival - stamp
-        if self.offset_s is None or offset <= self.offset_s:
-            self.offset_s = offset
+        self._offsets.append(arrival - stamp)
+        ordered = sorted(self._offsets)
+        target = ordered[round(self.quantile * (len(ordered) - 1))]
+        # While the window fills, the estimate is the quantile itself: one early low
+        # offset must not stay for the slow growth to undo.
+        if self.offset_s is None or len(ordered) < self._offsets.maxlen or target <= self.offset_s:
+            self.offset_s = target
         else:
             allowed = self.growth * max(0.0, arrival - self._last_arrival)
-            self.offset_s = min(offset, self.offset_s + allowed)
+            self.offset_s = min(target, self.offset_s + allowed)
         self._last_arrival = arrival
         return stamp + self.offset_s
 

@@ -16,7 +16,7 @@ def test_fresh_messages_look_fresh_whichever_way_the_senders_clock_is_off(skew):
     latencies = [0.05, 0.02, 0.06, 0.03, 0.04] * 20
     pairs = [(100.0 + 0.1 * i - skew, 100.0 + 0.1 * i + late) for i, late in enumerate(latencies)]
     seen = ages(StampCorrector(), pairs)
-    assert all(0.0 <= age <= 0.05 for age in seen)
+    assert all(abs(age) <= 0.05 for age in seen)
 
 
 def test_a_topic_that_starts_lagging_looks_as_old_as_it_is_while_the_guard_needs_to_see_it():
@@ -35,22 +35,35 @@ def test_a_late_message_now_and_then_is_not_learned_as_offset():
         assert age == pytest.approx(0.0) if late < 1.0 else age > late - 0.25
 
 
-def test_a_clock_that_steps_ahead_is_followed_at_once_and_one_that_steps_back_slowly():
-    corrector = StampCorrector(growth=0.05)
-    ages(corrector, [(float(i), i + 0.01) for i in range(10)])
+def test_a_clock_that_steps_ahead_is_followed_within_a_few_messages_and_one_that_steps_back_slowly():
+    corrector = StampCorrector(growth=0.05, window=50, quantile=0.1)
+    ages(corrector, [(float(i), i + 0.01) for i in range(50)])
     assert corrector.offset_s == pytest.approx(0.01)
-    # The sender's clock jumps 3 s ahead: its stamps would otherwise look 3 s in the future.
-    assert ages(corrector, [(13.0, 10.01)]) == [pytest.approx(0.0)]
+    # The sender's clock jumps 3 s ahead: once a tenth of the window says so, the
+    # stamps no longer look 3 s in the future.
+    seen = ages(corrector, [(53.0 + i, 50.01 + i) for i in range(10)])
+    assert seen[:5] == [pytest.approx(-3.0)] * 5 and seen[5:] == [pytest.approx(0.0)] * 5
     # It jumps 5 s back: the offset grows by 0.05 s per second of arrivals, up to the new offset.
-    seen = ages(corrector, [(9.0 + i, 11.01 + i) for i in range(200)])
-    assert seen[0] == pytest.approx(5.0 - 0.05)
+    seen = ages(corrector, [(59.0 + i, 61.01 + i) for i in range(200)])
+    assert max(seen) == pytest.approx(5.0) and seen[60] > 4.0
     assert seen[-1] == pytest.approx(0.0)
-    assert corrector.offset_s == pytest.approx(2.01)
+    assert corrector.offset_s == pytest.approx(-2.99 + 5.0)
 
 
-def test_a_negative_growth_is_refused():
-    with pytest.raises(ValueError, match="must not be negative"):
-        StampCorrector(growth=-0.1)
+def test_a_judging_clock_that_lags_now_and_then_does_not_make_fresh_messages_look_old():
+    # A busy host's /clock: one message in twenty arrives while the clock still reads 0.4 s early.
+    corrector = StampCorrector()
+    pairs = [(0.1 * i, 0.1 * i + (-0.4 if i % 20 == 7 else 0.02)) for i in range(300)]
+    seen = ages(corrector, pairs)
+    assert all(age < 0.05 for i, age in enumerate(seen) if i % 20 != 7)
+
+
+@pytest.mark.parametrize("settings, problem", [({"growth": -0.1}, "must not be negative"),
+                                               ({"window": 0}, "must hold a message"),
+                                               ({"quantile": 1.0}, r"in \[0, 1\)")])
+def test_bad_corrector_settings_are_refused(settings, problem):
+    with pytest.raises(ValueError, match=problem):
+        StampCorrector(**settings)
 
 
 def test_stamps_close_to_the_clock_are_no_skew():
