@@ -1,4 +1,4 @@
-"""Whether a sensor's stamps and this computer's clock disagree, and stamps that cannot be fooled by it.
+"""Whether a sensor's stamps and this computer's clock disagree, and sensor stamps moved onto this computer's clock.
 
 The tree judges how old sensor data is from its stamps against the node's clock
 (``sensors.*_stale_s`` in mission.yaml). The robot's Raspberry Pi has no real-time

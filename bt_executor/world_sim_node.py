@@ -1,8 +1,8 @@
 """The ``world_sim`` node: the embedded simulator on TurtleBot 4 + OpenMANIPULATOR-X topics.
 
 Under the robot namespace it publishes the OAK-D preview (compressed JPEG, or the raw
-``image_raw`` with ``camera_raw``, and camera_info), ``scan``, ``odom`` and ``q_learning/reward`` (when the tubes' placement
-changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
+``image_raw`` with ``camera_raw``, and camera_info), ``scan``, ``odom`` and
+``q_learning/reward`` (when the tubes' placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
 bringup has them, the arm's names are in the root namespace by default: the arm's joint
 states on ``/joint_states``, trajectories on ``/arm_controller/joint_trajectory`` and the
 ``/gripper_controller/gripper_cmd`` action (parameters ``joint_states_topic``,
@@ -53,8 +53,8 @@ from bt_executor.common.config_fields import Bounds
 from bt_executor.namespace import RobotTopics, controller_logger, default_robot_namespace, topic
 from bt_executor.parameter_file import declare_defaults, rclpy_type_problem
 from bt_executor.ros_conversions import (
-    camera_info_msg, clock_msg, compressed_image_msg, image_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg,
-    trajectory_from_msg, velocity_from_msg,
+    camera_info_msg, clock_msg, compressed_image_msg, image_msg, joint_state_msg, laser_scan_msg, odometry_msg,
+    reward_msg, trajectory_from_msg, velocity_from_msg,
 )
 from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, SimConfig
 from bt_executor.sim.faults import FaultSet
@@ -137,7 +137,8 @@ class WorldSimNode(Node):
         self._rewards.update(self.world.placement())
         names = RobotTopics()
         self.topics = {name: topic(namespace, name) for name in (
-            names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.cmd_vel, "q_learning/reward")}
+            names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.cmd_vel,
+            "q_learning/reward")}
         for parameter, name in arm_names.items():
             try:
                 self.topics[parameter] = topic(namespace, name)
