@@ -17,9 +17,20 @@ The repetition of ``cmd_vel`` and the arrival times of sensor messages run on th
 host's steady clock, not the node's: the Create 3 times out in wall seconds, and a
 simulator's ``/clock`` stops when the simulator dies, which must not stop the
 zero commands nor hide that the sensors went quiet.
+
+The camera is the compressed preview; when that topic has had no publisher for
+``_RAW_FALLBACK_S`` and the raw ``image_raw`` has one (a bringup without
+image_transport's compressed plugin), the raw preview is taken instead, once and for
+good. Raw images are not taken beside compressed ones: over the robot's WiFi they
+cost ten times the bandwidth. The intrinsics always come from ``camera_info``.
+
+The records' stamps are on the node's clock: each topic's stamps are moved by the
+offset learned from its arrivals (``StampCorrector``), so a robot whose clock is
+seconds off neither stops the tree for stale data nor hides data that is late.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from typing import Callable, Optional
@@ -33,20 +44,25 @@ from q_learning_interfaces.msg import RobotMoveObjectToTag
 from rclpy.action import ActionClient
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.subscription import Subscription
 from rcl_interfaces.msg import Log
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor import message_records as records
-from bt_executor.clock_skew import ClockSkewMonitor, describe_skew
+from bt_executor.clock_skew import ClockSkewMonitor, StampCorrector, describe_skew
 from bt_executor.motion.controller_rules import closed_on_an_object
 from bt_executor.namespace import RobotTopics, controller_logger, topic
 from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
 
 # Camera frames tolerated before a camera_info (at 15 Hz, about two seconds).
 _FRAMES_BEFORE_INFO_MISSING = 30
+# Steady seconds the compressed camera topic may have no publisher before the raw one is taken.
+_RAW_FALLBACK_S = 3.0
+# Steady seconds between looks for the camera's publishers, until one is chosen.
+_CAMERA_CHECK_S = 0.5
 # Actions kept for late-joining listeners: a mission's three and its re-plans.
 _ACTION_HISTORY = 20
 # Steady seconds between tries to send a gripper goal that waits for its server.
@@ -109,13 +125,15 @@ class RosRobot:
         self.arrivals: dict[str, Optional[float]] = {}
         self.clock_skews: dict[str, float] = {}
         self._skew_monitors: dict[str, ClockSkewMonitor] = {}
+        self._stamp_correctors: dict[str, StampCorrector] = {}
         self._skew_settings = (clock_skew_warning_s, clock_skew_messages)
         self.announced: list[tuple[str, int]] = []
 
         self.camera_topic = self.topic(topics.camera)
+        self._camera_raw_topic = self.topic(topics.camera_raw)
         self.camera_info_topic = self.topic(topics.camera_info)
         sensor_qos = qos_profile_sensor_data
-        self._subscribe(CompressedImage, topics.camera, self._on_camera, sensor_qos, watched=True)
+        self._compressed = self._subscribe(CompressedImage, topics.camera, self._on_camera, sensor_qos, watched=True)
         self._subscribe(CameraInfo, topics.camera_info, self._on_camera_info, sensor_qos, watched=False)
         self._subscribe(LaserScanMsg, topics.scan, self._on_scan, sensor_qos, watched=True)
         self._subscribe(OdometryMsg, topics.odom, self._on_odometry, sensor_qos, watched=True)
@@ -146,6 +164,9 @@ class RosRobot:
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._gripper_timer = node.create_timer(_GRIPPER_RETRY_S, self._check_commands,
                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._camera_started = time.monotonic()
+        self._camera_timer = node.create_timer(_CAMERA_CHECK_S, self._choose_camera,
+                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def topic(self, name: str) -> str:
         """Returns the absolute name of a topic: as given when absolute, else under the robot namespace."""
@@ -179,6 +200,21 @@ class RosRobot:
             self._arm_command = _ArmCommand(
                 sent_at=time.monotonic(), start={j: joints.positions[j] for j in trajectory.joint_names},
                 target=dict(zip(trajectory.joint_names, trajectory.points[-1].positions)))
+
+    def _choose_camera(self) -> None:
+        if self._node.count_publishers(self.camera_topic) > 0:
+            self._node.destroy_timer(self._camera_timer)
+            return
+        if time.monotonic() - self._camera_started < _RAW_FALLBACK_S or \
+                self._node.count_publishers(self._camera_raw_topic) == 0:
+            return
+        self._node.destroy_timer(self._camera_timer)
+        self._node.get_logger().info(f"{self.camera_topic}: no publisher for {_RAW_FALLBACK_S:g} s; taking the raw "
+                                     f"preview on {self._camera_raw_topic}")
+        self._node.destroy_subscription(self._compressed)
+        del self.arrivals[self.camera_topic]
+        self.camera_topic = self._camera_raw_topic
+        self._subscribe(Image, self._camera_raw_topic, self._on_raw_camera, qos_profile_sensor_data, watched=True)
 
     def _check_commands(self) -> None:
         self._send_gripper_goal()
@@ -272,43 +308,53 @@ class RosRobot:
         elif age <= self._hold + self._zero_after_stop:
             self._publish_velocity(0.0, 0.0)
 
-    def _subscribe(self, msg_type, name: str, convert: Callable, qos, watched: bool) -> None:
+    def _subscribe(self, msg_type, name: str, convert: Callable, qos, watched: bool) -> Subscription:
         topic = self.topic(name)
         if watched:
             self.arrivals[topic] = None
             self._skew_monitors[topic] = ClockSkewMonitor(*self._skew_settings)
+            self._stamp_correctors[topic] = StampCorrector()
 
         def callback(msg) -> None:
             try:
-                if convert(msg, topic) and watched:
+                stamp = self._judged_stamp(topic, records.seconds(msg.header.stamp)) if watched else None
+                if convert(msg, topic, stamp) and watched:
                     self.arrivals[topic] = time.monotonic()
-                    self._check_clock(topic, records.seconds(msg.header.stamp))
             except records.MessageError as error:
                 self._report_once(topic, str(error))
 
-        self._node.create_subscription(msg_type, topic, callback, qos)
+        return self._node.create_subscription(msg_type, topic, callback, qos)
 
-    def _check_clock(self, topic: str, stamp: float) -> None:
+    def _judged_stamp(self, topic: str, stamp: float) -> float:
+        """Returns a sensor message's stamp on the node's clock, and warns once of a lasting skew."""
         now = self._node.get_clock().now().nanoseconds * 1e-9
         if now == 0.0:
-            return  # use_sim_time before the first /clock: no time to compare with yet
+            return stamp  # use_sim_time before the first /clock: no time to compare with yet
         monitor = self._skew_monitors[topic]
         skew = monitor.observe(stamp, now)
         if skew is not None:
             self.clock_skews[topic] = skew
             self._node.get_logger().warning(describe_skew(topic, skew, monitor.messages))
+        return self._stamp_correctors[topic].correct(stamp, now)
 
     def _report_once(self, topic: str, text: str) -> None:
         if topic not in self.problems:
             self.problems[topic] = text
             self._node.get_logger().warning(f"{text} (further problems on {topic} are not logged)")
 
-    # Each converter returns whether the message gave a usable record.
-    def _on_camera_info(self, msg: CameraInfo, topic: str) -> bool:
+    # Each converter returns whether the message gave a usable record; a sensor's
+    # record takes the stamp on the node's clock.
+    def _on_camera_info(self, msg: CameraInfo, topic: str, _stamp: None) -> bool:
         self._camera_matrix = records.camera_matrix_from_info(msg, topic)
         return True
 
-    def _on_camera(self, msg: CompressedImage, topic: str) -> bool:
+    def _on_camera(self, msg: CompressedImage, topic: str, stamp: float) -> bool:
+        return self._take_frame(records.camera_frame_from_msg, msg, topic, stamp)
+
+    def _on_raw_camera(self, msg: Image, topic: str, stamp: float) -> bool:
+        return self._take_frame(records.camera_frame_from_image, msg, topic, stamp)
+
+    def _take_frame(self, convert: Callable, msg, topic: str, stamp: float) -> bool:
         if self._camera_matrix is None:
             # The first frames often come just before their camera_info; only a
             # lasting absence is worth a warning.
@@ -317,17 +363,17 @@ class RosRobot:
                 self._report_once(self.camera_info_topic, f"{topic}: {self._frames_without_info} frames skipped: "
                                                           f"no camera_info on {self.camera_info_topic}")
             return False
-        self._camera = records.camera_frame_from_msg(msg, self._camera_matrix, topic)
+        self._camera = dataclasses.replace(convert(msg, self._camera_matrix, topic), stamp=stamp)
         return True
 
-    def _on_scan(self, msg: LaserScanMsg, topic: str) -> bool:
-        self._scan = records.scan_from_msg(msg, topic)
+    def _on_scan(self, msg: LaserScanMsg, topic: str, stamp: float) -> bool:
+        self._scan = dataclasses.replace(records.scan_from_msg(msg, topic), stamp=stamp)
         return True
 
-    def _on_odometry(self, msg: OdometryMsg, topic: str) -> bool:
-        self._odometry = records.odometry_from_msg(msg, topic)
+    def _on_odometry(self, msg: OdometryMsg, topic: str, stamp: float) -> bool:
+        self._odometry = dataclasses.replace(records.odometry_from_msg(msg, topic), stamp=stamp)
         return True
 
-    def _on_joint_states(self, msg: JointState, topic: str) -> bool:
-        self._joint_states = records.joint_states_from_msg(msg, topic)
+    def _on_joint_states(self, msg: JointState, topic: str, stamp: float) -> bool:
+        self._joint_states = dataclasses.replace(records.joint_states_from_msg(msg, topic), stamp=stamp)
         return True

@@ -15,7 +15,7 @@ from nav_msgs.msg import Odometry
 from q_learning_interfaces.msg import RobotMoveObjectToTag
 from rclpy.action import ActionServer, GoalResponse
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
-from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, LaserScan
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.mission_over_dds import reserved_domain
@@ -114,7 +114,9 @@ def test_sensor_messages_become_plain_records_and_mark_their_topics_alive(peer):
                                       robot.latest_joint_states())
     assert feed_until(peer, lambda: sensors.publish_good(7), everything)
     frame = robot.latest_camera()
-    assert frame.stamp == 7.0 and frame.image.shape == (250, 250, 3)
+    # Stamped in 1970 by the sender's clock: the record's stamp is on the node's clock.
+    now = peer.node.get_clock().now().nanoseconds * 1e-9
+    assert now - 10.0 < frame.stamp <= now and frame.image.shape == (250, 250, 3)
     assert np.abs(frame.image[125, 200].astype(int) - (200, 90, 30)).max() < 12
     assert frame.camera_matrix[0, 0] == 180.0 and frame.camera_matrix[1, 2] == 125.0
     assert list(robot.latest_scan().ranges[[0, 2]]) == [1.0, 0.5]
@@ -173,7 +175,10 @@ def test_a_garbled_message_is_logged_once_naming_its_topic_and_skipped(peer, cap
     assert robot.problems[camera] == f"{camera}: image format '16UC1; compressedDepth' is not a colour JPEG or PNG"
     assert robot.problems[scan_topic] == f"{scan_topic}: empty scan (no ranges)"
     assert robot.problems[joint_topic] == f"{joint_topic}: 2 joint names but 1 positions"
-    assert (robot.latest_camera().stamp, robot.latest_scan().stamp, robot.latest_joint_states().stamp) == (7, 7, 7)
+    # The newest records are still good ones.
+    assert robot.latest_camera().image.shape == (250, 250, 3)
+    assert list(robot.latest_scan().ranges) == [1.0, float("inf"), 0.5]
+    assert robot.latest_joint_states().positions == {"joint1": 0.25, "gripper_left_joint": 0.004}
     log = capfd.readouterr().err
     for topic in (camera, scan_topic, joint_topic):
         assert log.count(f"(further problems on {topic} are not logged)") == 1
@@ -316,3 +321,78 @@ def test_an_arm_that_does_not_start_moving_is_reported_as_a_controller_not_activ
     (problem,) = robot.arm_problems
     assert problem.startswith(f"/{namespace}/arm_controller/joint_trajectory: the arm did not start moving")
     assert "set_controller_state arm_controller active" in problem
+
+
+@pytest.mark.parametrize("skew_s", [5.0, -5.0])
+def test_records_of_a_robot_whose_clock_is_seconds_off_are_stamped_on_the_nodes_clock(peer, skew_s):
+    node = peer.add_node("robot")
+    robot = RosRobot(node, NS, topics=ARM_UNDER_NS)
+    scan_pub = peer.node.create_publisher(LaserScan, f"/{NS}/scan", qos_profile_sensor_data)
+    stamps: list[float] = []
+
+    def publish_scan_off_by_skew(late_s: float = 0.0):
+        stamp = node.get_clock().now().nanoseconds * 1e-9 - skew_s - late_s
+        message = scan(0, [1.0])
+        message.header.stamp.sec, message.header.stamp.nanosec = int(stamp), int(stamp % 1.0 * 1e9)
+        scan_pub.publish(message)
+
+    def seen_twenty() -> bool:
+        record = robot.latest_scan()
+        if record is not None and (not stamps or stamps[-1] != record.stamp):
+            stamps.append(record.stamp)
+        return len(stamps) >= 20
+
+    assert feed_until(peer, publish_scan_off_by_skew, seen_twenty)
+    now = node.get_clock().now().nanoseconds * 1e-9
+    # Fresh scans look fresh (younger than the guard's 0.6 s), not 5 s old nor 5 s ahead.
+    assert 0.0 <= now - robot.latest_scan().stamp < 0.6
+    # A scan that comes 2 s late still looks 2 s old, whichever way the robot's clock is off.
+    count = len(stamps)
+    assert feed_until(peer, lambda: publish_scan_off_by_skew(late_s=2.0), lambda: seen_twenty() and len(stamps) > count)
+    assert node.get_clock().now().nanoseconds * 1e-9 - robot.latest_scan().stamp > 1.5
+
+
+def raw_image(stamp_s: int) -> Image:
+    msg = Image(height=250, width=250, encoding="rgb8", step=750)
+    pixels = np.zeros((250, 250, 3), np.uint8)
+    pixels[:, 125:] = (30, 90, 200)  # rgb of the jpeg_image's bgr (200, 90, 30)
+    msg.data = pixels.tobytes()
+    msg.header.stamp.sec = stamp_s
+    return msg
+
+
+def test_without_a_compressed_camera_the_raw_preview_is_taken_with_camera_infos_intrinsics(peer, capfd):
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
+    info = peer.node.create_publisher(CameraInfo, f"/{NS}/oakd/rgb/preview/camera_info", RELIABLE)
+    raw = peer.node.create_publisher(Image, f"/{NS}/oakd/rgb/preview/image_raw", qos_profile_sensor_data)
+
+    def publish():
+        info.publish(camera_info())
+        raw.publish(raw_image(3))
+
+    assert feed_until(peer, publish, lambda: robot.latest_camera() is not None, timeout=20.0)
+    frame = robot.latest_camera()
+    assert np.array_equal(frame.image[125, 200], (200, 90, 30))
+    assert frame.camera_matrix[0, 0] == 180.0
+    raw_topic = f"/{NS}/oakd/rgb/preview/image_raw"
+    assert robot.camera_topic == raw_topic and robot.arrivals[raw_topic] is not None
+    assert f"/{NS}/oakd/rgb/preview/image_raw/compressed" not in robot.arrivals
+    assert f"taking the raw preview on {raw_topic}" in capfd.readouterr().err
+
+
+def test_with_a_compressed_camera_the_raw_preview_is_left_alone(peer):
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
+    sensors = Sensors(peer)
+    raw = peer.node.create_publisher(Image, f"/{NS}/oakd/rgb/preview/image_raw", qos_profile_sensor_data)
+    started = time.monotonic()
+
+    def publish_both():
+        sensors.publish_good(7)
+        raw.publish(raw_image(3))
+
+    # Well past the fallback's wait, the frames are still the compressed ones.
+    assert not feed_until(peer, publish_both, lambda: False, timeout=5.0)
+    assert time.monotonic() - started > 4.0
+    assert robot.camera_topic == f"/{NS}/oakd/rgb/preview/image_raw/compressed"
+    assert set(robot.arrivals) == {f"/{NS}/oakd/rgb/preview/image_raw/compressed", f"/{NS}/scan", f"/{NS}/odom",
+                                   f"/{NS}/joint_states"}
