@@ -13,13 +13,12 @@ demo: setup
 
 # The whole suite on the venv (py_trees 2.6, OpenCV 4.7+), then the tree tests on
 # py_trees 2.4 and the perception tests on OpenCV 4.6, what a stock Jazzy robot has.
-# What starts no DDS processes runs on every core (a module's tests stay together in
-# one worker, sharing its fixtures); the DDS tests run one at a time, each in its own
-# domain, as a robot and its laptop would.
-XDIST := -n auto --dist loadfile
+# Four workers on any machine: a module's tests stay together (tests/conftest.py),
+# and a DDS mission, run at the robot's own speed, mostly waits, so while one runs
+# the other workers go on with the tests that need the processor.
+XDIST := -n 4 --dist loadgroup
 test: setup
-	@$(PY) -m pytest -q $(XDIST) -m "not dds" tests
-	@$(PY) -m pytest -q -m dds tests
+	@$(PY) -m pytest -q $(XDIST) tests
 	@bash tools/test_py_trees24.sh $(XDIST)
 	@bash tools/test_opencv46.sh $(XDIST)
 

@@ -103,7 +103,7 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
     and holds it there until it is sure; re-grasps once (open, back to pre-grasp,
     re-centre) before giving up."""
     timeout = parameters.mission.timeouts.grasp_s
-    grasp = _sequence(f"Open, reach, close and lift", [
+    grasp = _sequence("Open, reach, close and lift", [
         CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
         MoveArmToPose(name="Arm to pre-grasp", parameters=parameters, pose="pre_grasp"),
         MoveArmToPose(name="Arm down to grasp", parameters=parameters, pose="grasp"),

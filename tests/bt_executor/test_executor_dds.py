@@ -45,7 +45,11 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 # The executor keeps its actions for listeners that join late.
 ACTION_HISTORY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-RATE = 3.0  # sim seconds per wall second
+RATE = 3.0  # sim seconds per wall second, for tests that disturb the robot early on
+# Whole missions run at the robot's own speed: on a busy host a message late by
+# 0.2 wall s is late by 0.2 s of the tree's time, as on a real laptop, where at 3x
+# it would be 0.6 s and the tree would act on what a real robot never shows it.
+MISSION_RATE = 1.0
 # What a tick log line ends with when the host could not keep the tick rate.
 FELL_BEHIND = re.compile(r"\[fell behind: skipped (\d+) ticks?\]$")
 # The arm's names under the robot namespace, for world_sim and bt_executor alike: two
@@ -141,9 +145,9 @@ def domain():
 
 def start_robot(processes: ProcessGroup, env: dict, namespace: str, q_matrix: Path, folder: Path,
                 world_arguments: tuple[str, ...] = (), executor_arguments: tuple[str, ...] = (),
-                seed: int = 1) -> tuple[subprocess.Popen, subprocess.Popen]:
+                seed: int = 1, rate: float = RATE) -> tuple[subprocess.Popen, subprocess.Popen]:
     world = processes.start(f"world_sim {namespace}", world_sim_command(
-        namespace, seed, FaultSet(), RATE, folder / f"truth_{namespace}.json", world_arguments), env)
+        namespace, seed, FaultSet(), rate, folder / f"truth_{namespace}.json", world_arguments), env)
     executor = processes.start(f"bt_executor {namespace}", executor_command(
         namespace, q_matrix, folder / f"report_{namespace}.json", executor_arguments), env)
     return world, executor
@@ -158,8 +162,9 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
     # The arm's controller runs in the root namespace, as ROBOTIS' bringup starts it.
     trajectories = peer.record(JointTrajectoryMsg, "/arm_controller/joint_trajectory")
     try:
-        world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path)
-        assert peer.spin_until(lambda: ticks and "SUCCESS:" in ticks[-1][1].data, 150), \
+        world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path,
+                                      rate=MISSION_RATE)
+        assert peer.spin_until(lambda: ticks and "SUCCESS:" in ticks[-1][1].data, 420), \
             processes.log(f"bt_executor {namespace}")
         # The tree no longer ticks while the arm stows: only a latched topic still
         # gives a subscriber that joins now the final tree.
@@ -208,8 +213,9 @@ def run_mission(folder: Path, domain: int, q_matrix: Path, world_arguments: tupl
     processes, peer = ProcessGroup(folder), Peer(domain)
     namespace = f"tb{domain:02d}"
     try:
-        _, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix, folder, world_arguments)
-        assert peer.spin_until(lambda: executor.poll() is not None, 180), processes.log(f"bt_executor {namespace}")
+        _, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix, folder, world_arguments,
+                                  rate=MISSION_RATE)
+        assert peer.spin_until(lambda: executor.poll() is not None, 420), processes.log(f"bt_executor {namespace}")
         assert executor.returncode == 0, processes.log(f"bt_executor {namespace}")
     finally:
         processes.stop_all()
@@ -367,13 +373,13 @@ def test_two_robots_in_one_domain_each_drive_only_their_own_world(tmp_path, doma
             # Each simulator's clock under its robot, so neither executor follows the other's,
             # and the arm's names (in the root namespace by default) namespaced by the user.
             names = ("-r", f"/clock:=/{ns}/clock", *ARM_UNDER_NAMESPACE)
-            start_robot(processes, env, ns, q_matrix_file, tmp_path, names, names, seed=seed)
+            start_robot(processes, env, ns, q_matrix_file, tmp_path, names, names, seed=seed, rate=MISSION_RATE)
 
         def both_placed_a_tube() -> bool:
             truths = [tmp_path / f"truth_{ns}.json" for ns in robots]
             return all(path.exists() and any(json.loads(path.read_text())["placement"]) for path in truths)
 
-        assert peer.spin_until(both_placed_a_tube, 90), processes.logs()
+        assert peer.spin_until(both_placed_a_tube, 300), processes.logs()
         publishers = {ns: [(info.node_namespace, info.node_name)
                            for info in peer.node.get_publishers_info_by_topic(f"/{ns}/cmd_vel")] for ns in robots}
         arm_publishers = {ns: [(info.node_namespace, info.node_name) for info in

@@ -112,8 +112,9 @@ def test_with_ros_discovery_server_set_the_robot_is_found_only_through_the_serve
 
 
 def test_a_mission_through_a_local_discovery_server_is_judged_and_reported_as_in_process(tmp_path, q_matrix_file):
-    run = run_mission_over_dds(2, q_matrix_file, discovery_server=True, work_dir=tmp_path / "run",
-                               render_tree_dir=tmp_path / "tree")
+    # At the robot's own speed, as the DDS missions of test_executor_dds run.
+    run = run_mission_over_dds(2, q_matrix_file, real_time_factor=1.0, discovery_server=True,
+                               work_dir=tmp_path / "run", render_tree_dir=tmp_path / "tree")
     report = run.report.as_dict()
     assert run.executor_exit_code == 0, run.logs["bt_executor"]
     assert report["success"] and report["failure_reason"] is None, report
