@@ -16,7 +16,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.node import Node
 
-from bt_executor.common.config_fields import Bounds
+from bt_executor.common.config_fields import Bounds, load_yaml
 from bt_executor.common.input_files import read_input_text
 from bt_executor.common.paths import config_file
 
@@ -44,7 +44,7 @@ def parameter_defaults(node_name: str, path: str | Path) -> dict[str, object]:
     """
     path = config_file(str(path)) if Path(path).name == str(path) else Path(path)
     try:
-        document = yaml.safe_load(read_input_text(path))
+        document = load_yaml(read_input_text(path))
     except OSError as error:
         raise ParameterFileError(f"{path}: parameter file cannot be read ({error.strerror})") from None
     except UnicodeDecodeError as error:

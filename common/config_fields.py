@@ -26,6 +26,16 @@ import yaml
 from bt_executor.common.input_files import read_input_text
 
 
+# libyaml's parser when PyYAML was built with it (the wheels are): the same YAML 1.1
+# rules, a tenth of the time of the pure-Python one.
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def load_yaml(text: str) -> Any:
+    """Parses YAML text as ``yaml.safe_load`` does."""
+    return yaml.load(text, Loader=_LOADER)
+
+
 def text_number_hint(value: object) -> str:
     """Returns why a number written in a YAML file arrived as text, or "" when it did not.
 
@@ -192,7 +202,7 @@ class YamlFields:
         except OSError as error:
             raise cls.error_type(f"{path}: {words.unreadable.format(reason=error.strerror)}") from None
         try:
-            data = yaml.safe_load(text)
+            data = load_yaml(text)
         except yaml.YAMLError as error:
             mark = getattr(error, "problem_mark", None)
             at_line = f" at line {mark.line + 1}" if mark is not None else ""

@@ -165,7 +165,10 @@ EXECUTOR_BOUNDS = {**{name: None for name in parameter_defaults("bt_executor", "
 WORLD_SIM_BOUNDS = {"sim_config": None, "robot_namespace": None, "seed": SEED, "faults": None,
                     "real_time_factor": REAL_TIME_FACTOR, "cmd_vel_stamped": None, "truth_path": None,
                     "truth_period_s": TRUTH_PERIOD, "use_sim_time": None}
-PROPERTY = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+# Each example starts a node (world_sim builds its world): a few dozen cover every
+# parameter with several kinds of value each.
+PROPERTY = settings(max_examples=30, deadline=None, derandomize=True,
+                    suppress_health_check=[HealthCheck.function_scoped_fixture])
 
 
 def _parameter_and_value(table):

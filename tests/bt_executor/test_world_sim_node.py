@@ -145,6 +145,16 @@ def _start_world_sim(domain: int, log: Path, *parameters: str) -> subprocess.Pop
     return subprocess.Popen(arguments, env=env, stdout=subprocess.DEVNULL, stderr=log.open("w"))
 
 
+def _stop_world_sim(process: subprocess.Popen) -> int:
+    """Stops world_sim as Ctrl-C does; returns its exit code (it is killed if it will not stop)."""
+    process.send_signal(signal.SIGINT)
+    try:
+        return process.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        raise
+
+
 def _stamp(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
@@ -219,12 +229,7 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         gripper.destroy()
     finally:
         peer.close()
-        process.send_signal(signal.SIGINT)
-        try:
-            code = process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            raise
+        code = _stop_world_sim(process)
     assert code == 0, log.read_text()
 
 
@@ -264,12 +269,7 @@ def test_world_sim_can_stamp_its_sensors_ahead_of_its_clock_and_publish_the_raw_
         assert peer.node.count_publishers(f"{raw_topic}/compressed") == 0
     finally:
         peer.close()
-        process.send_signal(signal.SIGINT)
-        try:
-            code = process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            raise
+        code = _stop_world_sim(process)
     assert code == 0, log.read_text()
 
 
