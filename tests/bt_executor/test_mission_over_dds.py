@@ -98,9 +98,12 @@ def test_with_ros_discovery_server_set_the_robot_is_found_only_through_the_serve
             processes.start("bt_executor", executor_command(namespace, q_matrix_file, tmp_path / "report.json",
                                                             ("-p", "sensor_wait_s:=120.0")), env)
             started = f"[{namespace}.bt_executor]: every sensor heard from: the mission starts"
-            assert not multicast.spin_until(lambda: started in processes.log("bt_executor"), 5), \
+            waiting = "waiting for the first message on"
+            # The executor says it is waiting a second after it started listening (on a
+            # busy host its start-up alone can take several), then goes on waiting.
+            assert multicast.spin_until(lambda: waiting in processes.log("bt_executor"), 90), processes.logs()
+            assert not multicast.spin_until(lambda: started in processes.log("bt_executor"), 3), \
                 "the executor found the simulator with no discovery server running"
-            assert "waiting for the first message on" in processes.log("bt_executor")
             command, server_env = discovery_server_command(port)
             processes.start("fast-discovery-server", command, server_env)
             assert multicast.spin_until(lambda: started in processes.log("bt_executor"), 30), processes.logs()
