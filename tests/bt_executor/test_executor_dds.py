@@ -180,9 +180,10 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
     truth = json.loads((tmp_path / f"truth_{namespace}.json").read_text())
     assert truth["placement"] == [3, 1, 2] and all(tube["standing"] for tube in truth["tubes"].values())
     assert [(msg.robot_object, msg.tag_id) for _, msg in actions] == [("pink", 3), ("green", 1), ("blue", 2)]
-    # The simulator got what the executor sent, but for the last stops, which may still
-    # be in flight when it writes its final truth on SIGINT (one was, in a loaded run).
-    assert truth["commands_received"]["cmd_vel"] >= len(cmd_vel) - 5 and len(cmd_vel) > 100
+    # The simulator got what the executor sent, but for a few at either end: the first
+    # ones before its subscription matched, the last ones still in flight when it
+    # writes its final truth (2038 of 2056 in one run; the listener joins first).
+    assert truth["commands_received"]["cmd_vel"] >= 0.95 * len(cmd_vel) and len(cmd_vel) > 100
     assert is_zero(cmd_vel[-1][1]), "the last velocity command must be a stop"
     assert tree, "no latched tree"
     assert tree[-1][1].data.splitlines()[0].startswith("-^- Mission") and "[✓]" in tree[-1][1].data.splitlines()[0]
