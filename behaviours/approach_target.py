@@ -117,17 +117,21 @@ class ApproachTarget(BaseMotionBehaviour):
         heading = self._detour(bearing, pose)
         self._passed_since_seen = self._passed_since_seen or self._side is not None
         linear = 0.0
+        approach = self.approach
         if self._obstacle is not None and self._obstacle.ahead < self.avoidance.min_pass_distance:
-            linear = -self.approach.final_speed
-        elif abs(heading) <= self.approach.forward_bearing_limit:
+            linear = -approach.final_speed
+        elif abs(heading) <= approach.forward_bearing_limit:
             if self._obstacle is not None:
                 linear = self.avoidance.pass_speed
-            elif remaining > self.approach.range_tolerance:
-                ramp = min(1.0, remaining / self.approach.slowdown_distance)
-                linear = self.approach.final_speed + (self.approach.cruise_speed - self.approach.final_speed) * ramp
-            elif remaining < -self.approach.range_tolerance:
-                linear = -self.approach.final_speed
-        self.drive(linear, self.approach.bearing_gain * heading)
+            elif remaining > approach.range_tolerance:
+                ramp = min(1.0, remaining / approach.slowdown_distance)
+                linear = approach.final_speed + (approach.cruise_speed - approach.final_speed) * ramp
+            elif remaining < -approach.range_tolerance:
+                linear = -approach.final_speed
+            # A slow loop would see the stop only after driving past it.
+            linear = math.copysign(min(abs(linear), self.latency.settle_speed(
+                remaining, approach.range_tolerance, approach.cruise_speed)), linear)
+        self.drive(linear, self.latency.gain(approach.bearing_gain) * heading)
         self.feedback_message = (f"{what}: {remaining:+.3f} m to go, bearing {bearing:+.3f} rad"
                                  + ("" if self._obstacle is None else f", passing an obstacle at {heading:+.2f} rad"))
         return py_trees.common.Status.RUNNING

@@ -17,6 +17,7 @@ from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.pose_history import OdometryHistory, Pose2D, forward_travel, pose_of
 from bt_executor.motion.base_velocity import BaseVelocityShaper
+from bt_executor.motion.loop_latency import LoopLatency
 from bt_executor.perception.lidar_range import range_at_bearing
 from bt_executor.robot.types import LaserScan
 
@@ -57,6 +58,8 @@ class BaseMotionBehaviour(MissionBehaviour):
         self.parameters = parameters
         self.close_approach = close_approach
         self.shaper = BaseVelocityShaper(parameters.base)
+        control = parameters.mission.motion_control
+        self.latency = LoopLatency(memory_s=control.latency_memory_s, max_gain_latency=control.max_gain_latency)
         self._last_sent: float | None = None
 
     def initialise(self) -> None:
@@ -83,6 +86,7 @@ class BaseMotionBehaviour(MissionBehaviour):
         dt = self.parameters.mission.tick_period if self._last_sent is None else now - self._last_sent
         if dt <= 0.0:
             dt = self.parameters.mission.tick_period
+        self._observe_latency(now, dt)
         command = self.shaper.shape(linear, angular, dt)
         self._send(command, now)
         return command
@@ -96,18 +100,30 @@ class BaseMotionBehaviour(MissionBehaviour):
         self._last_sent = now
         self.write(keys.BASE_COMMAND, BaseCommand(command[0], command[1], now, self.close_approach))
 
+    def _observe_latency(self, now: float, command_gap: float) -> None:
+        odometry = self.odometry_history().latest() if self.odometry_history() else None
+        if odometry is not None:
+            self.latency.observe(now, now - odometry.stamp, command_gap)
+
     def turn_rate(self, error: float, top_speed: float) -> float:
         """The signed turn rate that closes ``error`` radians: proportional to it, at
-        least the minimum turn speed and at most ``top_speed``."""
+        least the minimum turn speed and at most ``top_speed``; a slow loop lowers the
+        gain and the minimum (``LoopLatency``)."""
         control = self.parameters.mission.motion_control
-        return math.copysign(max(control.min_turn_speed, min(top_speed, control.heading_gain * abs(error))), error)
+        return self._proportional(error, top_speed, control.heading_gain, control.min_turn_speed,
+                                  control.turn_tolerance)
 
     def drive_speed(self, remaining: float, top_speed: float) -> float:
         """The signed speed that closes ``remaining`` metres: proportional to it, at
-        least the minimum drive speed and at most ``top_speed``."""
+        least the minimum drive speed and at most ``top_speed``; a slow loop lowers the
+        gain and the minimum (``LoopLatency``)."""
         control = self.parameters.mission.motion_control
-        return math.copysign(max(control.min_drive_speed, min(top_speed, control.distance_gain * abs(remaining))),
-                             remaining)
+        return self._proportional(remaining, top_speed, control.distance_gain, control.min_drive_speed,
+                                  control.drive_tolerance)
+
+    def _proportional(self, error: float, top_speed: float, gain: float, least: float, tolerance: float) -> float:
+        least = self.latency.creep_speed(least, tolerance)
+        return math.copysign(max(least, min(top_speed, self.latency.gain(gain) * abs(error))), error)
 
     def odometry_history(self) -> OdometryHistory | None:
         """The odometry history the data gathering keeps, or ``None`` before any odometry."""

@@ -38,6 +38,9 @@ _ANGLE_TOLERANCE = Bounds(low=0.0, high=0.5, low_open=True, unit="rad")
 _BEARING = Bounds(low=0.0, high=math.pi / 2, low_open=True, unit="rad")
 # A turn of more than two full turns sees nothing the first two did not.
 _TURN = Bounds(low=0.0, high=4 * math.pi, low_open=True, unit="rad")
+# A proportional loop with a delay rings above a gain-latency product of about 1
+# and is unstable above pi/2.
+_GAIN_LATENCY = Bounds(low=0.0, high=1.5, low_open=True)
 # Proportional gains per second: at the 20 Hz tick a gain of 20 corrects a whole error
 # in one tick, and more overshoots every tick.
 _GAIN = Bounds(low=0.0, high=20.0, low_open=True, unit="1/s")
@@ -108,6 +111,8 @@ class MotionControlConfig:
     distance_gain: float = bounded(_GAIN)
     min_drive_speed: float = bounded(LINEAR_SPEED)
     turn_first_above: float = bounded(_BEARING)
+    latency_memory_s: float = bounded(_HISTORY)
+    max_gain_latency: float = bounded(_GAIN_LATENCY)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -66,6 +66,12 @@ motion_control:
   min_drive_speed: 0.04
   # A heading error above this is turned away on the spot before driving on.
   turn_first_above: 0.3
+  # The loop latency (a tick's wait, plus twice the odometry's age: sensors arrive
+  # late and commands act late over the same link) caps the gains near a goal so
+  # that gain x latency <= max_gain_latency; a latency seen is kept for about
+  # latency_memory_s. On a quiet host it is about 0.1 s and changes nothing.
+  latency_memory_s: 3.0
+  max_gain_latency: 0.6
 
 search:
   turn_speed: 0.9

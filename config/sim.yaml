@@ -127,6 +127,8 @@ faults:
     dim_gain: [0.5, 0.7]
     bright_gain: [1.3, 1.5]
     tint: 0.12               # largest per-channel colour shift
+  link_latency:
+    latency_s: 0.3           # each way: sensor records arrive, base commands act this late
 
 world_sim:                   # defaults of the world_sim node's parameters
   seed: 0

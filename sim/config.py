@@ -193,6 +193,7 @@ class FaultConfig:
     lighting_dim_gain: Range
     lighting_bright_gain: Range
     lighting_tint: float
+    link_latency_s: float
 
 
 # A seed travels to world_sim as a ROS 2 integer parameter (64-bit signed); a larger one
@@ -498,6 +499,7 @@ def _faults(r: _Reader) -> FaultConfig:
         lighting_dim_gain=light.range("dim_gain", minimum=0.0),
         lighting_bright_gain=light.range("bright_gain", minimum=0.0),
         lighting_tint=light.probability("tint"),
+        link_latency_s=r.section("link_latency").number("latency_s", minimum=0.0),
     )
 
 

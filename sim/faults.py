@@ -3,7 +3,9 @@
 Fault names: ``grasp_slip`` (a held tube slips out in transport), ``tube_nudge`` (someone
 moves a tube mid-mission), ``camera_drop`` and ``camera_delay`` (frames lost, frames
 late), ``lidar_spikes`` (spurious short ranges), ``tag_occlusion`` (a marker covered for
-a while) and ``lighting_change`` (the room gets dimmer or brighter). Their parameters live
+a while), ``lighting_change`` (the room gets dimmer or brighter) and ``link_latency``
+(every sensor record arrives late and every base command acts late, as over a slow
+WiFi link or from a loaded host). Their parameters live
 in the ``faults`` section of ``config/sim.yaml``.
 """
 from __future__ import annotations
@@ -22,6 +24,7 @@ FAULT_NAMES: tuple[str, ...] = (
     "lidar_spikes",
     "tag_occlusion",
     "lighting_change",
+    "link_latency",
 )
 
 

@@ -97,6 +97,11 @@ class SimWorld:
         self._odom_rate = _Rate(self.config.odometry.rate_hz)
         self._joint_rate = _Rate(self.config.arm.joint_state_rate_hz)
         self._frames_in_flight: collections.deque[tuple[float, float, bytes]] = collections.deque()
+        # A slow link (WiFi, a loaded host) delivers every sensor record late and
+        # applies every base command late, each by the same delay.
+        self._link_delay = self.config.faults.link_latency_s if "link_latency" in self.faults else 0.0
+        self._records_in_flight: collections.deque[tuple[float, str, object]] = collections.deque()
+        self._commands_in_flight: collections.deque[tuple[float, float, float]] = collections.deque()
         self._camera_jpeg: tuple[float, bytes] | None = None
         self._camera_frame: CameraFrame | None = None
         self._scan: LaserScan | None = None
@@ -144,7 +149,10 @@ class SimWorld:
     # --- commands ------------------------------------------------------------------
     def command_velocity(self, linear: float, angular: float) -> None:
         """Base velocity command (m/s, rad/s), as on ``cmd_vel``; it lapses after the timeout."""
-        self._base.command(linear, angular, self.time)
+        if self._link_delay > 0.0:
+            self._commands_in_flight.append((self.time + self._link_delay, linear, angular))
+        else:
+            self._base.command(linear, angular, self.time)
 
     def command_arm(self, trajectory: JointTrajectory) -> None:
         """Replaces the arm trajectory, as the JointTrajectoryController does.
@@ -270,6 +278,9 @@ class SimWorld:
     def _physics_step(self, dt: float) -> None:
         now = self.time
         base = self._base
+        while self._commands_in_flight and self._commands_in_flight[0][0] <= now + _EPS:
+            due, linear, angular = self._commands_in_flight.popleft()
+            base.command(linear, angular, due)
         previous = (base.x, base.y)
         base.step(dt, now)
         self._resolve_body_collision(previous)
@@ -544,16 +555,26 @@ class SimWorld:
             self._capture_frame(now)
         self._deliver_frames(now)
         if self._lidar_rate.fire(now):
-            self._scan = self._lidar.scan(self.robot_pose(), self._tubes.values(), now,
-                                          spikes="lidar_spikes" in self.faults)
+            self._send_record(now, "_scan", self._lidar.scan(self.robot_pose(), self._tubes.values(), now,
+                                                              spikes="lidar_spikes" in self.faults))
         if self._odom_rate.fire(now):
-            self._odometry = self._odometry_now(now)
+            self._send_record(now, "_odometry", self._odometry_now(now))
             x, y = self._base.x, self._base.y
             last = self.path[-1]
             if math.hypot(x - last[0], y - last[1]) >= _PATH_SPACING:
                 self.path.append((x, y))
         if self._joint_rate.fire(now):
-            self._joint_states = self._joint_states_now(now)
+            self._send_record(now, "_joint_states", self._joint_states_now(now))
+        while self._records_in_flight and self._records_in_flight[0][0] <= now + _EPS:
+            _, attribute, record = self._records_in_flight.popleft()
+            setattr(self, attribute, record)
+
+    def _send_record(self, now: float, attribute: str, record: object) -> None:
+        """Delivers a sensor record into ``attribute``, at once or after the link's delay."""
+        if self._link_delay > 0.0:
+            self._records_in_flight.append((now + self._link_delay, attribute, record))
+        else:
+            setattr(self, attribute, record)
 
     def _capture_frame(self, now: float) -> None:
         if "camera_drop" in self.faults and \
@@ -563,7 +584,7 @@ class SimWorld:
         image = self._renderer.render(self.robot_pose(), self._tubes.values(), self._lighting(),
                                       self._schedule.occluded_tags(now))
         self.frames_rendered += 1
-        delay = self.config.faults.camera_delay_s if "camera_delay" in self.faults else 0.0
+        delay = (self.config.faults.camera_delay_s if "camera_delay" in self.faults else 0.0) + self._link_delay
         self._frames_in_flight.append((now + delay, now, self._renderer.encode_jpeg(image)))
 
     def _deliver_frames(self, now: float) -> None:

@@ -13,6 +13,7 @@ import pytest
 from bt_executor import mission_runner, mission_sim_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
+from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.world import SimWorld
 
@@ -45,6 +46,16 @@ def test_seeds_0_to_3_succeed_without_faults():
         assert all(tube["standing"] and not tube["held"] for tube in report["tubes"].values())
 
 
+def test_over_a_link_that_delivers_sensors_and_commands_late_the_mission_still_succeeds():
+    # 0.3 s each way: the tree sees every sensor record, and the base takes every
+    # command, 0.3 s late. Without the latency limits the gripper ran into the tube.
+    run = mission_runner.run_mission(3, train_offline().q, FaultSet.parse("link_latency"))
+
+    assert run.report.failure_reason is None and run.report.success
+    assert run.report.collisions == 0
+    assert not [event for event in run.world.events if event.kind == "tube_knocked"]
+
+
 def test_the_json_report_is_the_last_line_and_the_files_are_written(tmp_path, capsys):
     q_path = save_q_matrix(tmp_path / "q.txt", train_offline().q)
 
@@ -64,7 +75,7 @@ def test_with_faults_the_recoveries_used_are_reported(capsys):
     report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert code == (0 if report["success"] else 1)
     assert report["faults"] == sorted(["grasp_slip", "tube_nudge", "camera_drop", "camera_delay", "lidar_spikes",
-                                       "tag_occlusion", "lighting_change"])
+                                       "tag_occlusion", "lighting_change", "link_latency"])
     assert report["recoveries"]
     assert all({"kind", "step", "time", "cause"} <= record.keys() for record in report["recoveries"])
     assert [record["time"] for record in report["recoveries"]] == sorted(r["time"] for r in report["recoveries"])

@@ -135,6 +135,22 @@ def test_camera_delay_delivers_frames_late(sim_config):
     assert on_time.time - on_time.latest_camera_jpeg()[0] < period
 
 
+def test_link_latency_delivers_every_sensor_record_late_and_applies_commands_late(sim_config):
+    config = _with_faults(sim_config, link_latency_s=0.3)
+    slow = SimWorld(config, seed=1, faults=FaultSet.parse("link_latency"))
+    slow.step(2.0)
+    for record in (slow.latest_odometry(), slow.latest_scan(), slow.latest_joint_states()):
+        assert 0.3 - 1e-6 <= slow.time - record.stamp <= 0.3 + 1.0 / config.lidar.rate_hz
+    assert 0.3 - 1e-6 <= slow.time - slow.latest_camera_jpeg()[0] <= 0.3 + 1.0 / config.camera.rate_hz
+
+    start = slow.robot_pose()
+    slow.command_velocity(0.2, 0.0)
+    slow.step(0.25)
+    assert slow.robot_pose() == start
+    slow.step(0.3)
+    assert slow.robot_pose()[0] != start[0]
+
+
 def test_lidar_spikes_add_short_false_ranges(exact_config):
     config = _with_faults(exact_config, lidar_spike_fraction=0.05, lidar_spike_range=(0.2, 0.5))
     spiky = SimWorld(config, seed=3, faults=FaultSet.parse("lidar_spikes"))
