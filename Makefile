@@ -13,7 +13,8 @@ demo: setup
 
 # The whole suite on the venv (py_trees 2.6, OpenCV 4.7+), then the tree tests on
 # py_trees 2.4 and the perception tests on OpenCV 4.6, what a stock Jazzy robot has.
-# Four workers on any machine: a module's tests stay together (tests/conftest.py),
+# Four workers on any machine: tests sharing a module fixture stay together, the
+# long ones start first (tests/conftest.py),
 # and a DDS mission, run at the robot's own speed, mostly waits, so while one runs
 # the other workers go on with the tests that need the processor.
 XDIST := -n 4 --dist loadgroup
@@ -22,9 +23,10 @@ test: setup
 	@bash tools/test_py_trees24.sh $(XDIST)
 	@bash tools/test_opencv46.sh $(XDIST)
 
-# While developing: everything that starts no DDS nodes or processes and builds no workspace.
+# While developing: everything that starts no DDS nodes or processes, builds no
+# workspace and runs no whole mission.
 test-fast: setup
-	@$(PY) -m pytest -q $(XDIST) -m "not dds and not build" tests
+	@$(PY) -m pytest -q $(XDIST) -m "not dds and not build and not slow" tests
 
 bench: setup
 	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

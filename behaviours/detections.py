@@ -84,14 +84,6 @@ def standing_tube(detections: FrameDetections, colour: str, config: TubeConfig) 
     return None
 
 
-def lying_tube(detections: FrameDetections, colour: str, config: TubeConfig) -> TubeDetection | None:
-    """Returns the largest blob of ``colour`` big enough to trust that is not standing."""
-    for tube in detections.tubes:
-        if tube.colour == colour and tube.area >= config.min_area_px and not is_standing(tube, config):
-            return tube
-    return None
-
-
 def tag_by_id(detections: FrameDetections, tag_id: int) -> TagDetection | None:
     """Returns the detection of tag ``tag_id``, or ``None``."""
     for tag in detections.tags:

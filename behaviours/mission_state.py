@@ -78,11 +78,6 @@ class MissionState:
         starts[action] = starts.get(action, 0) + 1
         return replace(self, active_action=action, starts=tuple(starts.items()))
 
-    @property
-    def actions_started(self) -> int:
-        """How many actions were announced in all."""
-        return sum(count for _action, count in self.starts)
-
     def is_done(self, colour: str, tag: int) -> bool:
         """True when ``colour`` is believed at ``tag`` and the camera confirmed it."""
         return self.position_of(colour) == tag and colour in self.verified

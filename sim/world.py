@@ -25,7 +25,7 @@ from bt_executor.sim.config import SimConfig
 from bt_executor.sim.faults import FAULT_NAMES, FaultSchedule, FaultSet
 from bt_executor.sim.geometry import point_rectangle_offset, point_segment_distance, wrap_angle
 from bt_executor.sim.grasp import Contact, GripperPoint, classify_close, classify_motion, palm_push
-from bt_executor.sim.gripper import GripperGoal, GripperModel, GripperResult
+from bt_executor.sim.gripper import GripperGoal, GripperModel
 from bt_executor.sim.layout import WorldLayout, generate_layout
 from bt_executor.sim.lidar import LidarScanner
 from bt_executor.sim.tubes import Tube, TubeState, placement_tag
@@ -170,11 +170,6 @@ class SimWorld:
     def stop_gripper(self) -> None:
         """Holds the fingers where they are (a cancelled goal); the running goal ends cancelled."""
         self._gripper.command(self._gripper.position, 0.0)
-
-    def gripper_result(self) -> GripperResult | None:
-        """Result of the latest gripper goal, ``None`` while it runs or before any goal."""
-        goal = self._gripper.goal
-        return None if goal is None else goal.result
 
     # --- sensors -------------------------------------------------------------------
     @property

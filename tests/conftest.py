@@ -1,11 +1,29 @@
 """Shared pytest configuration: tests mirror the package folders."""
 import pytest
 
+# Tests that take a minute or more of wall time each: started first, they run beside
+# the many short ones instead of after them, which would leave one worker busy at the end.
+_LONG_MARKERS = ("dds", "build", "slow")
+
+
+def _shares_a_module_fixture(item: pytest.Item) -> bool:
+    definitions = getattr(item, "_fixtureinfo", None)
+    if definitions is None:
+        return False
+    return any(fixture.scope in ("module", "class", "package")
+               for fixtures in definitions.name2fixturedefs.values() for fixture in fixtures)
+
+
+def _long(item: pytest.Item) -> bool:
+    return any(item.get_closest_marker(marker) for marker in _LONG_MARKERS)
+
 
 def pytest_collection_modifyitems(config, items):
-    """Under pytest-xdist's ``--dist loadgroup`` a module's tests share one worker, so
-    its module fixtures (a recorded mission, a generated frame suite) are built once;
-    the DDS tests, which mostly wait on their robot, spread over every worker."""
+    """Under pytest-xdist's ``--dist loadgroup`` the tests of a module that share a
+    module fixture (a recorded mission, a generated frame suite) run on one worker,
+    which builds it once; every other test, and the DDS missions (which mostly wait
+    on their robot), spread over every worker. The long ones go first."""
     for item in items:
-        if item.get_closest_marker("dds") is None:
+        if item.get_closest_marker("dds") is None and _shares_a_module_fixture(item):
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
+    items.sort(key=lambda item: not _long(item))

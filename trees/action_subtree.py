@@ -9,7 +9,9 @@ own timeout and escalating recoveries; names read as what the robot does.
 Each factory's subtree is a py_trees blackbox, so a picture can draw it as one box:
 an action at ``BIG_PICTURE``, fetch and deliver at ``COMPONENT``, find and grasp at
 ``DETAIL``. A blackbox's name starts with what it does (Fetch, Deliver, Find, Grasp),
-which ``trees.rendering`` names its picture by.
+which ``trees.rendering`` names its picture by. The factories' docstrings draw their
+subtrees; ``render_tree --level subtrees`` draws each as dot (and svg, png with
+Graphviz), ``py-trees-render bt_executor.trees.mission_tree.create_root`` the whole.
 """
 from __future__ import annotations
 
@@ -79,7 +81,17 @@ def create_back_up_and_turn(parameters: Parameters, name: str = "Back up and tur
 
 def create_find_subtree(parameters: Parameters, target: Target) -> Behaviour:
     """Looks around for ``target``; escalates to a new vantage point, backing up and
-    turning, then another vantage point, before giving up."""
+    turning, then another vantage point, before giving up.
+
+    ::
+
+        Find tag 3                              EscalatingRecovery
+        ├── Look around at most N s             ClockTimeout
+        │   └── Look around for tag 3
+        ├── Move to a new vantage point
+        ├── Back up and turn                    Sequence: Back up, Turn away
+        └── Move to another vantage point
+    """
     what = target.describe()
     look = LookAround(name=f"Look around for {what}", parameters=parameters, target=target)
     return _blackbox(EscalatingRecovery(name=f"Find {what}", task=ClockTimeout(
@@ -101,7 +113,19 @@ def _approach(parameters: Parameters, target: Target, name: str) -> Behaviour:
 def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
     """Opens, reaches down, closes, lifts the tube just off the floor, checks the grasp
     and holds it there until it is sure; re-grasps once (open, back to pre-grasp,
-    re-centre) before giving up."""
+    re-centre) before giving up.
+
+    ::
+
+        Grasp the pink tube                     EscalatingRecovery
+        ├── Grasp within N s                    ClockTimeout
+        │   └── Open, reach, close and lift     Sequence
+        │       ├── Open the gripper, Arm to pre-grasp, Arm down to grasp
+        │       ├── Close the gripper, Lift just off the floor
+        │       ├── Check the pink tube is held
+        │       └── Hold the pink tube low until the grasp is sure
+        └── Re-grasp                            Sequence: open, pre-grasp, re-centre
+    """
     timeout = parameters.mission.timeouts.grasp_s
     grasp = _sequence("Open, reach, close and lift", [
         CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
@@ -126,7 +150,25 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
 def create_fetch_subtree(parameters: Parameters, colour: str) -> Behaviour:
     """Finds, approaches, grasps and lifts the ``colour`` tube into the carry pose;
     escalates (each time with the gripper emptied and the arm stowed first): re-search,
-    back up and turn, a new vantage point, then gives up."""
+    back up and turn, a new vantage point, then gives up.
+
+    ::
+
+        Fetch the pink tube                     EscalatingRecovery
+        ├── Find, reach and pick up the pink tube       Sequence
+        │   ├── Grip the pink tube                      Selector
+        │   │   ├── Gripping the pink tube already?
+        │   │   └── Find, reach and grasp the pink tube Sequence
+        │   │       ├── The pink tube not seen fallen over?, Stow the arm
+        │   │       ├── Find the pink tube              (create_find_subtree)
+        │   │       ├── Approach the pink tube within N s
+        │   │       └── Grasp the pink tube             (create_grasp_subtree)
+        │   ├── Arm to carry
+        │   └── Carry the pink tube
+        ├── Re-search                           open the gripper, stow
+        ├── Back up and turn                    open, stow, back up, turn away
+        └── Move to a new vantage point         open, stow, drive there
+    """
     target = TubeTarget(colour)
     task = _sequence(f"Find, reach and pick up the {colour} tube", [
         _selector(f"Grip the {colour} tube", [
@@ -164,7 +206,21 @@ def _empty_and_stow(parameters: Parameters) -> tuple[Behaviour, ...]:
 def create_deliver_subtree(parameters: Parameters, colour: str, tag: int) -> Behaviour:
     """Finds and approaches tag ``tag`` and sets the tube down in front of it, for as
     long as the gripper still holds the tube; escalates: back up and turn, a new
-    vantage point, then gives up."""
+    vantage point, then gives up.
+
+    ::
+
+        Deliver while holding the pink tube     Sequence
+        ├── Still holding the pink tube?
+        └── Deliver the pink tube to tag 3      EscalatingRecovery
+            ├── Carry the pink tube to tag 3    Sequence
+            │   ├── Find tag 3                  (create_find_subtree)
+            │   ├── Line up in front of tag 3
+            │   ├── Approach tag 3 within N s
+            │   └── Set down within N s         arm to place, release, lift clear
+            ├── Back up and turn
+            └── Move to a new vantage point
+    """
     timeout = parameters.mission.timeouts.place_s
     target = TagTarget(tag)
     task = _sequence(f"Carry the {colour} tube to tag {tag}", [
@@ -190,7 +246,18 @@ def create_deliver_subtree(parameters: Parameters, colour: str, tag: int) -> Beh
 
 def create_check_subtree(parameters: Parameters, q_matrix: np.ndarray, action: Action) -> Behaviour:
     """Backs away from the tag, stows the arm, looks for the tube at the tag, then
-    compares the world with the plan and re-plans."""
+    compares the world with the plan and re-plans.
+
+    ::
+
+        Check the pink tube at tag 3            Sequence
+        ├── Back away as far as there is room   FailureIsSuccess
+        │   └── Back away from tag 3
+        ├── Stow the arm
+        ├── Look, whatever is seen              FailureIsSuccess
+        │   └── See the pink tube at tag 3
+        └── Compare the world with the plan and re-plan
+    """
     colour, tag = action
     place = parameters.mission.place
     return _sequence(f"Check the {colour} tube at tag {tag}", [
@@ -210,6 +277,20 @@ def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: 
     by the per-action timeout, started over (gripper opened, arm stowed) once when a
     part gives up, e.g. after the tube slipped out in transport, and given up on (a
     carried tube set down first) when it fails again.
+
+    ::
+
+        pink to tag 3                           Selector
+        ├── The pink tube seen at tag 3?
+        ├── pink to tag 3 within N s            ClockTimeout
+        │   └── Put the pink tube at tag 3      EscalatingRecovery
+        │       ├── Move the pink tube to tag 3 Sequence
+        │       │   ├── Announce pink to tag 3
+        │       │   ├── Have the pink tube      carrying or placed? at the tag? Fetch
+        │       │   ├── The pink tube released at tag 3     released? Deliver
+        │       │   └── Check the pink tube at tag 3
+        │       └── Start the action over       empty the gripper, stow the arm
+        └── Give up on pink to tag 3            set the tube down if carrying, go on
 
     Args:
         parameters: the mission's parameters.

@@ -120,6 +120,7 @@ def test_sigterm_mid_mission_stops_the_robot_keeps_a_partial_report_and_exits_14
     assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL, "the handler is put back"
 
 
+@pytest.mark.slow
 def test_sigterm_during_a_campaign_with_two_jobs_stops_the_workers_and_keeps_the_missions_done(tmp_path, q_path,
                                                                                              started):
     out = tmp_path / "out"

@@ -3,7 +3,8 @@
 The course hands out its own ``q_learning_interfaces`` and builds with
 ``colcon build --symlink-install``. The workspace here is that: ``src/`` holds a
 stand-in of the course's package (a copy of ours) and a clone of this repository,
-and both a symlink build and a plain build must install every executable where
+and both a plain build and a symlink build (of ours, over the plain build's
+interfaces) must install every executable where
 ``ros2 run`` looks, with a Python that imports the sub-packages and finds the
 config files through the ament index. The ROS underlay is the venv's wheels,
 as a sourced ``/opt/ros/jazzy`` would be on a robot.
@@ -54,10 +55,17 @@ def underlay_env() -> dict:
     return env
 
 
-def colcon(workspace: Path, *args: str, timeout: float = 60) -> subprocess.CompletedProcess:
+def sourced_env(install: Path) -> dict:
+    """The environment of a shell that also sourced ``install`` (a workspace overlay)."""
+    result = subprocess.run(["bash", "-c", f'source "{install}/setup.bash" && env -0'], env=underlay_env(),
+                            capture_output=True, timeout=60, check=True)
+    return dict(line.split("=", 1) for line in result.stdout.decode().split("\0") if "=" in line)
+
+
+def colcon(workspace: Path, *args: str, timeout: float = 60, env: dict | None = None) -> subprocess.CompletedProcess:
     if not COLCON.exists():
         pytest.fail("colcon is not installed in the venv; run `make setup`")
-    return subprocess.run([str(COLCON), *args], cwd=workspace, env=underlay_env(), capture_output=True,
+    return subprocess.run([str(COLCON), *args], cwd=workspace, env=env or underlay_env(), capture_output=True,
                           text=True, timeout=timeout)
 
 
@@ -67,11 +75,12 @@ def listed_packages(workspace: Path, *args: str) -> list[tuple[str, str]]:
     return sorted(tuple(line.split("\t")[:2]) for line in result.stdout.splitlines() if line.strip())
 
 
-def build(workspace: Path, name: str, *options: str) -> Path:
-    """Builds the whole workspace into build_<name>/ and install_<name>/; returns the install base."""
+def build(workspace: Path, name: str, *options: str, underlay: Path | None = None) -> Path:
+    """Builds the workspace (all of it, unless ``options`` select) into build_<name>/ and
+    install_<name>/, over ``underlay`` sourced if given; returns the install base."""
     result = colcon(workspace, "build", *options, "--build-base", f"build_{name}", "--install-base",
                     f"install_{name}", "--cmake-args", f"-DPython3_EXECUTABLE={sys.executable}",
-                    "-DBUILD_TESTING=OFF", timeout=1200)
+                    "-DBUILD_TESTING=OFF", timeout=1200, env=None if underlay is None else sourced_env(underlay))
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-4000:]
     return workspace / f"install_{name}"
 
@@ -117,11 +126,14 @@ def course_workspace(tmp_path_factory):
     return make_workspace(tmp_path_factory.mktemp("course_ws"), with_course_interfaces=True)
 
 
-@pytest.mark.build
-@pytest.mark.parametrize("name, options", [("symlink", ("--symlink-install",)), ("plain", ())])
-def test_the_course_workspace_builds_and_runs_from_its_install(course_workspace, name, options):
-    install = build(course_workspace, name, *options)
+@pytest.fixture(scope="module")
+def plain_install(course_workspace):
+    return build(course_workspace, "plain")
 
+
+def check_install(workspace: Path, install: Path, interfaces_install: Path) -> None:
+    """Every executable is where ``ros2 run`` looks, and a Python in the sourced
+    install imports the workspace's packages and finds the config through the index."""
     for executable in declared_executables():
         path = install / "bt_executor" / "lib" / "bt_executor" / executable
         assert path.is_file() and os.access(path, os.X_OK), path
@@ -131,8 +143,8 @@ def test_the_course_workspace_builds_and_runs_from_its_install(course_workspace,
     found = {key: Path(value) for key, value in json.loads(result.stdout).items()}
     # The venv also has bt_executor and q_learning_interfaces installed: each must come from the workspace.
     for key in ("qtable", "trees", "interfaces"):
-        assert course_workspace in found[key].parents, (key, found[key])
-    assert found["interfaces"].is_relative_to(install / "q_learning_interfaces")
+        assert workspace in found[key].parents, (key, found[key])
+    assert found["interfaces"].is_relative_to(interfaces_install / "q_learning_interfaces")
     assert found["share"] == install / "bt_executor" / "share" / "bt_executor"
     for config in sorted((REPO / "config").glob("*.yaml")):
         assert (found["share"] / "config" / config.name).is_file(), config.name
@@ -140,3 +152,19 @@ def test_the_course_workspace_builds_and_runs_from_its_install(course_workspace,
 
     result = run_in_install(install, f'"{install}/bt_executor/lib/bt_executor/q_learning" --help')
     assert result.returncode == 0 and "--offline" in result.stdout, result.stderr
+
+
+@pytest.mark.build
+def test_a_plain_build_of_the_course_workspace_installs_and_runs(course_workspace, plain_install):
+    check_install(course_workspace, plain_install, plain_install)
+
+
+@pytest.mark.build
+def test_a_symlink_build_over_the_course_interfaces_installs_and_runs(course_workspace, plain_install):
+    # The course's habit, `colcon build --symlink-install`, is what setup.py's package
+    # mapping broke. The interfaces (a CMake package colcon builds the same either
+    # way, and the slow part of a build) are taken from the plain build, sourced as
+    # the course's own workspace would be.
+    install = build(course_workspace, "symlink", "--symlink-install", "--packages-select", "bt_executor",
+                    underlay=plain_install)
+    check_install(course_workspace, install, plain_install)

@@ -25,6 +25,9 @@ from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import ARM_JOINTS, GRIPPER_JOINT
 from bt_executor.sim.config import SimConfig
 
+# Its module fixture records a whole mission.
+pytestmark = pytest.mark.slow
+
 TYPES = {
     "/tb07/oakd/rgb/preview/image_raw/compressed": CompressedImage,
     "/tb07/oakd/rgb/preview/camera_info": CameraInfo,

@@ -23,6 +23,9 @@ from bt_executor.report.html_report import KeyFrame, write_report
 from bt_executor.report.path_plot import PathScene
 from bt_executor.trees.rendering import graphviz_available
 
+# Its module fixture runs a whole mission with faults and writes its report.
+pytestmark = pytest.mark.slow
+
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 # BGR colours perception.annotation draws tube boxes and tag outlines in.
 DRAWN_COLOURS = [(180, 105, 255), (60, 220, 60), (255, 150, 40), (0, 230, 255)]

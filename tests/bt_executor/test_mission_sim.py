@@ -29,6 +29,7 @@ def _mission(seed):
     return mission_runner.run_mission(seed, train_offline().q).report.as_dict()
 
 
+@pytest.mark.slow
 def test_seeds_0_to_3_succeed_without_faults():
     # Forked workers would inherit the DDS threads and rclpy handles of earlier tests
     # in this process and can crash when those are collected; campaigns use
@@ -46,6 +47,7 @@ def test_seeds_0_to_3_succeed_without_faults():
         assert all(tube["standing"] and not tube["held"] for tube in report["tubes"].values())
 
 
+@pytest.mark.slow
 def test_over_a_link_that_delivers_sensors_and_commands_late_the_mission_still_succeeds():
     # 0.3 s each way: the tree sees every sensor record, and the base takes every
     # command, 0.3 s late. Without the latency limits the gripper ran into the tube.
@@ -56,6 +58,7 @@ def test_over_a_link_that_delivers_sensors_and_commands_late_the_mission_still_s
     assert not [event for event in run.world.events if event.kind == "tube_knocked"]
 
 
+@pytest.mark.slow
 def test_the_json_report_is_the_last_line_and_the_files_are_written(tmp_path, capsys):
     q_path = save_q_matrix(tmp_path / "q.txt", train_offline().q)
 
@@ -69,6 +72,7 @@ def test_the_json_report_is_the_last_line_and_the_files_are_written(tmp_path, ca
     assert (tmp_path / "topdown.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_with_faults_the_recoveries_used_are_reported(capsys):
     code = mission_sim_main.main(["--seed", "1", "--faults", "all", "--json"])
 

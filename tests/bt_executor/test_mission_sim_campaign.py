@@ -12,6 +12,9 @@ from bt_executor.campaign import in_process_mission, mission_line
 from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
 from bt_executor.qtable.training import train_offline
 
+# Its module fixture runs a campaign of whole missions.
+pytestmark = pytest.mark.slow
+
 SUMMARY_KEYS = {"missions", "successes", "success_rate", "sim_seconds_median", "sim_seconds_p95",
                 "recoveries_by_kind", "failure_reasons_by_kind", "collisions", "failed_seeds", "wall_seconds",
                 "real_time_factor"}

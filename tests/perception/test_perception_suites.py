@@ -22,6 +22,9 @@ from bt_executor.perception.aruco_tags import TagDetector
 from bt_executor.perception.colour_blobs import detect_tubes
 from bt_executor.perception.image_decode import decode_compressed
 
+# Its module fixtures render and detect whole suites of frames.
+pytestmark = pytest.mark.slow
+
 
 @dataclass(frozen=True)
 class Suite:
