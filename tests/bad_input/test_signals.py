@@ -142,6 +142,7 @@ def test_sigterm_during_a_campaign_with_two_jobs_stops_the_workers_and_keeps_the
     assert 1 <= campaign["missions"] < 40
 
 
+@pytest.mark.dds
 def test_sigterm_during_a_mission_over_dds_stops_world_sim_and_bt_executor_and_exits_143(tmp_path, q_path,
                                                                                         started):
     out = tmp_path / "out"

@@ -12,7 +12,7 @@ from bt_executor.qtable.training import train_offline
 from tick_harness import Harness, Status
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def q_matrix():
     return train_offline().q
 

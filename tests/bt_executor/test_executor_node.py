@@ -33,7 +33,7 @@ from test_executor_dds import RELIABLE
 pytestmark = pytest.mark.dds
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def q_matrix_file(tmp_path_factory):
     return save_q_matrix(tmp_path_factory.mktemp("q") / "q_matrix.txt", train_offline().q)
 

@@ -23,7 +23,7 @@ def fresh_blackboard():
     py_trees.blackboard.Blackboard.clear()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def course_q(tmp_path_factory):
     return save_q_matrix(tmp_path_factory.mktemp("q") / "q_matrix.txt", train_offline().q)
 

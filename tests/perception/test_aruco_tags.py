@@ -17,7 +17,7 @@ CLEAN = ff.Nuisance(noise_sigma=2.0, jpeg_quality=80)
 EVERY_ID = tuple(range(ff.DICTIONARY_SIZE))
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def detector(perception_config) -> TagDetector:
     return TagDetector(tuning=perception_config.tags.detector)
 

@@ -15,7 +15,7 @@ from bt_executor.perception.colour_blobs import HsvRange, detect_tubes, load_hsv
 from bt_executor.perception.config_fields import PerceptionConfigError
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def hsv(perception_config):
     return perception_config.hsv
 

@@ -7,7 +7,7 @@ from bt_executor.qtable import world_model as wm
 from bt_executor.qtable.training import train_offline
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def q():
     return train_offline(seed=0).q
 

@@ -6,7 +6,7 @@ from bt_executor.qtable.q_matrix_io import QMatrixError, load_q_matrix, save_q_m
 from bt_executor.qtable.training import train_offline
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def q():
     return train_offline(seed=0).q
 

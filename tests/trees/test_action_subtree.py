@@ -22,7 +22,7 @@ Status = py_trees.common.Status
 R, S, F, I = Status.RUNNING, Status.SUCCESS, Status.FAILURE, Status.INVALID
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def q_matrix():
     return train_offline().q
 

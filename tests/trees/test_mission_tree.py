@@ -15,7 +15,7 @@ Status = py_trees.common.Status
 TICK = 0.05
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def q_matrix():
     return train_offline().q
 
