@@ -77,14 +77,21 @@ class MoveArmToPose(MissionBehaviour):
         self.motion: ArmMotion | None = None
         self._deadline = 0.0
         self._problem: str | None = None
+        self._started = False
 
     def initialise(self) -> None:
         self.motion = None
         self._problem = None
+        self._started = False
+        self._start()
+
+    def _start(self) -> None:
+        # Without joint states yet (over a slow link the first ones come late) the
+        # motion waits for them; SensorsAlive fails the mission if they never come.
         joint_states: JointStates | None = self.read(keys.JOINT_STATES)
         if joint_states is None:
-            self._problem = "no joint states"
             return
+        self._started = True
         if self._within_tolerance(joint_states):
             return
         try:
@@ -96,8 +103,13 @@ class MoveArmToPose(MissionBehaviour):
         self._deadline = self.now() + self.motion.duration + self.parameters.mission.arm.timeout_margin_s
 
     def update(self) -> py_trees.common.Status:
+        if not self._started:
+            self._start()
         if self._problem is not None:
             return self.fail(self._problem)
+        if not self._started:
+            self.feedback_message = "waiting for the first joint states"
+            return py_trees.common.Status.RUNNING
         joint_states: JointStates | None = self.read(keys.JOINT_STATES)
         if joint_states is not None and self._within_tolerance(joint_states):
             self.motion = None

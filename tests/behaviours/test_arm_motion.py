@@ -77,3 +77,19 @@ def test_already_at_the_pose_it_succeeds_without_moving(parameters):
 
     assert harness.tick() == Status.SUCCESS
     assert harness.robot.arm_trajectories == []
+
+
+def test_started_before_any_joint_states_it_waits_for_them_then_plans_from_them(parameters):
+    harness = _harness(parameters)
+    joint_states = harness.robot.latest_joint_states
+    harness.robot.latest_joint_states = lambda: None
+
+    assert harness.tick(5) == Status.RUNNING
+    assert harness.robot.arm_trajectories == []
+    assert harness.subject.feedback_message == "waiting for the first joint states"
+
+    harness.robot.latest_joint_states = joint_states
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert len(harness.robot.arm_trajectories) == 1
