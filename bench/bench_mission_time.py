@@ -115,6 +115,7 @@ def write_png(results: list[SeedResult], path: str, title: str) -> None:
     top.bar(positions, [r.ratio for r in results], color=["tab:blue" if r.success else "tab:red" for r in results])
     top.axhline(statistics.median(r.ratio for r in results), color="black", linestyle="--", label="median")
     top.axhline(1.0, color="gray", linewidth=0.8)
+    top.set_ylim(0.0, 1.25 * max(r.ratio for r in results))
     top.set_ylabel("mission / oracle")
     top.set_title(title)
     top.legend(loc="upper right")
@@ -129,6 +130,8 @@ def write_png(results: list[SeedResult], path: str, title: str) -> None:
         bottom.bar([p + 0.2 for p in positions], values, width=0.4, bottom=base, color=_COLOURS[phase],
                    hatch="//", edgecolor="white")
         base = [b + v for b, v in zip(base, values)]
+    # Headroom above the tallest bar keeps the legend off the bars.
+    bottom.set_ylim(0.0, 1.4 * max(r.mission_seconds for r in results))
     bottom.set_ylabel("sim s (left: mission, right hatched: oracle)")
     bottom.set_xlabel("seed")
     bottom.set_xticks(list(positions), [str(s) for s in seeds])
