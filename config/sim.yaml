@@ -21,6 +21,13 @@ base:
   command_timeout: 0.5       # the Create 3 stops without fresh cmd_vel
   start_offset_max: 0.2      # start spot within this of the arena centre (each axis)
   tube_knock_probability: 0.5  # a tube the body runs into falls over, else it is pushed
+  # The Create 3's backup limit (safety_override "none"): reversing spends a budget
+  # that forward travel refills up to backup_limit; with none left a reverse command
+  # stops the base. The BACKUP_LIMIT hazard shows from backup_warning left. Figures
+  # of iRobot's create3_sim (motion_control_node: 0.15 m stop, 0.05 m warning).
+  backup_limit: 0.15
+  backup_warning: 0.05
+  hazard_rate_hz: 20.0       # hazard_detection vectors
 
 tubes:
   diameter: 0.045

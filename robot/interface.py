@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from typing import Optional, Protocol
 
-from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
+from bt_executor.robot.types import CameraFrame, Hazards, JointStates, JointTrajectory, LaserScan, Odometry
 
 
 class RobotInterface(Protocol):
@@ -25,6 +25,9 @@ class RobotInterface(Protocol):
 
     def latest_joint_states(self) -> Optional[JointStates]:
         """Newest arm and gripper joint states."""
+
+    def latest_hazards(self) -> Optional[Hazards]:
+        """Newest hazard vector of the base (bump, cliff, backup limit, ...)."""
 
     def send_velocity(self, linear: float, angular: float) -> None:
         """Command the base (m/s forward, rad/s counter-clockwise). The base stops by

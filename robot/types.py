@@ -62,6 +62,36 @@ class JointStates:
     velocities: dict[str, float] = field(default_factory=dict)
 
 
+# The Create 3's hazard kinds, indexed by ``irobot_create_msgs/HazardDetection.type``.
+HAZARD_KINDS: tuple[str, ...] = ("backup_limit", "bump", "cliff", "stall", "wheel_drop", "object_proximity")
+
+
+@dataclass(frozen=True)
+class Hazard:
+    """One hazard the base reports (a ``HazardDetection``).
+
+    Args:
+        kind: one of ``HAZARD_KINDS``.
+        frame_id: the sensor that detected it (``bump_front_center``, ``base_link``, ...).
+    """
+
+    kind: str
+    frame_id: str
+
+
+@dataclass(frozen=True)
+class Hazards:
+    """Every hazard the base detects at ``stamp`` (a ``HazardDetectionVector``); the
+    Create 3 publishes it periodically, and an empty one means no hazard."""
+
+    stamp: float
+    detections: tuple[Hazard, ...] = ()
+
+    def has(self, kind: str) -> bool:
+        """Whether a hazard of ``kind`` is among the detections."""
+        return any(hazard.kind == kind for hazard in self.detections)
+
+
 @dataclass(frozen=True)
 class TrajectoryPoint:
     """One ``trajectory_msgs/JointTrajectoryPoint``: time from start in seconds."""

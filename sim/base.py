@@ -1,5 +1,11 @@
-"""The Create 3 differential-drive base: velocity limits, acceleration limits and the
-command timeout (without fresh ``cmd_vel`` it brakes to a stop)."""
+"""The Create 3 differential-drive base: velocity limits, acceleration limits, the
+command timeout (without fresh ``cmd_vel`` it brakes to a stop) and the backup limit.
+
+With safety on (``safety_override: none``) the Create 3 has cliff sensors only in
+front, so it backs up only as far as it drove forward before, up to a limit: with
+no room left it ignores a reverse command and brakes (Create 3 docs, api/safety.md;
+iRobot's create3_sim keeps this "backup buffer", capped at 0.15 m).
+"""
 from __future__ import annotations
 
 import math
@@ -23,6 +29,7 @@ class DiffDriveBase:
         self.angular = 0.0
         self._command = (0.0, 0.0)
         self._command_time = -math.inf
+        self.backup_room = config.backup_limit
 
     def command(self, linear: float, angular: float, now: float) -> None:
         """Takes a velocity command (clamped to the limits) received at time ``now``."""
@@ -32,10 +39,22 @@ class DiffDriveBase:
         self._command_time = now
 
     def target(self, now: float) -> tuple[float, float]:
-        """The velocities the base steers to: the last command, or zero once it is stale."""
-        if now - self._command_time > self._config.command_timeout:
+        """The velocities the base steers to: the last command, or zero once it is stale
+        or backs up beyond the backup limit."""
+        if now - self._command_time > self._config.command_timeout or self.reverse_refused:
             return (0.0, 0.0)
         return self._command
+
+    @property
+    def reverse_refused(self) -> bool:
+        """Whether the command backs up with no backup room left (the base brakes instead)."""
+        return self._command[0] < 0.0 and self.backup_room <= 0.0
+
+    @property
+    def backup_warning(self) -> bool:
+        """Whether the backup room is down to the warning margin (the Create 3 then
+        reports the ``BACKUP_LIMIT`` hazard)."""
+        return self.backup_room <= self._config.backup_warning
 
     def step(self, dt: float, now: float) -> None:
         """Ramps the velocities towards the target and integrates the pose over ``dt``."""
@@ -48,6 +67,7 @@ class DiffDriveBase:
         self.x += self.linear * math.cos(heading) * dt
         self.y += self.linear * math.sin(heading) * dt
         self.yaw = wrap_angle(self.yaw + self.angular * dt)
+        self.backup_room = min(self._config.backup_limit, self.backup_room + self.linear * dt)
 
     def stop_at(self, x: float, y: float) -> None:
         """Puts the base back at ``(x, y)`` with no forward speed (it ran into something)."""

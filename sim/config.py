@@ -42,6 +42,9 @@ class BaseConfig:
     command_timeout: float
     start_offset_max: float
     tube_knock_probability: float
+    backup_limit: float
+    backup_warning: float
+    hazard_rate_hz: float
 
 
 @dataclass(frozen=True)
@@ -363,6 +366,9 @@ def _base(r: _Reader) -> BaseConfig:
         command_timeout=r.number("command_timeout", positive=True),
         start_offset_max=r.number("start_offset_max", minimum=0.0),
         tube_knock_probability=r.probability("tube_knock_probability"),
+        backup_limit=r.number("backup_limit", minimum=0.0),
+        backup_warning=r.number("backup_warning", minimum=0.0),
+        hazard_rate_hz=r.number("hazard_rate_hz", positive=True),
     )
 
 

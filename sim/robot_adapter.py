@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Optional
 
-from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
+from bt_executor.robot.types import CameraFrame, Hazards, JointStates, JointTrajectory, LaserScan, Odometry
 from bt_executor.sim.gripper import GripperGoal
 from bt_executor.sim.world import SimWorld
 
@@ -32,6 +32,9 @@ class SimRobot:
 
     def latest_joint_states(self) -> Optional[JointStates]:
         return self.world.latest_joint_states()
+
+    def latest_hazards(self) -> Optional[Hazards]:
+        return self.world.latest_hazards()
 
     def send_velocity(self, linear: float, angular: float) -> None:
         self.world.command_velocity(linear, angular)

@@ -16,7 +16,8 @@ import cv2
 import numpy as np
 
 from bt_executor.robot.types import (
-    ARM_JOINTS, GRIPPER_JOINT, CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry,
+    ARM_JOINTS, GRIPPER_JOINT, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory, LaserScan,
+    Odometry,
 )
 from bt_executor.sim.arm import ArmModel
 from bt_executor.sim.base import DiffDriveBase
@@ -95,6 +96,7 @@ class SimWorld:
         self._camera_rate = _Rate(self.config.camera.rate_hz)
         self._lidar_rate = _Rate(self.config.lidar.rate_hz)
         self._odom_rate = _Rate(self.config.odometry.rate_hz)
+        self._hazard_rate = _Rate(self.config.base.hazard_rate_hz)
         self._joint_rate = _Rate(self.config.arm.joint_state_rate_hz)
         self._frames_in_flight: collections.deque[tuple[float, float, bytes]] = collections.deque()
         # A slow link (WiFi, a loaded host) delivers every sensor record late and
@@ -107,6 +109,8 @@ class SimWorld:
         self._scan: LaserScan | None = None
         self._odometry: Odometry | None = None
         self._joint_states: JointStates | None = None
+        self._hazards: Hazards | None = None
+        self._reverse_refused = False
 
         self._held: Tube | None = None
         self._grip_offset = 0.0
@@ -205,6 +209,10 @@ class SimWorld:
     def latest_joint_states(self) -> JointStates | None:
         return self._joint_states
 
+    def latest_hazards(self) -> Hazards | None:
+        """Newest hazard vector, as the Create 3 publishes it on ``hazard_detection``."""
+        return self._hazards
+
     def render_camera(self) -> np.ndarray:
         """Renders the camera's view now, without JPEG or faults (for inspection)."""
         return self._renderer.render(self.robot_pose(), self._tubes.values(), self._lighting())
@@ -283,6 +291,7 @@ class SimWorld:
             base.command(linear, angular, due)
         previous = (base.x, base.y)
         base.step(dt, now)
+        self._note_refused_reverse()
         self._resolve_body_collision(previous)
         self._push_tubes_with_body()
         self._arm.step(dt, now)
@@ -336,6 +345,12 @@ class SimWorld:
                 self._event("collision", f"body against a wall or board at ({base.x:.2f}, {base.y:.2f})")
         elif now_depth < -_CONTACT_RELEASE:
             self._in_contact = False
+
+    def _note_refused_reverse(self) -> None:
+        refused = self._base.reverse_refused
+        if refused and not self._reverse_refused:
+            self._event("backup_limit", "the base refused to back up further (backup limit)")
+        self._reverse_refused = refused
 
     def _tube_body_distance(self, tube: Tube) -> tuple[float, float, float]:
         """Distance from the robot centre to a tube, and the unit direction towards it."""
@@ -565,6 +580,8 @@ class SimWorld:
                 self.path.append((x, y))
         if self._joint_rate.fire(now):
             self._send_record(now, "_joint_states", self._joint_states_now(now))
+        if self._hazard_rate.fire(now):
+            self._send_record(now, "_hazards", self._hazards_now(now))
         while self._records_in_flight and self._records_in_flight[0][0] <= now + _EPS:
             _, attribute, record = self._records_in_flight.popleft()
             setattr(self, attribute, record)
@@ -598,6 +615,15 @@ class SimWorld:
         dx, dy = self._base.x - x0, self._base.y - y0
         return Odometry(stamp=now, x=c * dx + s * dy, y=-s * dx + c * dy, yaw=wrap_angle(self._base.yaw - yaw0),
                         linear=self._base.linear, angular=self._base.angular)
+
+    def _hazards_now(self, now: float) -> Hazards:
+        # The body model has no sides: any contact with a wall or board is a bump.
+        detections = []
+        if self._in_contact:
+            detections.append(Hazard(kind="bump", frame_id="bump_front_center"))
+        if self._base.backup_warning:
+            detections.append(Hazard(kind="backup_limit", frame_id="base_link"))
+        return Hazards(stamp=now, detections=tuple(detections))
 
     def _joint_states_now(self, now: float) -> JointStates:
         positions = {joint: float(q) for joint, q in zip(ARM_JOINTS, self._arm.positions)}

@@ -133,3 +133,62 @@ def test_the_world_records_the_path_it_drove(sim_config, tools):
     x, y, _ = world.robot_pose()
     assert len(world.path) > 20
     assert math.hypot(world.path[-1][0] - x, world.path[-1][1] - y) < 0.02
+
+
+def test_the_backup_limit_stops_a_long_reverse_and_raises_the_hazard(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    world.set_robot_pose(0.5, 0.0, 0.0)
+    tools.park_tubes_behind(world)
+    _drive(world, -0.15, 0.0, 4.0)
+    limit = sim_config.base.backup_limit
+    backed = 0.5 - world.robot_pose()[0]
+    assert limit <= backed < limit + 0.02  # a reverse command beyond the room brakes the base
+    assert world.latest_odometry().linear == pytest.approx(0.0)
+    assert world.latest_hazards().has("backup_limit")
+    assert [event.kind for event in world.events].count("backup_limit") == 1
+
+
+def test_the_backup_limit_hazard_warns_before_the_base_stops(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    world.set_robot_pose(0.5, 0.0, 0.0)
+    tools.park_tubes_behind(world)
+    _drive(world, -0.1, 0.0, 0.5)
+    assert not world.latest_hazards().has("backup_limit")
+    base = sim_config.base
+    _drive(world, -0.1, 0.0, (base.backup_limit - base.backup_warning) / 0.1 - 0.3)
+    assert world.latest_hazards().has("backup_limit")
+    assert world.latest_odometry().linear == pytest.approx(-0.1)
+
+
+def test_driving_forward_gives_back_the_room_to_back_up(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    world.set_robot_pose(0.0, 0.0, 0.0)
+    tools.park_tubes_behind(world)
+    _drive(world, -0.15, 0.0, 3.0)
+    _drive(world, 0.15, 0.0, 2.0)
+    assert not world.latest_hazards().has("backup_limit")
+    start = world.robot_pose()[0]
+    _drive(world, -0.15, 0.0, 3.0)
+    assert start - world.robot_pose()[0] >= sim_config.base.backup_limit
+
+
+def test_turning_and_forward_commands_are_not_limited(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    world.set_robot_pose(0.0, 0.0, 0.0)
+    tools.park_tubes_behind(world)
+    _drive(world, -0.15, 0.0, 3.0)
+    _drive(world, 0.0, 1.0, 1.0)
+    assert world.latest_odometry().angular == pytest.approx(1.0)
+
+
+def test_a_body_against_a_wall_reports_a_bump_until_it_backs_off(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    world.set_robot_pose(0.0, 0.3, math.pi)
+    tools.park_tubes_behind(world)
+    _drive(world, 0.3, 0.0, 3.0)
+    assert not world.latest_hazards().has("bump")
+    _drive(world, 0.3, 0.0, 5.0)
+    hazards = world.latest_hazards()
+    assert hazards.has("bump") and hazards.stamp == pytest.approx(world.time, abs=0.06)
+    _drive(world, -0.2, 0.0, 1.0)
+    assert not world.latest_hazards().has("bump")

@@ -1,0 +1,3 @@
+# All hazards detected now; an empty vector means none.
+std_msgs/Header header
+HazardDetection[] detections
