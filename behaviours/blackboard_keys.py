@@ -16,6 +16,7 @@ SCAN = "/sensors/scan"
 ODOMETRY = "/sensors/odometry"
 ODOMETRY_HISTORY = "/sensors/odometry_history"
 JOINT_STATES = "/sensors/joint_states"
+HAZARDS = "/sensors/hazards"
 
 DETECTIONS = "/perception/detections"
 WORLD_SIGHTINGS = "/perception/world_sightings"

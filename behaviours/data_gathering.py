@@ -30,7 +30,7 @@ class SensorsToBlackboard(MissionBehaviour):
 
     def __init__(self, name: str, parameters: Parameters) -> None:
         super().__init__(name=name, writes=(keys.CAMERA, keys.SCAN, keys.ODOMETRY, keys.JOINT_STATES,
-                                            keys.ODOMETRY_HISTORY), needs_robot=True)
+                                            keys.HAZARDS, keys.ODOMETRY_HISTORY), needs_robot=True)
         self.history = OdometryHistory(parameters.mission.sensors.odometry_history_s)
 
     def setup(self, **kwargs) -> None:
@@ -45,6 +45,7 @@ class SensorsToBlackboard(MissionBehaviour):
         self.write(keys.SCAN, self.robot.latest_scan())
         self.write(keys.ODOMETRY, odometry)
         self.write(keys.JOINT_STATES, self.robot.latest_joint_states())
+        self.write(keys.HAZARDS, self.robot.latest_hazards())
         return py_trees.common.Status.SUCCESS
 
 

@@ -1,33 +1,38 @@
 """Drive the base straight ahead or back by a given distance, measured with odometry,
-stopping short of anything in the way."""
+stopping short of anything in the way and of the Create 3's backup limit."""
 from __future__ import annotations
 
 import math
 
 import py_trees
 
+from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
+from bt_executor.behaviours.hazards import recent_hazard
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.pose_history import Pose2D, forward_travel
 
 class DriveStraight(BaseMotionBehaviour):
     """Drives ``distance`` metres (negative: backwards) at ``speed``.
 
-    Stops when the lidar reads less than ``clearance`` in the direction of travel:
-    success when at least half the distance was covered by then, else failure.
+    Stops when the lidar reads less than ``clearance`` in the direction of travel, or
+    when backing up and the base reports its backup limit (with safety on the Create 3
+    refuses to reverse further until it has driven forward): success when at least
+    half the distance was covered by then, else failure. A reverse is cut to the
+    safety's ``max_reverse``, so a nominal one stays within the limit.
 
     Args:
         name: the behaviour's name.
         parameters: the mission's parameters.
-        distance: metres to drive, negative to back up.
+        distance: metres to drive, negative to back up (at most ``max_reverse``).
         speed: m/s (magnitude).
         clearance: the free range needed in the direction of travel, m.
     """
 
     def __init__(self, name: str, parameters: Parameters, distance: float, speed: float,
                  clearance: float) -> None:
-        super().__init__(name=name, parameters=parameters)
-        self.distance = distance
+        super().__init__(name=name, parameters=parameters, reads=(keys.HAZARDS,))
+        self.distance = max(distance, -parameters.mission.safety.max_reverse)
         self.speed = speed
         self.clearance = clearance
         self._start: Pose2D | None = None
@@ -49,6 +54,14 @@ class DriveStraight(BaseMotionBehaviour):
         if remaining * math.copysign(1.0, self.distance) <= self.parameters.mission.motion_control.drive_tolerance:
             self.stop_base()
             return py_trees.common.Status.SUCCESS
+        if self.distance < 0.0 and self._backup_limited():
+            self.stop_base()
+            done = f"after {abs(travelled):.2f} of {abs(self.distance):.2f} m"
+            if abs(travelled) >= 0.5 * abs(self.distance):
+                self.feedback_message = f"stopped at the base's backup limit {done}"
+                return py_trees.common.Status.SUCCESS
+            return self.fail(f"the base's backup limit refuses to reverse {done}: it backs up only "
+                             "after driving forward (Create 3 safety_override 'none')")
         ahead = self.range_towards(0.0 if self.distance > 0 else math.pi,
                                    self.parameters.mission.safety.obstacle_window)
         if ahead < self.clearance:
@@ -63,3 +76,7 @@ class DriveStraight(BaseMotionBehaviour):
         self.drive(self.drive_speed(remaining, self.speed), 0.0)
         self.feedback_message = f"{abs(travelled):.2f} of {abs(self.distance):.2f} m"
         return py_trees.common.Status.RUNNING
+
+    def _backup_limited(self) -> bool:
+        return recent_hazard(self.read(keys.HAZARDS), ("backup_limit",), self.now(),
+                             self.parameters.mission.safety.hazard_age_s) is not None

@@ -223,6 +223,8 @@ class SafetyConfig:
     moving_speed: float = bounded(LINEAR_SPEED)
     turning_speed: float = bounded(ANGULAR_SPEED)
     hold_s: float = bounded(_STEP_TIME)
+    hazard_age_s: float = bounded(_STALE)
+    max_reverse: float = bounded(_DISTANCE)
 
 
 @dataclasses.dataclass(frozen=True)

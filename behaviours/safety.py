@@ -1,8 +1,10 @@
 """The safety guard's leaves: spot a hazard, stop safely, and give up on lost sensors.
 
 A hazard is a stop request, moving on stale sensor data (or with stale joint
-states at any time), or something too close in the direction of travel, except
-during a deliberate approach, which stops at its own short range.
+states at any time), driving forward while the base reports a bump or a cliff (its
+bumper and cliff sensors are in front, so backing or turning away stays allowed),
+or something too close in the direction of travel, except during a deliberate
+approach, which stops at its own short range.
 """
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ import py_trees
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.behaviours.base_motion import BaseCommand
+from bt_executor.behaviours.hazards import recent_hazard
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.perception.lidar_range import range_at_bearing
@@ -43,7 +46,7 @@ class SafetyHazard(MissionBehaviour):
 
     def __init__(self, name: str, parameters: Parameters) -> None:
         super().__init__(name=name, reads=(keys.STOP_REQUESTED, keys.CAMERA, keys.SCAN, keys.ODOMETRY,
-                                           keys.JOINT_STATES, keys.BASE_COMMAND),
+                                           keys.JOINT_STATES, keys.HAZARDS, keys.BASE_COMMAND),
                          writes=(keys.SAFETY_TRIPS,))
         self.parameters = parameters
         self._last_hazard = -math.inf
@@ -91,6 +94,10 @@ class SafetyHazard(MissionBehaviour):
                 return f"moving without {what} data"
             if now - record.stamp > limit:
                 return f"moving on {what} data {now - record.stamp:.1f} s old"
+        if command.linear > safety.moving_speed:
+            hazard = recent_hazard(self.read(keys.HAZARDS), ("bump", "cliff"), now, safety.hazard_age_s)
+            if hazard is not None:
+                return f"{hazard.kind} reported by the base ({hazard.frame_id})"
         if command.close_approach or abs(command.linear) <= safety.moving_speed:
             return None
         scan = self.read(keys.SCAN)

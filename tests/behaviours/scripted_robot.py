@@ -3,7 +3,8 @@
 ``ScriptedRobot`` implements the robot interface over a tiny geometric scene (tubes
 and tag boards at floor positions). It records every command; ``advance(dt)`` moves
 time on and lets the base follow its last velocity command (stopping after the
-Create 3's command timeout), the arm follow its trajectory point by point and the
+Create 3's command timeout, and refusing to reverse once a scripted backup room is
+spent), the arm follow its trajectory point by point and the
 gripper move to its goal (stalling on a tube when the test scripts a good grasp).
 ``FakeEyes`` plays perception: it writes the detections a level camera would make
 of the scene, with the camera model of the simulator, so closed-loop behaviours can
@@ -25,7 +26,8 @@ from bt_executor.behaviours.pose_history import Pose2D
 from bt_executor.perception.aruco_tags import TagDetection
 from bt_executor.perception.colour_blobs import TubeDetection
 from bt_executor.robot.types import (
-    ARM_JOINTS, GRIPPER_JOINT, CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry,
+    ARM_JOINTS, GRIPPER_JOINT, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory, LaserScan,
+    Odometry,
 )
 
 FX = FY = 125.0 / math.tan(0.6)
@@ -111,7 +113,9 @@ class ScriptedRobot:
         self.holding: str | None = None
         self.sensors_live = True
         self.frozen: set[str] = set()
-        self.stamps = dict.fromkeys(("camera", "scan", "odometry", "joint_states"), clock())
+        self.stamps = dict.fromkeys(("camera", "scan", "odometry", "joint_states", "hazards"), clock())
+        self.hazards: list[Hazard] = []
+        self.backup_room = math.inf
         self.range_overrides: dict[float, float] = {}
         self._trajectory: tuple[float, JointTrajectory, dict[str, float]] | None = None
         self._gripper_goal: float | None = None
@@ -132,6 +136,11 @@ class ScriptedRobot:
 
     def latest_joint_states(self) -> JointStates | None:
         return JointStates(self.stamps["joint_states"], dict(self.joints))
+
+    def latest_hazards(self) -> Hazards | None:
+        """The scripted ``hazards``, and the backup limit once ``backup_room`` is spent."""
+        limit = [Hazard("backup_limit", "base_link")] if self.backup_room <= 0.0 else []
+        return Hazards(self.stamps["hazards"], tuple(self.hazards + limit))
 
     def send_velocity(self, linear: float, angular: float) -> None:
         self.velocity = (linear, angular)
@@ -161,6 +170,7 @@ class ScriptedRobot:
         """Moves time on by ``dt``: base, arm and gripper follow their commands."""
         self.clock.advance(dt)
         linear, angular = self._current_velocity()
+        self.backup_room += linear * dt
         yaw = self.pose.yaw + angular * dt
         self.pose = Pose2D(self.pose.x + linear * dt * math.cos(yaw), self.pose.y + linear * dt * math.sin(yaw),
                            math.atan2(math.sin(yaw), math.cos(yaw)))
@@ -206,6 +216,8 @@ class ScriptedRobot:
 
     def _current_velocity(self) -> tuple[float, float]:
         if self.clock() - self.velocity_stamp > COMMAND_TIMEOUT:
+            return 0.0, 0.0
+        if self.velocity[0] < 0.0 and self.backup_room <= 0.0:
             return 0.0, 0.0
         return self.velocity
 

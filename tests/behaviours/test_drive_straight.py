@@ -1,5 +1,6 @@
-"""DriveStraight: drives the distance asked by odometry, backwards too, and stops short
-of obstacles in the direction of travel."""
+"""DriveStraight: drives the distance asked by odometry, backwards too (never more than
+the safety's max_reverse in one go), stops short of obstacles in the direction of
+travel, and ends a reverse the base's backup limit blocks instead of stalling."""
 import math
 
 import pytest
@@ -9,22 +10,69 @@ from tick_harness import Harness, Status
 
 
 def test_backs_up_the_distance_then_succeeds_stopped(parameters):
-    harness = Harness(DriveStraight(name="Back up", parameters=parameters, distance=-0.25, speed=0.15,
+    harness = Harness(DriveStraight(name="Back up", parameters=parameters, distance=-0.08, speed=0.15,
                                     clearance=0.35), parameters)
 
     harness.tick_until(lambda: False)
 
     assert harness.subject.status == Status.SUCCESS
-    assert harness.robot.pose.x == pytest.approx(-0.25, abs=0.015)
+    assert harness.robot.pose.x == pytest.approx(-0.08, abs=0.015)
     assert max(v[1] for v in harness.robot.velocity_commands) <= 0.0
     assert harness.robot.last_velocity() == (0.0, 0.0)
 
 
 def test_refuses_to_back_into_an_obstacle(parameters):
-    harness = Harness(DriveStraight(name="Back up", parameters=parameters, distance=-0.25, speed=0.15,
+    harness = Harness(DriveStraight(name="Back up", parameters=parameters, distance=-0.08, speed=0.15,
                                     clearance=0.35), parameters)
     harness.robot.range_overrides[math.pi] = 0.30
 
     assert harness.tick() == Status.FAILURE
-    assert harness.last_failure == "Back up: blocked 0.30 m behind after 0.00 of 0.25 m"
+    assert harness.last_failure == "Back up: blocked 0.30 m behind after 0.00 of 0.08 m"
     assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
+def test_a_long_reverse_is_cut_to_max_reverse(parameters):
+    limit = parameters.mission.safety.max_reverse
+    harness = Harness(DriveStraight(name="Back up", parameters=parameters, distance=-(limit + 0.2), speed=0.15,
+                                    clearance=0.35), parameters)
+
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert harness.robot.pose.x == pytest.approx(-limit, abs=0.015)
+
+
+def test_a_reverse_the_backup_limit_blocks_at_once_fails_at_once_with_the_reason(parameters):
+    harness = Harness(DriveStraight(name="Back up", parameters=parameters, distance=-0.10, speed=0.15,
+                                    clearance=0.35), parameters)
+    harness.robot.backup_room = 0.0
+
+    assert harness.tick() == Status.FAILURE
+    assert harness.last_failure.startswith("Back up: the base's backup limit refuses to reverse after 0.00 of "
+                                           "0.10 m: it backs up only after driving forward")
+    assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
+def test_a_reverse_stopped_by_the_backup_limit_past_half_way_succeeds(parameters):
+    harness = Harness(DriveStraight(name="Back up", parameters=parameters, distance=-0.10, speed=0.15,
+                                    clearance=0.35), parameters)
+    harness.robot.backup_room = 0.07
+
+    ticks = harness.tick_until(lambda: harness.subject.status != Status.RUNNING)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert harness.subject.feedback_message.startswith("stopped at the base's backup limit after 0.0")
+    assert 0.05 <= -harness.robot.pose.x <= 0.08
+    assert ticks < 40  # long before the 4.3 s timeout
+    assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
+def test_driving_forward_is_not_stopped_by_a_backup_limit_hazard(parameters):
+    harness = Harness(DriveStraight(name="Forward", parameters=parameters, distance=0.10, speed=0.15,
+                                    clearance=0.35), parameters)
+    harness.robot.backup_room = 0.0
+
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert harness.robot.pose.x == pytest.approx(0.10, abs=0.015)

@@ -1,5 +1,6 @@
-"""The safety guard's leaves: hazards (stop request, stale sensors while moving, an
-obstacle in the direction of travel), the safe stop, and lost sensors."""
+"""The safety guard's leaves: hazards (stop request, stale sensors while moving, a bump
+or cliff the base reports while driving forward, an obstacle in the direction of
+travel), the safe stop, and lost sensors."""
 import math
 
 import pytest
@@ -7,6 +8,7 @@ import pytest
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseCommand
 from bt_executor.behaviours.safety import SafeStop, SafetyHazard, SensorsAlive
+from bt_executor.robot.types import Hazard
 from tick_harness import Harness, Status
 
 
@@ -123,3 +125,40 @@ def test_a_sensor_silent_too_long_fails_the_mission_with_its_name(parameters):
 
     assert harness.clock() - silent_since == pytest.approx(parameters.mission.sensors.lost_after_s, abs=0.1)
     assert harness.last_failure.startswith("Sensors alive?: camera silent for 10.")
+
+
+@pytest.mark.parametrize("kind, frame_id", [("bump", "bump_front_center"), ("cliff", "cliff_front_left")])
+def test_a_bump_or_cliff_while_driving_forward_stops_the_base(parameters, kind, frame_id):
+    harness = _guard(parameters)
+    harness.robot.hazards.append(Hazard(kind, frame_id))
+    _moving(harness, linear=0.2)
+
+    assert harness.tick() == Status.SUCCESS
+    assert harness.subject.feedback_message == f"{kind} reported by the base ({frame_id})"
+
+
+@pytest.mark.parametrize("linear, angular", [(-0.1, 0.0), (0.0, 0.5)])
+def test_a_bump_leaves_backing_and_turning_away_alone(parameters, linear, angular):
+    harness = _guard(parameters)
+    harness.robot.hazards.append(Hazard("bump", "bump_front_center"))
+    _moving(harness, linear=linear, angular=angular)
+
+    assert harness.tick() == Status.FAILURE
+
+
+def test_a_bump_in_a_hazard_vector_older_than_the_hazard_age_is_ignored(parameters):
+    harness = _guard(parameters)
+    harness.robot.hazards.append(Hazard("bump", "bump_front_center"))
+    harness.robot.frozen.add("hazards")
+    harness.tick(round(parameters.mission.safety.hazard_age_s / 0.05) + 2)
+    _moving(harness, linear=0.2)
+
+    assert harness.tick() == Status.FAILURE
+
+
+def test_the_backup_limit_hazard_does_not_stop_the_base(parameters):
+    harness = _guard(parameters)
+    harness.robot.hazards.append(Hazard("backup_limit", "base_link"))
+    _moving(harness, linear=0.2)
+
+    assert harness.tick() == Status.FAILURE
