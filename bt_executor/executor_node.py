@@ -60,7 +60,8 @@ _WATCHDOG_PERIOD_S = 0.25
 _WAIT_NOTICE_S = 1.0
 # Each topic parameter and the RobotTopics field it sets.
 TOPIC_PARAMETERS = {"camera_topic": "camera", "camera_raw_topic": "camera_raw", "camera_info_topic": "camera_info", "scan_topic": "scan",
-                    "odom_topic": "odom", "joint_states_topic": "joint_states", "cmd_vel_topic": "cmd_vel",
+                    "odom_topic": "odom", "hazard_topic": "hazard_detection", "joint_states_topic": "joint_states",
+                    "cmd_vel_topic": "cmd_vel",
                     "arm_trajectory_topic": "arm_trajectory", "gripper_action": "gripper_action",
                     "robot_action_topic": "robot_action"}
 

@@ -12,6 +12,7 @@ import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
+from irobot_create_msgs.msg import HazardDetectionVector
 from nav_msgs.msg import Odometry as OdometryMsg
 from q_learning_interfaces.msg import RobotMoveObjectToTag
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
@@ -20,7 +21,9 @@ from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed, decode_raw
-from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
+from bt_executor.robot.types import (
+    HAZARD_KINDS, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory, LaserScan, Odometry,
+)
 
 
 class MessageError(ValueError):
@@ -138,6 +141,20 @@ def joint_states_from_msg(msg: JointState, topic: str) -> JointStates:
     velocities = dict(zip(msg.name, msg.velocity)) if len(msg.velocity) == len(msg.name) else {}
     return JointStates(stamp=seconds(msg.header.stamp), positions=dict(zip(msg.name, msg.position)),
                        velocities=velocities)
+
+
+def hazards_from_msg(msg: HazardDetectionVector, topic: str) -> Hazards:
+    """Returns the Create 3's hazard vector; the vector's stamp is its header's.
+
+    Raises:
+        MessageError: a detection of a type ``HazardDetection`` does not define.
+    """
+    detections = []
+    for detection in msg.detections:
+        if detection.type >= len(HAZARD_KINDS):
+            raise MessageError(f"{topic}: unknown hazard type {detection.type}")
+        detections.append(Hazard(kind=HAZARD_KINDS[detection.type], frame_id=detection.header.frame_id))
+    return Hazards(stamp=seconds(msg.header.stamp), detections=tuple(detections))
 
 
 def velocity_msg(linear: float, angular: float, stamped: bool, stamp: Time,

@@ -44,6 +44,7 @@ class RobotTopics:
     camera_info: str = "oakd/rgb/preview/camera_info"
     scan: str = "scan"
     odom: str = "odom"
+    hazard_detection: str = "hazard_detection"
     joint_states: str = "/joint_states"
     cmd_vel: str = "cmd_vel"
     arm_trajectory: str = "/arm_controller/joint_trajectory"

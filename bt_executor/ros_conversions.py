@@ -11,6 +11,7 @@ import math
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist, TwistStamped
+from irobot_create_msgs.msg import HazardDetection, HazardDetectionVector
 from nav_msgs.msg import Odometry as OdometryMsg
 from q_learning_interfaces.msg import QLearningReward
 from rosgraph_msgs.msg import Clock
@@ -18,7 +19,9 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
-from bt_executor.robot.types import JointStates, JointTrajectory, LaserScan, Odometry, TrajectoryPoint
+from bt_executor.robot.types import (
+    HAZARD_KINDS, Hazards, JointStates, JointTrajectory, LaserScan, Odometry, TrajectoryPoint,
+)
 
 
 def sim_time_msg(seconds: float) -> Time:
@@ -114,6 +117,21 @@ def joint_state_msg(states: JointStates) -> JointState:
     msg.name = list(states.positions)
     msg.position = [float(states.positions[name]) for name in msg.name]
     msg.velocity = [float(states.velocities.get(name, 0.0)) for name in msg.name]
+    return msg
+
+
+def hazards_msg(hazards: Hazards, frame_id: str = "base_link") -> HazardDetectionVector:
+    """Returns a ``HazardDetectionVector`` as the Create 3 publishes it: each detection
+    stamped with the vector and framed by the sensor that made it."""
+    stamp = sim_time_msg(hazards.stamp)
+    msg = HazardDetectionVector()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    for hazard in hazards.detections:
+        detection = HazardDetection(type=HAZARD_KINDS.index(hazard.kind))
+        detection.header.stamp = stamp
+        detection.header.frame_id = hazard.frame_id
+        msg.detections.append(detection)
     return msg
 
 

@@ -39,6 +39,7 @@ import numpy as np
 from action_msgs.msg import GoalStatus
 from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
+from irobot_create_msgs.msg import HazardDetectionVector
 from nav_msgs.msg import Odometry as OdometryMsg
 from q_learning_interfaces.msg import RobotMoveObjectToTag
 from rclpy.action import ActionClient
@@ -55,7 +56,7 @@ from bt_executor import message_records as records
 from bt_executor.clock_skew import ClockSkewMonitor, StampCorrector, describe_skew
 from bt_executor.motion.controller_rules import closed_on_an_object
 from bt_executor.namespace import RobotTopics, controller_logger, topic
-from bt_executor.robot.types import CameraFrame, JointStates, JointTrajectory, LaserScan, Odometry
+from bt_executor.robot.types import CameraFrame, Hazards, JointStates, JointTrajectory, LaserScan, Odometry
 
 # Camera frames tolerated before a camera_info (at 15 Hz, about two seconds).
 _FRAMES_BEFORE_INFO_MISSING = 30
@@ -117,6 +118,7 @@ class RosRobot:
         self._scan: Optional[LaserScan] = None
         self._odometry: Optional[Odometry] = None
         self._joint_states: Optional[JointStates] = None
+        self._hazards: Optional[Hazards] = None
         self._velocity = (0.0, 0.0)
         self._velocity_time = -float("inf")
         self._moving = False
@@ -138,6 +140,8 @@ class RosRobot:
         self._subscribe(LaserScanMsg, topics.scan, self._on_scan, sensor_qos, watched=True)
         self._subscribe(OdometryMsg, topics.odom, self._on_odometry, sensor_qos, watched=True)
         self._subscribe(JointState, topics.joint_states, self._on_joint_states, sensor_qos, watched=True)
+        # Not watched: a base without hazard reports (an older bringup) is no lost sensor.
+        self._subscribe(HazardDetectionVector, topics.hazard_detection, self._on_hazards, sensor_qos, watched=False)
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self.cmd_vel_topic = self.topic(topics.cmd_vel)
         self._cmd_vel = node.create_publisher(TwistStamped if cmd_vel_stamped else Twist,
@@ -183,6 +187,9 @@ class RosRobot:
 
     def latest_joint_states(self) -> Optional[JointStates]:
         return self._joint_states
+
+    def latest_hazards(self) -> Optional[Hazards]:
+        return self._hazards
 
     def send_velocity(self, linear: float, angular: float) -> None:
         self._velocity = (float(linear), float(angular))
@@ -372,6 +379,14 @@ class RosRobot:
 
     def _on_odometry(self, msg: OdometryMsg, topic: str, stamp: float) -> bool:
         self._odometry = dataclasses.replace(records.odometry_from_msg(msg, topic), stamp=stamp)
+        return True
+
+    def _on_hazards(self, msg: HazardDetectionVector, topic: str, _stamp: None) -> bool:
+        # The Create 3 publishes its hazards periodically, so a vector describes the
+        # moment it arrives: stamped with the arrival on the node's clock, a skewed
+        # robot clock cannot make a bump look old or new.
+        arrival = self._node.get_clock().now().nanoseconds * 1e-9
+        self._hazards = dataclasses.replace(records.hazards_from_msg(msg, topic), stamp=arrival)
         return True
 
     def _on_joint_states(self, msg: JointState, topic: str, stamp: float) -> bool:

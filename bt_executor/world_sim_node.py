@@ -1,8 +1,9 @@
 """The ``world_sim`` node: the embedded simulator on TurtleBot 4 + OpenMANIPULATOR-X topics.
 
 Under the robot namespace it publishes the OAK-D preview (compressed JPEG, or the raw
-``image_raw`` with ``camera_raw``, and camera_info), ``scan``, ``odom`` and
-``q_learning/reward`` (when the tubes' placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
+``image_raw`` with ``camera_raw``, and camera_info), ``scan``, ``odom``,
+``hazard_detection`` (bump, backup limit) and ``q_learning/reward`` (when the tubes'
+placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
 bringup has them, the arm's names are in the root namespace by default: the arm's joint
 states on ``/joint_states``, trajectories on ``/arm_controller/joint_trajectory`` and the
 ``/gripper_controller/gripper_cmd`` action (parameters ``joint_states_topic``,
@@ -32,6 +33,7 @@ from typing import Optional
 
 from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
+from irobot_create_msgs.msg import HazardDetectionVector
 from nav_msgs.msg import Odometry as OdometryMsg
 from q_learning_interfaces.msg import QLearningReward
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -53,8 +55,8 @@ from bt_executor.common.config_fields import Bounds
 from bt_executor.namespace import RobotTopics, controller_logger, default_robot_namespace, topic
 from bt_executor.parameter_file import declare_defaults, rclpy_type_problem
 from bt_executor.ros_conversions import (
-    camera_info_msg, clock_msg, compressed_image_msg, image_msg, joint_state_msg, laser_scan_msg, odometry_msg,
-    reward_msg, trajectory_from_msg, velocity_from_msg,
+    camera_info_msg, clock_msg, compressed_image_msg, hazards_msg, image_msg, joint_state_msg, laser_scan_msg,
+    odometry_msg, reward_msg, trajectory_from_msg, velocity_from_msg,
 )
 from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, SimConfig
 from bt_executor.sim.faults import FaultSet
@@ -137,7 +139,8 @@ class WorldSimNode(Node):
         self._rewards.update(self.world.placement())
         names = RobotTopics()
         self.topics = {name: topic(namespace, name) for name in (
-            names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.cmd_vel,
+            names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.hazard_detection,
+            names.cmd_vel,
             "q_learning/reward")}
         for parameter, name in arm_names.items():
             try:
@@ -154,6 +157,9 @@ class WorldSimNode(Node):
         self._info_pub = self.create_publisher(CameraInfo, t["oakd/rgb/preview/camera_info"], RELIABLE)
         self._scan_pub = self.create_publisher(LaserScanMsg, t["scan"], qos_profile_sensor_data)
         self._odom_pub = self.create_publisher(OdometryMsg, t["odom"], RELIABLE)
+        # As the Create 3's hazards_vector_publisher: sensor-data (best effort) QoS.
+        self._hazard_pub = self.create_publisher(HazardDetectionVector, t[names.hazard_detection],
+                                                 qos_profile_sensor_data)
         self._joint_pub = self.create_publisher(JointState, t["joint_states_topic"], RELIABLE)
         self._reward_pub = self.create_publisher(QLearningReward, t["q_learning/reward"], RELIABLE)
         self._clock_pub = self.create_publisher(ClockMsg, "/clock", RELIABLE)
@@ -276,6 +282,9 @@ class WorldSimNode(Node):
         if odometry is not None and self._fresh("odom", odometry.stamp):
             self._odom_pub.publish(odometry_msg(dataclasses.replace(odometry, stamp=odometry.stamp + offset),
                                                 config.odometry.frame_id, config.odometry.child_frame_id))
+        hazards = world.latest_hazards()
+        if hazards is not None and self._fresh("hazards", hazards.stamp):
+            self._hazard_pub.publish(hazards_msg(dataclasses.replace(hazards, stamp=hazards.stamp + offset)))
         joints = world.latest_joint_states()
         if joints is not None and self._fresh("joints", joints.stamp):
             self._joint_pub.publish(joint_state_msg(dataclasses.replace(joints, stamp=joints.stamp + offset)))

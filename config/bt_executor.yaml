@@ -43,6 +43,8 @@ bt_executor:
     camera_info_topic: oakd/rgb/preview/camera_info
     scan_topic: scan
     odom_topic: odom
+    # The Create 3's bumps, cliffs and backup limit (irobot_create_msgs/HazardDetectionVector).
+    hazard_topic: hazard_detection
     joint_states_topic: /joint_states
     cmd_vel_topic: cmd_vel
     arm_trajectory_topic: /arm_controller/joint_trajectory

@@ -78,13 +78,21 @@ build_interface() {
 }
 
 build_interface "$root/interfaces/q_learning_interfaces"
-# Only where no control_msgs exists, so a real ROS installation's package is never shadowed.
+# Only where no control_msgs (irobot_create_msgs) exists, so a real ROS installation's
+# package is never shadowed.
 if "$venv/bin/python" -c "import control_msgs.action" 2>/dev/null \
    && [[ ! -f "$venv/share/control_msgs/.bt_executor_compat" ]]; then
   echo "setup: using the installed control_msgs"
 else
   build_interface "$root/interfaces/compat/control_msgs"
   touch "$venv/share/control_msgs/.bt_executor_compat"
+fi
+if "$venv/bin/python" -c "import irobot_create_msgs.msg" 2>/dev/null \
+   && [[ ! -f "$venv/share/irobot_create_msgs/.bt_executor_compat" ]]; then
+  echo "setup: using the installed irobot_create_msgs"
+else
+  build_interface "$root/interfaces/compat/irobot_create_msgs"
+  touch "$venv/share/irobot_create_msgs/.bt_executor_compat"
 fi
 
 echo "setup: installing bt_executor (editable)"

@@ -5,11 +5,13 @@ import cv2
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
+from irobot_create_msgs.msg import HazardDetection, HazardDetectionVector
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, LaserScan
 
 from bt_executor import message_records as records
-from bt_executor.robot.types import JointTrajectory, TrajectoryPoint
+from bt_executor.ros_conversions import hazards_msg
+from bt_executor.robot.types import Hazard, Hazards, JointTrajectory, TrajectoryPoint
 
 TOPIC = "/tb01/some_topic"
 
@@ -120,3 +122,38 @@ def test_gripper_goal_and_robot_action():
     assert goal.command.position == 0.019 and goal.command.max_effort == 1.0
     action = records.robot_action_msg("blue", 2)
     assert action.robot_object == "blue" and action.tag_id == 2
+
+
+def test_hazard_types_are_the_create3_constants():
+    assert [HazardDetection.BACKUP_LIMIT, HazardDetection.BUMP, HazardDetection.CLIFF, HazardDetection.STALL,
+            HazardDetection.WHEEL_DROP, HazardDetection.OBJECT_PROXIMITY] == [0, 1, 2, 3, 4, 5]
+    msg = HazardDetectionVector()
+    msg.header.stamp = Time(sec=7, nanosec=500_000_000)
+    for kind, frame_id in ((HazardDetection.BUMP, "bump_front_left"), (HazardDetection.CLIFF, "cliff_side_right"),
+                           (HazardDetection.BACKUP_LIMIT, "base_link")):
+        detection = HazardDetection(type=kind)
+        detection.header.frame_id = frame_id
+        msg.detections.append(detection)
+
+    hazards = records.hazards_from_msg(msg, "/tb01/hazard_detection")
+
+    assert hazards == Hazards(7.5, (Hazard("bump", "bump_front_left"), Hazard("cliff", "cliff_side_right"),
+                                    Hazard("backup_limit", "base_link")))
+    assert hazards.has("cliff") and not hazards.has("stall")
+
+
+def test_an_empty_hazard_vector_means_no_hazard_and_an_unknown_type_is_named():
+    assert records.hazards_from_msg(HazardDetectionVector(), "/tb01/hazard_detection").detections == ()
+    msg = HazardDetectionVector(detections=[HazardDetection(type=9)])
+    with pytest.raises(records.MessageError, match="/tb01/hazard_detection: unknown hazard type 9"):
+        records.hazards_from_msg(msg, "/tb01/hazard_detection")
+
+
+def test_hazards_round_trip_through_the_message():
+    hazards = Hazards(3.25, (Hazard("bump", "bump_front_center"), Hazard("backup_limit", "base_link")))
+
+    msg = hazards_msg(hazards)
+
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id) == (3, 250_000_000, "base_link")
+    assert [(d.type, d.header.frame_id) for d in msg.detections] == [(1, "bump_front_center"), (0, "base_link")]
+    assert records.hazards_from_msg(msg, "hazard_detection") == hazards

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
+from irobot_create_msgs.msg import HazardDetection, HazardDetectionVector
 from nav_msgs.msg import Odometry
 from q_learning_interfaces.msg import RobotMoveObjectToTag
 from rclpy.action import ActionServer, GoalResponse
@@ -126,6 +127,22 @@ def test_sensor_messages_become_plain_records_and_mark_their_topics_alive(peer):
                                    f"/{NS}/joint_states"}
     assert all(arrival is not None for arrival in robot.arrivals.values())
     assert robot.problems == {}
+
+
+def test_hazards_of_the_base_become_a_record_stamped_on_arrival_and_are_no_watched_sensor(peer):
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
+    publisher = peer.node.create_publisher(HazardDetectionVector, f"/{NS}/hazard_detection", qos_profile_sensor_data)
+    bump = HazardDetection(type=HazardDetection.BUMP)
+    bump.header.frame_id = "bump_front_left"
+    msg = HazardDetectionVector(detections=[bump])
+    msg.header.stamp.sec = 7  # the robot's clock is way off: the arrival counts
+
+    assert feed_until(peer, lambda: publisher.publish(msg), lambda: robot.latest_hazards() is not None)
+    hazards = robot.latest_hazards()
+    now = peer.node.get_clock().now().nanoseconds * 1e-9
+    assert now - 5.0 < hazards.stamp <= now
+    assert [(h.kind, h.frame_id) for h in hazards.detections] == [("bump", "bump_front_left")]
+    assert f"/{NS}/hazard_detection" not in robot.arrivals
 
 
 def test_stamps_that_stay_seconds_behind_the_nodes_clock_are_reported_once_as_clock_skew(peer, capfd):

@@ -1,7 +1,8 @@
 """``world_sim`` serves the simulator as a TurtleBot 4: its conversions turn the world's
 records into the robot's messages, and run as a process it answers a plain rclpy peer
-over DDS with images, scans, odometry, joint states and the clock, drives on cmd_vel,
-moves the arm on trajectories and runs gripper goals."""
+over DDS with images, scans, odometry, joint states, hazards and the clock, drives on
+cmd_vel (within the Create 3's backup limit), moves the arm on trajectories and runs
+gripper goals."""
 from __future__ import annotations
 
 import math
@@ -20,12 +21,13 @@ from action_msgs.msg import GoalStatus
 from builtin_interfaces.msg import Duration
 from control_msgs.action import GripperCommand
 from geometry_msgs.msg import Twist, TwistStamped
+from irobot_create_msgs.msg import HazardDetection, HazardDetectionVector
 from nav_msgs.msg import Odometry as OdometryMsg
 from rcl_interfaces.msg import Log
 from rclpy.action import ActionClient
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, LaserScan
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
@@ -227,6 +229,43 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         assert outcome.reached_goal and not outcome.stalled
         assert outcome.position == pytest.approx(-0.01)
         gripper.destroy()
+    finally:
+        peer.close()
+        code = _stop_world_sim(process)
+    assert code == 0, log.read_text()
+
+
+def test_world_sim_refuses_to_back_up_beyond_the_backup_limit_and_publishes_the_hazard(tmp_path):
+    domain = next_domain()
+    log = tmp_path / "world_sim.log"
+    process = _start_world_sim(domain, log)
+    peer = Peer(domain)
+    hazards, odom = f"/{NAMESPACE}/hazard_detection", f"/{NAMESPACE}/odom"
+    try:
+        peer.listen(HazardDetectionVector, hazards, qos_profile_sensor_data)
+        peer.listen(OdometryMsg, odom, RELIABLE)
+        assert peer.spin_until(lambda: hazards in peer.latest and odom in peer.latest, 15), log.read_text()
+        # As the Create 3 publishes it: sensor-data QoS, best effort.
+        (publisher,) = peer.node.get_publishers_info_by_topic(hazards)
+        assert publisher.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+        assert list(peer.latest[hazards].detections) == []
+
+        drive = peer.node.create_publisher(TwistStamped, f"/{NAMESPACE}/cmd_vel", RELIABLE)
+        start = peer.latest[odom].pose.pose.position
+        command = TwistStamped()
+        command.twist.linear.x = -0.15
+        deadline = time.monotonic() + 2.5
+        while time.monotonic() < deadline:
+            drive.publish(command)
+            peer.spin_until(lambda: False, 0.05)
+
+        now = peer.latest[odom]
+        backed = math.hypot(now.pose.pose.position.x - start.x, now.pose.pose.position.y - start.y)
+        assert 0.15 <= backed < 0.18  # 0.15 m of room, then the base brakes
+        assert now.twist.twist.linear.x == pytest.approx(0.0, abs=1e-6)
+        vector = peer.latest[hazards]
+        assert [(d.type, d.header.frame_id) for d in vector.detections] == [(HazardDetection.BACKUP_LIMIT, "base_link")]
+        assert vector.header.frame_id == "base_link"
     finally:
         peer.close()
         code = _stop_world_sim(process)
