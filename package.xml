@@ -20,6 +20,7 @@
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>control_msgs</exec_depend>
+  <exec_depend>irobot_create_msgs</exec_depend>
   <exec_depend>q_learning_interfaces</exec_depend>
   <exec_depend>py_trees</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
