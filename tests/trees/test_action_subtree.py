@@ -12,7 +12,7 @@ from bt_executor.behaviours.mission_state import MissionState
 from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import GRIPPER_JOINT
 from bt_executor.trees.action_subtree import (
-    create_action_subtree, create_check_subtree, create_deliver_subtree, create_fetch_subtree,
+    create_action_subtree, create_back_up_and_turn, create_check_subtree, create_deliver_subtree, create_fetch_subtree,
     create_find_subtree, create_grasp_subtree,
 )
 from scripted_robot import GRIPPER_AHEAD, Scene, SceneTag, SceneTube
@@ -387,3 +387,21 @@ def test_giving_up_while_carrying_sets_the_tube_down_first(parameters, q_matrix)
     assert harness.state.carrying is None and harness.state.next_action == ("green", 1)
     kinds = [record.kind for record in harness.recoveries]
     assert kinds.count("Start the action over") == 1 and kinds[-1] == "give up"
+
+
+BACK_UP = ("Back up and turn", "Back up", "Turn away")
+
+
+def test_back_up_and_turn_backs_up_at_most_max_reverse_then_turns(parameters):
+    harness = Harness(create_back_up_and_turn(parameters), parameters)
+
+    assert harness.trace(*BACK_UP) == [(R, R, I), (R, S, R), (S, S, S)]
+    assert -harness.robot.pose.x <= parameters.mission.safety.max_reverse + 0.015
+
+
+def test_back_up_and_turn_ends_at_once_when_the_backup_limit_refuses_to_reverse(parameters):
+    harness = Harness(create_back_up_and_turn(parameters), parameters)
+    harness.robot.backup_room = 0.0
+
+    assert harness.tick() == F
+    assert "backup limit" in harness.last_failure
