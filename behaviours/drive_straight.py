@@ -16,10 +16,11 @@ class DriveStraight(BaseMotionBehaviour):
     """Drives ``distance`` metres (negative: backwards) at ``speed``.
 
     Stops when the lidar reads less than ``clearance`` in the direction of travel, or
-    when backing up and the base reports its backup limit (with safety on the Create 3
-    refuses to reverse further until it has driven forward): success when at least
-    half the distance was covered by then, else failure. A reverse is cut to the
-    safety's ``max_reverse``, so a nominal one stays within the limit.
+    when backing up, the base reports its backup limit and has not moved back for
+    ``backup_blocked_s`` (with safety on the Create 3 refuses to reverse further until
+    it has driven forward): success when at least half the distance was covered by
+    then, else failure. A reverse is cut to the safety's ``max_reverse``, so a nominal
+    one stays within the limit.
 
     Args:
         name: the behaviour's name.
@@ -37,11 +38,13 @@ class DriveStraight(BaseMotionBehaviour):
         self.clearance = clearance
         self._start: Pose2D | None = None
         self._started = 0.0
+        self._held_back_since: float | None = None
 
     def initialise(self) -> None:
         super().initialise()
         self._start = self.pose_now()
         self._started = self.now()
+        self._held_back_since = None
 
     def update(self) -> py_trees.common.Status:
         pose = self.pose_now()
@@ -54,7 +57,7 @@ class DriveStraight(BaseMotionBehaviour):
         if remaining * math.copysign(1.0, self.distance) <= self.parameters.mission.motion_control.drive_tolerance:
             self.stop_base()
             return py_trees.common.Status.SUCCESS
-        if self.distance < 0.0 and self._backup_limited():
+        if self.distance < 0.0 and self._held_back_by_backup_limit():
             self.stop_base()
             done = f"after {abs(travelled):.2f} of {abs(self.distance):.2f} m"
             if abs(travelled) >= 0.5 * abs(self.distance):
@@ -77,6 +80,15 @@ class DriveStraight(BaseMotionBehaviour):
         self.feedback_message = f"{abs(travelled):.2f} of {abs(self.distance):.2f} m"
         return py_trees.common.Status.RUNNING
 
-    def _backup_limited(self) -> bool:
-        return recent_hazard(self.read(keys.HAZARDS), ("backup_limit",), self.now(),
-                             self.parameters.mission.safety.hazard_age_s) is not None
+    def _held_back_by_backup_limit(self) -> bool:
+        """Whether the base has reported its backup limit and stood still for
+        ``backup_blocked_s`` (the hazard alone is a warning: some room may be left)."""
+        safety, now = self.parameters.mission.safety, self.now()
+        odometry = self.odometry_history().latest() if self.odometry_history() else None
+        reported = recent_hazard(self.read(keys.HAZARDS), ("backup_limit",), now, safety.hazard_age_s) is not None
+        if not reported or odometry is None or odometry.linear < -safety.moving_speed:
+            self._held_back_since = None
+            return False
+        if self._held_back_since is None:
+            self._held_back_since = now
+        return now - self._held_back_since >= safety.backup_blocked_s

@@ -225,6 +225,7 @@ class SafetyConfig:
     hold_s: float = bounded(_STEP_TIME)
     hazard_age_s: float = bounded(_STALE)
     max_reverse: float = bounded(_DISTANCE)
+    backup_blocked_s: float = bounded(_STEP_TIME)
 
 
 @dataclasses.dataclass(frozen=True)

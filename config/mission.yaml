@@ -215,7 +215,7 @@ gripper:
   hold_s: 5.0
 
 place:
-  back_away_distance: 0.10
+  back_away_distance: 0.14
   back_away_speed: 0.15
   # After backing away the tag must be in view within this turn either side, swept
   # at this fraction of the search turn speed.
@@ -225,7 +225,7 @@ place:
   verify_s: 8.0
 
 recovery:
-  back_up_distance: 0.10
+  back_up_distance: 0.14
   back_up_speed: 0.15
   turn_angle: 1.57
   # Range behind the robot needed to back up.
@@ -243,13 +243,16 @@ safety:
   turning_speed: 0.05
   # After a trip the robot stays stopped at least this long.
   hold_s: 0.5
-  # A bump or cliff the base reported within this age stops forward travel; a
-  # backup-limit hazard within it ends a reverse.
+  # Hazards count when reported within this age: a bump or cliff stops forward
+  # travel, the backup limit may end a reverse (backup_blocked_s).
   hazard_age_s: 0.5
   # The most any one step backs up. The Create 3 with safety on backs up at most
-  # 0.15 m since it last drove forward and warns (the backup-limit hazard) from
-  # 0.05 m left (iRobot's create3_sim), so a longer reverse would be refused.
-  max_reverse: 0.10
+  # 0.15 m since it last drove forward, reporting the backup-limit hazard from
+  # 0.05 m left (iRobot's create3_sim); beyond it the base brakes and stays put.
+  max_reverse: 0.14
+  # A reverse the base has not followed for this long while it reports the backup
+  # limit ends (after a slow link's delay the base would have moved by then).
+  backup_blocked_s: 0.5
 
 timeouts:
   # Per step (each one also bounded by its own logic), per action, per mission.

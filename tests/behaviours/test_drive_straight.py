@@ -6,6 +6,7 @@ import math
 import pytest
 
 from bt_executor.behaviours.drive_straight import DriveStraight
+from bt_executor.robot.types import Hazard
 from tick_harness import Harness, Status
 
 
@@ -42,12 +43,15 @@ def test_a_long_reverse_is_cut_to_max_reverse(parameters):
     assert harness.robot.pose.x == pytest.approx(-limit, abs=0.015)
 
 
-def test_a_reverse_the_backup_limit_blocks_at_once_fails_at_once_with_the_reason(parameters):
+def test_a_reverse_the_backup_limit_blocks_from_the_start_fails_after_the_blocked_time(parameters):
     harness = Harness(DriveStraight(name="Back up", parameters=parameters, distance=-0.10, speed=0.15,
                                     clearance=0.35), parameters)
     harness.robot.backup_room = 0.0
 
-    assert harness.tick() == Status.FAILURE
+    ticks = harness.tick_until(lambda: harness.subject.status != Status.RUNNING)
+
+    assert harness.subject.status == Status.FAILURE
+    assert ticks * 0.05 == pytest.approx(parameters.mission.safety.backup_blocked_s, abs=0.1)
     assert harness.last_failure.startswith("Back up: the base's backup limit refuses to reverse after 0.00 of "
                                            "0.10 m: it backs up only after driving forward")
     assert harness.robot.last_velocity() == (0.0, 0.0)
@@ -62,9 +66,20 @@ def test_a_reverse_stopped_by_the_backup_limit_past_half_way_succeeds(parameters
 
     assert harness.subject.status == Status.SUCCESS
     assert harness.subject.feedback_message.startswith("stopped at the base's backup limit after 0.0")
-    assert 0.05 <= -harness.robot.pose.x <= 0.08
+    assert -harness.robot.pose.x == pytest.approx(0.07, abs=0.005)
     assert ticks < 40  # long before the 4.3 s timeout
     assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
+def test_a_reverse_still_moving_in_the_backup_limits_warning_goes_on(parameters):
+    harness = Harness(DriveStraight(name="Back up", parameters=parameters, distance=-0.10, speed=0.15,
+                                    clearance=0.35), parameters)
+    harness.robot.hazards.append(Hazard("backup_limit", "base_link"))  # the Create 3's warning, room left
+
+    harness.tick_until(lambda: harness.subject.status != Status.RUNNING)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert harness.robot.pose.x == pytest.approx(-0.10, abs=0.015)
 
 
 def test_driving_forward_is_not_stopped_by_a_backup_limit_hazard(parameters):

@@ -399,9 +399,10 @@ def test_back_up_and_turn_backs_up_at_most_max_reverse_then_turns(parameters):
     assert -harness.robot.pose.x <= parameters.mission.safety.max_reverse + 0.015
 
 
-def test_back_up_and_turn_ends_at_once_when_the_backup_limit_refuses_to_reverse(parameters):
+def test_back_up_and_turn_ends_soon_when_the_backup_limit_refuses_to_reverse(parameters):
     harness = Harness(create_back_up_and_turn(parameters), parameters)
     harness.robot.backup_room = 0.0
 
-    assert harness.tick() == F
+    assert harness.trace(*BACK_UP) == [(R, R, I), (F, F, I)]
+    assert harness.clock() <= parameters.mission.safety.backup_blocked_s + 0.1
     assert "backup limit" in harness.last_failure
