@@ -51,7 +51,8 @@ def test_a_reverse_the_backup_limit_blocks_from_the_start_fails_after_the_blocke
     ticks = harness.tick_until(lambda: harness.subject.status != Status.RUNNING)
 
     assert harness.subject.status == Status.FAILURE
-    assert ticks * 0.05 == pytest.approx(parameters.mission.safety.backup_blocked_s, abs=0.1)
+    blocked_s = parameters.mission.safety.backup_blocked_s
+    assert blocked_s <= ticks * 0.05 <= blocked_s + 0.15  # a tick or two, not the 4.3 s timeout
     assert harness.last_failure.startswith("Back up: the base's backup limit refuses to reverse after 0.00 of "
                                            "0.10 m: it backs up only after driving forward")
     assert harness.robot.last_velocity() == (0.0, 0.0)
