@@ -151,3 +151,22 @@ def test_a_single_scan_reading_the_stop_range_does_not_end_the_approach(paramete
     assert harness.subject.status == Status.SUCCESS
     x, y = harness.robot.robot_frame(2.0, 0.0)
     assert math.hypot(x, y) == pytest.approx(stop_range, abs=0.015)
+
+
+
+@pytest.mark.parametrize("backup_room, backs_away", [(math.inf, True), (0.0, False)])
+def test_too_close_to_pass_it_backs_away_first_unless_the_backup_limit_is_reached(parameters, backup_room,
+                                                                                  backs_away):
+    # The green tube stands 0.3 m ahead, nearer than min_pass_distance. With no backup
+    # room left (a back-away just spent it) the base refuses to reverse: the approach
+    # turns onto the detour and creeps past instead of stalling.
+    scene = Scene(tubes=[SceneTube("green", 0.3, 0.1)], tags=[SceneTag(2, 1.6, 0.0)])
+    harness = Harness(ApproachTarget(name="Approach tag 2", parameters=parameters, target=TagTarget(2),
+                                     approach=parameters.mission.approach_tag), parameters, scene)
+    harness.robot.backup_room = backup_room
+
+    harness.tick_until(lambda: False, max_ticks=4000)
+
+    assert harness.subject.status == Status.SUCCESS
+    reversed_ = any(linear < 0.0 for _time, linear, _angular in harness.robot.velocity_commands)
+    assert reversed_ == backs_away

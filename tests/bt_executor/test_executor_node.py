@@ -148,9 +148,11 @@ def test_without_sensors_the_watchdog_ends_the_mission_stops_the_robot_and_repor
 
 def test_setting_render_tree_dir_at_run_time_renders_the_running_tree_and_other_parameters_are_refused(
         tmp_path, domain, q_matrix_file, monkeypatch):
-    run = InProcessExecutor(domain, f"q_matrix_path:={q_matrix_file}")
-    # Graphviz takes about a second for the whole tree: the node must render on a
-    # thread of its own, so that its executor keeps ticking meanwhile.
+    # No robot answers, so the mission would end after sensor_lost_after_s: a minute
+    # lets a busy machine's Graphviz finish first.
+    run = InProcessExecutor(domain, f"q_matrix_path:={q_matrix_file}", "sensor_lost_after_s:=60.0")
+    # Graphviz takes about a second for the whole tree on a quiet machine: the node must
+    # render on a thread of its own, so that its executor keeps ticking meanwhile.
     rendered_on = []
     original_render = ExecutorNode.render
     monkeypatch.setattr(ExecutorNode, "render", lambda node, folder: rendered_on.append(threading.current_thread())
@@ -160,7 +162,7 @@ def test_setting_render_tree_dir_at_run_time_renders_the_running_tree_and_other_
         [rendered] = run.node.set_parameters([Parameter("render_tree_dir", value=str(tmp_path / "tree"))])
         [refused] = run.node.set_parameters([Parameter("tick_rate_hz", value=5.0)])
         last = tmp_path / "tree" / f"bt_executor_tree.{'png' if graphviz_available() else 'dot'}"
-        assert run.spin_until(last.exists, 30), "the tree was not rendered"
+        assert run.spin_until(last.exists, 55), "the tree was not rendered"
     finally:
         run.close()
     assert rendered.successful
