@@ -48,6 +48,7 @@ from bt_executor.qtable.planner import PlanError, check_trained, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
 from bt_executor.ros_robot import RosRobot
+from bt_executor.ros_startup import destroyed_if_refused
 from bt_executor.tick_pacing import TickPacer
 from bt_executor.trees.mission_host import MissionHost
 from bt_executor.trees.rendering import GraphvizMissing, render_tree
@@ -167,48 +168,49 @@ class ExecutorNode(Node):
             super().__init__("bt_executor", context=context)
         except InvalidParameterTypeException as error:
             raise ExecutorStartError(rclpy_type_problem("bt_executor", error)) from None
-        values = self._declare_parameters()
-        self.namespace = robot_namespace(values["robot_namespace"], self.get_namespace(),
-                                         os.environ if environ is None else environ)
-        self._check_topic_names(values)
-        self.robot = RosRobot(self, self.namespace, RobotTopics(
-            **{field: str(values[parameter]) for parameter, field in TOPIC_PARAMETERS.items()}),
-            cmd_vel_stamped=bool(values["cmd_vel_stamped"]), cmd_vel_rate_hz=float(values["cmd_vel_rate_hz"]),
-            command_hold_s=float(values["command_hold_s"]), zero_after_stop_s=float(values["zero_after_stop_s"]),
-            clock_skew_warning_s=float(values["clock_skew_warning_s"]),
-            clock_skew_messages=int(values["clock_skew_messages"]))
-        self.stow_settle_s = float(values["stow_settle_s"])
-        self._report_path = Path(values["report_path"]) if values["report_path"] else None
-        self._silent_after_s = float(values["sensor_watchdog_s"])
-        self._first_within_s = float(values["sensor_wait_s"])
-        self.host = MissionHost(name="bt_executor node", parameters=self.parameters, q_matrix=self.q_matrix,
-                                steps=self.steps, robot=self.robot, clock=self.now_seconds)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self._tree_pub = self.create_publisher(String, "~/tree", latched)
-        self._tick_pub = self.create_publisher(String, "~/tick_log", 10)
-        self._last_tree_text = ""
-        self._last_step = ""
-        self._logged = {keys.RECOVERIES: 0, keys.SAFETY_TRIPS: 0}
-        self._pacer = TickPacer(period_s=self.parameters.mission.tick_period)
-        self.finished = False
-        self.exit_code = EXIT_SUCCESS
-        self.reason: Optional[str] = None
-        self.stop_request: Optional[str] = None
-        self._first_tick: Optional[tuple[float, float]] = None
-        self._waiting_logged = False
-        self._end: Optional[tuple[float, float]] = None
-        self._started_wall = time.monotonic()
-        if values["render_tree_dir"]:
-            self.render(Path(values["render_tree_dir"]))
-        self.add_post_set_parameters_callback(self._on_parameters_set)
-        self.add_on_set_parameters_callback(self._accept_only_render_requests)
-        self.get_logger().info(f"robot /{self.namespace}: plan {self.host.plan_text}; ticking at "
-                               f"{self.parameters.mission.tick_rate_hz:g} Hz on the "
-                               f"{'sim' if self._uses_sim_time() else 'system'} clock")
-        self._timer = self.create_timer(self.parameters.mission.tick_period, self.tick)
-        self._watchdog = self.create_timer(_WATCHDOG_PERIOD_S, self.check_sensors,
-                                           clock=Clock(clock_type=ClockType.STEADY_TIME))
+        with destroyed_if_refused(self):
+            values = self._declare_parameters()
+            self.namespace = robot_namespace(values["robot_namespace"], self.get_namespace(),
+                                             os.environ if environ is None else environ)
+            self._check_topic_names(values)
+            self.robot = RosRobot(self, self.namespace, RobotTopics(
+                **{field: str(values[parameter]) for parameter, field in TOPIC_PARAMETERS.items()}),
+                cmd_vel_stamped=bool(values["cmd_vel_stamped"]), cmd_vel_rate_hz=float(values["cmd_vel_rate_hz"]),
+                command_hold_s=float(values["command_hold_s"]), zero_after_stop_s=float(values["zero_after_stop_s"]),
+                clock_skew_warning_s=float(values["clock_skew_warning_s"]),
+                clock_skew_messages=int(values["clock_skew_messages"]))
+            self.stow_settle_s = float(values["stow_settle_s"])
+            self._report_path = Path(values["report_path"]) if values["report_path"] else None
+            self._silent_after_s = float(values["sensor_watchdog_s"])
+            self._first_within_s = float(values["sensor_wait_s"])
+            self.host = MissionHost(name="bt_executor node", parameters=self.parameters, q_matrix=self.q_matrix,
+                                    steps=self.steps, robot=self.robot, clock=self.now_seconds)
+            latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            self._tree_pub = self.create_publisher(String, "~/tree", latched)
+            self._tick_pub = self.create_publisher(String, "~/tick_log", 10)
+            self._last_tree_text = ""
+            self._last_step = ""
+            self._logged = {keys.RECOVERIES: 0, keys.SAFETY_TRIPS: 0}
+            self._pacer = TickPacer(period_s=self.parameters.mission.tick_period)
+            self.finished = False
+            self.exit_code = EXIT_SUCCESS
+            self.reason: Optional[str] = None
+            self.stop_request: Optional[str] = None
+            self._first_tick: Optional[tuple[float, float]] = None
+            self._waiting_logged = False
+            self._end: Optional[tuple[float, float]] = None
+            self._started_wall = time.monotonic()
+            if values["render_tree_dir"]:
+                self.render(Path(values["render_tree_dir"]))
+            self.add_post_set_parameters_callback(self._on_parameters_set)
+            self.add_on_set_parameters_callback(self._accept_only_render_requests)
+            self.get_logger().info(f"robot /{self.namespace}: plan {self.host.plan_text}; ticking at "
+                                   f"{self.parameters.mission.tick_rate_hz:g} Hz on the "
+                                   f"{'sim' if self._uses_sim_time() else 'system'} clock")
+            self._timer = self.create_timer(self.parameters.mission.tick_period, self.tick)
+            self._watchdog = self.create_timer(_WATCHDOG_PERIOD_S, self.check_sensors,
+                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _declare_parameters(self) -> dict[str, object]:
         """Declares the parameters, loads the tree's files and the Q-matrix, and plans.

@@ -12,6 +12,7 @@ from typing import Optional
 
 import rclpy
 from rclpy.context import Context
+from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -56,3 +57,15 @@ def stop_signals_to(handler: Callable[[int, Optional[FrameType]], None]) -> Iter
     finally:
         for signum, earlier in previous.items():
             signal.signal(signum, earlier)
+
+
+@contextlib.contextmanager
+def destroyed_if_refused(node: Node) -> Iterator[None]:
+    """Destroys ``node`` when its own set-up raises (a refused parameter, say): a node
+    left half built until its context shuts down once hung ``Context.try_shutdown``
+    in a busy loop."""
+    try:
+        yield
+    except BaseException:
+        node.destroy_node()
+        raise

@@ -58,6 +58,7 @@ from bt_executor.ros_conversions import (
     camera_info_msg, clock_msg, compressed_image_msg, hazards_msg, image_msg, joint_state_msg, laser_scan_msg,
     odometry_msg, reward_msg, trajectory_from_msg, velocity_from_msg,
 )
+from bt_executor.ros_startup import destroyed_if_refused
 from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, SimConfig
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.gripper import ABORTED, GripperGoal
@@ -98,90 +99,93 @@ class WorldSimNode(Node):
             super().__init__(NODE_NAME, context=context)
         except InvalidParameterTypeException as error:
             raise ValueError(rclpy_type_problem(NODE_NAME, error)) from None
-        config_path = declare_defaults(self, {"sim_config": ""})["sim_config"]
-        if config_path and not Path(config_path).is_file():
-            raise ValueError(f"parameter {NODE_NAME}.sim_config: {config_path}: no such file")
-        config = SimConfig.load(config_path or None)
-        defaults = config.node
-        values = declare_defaults(self, {
-            "robot_namespace": "", "seed": defaults.seed, "faults": defaults.faults,
-            "real_time_factor": defaults.real_time_factor, "cmd_vel_stamped": defaults.cmd_vel_stamped,
-            "truth_path": "", "truth_period_s": TRUTH_PERIOD_S, "joint_states_topic": RobotTopics.joint_states,
-            "arm_trajectory_topic": RobotTopics.arm_trajectory, "gripper_action": RobotTopics.gripper_action,
-            "stamp_offset_s": 0.0, "camera_raw": False,
-        }, {"seed": SEED, "real_time_factor": REAL_TIME_FACTOR, "truth_period_s": TRUTH_PERIOD,
-            "stamp_offset_s": STAMP_OFFSET})
-        namespace = values["robot_namespace"] or default_robot_namespace()
-        try:
-            topic(namespace, "scan")
-        except ValueError as error:
-            raise ValueError(f"parameter {NODE_NAME}.robot_namespace: {error}") from None
-        seed = values["seed"]
-        self._rate = values["real_time_factor"]
-        stamped = values["cmd_vel_stamped"]
-        truth_path = values["truth_path"]
-        self._truth_period = values["truth_period_s"]
-        self._stamp_offset = values["stamp_offset_s"]
-        self._camera_raw = values["camera_raw"]
-        arm_names = {name: values[name] for name in ("joint_states_topic", "arm_trajectory_topic", "gripper_action")}
-        try:
-            faults = FaultSet.parse(values["faults"])
-        except ValueError as error:
-            raise ValueError(f"parameter {NODE_NAME}.faults: {error}") from None
-        self.world = SimWorld(config, seed=seed, faults=faults)
-        self.namespace = namespace.strip("/")
-        self._faults = faults
-        self._truth_path = Path(truth_path) if truth_path else None
-        self._truth_written_at = -float("inf")
-        self.commands = {"cmd_vel": 0, "arm_trajectory": 0, "arm_trajectory_rejected": 0, "gripper_goal": 0}
-        self._config = config
-        self._rewards = PlacementRewards(config.tubes.names, config.reward)
-        self._rewards.update(self.world.placement())
-        names = RobotTopics()
-        self.topics = {name: topic(namespace, name) for name in (
-            names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.hazard_detection,
-            names.cmd_vel,
-            "q_learning/reward")}
-        for parameter, name in arm_names.items():
+        with destroyed_if_refused(self):
+            config_path = declare_defaults(self, {"sim_config": ""})["sim_config"]
+            if config_path and not Path(config_path).is_file():
+                raise ValueError(f"parameter {NODE_NAME}.sim_config: {config_path}: no such file")
+            config = SimConfig.load(config_path or None)
+            defaults = config.node
+            values = declare_defaults(self, {
+                "robot_namespace": "", "seed": defaults.seed, "faults": defaults.faults,
+                "real_time_factor": defaults.real_time_factor, "cmd_vel_stamped": defaults.cmd_vel_stamped,
+                "truth_path": "", "truth_period_s": TRUTH_PERIOD_S, "joint_states_topic": RobotTopics.joint_states,
+                "arm_trajectory_topic": RobotTopics.arm_trajectory, "gripper_action": RobotTopics.gripper_action,
+                "stamp_offset_s": 0.0, "camera_raw": False,
+            }, {"seed": SEED, "real_time_factor": REAL_TIME_FACTOR, "truth_period_s": TRUTH_PERIOD,
+                "stamp_offset_s": STAMP_OFFSET})
+            namespace = values["robot_namespace"] or default_robot_namespace()
             try:
-                self.topics[parameter] = topic(namespace, name)
+                topic(namespace, "scan")
             except ValueError as error:
-                raise ValueError(f"parameter {parameter}: {error}") from None
-        t = self.topics
-        # Rejections are logged as the controller logs them, so that a listener on
-        # /rosout finds them where the real controller's are.
-        self._arm_logger = self.get_logger().get_child(controller_logger(t["arm_trajectory_topic"]))
-        self._image_pub = (self.create_publisher(Image, t[names.camera_raw], qos_profile_sensor_data)
-                           if self._camera_raw else
-                           self.create_publisher(CompressedImage, t[names.camera], qos_profile_sensor_data))
-        self._info_pub = self.create_publisher(CameraInfo, t["oakd/rgb/preview/camera_info"], RELIABLE)
-        self._scan_pub = self.create_publisher(LaserScanMsg, t["scan"], qos_profile_sensor_data)
-        self._odom_pub = self.create_publisher(OdometryMsg, t["odom"], RELIABLE)
-        # As the Create 3's hazards_vector_publisher: sensor-data (best effort) QoS.
-        self._hazard_pub = self.create_publisher(HazardDetectionVector, t[names.hazard_detection],
-                                                 qos_profile_sensor_data)
-        self._joint_pub = self.create_publisher(JointState, t["joint_states_topic"], RELIABLE)
-        self._reward_pub = self.create_publisher(QLearningReward, t["q_learning/reward"], RELIABLE)
-        self._clock_pub = self.create_publisher(ClockMsg, "/clock", RELIABLE)
-        self.create_subscription(TwistStamped if stamped else Twist, t["cmd_vel"], self._on_cmd_vel, RELIABLE)
-        self.create_subscription(JointTrajectoryMsg, t["arm_trajectory_topic"], self._on_trajectory, RELIABLE)
-        self._gripper_waits: list[tuple[GripperGoal, ServerGoalHandle, Future]] = []
-        self._gripper_server = ActionServer(
-            self, GripperCommand, t["gripper_action"], self._execute_gripper,
-            goal_callback=lambda _request: GoalResponse.ACCEPT,
-            cancel_callback=lambda _goal: CancelResponse.ACCEPT, callback_group=ReentrantCallbackGroup())
-        self._sent: dict[str, float] = {}
-        self._last_wall = time.monotonic()
-        self._max_lag = defaults.max_lag
-        # A steady wall clock paces the world: this node is the source of /clock itself.
-        self._timer = self.create_timer(defaults.step_period, self._on_tick,
-                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
-        try:
-            self.write_truth()
-        except OSError as error:
-            raise ValueError(f"parameter truth_path: cannot write {truth_path} ({error.strerror})") from None
-        self.get_logger().info(
-            f"world_sim: seed {seed}, faults {faults}, real-time factor {self._rate:g}, robot /{namespace.strip('/')}")
+                raise ValueError(f"parameter {NODE_NAME}.robot_namespace: {error}") from None
+            seed = values["seed"]
+            self._rate = values["real_time_factor"]
+            stamped = values["cmd_vel_stamped"]
+            truth_path = values["truth_path"]
+            self._truth_period = values["truth_period_s"]
+            self._stamp_offset = values["stamp_offset_s"]
+            self._camera_raw = values["camera_raw"]
+            arm_names = {name: values[name]
+                         for name in ("joint_states_topic", "arm_trajectory_topic", "gripper_action")}
+            try:
+                faults = FaultSet.parse(values["faults"])
+            except ValueError as error:
+                raise ValueError(f"parameter {NODE_NAME}.faults: {error}") from None
+            self.world = SimWorld(config, seed=seed, faults=faults)
+            self.namespace = namespace.strip("/")
+            self._faults = faults
+            self._truth_path = Path(truth_path) if truth_path else None
+            self._truth_written_at = -float("inf")
+            self.commands = {"cmd_vel": 0, "arm_trajectory": 0, "arm_trajectory_rejected": 0, "gripper_goal": 0}
+            self._config = config
+            self._rewards = PlacementRewards(config.tubes.names, config.reward)
+            self._rewards.update(self.world.placement())
+            names = RobotTopics()
+            self.topics = {name: topic(namespace, name) for name in (
+                names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.hazard_detection,
+                names.cmd_vel,
+                "q_learning/reward")}
+            for parameter, name in arm_names.items():
+                try:
+                    self.topics[parameter] = topic(namespace, name)
+                except ValueError as error:
+                    raise ValueError(f"parameter {parameter}: {error}") from None
+            t = self.topics
+            # Rejections are logged as the controller logs them, so that a listener on
+            # /rosout finds them where the real controller's are.
+            self._arm_logger = self.get_logger().get_child(controller_logger(t["arm_trajectory_topic"]))
+            self._image_pub = (self.create_publisher(Image, t[names.camera_raw], qos_profile_sensor_data)
+                               if self._camera_raw else
+                               self.create_publisher(CompressedImage, t[names.camera], qos_profile_sensor_data))
+            self._info_pub = self.create_publisher(CameraInfo, t["oakd/rgb/preview/camera_info"], RELIABLE)
+            self._scan_pub = self.create_publisher(LaserScanMsg, t["scan"], qos_profile_sensor_data)
+            self._odom_pub = self.create_publisher(OdometryMsg, t["odom"], RELIABLE)
+            # As the Create 3's hazards_vector_publisher: sensor-data (best effort) QoS.
+            self._hazard_pub = self.create_publisher(HazardDetectionVector, t[names.hazard_detection],
+                                                     qos_profile_sensor_data)
+            self._joint_pub = self.create_publisher(JointState, t["joint_states_topic"], RELIABLE)
+            self._reward_pub = self.create_publisher(QLearningReward, t["q_learning/reward"], RELIABLE)
+            self._clock_pub = self.create_publisher(ClockMsg, "/clock", RELIABLE)
+            self.create_subscription(TwistStamped if stamped else Twist, t["cmd_vel"], self._on_cmd_vel, RELIABLE)
+            self.create_subscription(JointTrajectoryMsg, t["arm_trajectory_topic"], self._on_trajectory, RELIABLE)
+            self._gripper_waits: list[tuple[GripperGoal, ServerGoalHandle, Future]] = []
+            self._gripper_server = ActionServer(
+                self, GripperCommand, t["gripper_action"], self._execute_gripper,
+                goal_callback=lambda _request: GoalResponse.ACCEPT,
+                cancel_callback=lambda _goal: CancelResponse.ACCEPT, callback_group=ReentrantCallbackGroup())
+            self._sent: dict[str, float] = {}
+            self._last_wall = time.monotonic()
+            self._max_lag = defaults.max_lag
+            # A steady wall clock paces the world: this node is the source of /clock itself.
+            self._timer = self.create_timer(defaults.step_period, self._on_tick,
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
+            try:
+                self.write_truth()
+            except OSError as error:
+                raise ValueError(f"parameter truth_path: cannot write {truth_path} ({error.strerror})") from None
+            self.get_logger().info(
+                f"world_sim: seed {seed}, faults {faults}, real-time factor {self._rate:g}, "
+                f"robot /{namespace.strip('/')}")
 
     def truth(self) -> dict:
         """Returns the world's ground truth as JSON-ready values."""
