@@ -362,7 +362,9 @@ def test_records_of_a_robot_whose_clock_is_seconds_off_are_stamped_on_the_nodes_
     assert feed_until(peer, publish_scan_off_by_skew, seen_twenty)
     now = node.get_clock().now().nanoseconds * 1e-9
     # Fresh scans look fresh (younger than the guard's 0.6 s), not 5 s old nor 5 s ahead.
-    assert 0.0 <= now - robot.latest_scan().stamp < 0.6
+    # The offset is learned from arrivals, so a corrected stamp may lead the clock by
+    # the spread of the transport delay (65 us in one run).
+    assert -0.05 <= now - robot.latest_scan().stamp < 0.6
     # A scan that comes 2 s late still looks 2 s old, whichever way the robot's clock is off.
     count = len(stamps)
     assert feed_until(peer, lambda: publish_scan_off_by_skew(late_s=2.0), lambda: seen_twenty() and len(stamps) > count)
