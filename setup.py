@@ -17,17 +17,18 @@ import os
 from setuptools import find_packages, setup
 
 PACKAGE = "bt_executor"
-SUBPACKAGES = ("common", "qtable", "perception", "motion", "robot", "behaviours", "trees", "sim", "report")
+SUBPACKAGES = ("common", "qtable", "perception", "motion", "robot", "behaviours", "trees", "sim", "report",
+               "ros", "harness", "mains")
 
 EXECUTABLES = {
-    "bt_executor": "bt_executor.executor_main:main",
-    "q_learning": "bt_executor.q_learning_main:main",
-    "reward_simulator": "bt_executor.reward_simulator_main:main",
-    "world_sim": "bt_executor.world_sim_main:main",
-    "mission_sim": "bt_executor.mission_sim_main:main",
-    "render_tree": "bt_executor.render_tree_main:main",
-    "detect_image": "bt_executor.detect_image_main:main",
-    "calibrate_colour": "bt_executor.calibrate_colour_main:main",
+    "bt_executor": "bt_executor.mains.executor_main:main",
+    "q_learning": "bt_executor.mains.q_learning_main:main",
+    "reward_simulator": "bt_executor.mains.reward_simulator_main:main",
+    "world_sim": "bt_executor.mains.world_sim_main:main",
+    "mission_sim": "bt_executor.mains.mission_sim_main:main",
+    "render_tree": "bt_executor.mains.render_tree_main:main",
+    "detect_image": "bt_executor.mains.detect_image_main:main",
+    "calibrate_colour": "bt_executor.mains.calibrate_colour_main:main",
 }
 
 
@@ -36,7 +37,7 @@ def _existing_executables():
     found = []
     for name, target in EXECUTABLES.items():
         module = target.split(":")[0].split(".")[-1]
-        if os.path.exists(os.path.join(os.path.dirname(os.path.abspath(__file__)), PACKAGE, module + ".py")):
+        if os.path.exists(os.path.join(os.path.dirname(os.path.abspath(__file__)), PACKAGE, "mains", module + ".py")):
             found.append(f"{name} = {target}")
     return found
 

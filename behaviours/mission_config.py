@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any, get_type_hints
 
 from bt_executor.common.config_fields import Bounds, Wording, YamlFields, bounded, bounds_of
-from bt_executor.motion.base_velocity import ANGULAR_SPEED, LINEAR_SPEED
 from bt_executor.common.paths import config_file
+from bt_executor.motion.base_velocity import ANGULAR_SPEED, LINEAR_SPEED
 
 # The ranges of the tuning values. Each keeps the shipped value well inside and stops
 # where a value would waste or endanger a mission rather than tune it. Speeds use the

@@ -17,7 +17,7 @@ import statistics
 import sys
 import time
 
-from bt_executor.campaign import in_process_mission, mission_line, run_campaign
+from bt_executor.harness.campaign import in_process_mission, mission_line, run_campaign
 from bt_executor.qtable.training import train_offline
 
 

@@ -59,16 +59,16 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.behaviours.parameters import load_parameters
-from bt_executor.mission_over_dds import (
+from bt_executor.common.paths import config_file
+from bt_executor.harness.mission_over_dds import (
     BIN, ProcessGroup, executor_command, reserved_domain, ros_environment, world_sim_command,
 )
-from bt_executor.namespace import RobotTopics
-from bt_executor.namespace import topic as resolve
-from bt_executor.common.paths import config_file
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import JointStates, Odometry
-from bt_executor.ros_conversions import (
+from bt_executor.ros.namespace import RobotTopics
+from bt_executor.ros.namespace import topic as resolve
+from bt_executor.ros.ros_conversions import (
     camera_info_msg, compressed_image_msg, joint_state_msg, laser_scan_msg, odometry_msg, trajectory_from_msg,
 )
 from bt_executor.sim.camera import CameraRenderer

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import py_trees
 from matplotlib.figure import Figure
 
-from bt_executor.mission_runner import run_mission
+from bt_executor.harness.mission_runner import run_mission
 from bt_executor.qtable.planner import plan
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.faults import FaultSet

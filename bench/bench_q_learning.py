@@ -32,11 +32,11 @@ from rclpy.task import Future
 
 from q_learning_interfaces.msg import QLearningReward, RobotMoveObjectToTag
 
-from bt_executor.namespace import topic
-from bt_executor.q_learning_node import ACTION_TOPIC_NAME, COURSE_QOS, REWARD_TOPIC_NAME
 from bt_executor.qtable.q_learning import EXPLORATION_MODES, QLearner
 from bt_executor.qtable.training import train_offline
 from bt_executor.qtable.world_model import COLOURS, TaskModel, action_of
+from bt_executor.ros.namespace import topic
+from bt_executor.ros.q_learning_node import ACTION_TOPIC_NAME, COURSE_QOS, REWARD_TOPIC_NAME
 
 BIN = Path(sys.executable).parent
 OFFLINE_TARGET_S = 0.020

@@ -20,7 +20,7 @@ import py_trees
 
 from bt_executor.behaviours.data_gathering import DetectObjects
 from bt_executor.behaviours.parameters import load_parameters
-from bt_executor.mission_runner import run_mission
+from bt_executor.harness.mission_runner import run_mission
 from bt_executor.qtable.planner import plan
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.robot_adapter import SimRobot

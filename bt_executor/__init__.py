@@ -1,1 +1,1 @@
-"""The ROS 2 side of bt_executor."""
+"""The import root: each folder of the repository is linked here as ``bt_executor.<folder>``."""

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 
-from bt_executor.motion.config_fields import ConfigFields
 from bt_executor.common.paths import config_file
+from bt_executor.motion.config_fields import ConfigFields
 
 ARM_CONFIG_FILE = "arm.yaml"
 

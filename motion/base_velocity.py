@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from bt_executor.common.config_fields import Bounds, bounded
-from bt_executor.motion.config_fields import ConfigFields
 from bt_executor.common.paths import config_file
+from bt_executor.motion.config_fields import ConfigFields
 
 BASE_CONFIG_FILE = "base.yaml"
 

@@ -10,7 +10,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 # Package folder -> the folders of ours it may import (the README's layout table).
-ALLOWED = {
+CORE = {
     "common": set(),
     "qtable": {"common"},
     "robot": {"common"},
@@ -21,13 +21,17 @@ ALLOWED = {
     "sim": {"common", "robot", "motion", "qtable"},
     "report": {"common"},
 }
-# What the ROS side is built of: only bt_executor/ may import these.
+ALLOWED = {
+    **CORE,
+    # world_sim's node wraps the simulator; the executor's node must not reach it (tested below).
+    "ros": set(CORE),
+    "harness": set(CORE) | {"ros"},
+    "mains": set(CORE) | {"ros", "harness"},
+}
+# What the ROS side is built of: only ros/ may import these.
 ROS_PACKAGES = {"rclpy", "rcl_interfaces", "builtin_interfaces", "action_msgs", "rosgraph_msgs", "std_msgs",
                 "geometry_msgs", "sensor_msgs", "nav_msgs", "trajectory_msgs", "control_msgs",
                 "irobot_create_msgs", "q_learning_interfaces", "rosidl_runtime_py", "rosbag2_py"}
-# The in-process and DDS mission harness, which the robot's executor must not need.
-HARNESS = {"mission_runner", "mission_over_dds", "campaign", "mission_recording", "mission_report_writer",
-           "mission_sim_main", "world_sim_node", "world_sim_main"}
 
 
 def imports_of(path: Path) -> set[str]:
@@ -43,12 +47,8 @@ def imports_of(path: Path) -> set[str]:
 
 
 def module_path(name: str) -> Path | None:
-    """The source file of ``bt_executor.<folder>.<module>`` or ``bt_executor.<module>``, if it is one."""
-    parts = name.split(".")[1:]
-    if parts and parts[0] in ALLOWED:
-        candidate = ROOT.joinpath(*parts)
-    else:
-        candidate = ROOT.joinpath("bt_executor", *parts)
+    """The source file of ``bt_executor.<folder>.<module>``, if it is one."""
+    candidate = ROOT.joinpath(*name.split(".")[1:])
     for path in (candidate.with_suffix(".py"), candidate / "__init__.py"):
         if path.is_file():
             return path
@@ -56,28 +56,28 @@ def module_path(name: str) -> Path | None:
 
 
 def layer_of(name: str) -> str | None:
-    """The folder an imported ``bt_executor.`` module lives in (``bt_executor`` for the ROS side)."""
+    """The folder an imported ``bt_executor.`` module lives in."""
     parts = name.split(".")
-    if parts[0] != "bt_executor" or module_path(name) is None:
+    if parts[0] != "bt_executor" or len(parts) < 2 or module_path(name) is None:
         return None
-    return parts[1] if len(parts) > 1 and parts[1] in ALLOWED else "bt_executor"
+    return parts[1]
 
 
 @pytest.mark.parametrize("folder", sorted(ALLOWED))
-def test_a_core_folder_imports_only_the_layers_below_it_and_no_ros(folder):
+def test_a_folder_imports_only_the_layers_its_row_allows_and_ros_only_on_the_ros_side(folder):
     crossings = []
     for path in sorted((ROOT / folder).rglob("*.py")):
         for name in imports_of(path):
             layer = layer_of(name)
             if layer not in (None, folder) and layer not in ALLOWED[folder]:
                 crossings.append(f"{path.relative_to(ROOT)} imports {name} ({layer}/)")
-            if name.split(".")[0] in ROS_PACKAGES:
+            if folder != "ros" and name.split(".")[0] in ROS_PACKAGES:
                 crossings.append(f"{path.relative_to(ROOT)} imports {name} (ROS)")
     assert crossings == []
 
 
 def test_the_robots_executor_needs_neither_the_simulator_nor_the_mission_harness():
-    seen, todo = set(), ["bt_executor.executor_main"]
+    seen, todo = set(), ["bt_executor.mains.executor_main"]
     while todo:
         name = todo.pop()
         path = module_path(name)
@@ -86,8 +86,8 @@ def test_the_robots_executor_needs_neither_the_simulator_nor_the_mission_harness
         seen.add(name)
         todo.extend(imported for imported in imports_of(path) if imported.startswith("bt_executor."))
     files = {module_path(name).relative_to(ROOT).as_posix() for name in seen}
-    assert "bt_executor/executor_node.py" in files
-    assert sorted(f for f in files if f.startswith("sim/") or Path(f).stem in HARNESS) == []
+    assert "ros/executor_node.py" in files
+    assert sorted(f for f in files if f.startswith(("sim/", "harness/"))) == []
 
 
 def test_the_layer_rules_see_a_crossing_when_there_is_one(tmp_path):

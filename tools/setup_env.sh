@@ -12,7 +12,7 @@ stamp="$venv/.bt_executor_setup_stamp"
 # such as demo_output/ do not.
 inputs_hash() {
   (cd "$root" && { cat requirements.txt pyproject.toml setup.py setup.cfg package.xml tools/setup_env.sh \
-     $(find interfaces -type f | sort); ls -d */__init__.py bt_executor/*_main.py; } | sha256sum | cut -d' ' -f1)
+     $(find interfaces -type f | sort); ls -d */__init__.py mains/*_main.py; } | sha256sum | cut -d' ' -f1)
 }
 
 want="$(inputs_hash)"

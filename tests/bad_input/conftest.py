@@ -3,7 +3,7 @@ robots that remember every command so a test can tell whether one was left movin
 import py_trees
 import pytest
 
-from bt_executor import mission_runner
+from bt_executor.harness import mission_runner
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 

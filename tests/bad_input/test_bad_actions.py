@@ -6,7 +6,7 @@ import pytest
 
 from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.qtable.planner import PlannedAction
-from bt_executor.reward_simulator_node import CourseRewardWorld
+from bt_executor.ros.reward_simulator_node import CourseRewardWorld
 from bt_executor.trees.action_subtree import create_action_subtree
 from bt_executor.trees.mission_tree import create_mission_tree
 

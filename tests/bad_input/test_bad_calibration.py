@@ -6,8 +6,8 @@ import cv2
 import numpy as np
 import pytest
 
-from bt_executor.calibrate_colour_main import main
 from bt_executor.common.paths import config_file
+from bt_executor.mains.calibrate_colour_main import main
 from bt_executor.perception.colour_blobs import load_hsv_config
 
 from bad_input_support import refused

@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from bt_executor import calibrate_colour_main, detect_image_main, mission_sim_main, q_learning_main
+from bt_executor.mains import calibrate_colour_main, detect_image_main, mission_sim_main, q_learning_main
 
 from bad_input_support import refused
 

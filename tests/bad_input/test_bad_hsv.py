@@ -2,8 +2,8 @@
 naming the file and the key, before the robot moves."""
 import pytest
 
-from bt_executor import mission_sim_main
 from bt_executor.common.paths import config_file
+from bt_executor.mains import mission_sim_main
 from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.perception_config import load_perception_config
 

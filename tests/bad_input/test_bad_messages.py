@@ -3,8 +3,8 @@ naming the option or file and saying what is wanted, and writes nothing; a byte 
 mark is no bad input."""
 import pytest
 
-from bt_executor import mission_sim_main, q_learning_main, render_tree_main
 from bt_executor.common.paths import config_file, matrices_dir
+from bt_executor.mains import mission_sim_main, q_learning_main, render_tree_main
 from bt_executor.qtable import course_files
 
 from bad_input_support import refused

@@ -5,8 +5,8 @@ import cv2
 import numpy as np
 import pytest
 
-from bt_executor import detect_image_main, executor_main, mission_sim_main, q_learning_main
-from bt_executor.mission_over_dds import reserved_domain
+from bt_executor.harness.mission_over_dds import reserved_domain
+from bt_executor.mains import detect_image_main, executor_main, mission_sim_main, q_learning_main
 
 from bad_input_support import refused
 

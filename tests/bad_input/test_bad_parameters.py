@@ -3,8 +3,8 @@ a negative seed, impossible campaign sizes, a bad namespace) are refused with on
 naming the file or option and the problem, before the robot moves."""
 import pytest
 
-from bt_executor import mission_sim_main
 from bt_executor.common.paths import config_file
+from bt_executor.mains import mission_sim_main
 
 from bad_input_support import refused
 

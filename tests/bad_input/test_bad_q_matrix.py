@@ -3,7 +3,7 @@ state, is refused with one line naming the file and the problem, before the robo
 import numpy as np
 import pytest
 
-from bt_executor import mission_sim_main
+from bt_executor.mains import mission_sim_main
 from bt_executor.qtable.planner import PlanError
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.world_model import action_index, state_index
@@ -73,7 +73,7 @@ def test_a_policy_that_never_reaches_a_terminal_state_is_refused(tmp_path, train
 
 
 def test_the_runner_refuses_that_policy_before_any_command(trained_q, robots):
-    from bt_executor.mission_runner import run_mission
+    from bt_executor.harness.mission_runner import run_mission
 
     with pytest.raises(PlanError, match="never reaches a terminal state"):
         run_mission(0, never_terminal(trained_q))

@@ -2,7 +2,7 @@
 and the robot is left stopped: zero velocity last, the arm stopped and sent to stow."""
 import pytest
 
-from bt_executor.mission_runner import load_parameters, run_mission
+from bt_executor.harness.mission_runner import load_parameters, run_mission
 
 from bad_input_support import CommandLog
 

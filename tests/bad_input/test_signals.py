@@ -12,7 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from bt_executor import mission_runner, mission_sim_main
+from bt_executor.harness import mission_runner
+
+from bt_executor.mains import mission_sim_main
 from bt_executor.sim.world import SimWorld
 
 MISSION_SIM = Path(sys.executable).parent / "mission_sim"

@@ -4,7 +4,7 @@ is refused with exit 2, naming the file, how to train one and the opt-in; with
 import numpy as np
 import pytest
 
-from bt_executor import mission_sim_main, render_tree_main
+from bt_executor.mains import mission_sim_main, render_tree_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 
 from bad_input_support import refused

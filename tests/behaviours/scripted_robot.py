@@ -19,10 +19,10 @@ import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.motion.controller_rules import trajectory_problems
 from bt_executor.behaviours.detections import FrameDetections
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.pose_history import Pose2D
+from bt_executor.motion.controller_rules import trajectory_problems
 from bt_executor.perception.aruco_tags import TagDetection
 from bt_executor.perception.colour_blobs import TubeDetection
 from bt_executor.robot.types import (

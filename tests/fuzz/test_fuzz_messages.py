@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 
-from bt_executor.message_records import (MessageError, camera_frame_from_msg, camera_matrix_from_info,
-                                         joint_states_from_msg, scan_from_msg)
 from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed
+from bt_executor.ros.message_records import (MessageError, camera_frame_from_msg, camera_matrix_from_info,
+                                         joint_states_from_msg, scan_from_msg)
 
 FUZZ = settings(max_examples=150, deadline=None)
 TOPIC = "/tb10/fuzzed"

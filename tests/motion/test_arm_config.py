@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bt_executor.motion.arm_config import load_arm_config
 from bt_executor.common.paths import config_file
+from bt_executor.motion.arm_config import load_arm_config
 from bt_executor.robot.types import ARM_JOINTS, GRIPPER_JOINT
 
 

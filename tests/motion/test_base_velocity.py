@@ -9,8 +9,8 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bt_executor.motion.base_velocity import BaseLimits, BaseVelocityShaper, load_base_limits
 from bt_executor.common.paths import config_file
+from bt_executor.motion.base_velocity import BaseLimits, BaseVelocityShaper, load_base_limits
 
 LIMITS = BaseLimits(
     max_linear=0.3, max_angular=1.9, max_linear_acceleration=0.5, max_angular_acceleration=3.0, allow_reverse=True

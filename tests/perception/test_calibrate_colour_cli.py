@@ -8,7 +8,7 @@ import pytest
 
 import frame_factory as ff
 from frame_factory import CAMERA_FOV_RAD
-from bt_executor.calibrate_colour_main import main
+from bt_executor.mains.calibrate_colour_main import main
 from bt_executor.perception.colour_blobs import detect_tubes, load_hsv_config
 
 

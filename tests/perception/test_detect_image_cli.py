@@ -14,7 +14,7 @@ import pytest
 
 import frame_factory as ff
 from bt_executor.common.paths import config_file
-from bt_executor.detect_image_main import main
+from bt_executor.mains.detect_image_main import main
 from bt_executor.perception.perception_config import load_perception_config
 
 

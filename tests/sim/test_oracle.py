@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from bt_executor.mission_runner import run_mission
+from bt_executor.harness.mission_runner import run_mission
 from bt_executor.qtable.planner import PlannedAction, plan
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.geometry import point_rectangle_offset

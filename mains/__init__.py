@@ -1,0 +1,1 @@
+"""The executables' ``main`` functions: command lines, exit codes, error lines."""

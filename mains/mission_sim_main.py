@@ -1,0 +1,335 @@
+"""``mission_sim``: whole missions in the simulator, one or a campaign of many.
+
+    mission_sim [--seed N] [--q-matrix PATH] [--faults none|all|NAME,...] [--out DIR]
+                [--record [PATH]] [--namespace NS] [--hsv PATH] [--mission-config PATH] [--json]
+    mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--json]
+    mission_sim --ros ...   (the same over DDS: world_sim and bt_executor as processes)
+
+Without a Q-matrix one is trained offline first; an untrained one is refused unless
+``--allow-untrained`` is given. A mission's outcome is judged from
+the simulated world (every tube standing in front of its goal tag). With ``--json``
+the last line printed is one JSON object: the mission's report, or the campaign's
+summary. ``--out`` gets the mission report (``index.html`` with the path, the
+timeline, key camera frames and ``mission.json``), or a campaign's ``campaign.json``.
+``--record`` writes the run's topics to an MCAP file (default ``<out>/mission.mcap``).
+Exit codes: 0 success (every mission), 1 a mission failed, 2 bad input, 130
+interrupted by SIGINT, 143 by SIGTERM. Either signal stops the robot (and with
+``--ros`` the ``world_sim`` and ``bt_executor`` processes; with ``--jobs`` the
+workers) and keeps what ran so far: ``--out`` then gets the partial mission report,
+or the campaign's ``campaign.json`` of the missions finished, marked ``interrupted``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import tempfile
+import time
+from pathlib import Path
+from types import FrameType
+from typing import Callable, NoReturn, Optional
+
+import numpy as np
+import py_trees
+
+from bt_executor.behaviours.parameters import Parameters, load_parameters
+from bt_executor.common.atomic_files import atomic_write_text
+from bt_executor.common.output_paths import check_writable_file, check_writable_folder
+from bt_executor.harness.campaign import in_process_mission, mission_line, run_campaign, summarise
+from bt_executor.harness.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
+from bt_executor.harness.mission_recording import MissionRecorder
+from bt_executor.harness.mission_report_writer import ReportCapture
+from bt_executor.harness.mission_runner import run_mission
+from bt_executor.qtable.planner import PlanError, check_trained, plan
+from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
+from bt_executor.qtable.training import train_offline
+from bt_executor.report.html_report import foreign_frames
+from bt_executor.ros.namespace import FALLBACK_NAMESPACE, topic
+from bt_executor.ros.ros_startup import stop_signals_to
+from bt_executor.sim.config import SEED
+from bt_executor.sim.faults import FaultSet
+from bt_executor.sim.world import SimWorld
+
+INTERRUPTED = "mission_sim: interrupted by {signal}; the robot was stopped and its arm sent to stow"
+
+
+class Interrupted(KeyboardInterrupt):
+    """A stop signal arrived: the run winds down as on Ctrl-C, and exits with 128 + its number.
+
+    Args:
+        signum: the signal's number.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class _FirstStopSignal:
+    """Raises ``Interrupted`` at the first SIGINT or SIGTERM and ignores the later ones,
+    so that a repeated signal does not cut short the stopping of the robot and the children."""
+
+    def __init__(self) -> None:
+        self.received: Optional[int] = None
+
+    def __call__(self, signum: int, _frame: Optional[FrameType]) -> None:
+        if self.received is None:
+            self.received = signum
+            raise Interrupted(signum)
+
+
+class BadInput(ValueError):
+    """A command-line value that cannot be used; the text says which and why."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        # argparse would print the usage and exit; one line and exit code 2 from main instead.
+        raise BadInput(message)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="mission_sim", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seed", type=int, default=0, help="the world's seed for one mission (default 0)")
+    parser.add_argument("--campaign", type=int, metavar="K", help="run K missions, seeds --first-seed onward")
+    parser.add_argument("--first-seed", type=int, default=0, metavar="S", help="a campaign's first seed")
+    parser.add_argument("--jobs", type=int, default=1, metavar="J", help="a campaign's worker processes")
+    parser.add_argument("--q-matrix", help="a trained Q-matrix file; trained offline when left out")
+    parser.add_argument("--allow-untrained", action="store_true",
+                        help="run a Q-matrix that looks untrained (all zero or negative along its plan)")
+    parser.add_argument("--faults", default="none", help="none, all, or a comma-separated list of fault names")
+    parser.add_argument("--out", help="folder for the mission report (or a campaign's campaign.json)")
+    parser.add_argument("--record", nargs="?", const="", metavar="PATH",
+                        help="record the run's topics to an MCAP file (default <out>/mission.mcap)")
+    parser.add_argument("--namespace", default=FALLBACK_NAMESPACE, help="robot namespace of the recorded topics")
+    parser.add_argument("--hsv", help="perception config (HSV ranges) instead of config/perception.yaml")
+    parser.add_argument("--mission-config", help="mission parameters instead of config/mission.yaml")
+    parser.add_argument("--ros", action="store_true", help="run over DDS with world_sim and bt_executor processes")
+    parser.add_argument("--json", action="store_true", help="print the report or summary as JSON on the last line")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Runs the mission or the campaign; returns the exit code."""
+    # SIGTERM too: left at its default it would kill this process and orphan the children.
+    with stop_signals_to(_FirstStopSignal()):
+        try:
+            return _run(argv)
+        except KeyboardInterrupt as interrupt:
+            print(INTERRUPTED.format(signal=_signal_name(interrupt)), file=sys.stderr)
+            return 128 + interrupt.signum if isinstance(interrupt, Interrupted) else 130
+
+
+def _run(argv: list[str] | None) -> int:
+    try:
+        args = _parser().parse_args(argv)
+        _check_arguments(args)
+        _check_outputs(args)
+        faults = FaultSet.parse(args.faults)
+        parameters = None
+        if args.hsv or args.mission_config:
+            parameters = load_parameters(mission_path=args.mission_config, perception_path=args.hsv)
+        if args.q_matrix:
+            q_matrix = load_q_matrix(args.q_matrix)
+        else:
+            started = time.perf_counter()
+            q_matrix = train_offline().q
+            print(f"trained a Q-matrix offline in {time.perf_counter() - started:.2f} s")
+        steps = plan(q_matrix)
+        if not args.allow_untrained:
+            check_trained(steps, opt_in="--allow-untrained")
+    except PlanError as error:
+        print(f"mission_sim: no plan: {_source(args)}{_one_line(error)}", file=sys.stderr)
+        return 2
+    except (ValueError, OSError) as error:
+        print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
+        return 2
+    try:
+        if args.campaign is not None:
+            return _campaign(args, q_matrix)
+        return _single(args, q_matrix, faults, parameters)
+    except DdsMissionError as error:
+        print(f"mission_sim: the mission over DDS could not run: {error}", file=sys.stderr)
+        return 1
+    except OSError as error:
+        print(f"mission_sim: cannot write the results: {error}", file=sys.stderr)
+        return 2
+
+
+def _check_arguments(args: argparse.Namespace) -> None:
+    # world_sim's seed range, so a seed --ros would pass on is refused here, not by world_sim.
+    for option, seed in (("--seed", args.seed), ("--first-seed", args.first_seed)):
+        problem = SEED.problem(seed)
+        if problem is not None:
+            raise BadInput(f"{option} {problem}")
+    if args.campaign is not None and args.campaign < 1:
+        raise BadInput(f"--campaign must be at least 1 mission, got {args.campaign}")
+    if args.campaign is not None and SEED.problem(args.first_seed + args.campaign - 1) is not None:
+        raise BadInput(f"--first-seed {args.first_seed} with --campaign {args.campaign} runs seeds beyond "
+                       f"{SEED.describe()}")
+    if args.jobs < 1:
+        raise BadInput(f"--jobs must be at least 1, got {args.jobs}")
+    if args.campaign is not None and (args.record is not None or args.hsv or args.mission_config):
+        raise BadInput("--record, --hsv and --mission-config apply to a single mission, not to --campaign")
+    if args.ros and (args.record is not None or args.hsv or args.mission_config or args.jobs != 1):
+        raise BadInput("--ros runs with the shipped configuration and --jobs 1; record over DDS with ros2 bag")
+    topic(args.namespace, "scan")
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Checks every output path before the work, so the results of a long run are never
+    lost at its end for want of a folder."""
+    if args.out:
+        check_writable_folder(args.out, "--out")
+        foreign = foreign_frames(args.out) if args.campaign is None and not args.ros else []
+        if foreign:
+            raise BadInput(f"--out {args.out}: {foreign[0]} was not written by a mission report and a new report "
+                           f"could replace it ({len(foreign)} such file(s) in {foreign[0].parent}); choose a new "
+                           f"or empty folder")
+    if args.record is not None:
+        check_writable_file(_bag_path(args), "--record")
+
+
+def _signal_name(interrupt: KeyboardInterrupt) -> str:
+    return signal.Signals(interrupt.signum).name if isinstance(interrupt, Interrupted) else "SIGINT"
+
+
+def _one_line(error: Exception) -> str:
+    # Some loaders quote a YAML parser's multi-line message; one line keeps it greppable.
+    return " ".join(line.strip() for line in str(error).splitlines() if line.strip())
+
+
+def _source(args: argparse.Namespace) -> str:
+    return f"{args.q_matrix}: " if args.q_matrix else ""
+
+
+def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
+            parameters: Optional[Parameters]) -> int:
+    if args.ros:
+        try:
+            report = _dds_mission(q_matrix, faults, args.out)(args.seed)
+        except KeyboardInterrupt as interrupt:
+            _save_interrupted(args, faults, None, interrupt)
+            raise
+        _print_mission(report)
+        if args.json:
+            print(json.dumps(report))
+        return 0 if report["success"] else 1
+    capture = ReportCapture() if args.out else None
+    recorder = MissionRecorder(_bag_path(args), args.namespace) if args.record is not None else None
+    observers = [observer for observer in (capture, recorder) if observer is not None]
+    try:
+        run = run_mission(args.seed, q_matrix, faults, parameters, on_tick=_each(observers) if observers else None,
+                          robot_factory=recorder.robot_factory if recorder else None)
+    except BaseException as error:
+        # What was recorded up to an interruption is kept: it shows how the run ended.
+        if recorder is not None:
+            recorder.close()
+        if isinstance(error, KeyboardInterrupt):
+            _save_interrupted(args, faults, capture, error)
+        raise
+    if recorder is not None:
+        recorder.finish(run.world)
+    report = run.report
+    _print_mission(report.as_dict())
+    if capture is not None:
+        print(f"wrote {capture.write(run, args.out)}")
+    if recorder is not None:
+        print(f"wrote {_bag_path(args)} ({recorder.count} messages)")
+    if args.json:
+        print(json.dumps(report.as_dict()))
+    return 0 if report.success else 1
+
+
+def _campaign(args: argparse.Namespace, q_matrix: np.ndarray) -> int:
+    seeds = range(args.first_seed, args.first_seed + args.campaign)
+    mission = _dds_mission(q_matrix, FaultSet.parse(args.faults), None) if args.ros \
+        else in_process_mission(q_matrix, args.faults)
+    sim_seconds = []
+    reports = []
+
+    def on_result(report: dict) -> None:
+        reports.append(report)
+        sim_seconds.append(float(report["sim_seconds"]))
+        print(mission_line(report), flush=True)
+
+    started = time.perf_counter()
+    try:
+        summary = run_campaign(mission, seeds, jobs=args.jobs, on_result=on_result)
+    except KeyboardInterrupt as interrupt:
+        # The missions finished so far are kept; with --jobs the pool has stopped its workers.
+        partial = {**summarise(reports), "interrupted": _signal_name(interrupt), "missions_planned": args.campaign}
+        if args.out:
+            print(f"wrote {_write_campaign(args.out, partial)} ({len(reports)} of {args.campaign} missions)")
+        raise
+    wall = time.perf_counter() - started
+    summary["wall_seconds"] = round(wall, 3)
+    summary["real_time_factor"] = round(sum(sim_seconds) / wall, 2) if wall > 0 else None
+    print(f"{summary['successes']}/{summary['missions']} missions succeeded "
+          f"({100.0 * summary['success_rate']:.1f} %), sim s per mission: median {summary['sim_seconds_median']:.1f}, "
+          f"p95 {summary['sim_seconds_p95']:.1f}; {summary['collisions']} collision(s); {wall:.1f} wall s, "
+          f"{summary['real_time_factor']}x real time")
+    if args.out:
+        print(f"wrote {_write_campaign(args.out, summary)}")
+    if args.json:
+        print(json.dumps(summary))
+    return 0 if summary["successes"] == summary["missions"] else 1
+
+
+def _write_campaign(out: str, summary: dict) -> Path:
+    Path(out).mkdir(parents=True, exist_ok=True)
+    return atomic_write_text(Path(out) / "campaign.json", json.dumps(summary, indent=2) + "\n")
+
+
+def _save_interrupted(args: argparse.Namespace, faults: FaultSet, capture: Optional[ReportCapture],
+                      interrupt: KeyboardInterrupt) -> None:
+    """Writes the report of a single mission cut short: the page up to the last tick
+    when a capture saw one, else ``mission.json`` alone."""
+    if not args.out:
+        return
+    name = _signal_name(interrupt)
+    summary = {"seed": args.seed, "faults": sorted(faults.enabled), "success": False, "interrupted": name,
+               "failure_reason": f"interrupted by {name}"}
+    path = capture.write_interrupted(summary, args.out) if capture is not None else None
+    if path is None:
+        path = atomic_write_text(Path(args.out) / "mission.json", json.dumps(summary, indent=2) + "\n")
+    print(f"wrote {path}")
+
+
+def _each(observers: list[Callable[[py_trees.behaviour.Behaviour, SimWorld], None]]):
+    def on_tick(root: py_trees.behaviour.Behaviour, world: SimWorld) -> None:
+        for observer in observers:
+            observer(root, world)
+    return on_tick
+
+
+def _bag_path(args: argparse.Namespace) -> Path:
+    if args.record:
+        return Path(args.record)
+    return Path(args.out or ".") / "mission.mcap"
+
+
+def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str]) -> Callable[[int], dict]:
+    """Returns seed -> report of a mission over DDS (the Q-matrix goes to a temporary file)."""
+    def mission(seed: int) -> dict:
+        with tempfile.TemporaryDirectory(prefix="mission_sim_") as folder:
+            q_path = save_q_matrix(Path(folder) / "q_matrix.txt", q_matrix)
+            run = run_mission_over_dds(seed, q_path, faults)
+        if out:
+            save_dds_run(run, out)
+        return run.report.as_dict()
+    return mission
+
+
+def _print_mission(report: dict) -> None:
+    print(f"seed {report['seed']}, plan {report['plan']}, faults {', '.join(report['faults']) or 'none'}: "
+          f"{'success' if report['success'] else 'FAILED'} after {report['sim_seconds']:.1f} sim s "
+          f"({report['wall_seconds']:.1f} wall s), {len(report['actions'])} action(s), "
+          f"{len(report['recoveries'])} recovery/recoveries, final state {report['final_state']}")
+    if report["failure_reason"]:
+        print(f"why: {report['failure_reason']}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,5 @@
+"""The harness's DDS tests watch with the ROS side's test peer."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "ros"))
