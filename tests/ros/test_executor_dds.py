@@ -32,15 +32,12 @@ from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.ros.ros_conversions import trajectory_from_msg
 from bt_executor.sim.faults import FaultSet
-from dds_test_peer import Peer
+from dds_test_peer import ACTION_HISTORY, Peer
 
 # Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
 pytestmark = pytest.mark.dds
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# The executor keeps its actions for listeners that join late.
-ACTION_HISTORY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RATE = 3.0  # sim seconds per wall second, for tests that disturb the robot early on
 # Whole missions run at the robot's own speed: on a busy host a message late by
 # 0.2 wall s is late by 0.2 s of the tree's time, as on a real laptop, where at 3x

@@ -27,7 +27,7 @@ from bt_executor.qtable.training import train_offline
 from bt_executor.ros.executor_node import ExecutorNode, apply_overrides, lost_sensors, robot_namespace
 from bt_executor.ros.ros_robot import RosRobot
 from bt_executor.trees.rendering import graphviz_available
-from test_executor_dds import RELIABLE
+from dds_test_peer import RELIABLE
 
 # Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
 pytestmark = pytest.mark.dds

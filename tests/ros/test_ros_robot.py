@@ -23,7 +23,7 @@ from bt_executor.harness.mission_over_dds import reserved_domain
 from bt_executor.robot.types import ARM_JOINTS, JointTrajectory, TrajectoryPoint
 from bt_executor.ros.namespace import RobotTopics
 from bt_executor.ros.ros_robot import RosRobot
-from test_executor_dds import ACTION_HISTORY, RELIABLE, Peer
+from dds_test_peer import ACTION_HISTORY, RELIABLE, Peer
 
 # Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
 pytestmark = pytest.mark.dds
