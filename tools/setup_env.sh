@@ -78,22 +78,22 @@ build_interface() {
 }
 
 build_interface "$root/interfaces/q_learning_interfaces"
-# Only where no control_msgs (irobot_create_msgs) exists, so a real ROS installation's
-# package is never shadowed.
-if "$venv/bin/python" -c "import control_msgs.action" 2>/dev/null \
-   && [[ ! -f "$venv/share/control_msgs/.bt_executor_compat" ]]; then
-  echo "setup: using the installed control_msgs"
-else
-  build_interface "$root/interfaces/compat/control_msgs"
-  touch "$venv/share/control_msgs/.bt_executor_compat"
-fi
-if "$venv/bin/python" -c "import irobot_create_msgs.msg" 2>/dev/null \
-   && [[ ! -f "$venv/share/irobot_create_msgs/.bt_executor_compat" ]]; then
-  echo "setup: using the installed irobot_create_msgs"
-else
-  build_interface "$root/interfaces/compat/irobot_create_msgs"
-  touch "$venv/share/irobot_create_msgs/.bt_executor_compat"
-fi
+# A wire-compatible subset stands in only where no real package is importable, so a
+# real ROS installation's package is never shadowed; the marker tells our own earlier
+# build from a real install.
+build_compat() {
+  local name="$1" probe="$2"
+  if "$venv/bin/python" -c "import $probe" 2>/dev/null \
+     && [[ ! -f "$venv/share/$name/.bt_executor_compat" ]]; then
+    echo "setup: using the installed $name"
+  else
+    build_interface "$root/interfaces/compat/$name"
+    touch "$venv/share/$name/.bt_executor_compat"
+  fi
+}
+
+build_compat control_msgs control_msgs.action
+build_compat irobot_create_msgs irobot_create_msgs.msg
 
 echo "setup: installing bt_executor (editable)"
 pip_quiet install --no-deps --no-build-isolation -e "$root"
