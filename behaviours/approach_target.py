@@ -12,7 +12,6 @@ from bt_executor.behaviours.detections import (
     FrameDetections, TagTarget, Target, TubeTarget, sight_target, standing_tube, tag_by_id, tag_floor_position,
     tube_foot_position,
 )
-from bt_executor.behaviours.hazards import recent_hazard
 from bt_executor.behaviours.mission_config import ApproachConfig
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.path_check import (
@@ -122,7 +121,7 @@ class ApproachTarget(BaseMotionBehaviour):
         if self._obstacle is not None and self._obstacle.ahead < self.avoidance.min_pass_distance:
             # With its backup limit reached the base refuses to back away: turn onto
             # the detour first, then creep past (forward travel gives the room back).
-            if not self._reverse_refused():
+            if not self.backup_limit_reported():
                 linear = -approach.final_speed
             elif abs(heading) <= 0.5 * approach.forward_bearing_limit:
                 linear = approach.final_speed
@@ -212,12 +211,6 @@ class ApproachTarget(BaseMotionBehaviour):
         line_up = self.parameters.mission.line_up
         normal = surface_normal(points, spot, line_up.fit_radius, line_up.min_points)
         return None if normal is None else Surface(spot, normal)
-
-    def _reverse_refused(self) -> bool:
-        """Whether the base reports its backup limit (the Create 3 reverses no further
-        until it has driven forward)."""
-        safety = self.parameters.mission.safety
-        return recent_hazard(self.read(keys.HAZARDS), ("backup_limit",), self.now(), safety.hazard_age_s) is not None
 
     def _no_progress(self, remaining: float, now: float) -> bool:
         best, since = self._best_remaining

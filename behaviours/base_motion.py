@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.hazards import recent_hazard
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.pose_history import OdometryHistory, Pose2D, forward_travel, pose_of
@@ -134,6 +135,12 @@ class BaseMotionBehaviour(MissionBehaviour):
         history = self.odometry_history()
         latest = history.latest() if history is not None else None
         return None if latest is None else pose_of(latest)
+
+    def backup_limit_reported(self) -> bool:
+        """Whether the base reports its backup limit (the Create 3 reverses no further
+        until it has driven forward); the behaviour must read ``keys.HAZARDS``."""
+        return recent_hazard(self.read(keys.HAZARDS), ("backup_limit",), self.now(),
+                             self.parameters.mission.safety.hazard_age_s) is not None
 
     def range_towards(self, bearing_rad: float, window_rad: float) -> float:
         """The lidar range at a robot-frame bearing, corrected for the distance driven

@@ -8,7 +8,6 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.behaviours.hazards import recent_hazard
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.pose_history import Pose2D, forward_travel
 
@@ -85,8 +84,7 @@ class DriveStraight(BaseMotionBehaviour):
         ``backup_blocked_s`` (the hazard alone is a warning: some room may be left)."""
         safety, now = self.parameters.mission.safety, self.now()
         odometry = self.odometry_history().latest() if self.odometry_history() else None
-        reported = recent_hazard(self.read(keys.HAZARDS), ("backup_limit",), now, safety.hazard_age_s) is not None
-        if not reported or odometry is None or odometry.linear < -safety.moving_speed:
+        if not self.backup_limit_reported() or odometry is None or odometry.linear < -safety.moving_speed:
             self._held_back_since = None
             return False
         if self._held_back_since is None:
