@@ -9,6 +9,8 @@ through the ``command_*`` calls); ``tube_states``, ``placement``, ``robot_pose``
 from __future__ import annotations
 
 import collections
+import heapq
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -98,11 +100,13 @@ class SimWorld:
         self._odom_rate = _Rate(self.config.odometry.rate_hz)
         self._hazard_rate = _Rate(self.config.base.hazard_rate_hz)
         self._joint_rate = _Rate(self.config.arm.joint_state_rate_hz)
-        self._frames_in_flight: collections.deque[tuple[float, float, bytes]] = collections.deque()
         # A slow link (WiFi, a loaded host) delivers every sensor record late and
         # applies every base command late, each by the same delay.
         self._link_delay = self.config.faults.link_latency_s if "link_latency" in self.faults else 0.0
-        self._records_in_flight: collections.deque[tuple[float, str, object]] = collections.deque()
+        # Records on their way, by the time they arrive: a delayed camera frame can be
+        # overtaken by a lidar scan sent after it.
+        self._records_in_flight: list[tuple[float, int, str, object]] = []
+        self._records_sent = itertools.count()
         self._commands_in_flight: collections.deque[tuple[float, float, float]] = collections.deque()
         self._camera_jpeg: tuple[float, bytes] | None = None
         self._camera_frame: CameraFrame | None = None
@@ -563,7 +567,6 @@ class SimWorld:
         now = self.time
         if self._camera_rate.fire(now):
             self._capture_frame(now)
-        self._deliver_frames(now)
         if self._lidar_rate.fire(now):
             self._send_record(now, "_scan", self._lidar.scan(self.robot_pose(), self._tubes.values(), now,
                                                               spikes="lidar_spikes" in self.faults))
@@ -578,13 +581,14 @@ class SimWorld:
         if self._hazard_rate.fire(now):
             self._send_record(now, "_hazards", self._hazards_now(now))
         while self._records_in_flight and self._records_in_flight[0][0] <= now + _EPS:
-            _, attribute, record = self._records_in_flight.popleft()
+            _, _, attribute, record = heapq.heappop(self._records_in_flight)
             setattr(self, attribute, record)
 
-    def _send_record(self, now: float, attribute: str, record: object) -> None:
-        """Delivers a sensor record into ``attribute``, at once or after the link's delay."""
-        if self._link_delay > 0.0:
-            self._records_in_flight.append((now + self._link_delay, attribute, record))
+    def _send_record(self, now: float, attribute: str, record: object, delay: float | None = None) -> None:
+        """Delivers a sensor record into ``attribute``, at once or after ``delay`` (default: the link's)."""
+        delay = self._link_delay if delay is None else delay
+        if delay > 0.0:
+            heapq.heappush(self._records_in_flight, (now + delay, next(self._records_sent), attribute, record))
         else:
             setattr(self, attribute, record)
 
@@ -597,12 +601,7 @@ class SimWorld:
                                       self._schedule.occluded_tags(now))
         self.frames_rendered += 1
         delay = (self.config.faults.camera_delay_s if "camera_delay" in self.faults else 0.0) + self._link_delay
-        self._frames_in_flight.append((now + delay, now, self._renderer.encode_jpeg(image)))
-
-    def _deliver_frames(self, now: float) -> None:
-        while self._frames_in_flight and self._frames_in_flight[0][0] <= now + _EPS:
-            _, stamp, data = self._frames_in_flight.popleft()
-            self._camera_jpeg = (stamp, data)
+        self._send_record(now, "_camera_jpeg", (now, self._renderer.encode_jpeg(image)), delay)
 
     def _odometry_now(self, now: float) -> Odometry:
         x0, y0, yaw0 = self._odom_origin
