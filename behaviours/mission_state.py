@@ -10,9 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+from bt_executor.qtable.policy import Action
 from bt_executor.qtable.world_model import COLOURS, Positions
-
-Action = tuple[str, int]
 
 
 @dataclass(frozen=True)

@@ -4,58 +4,33 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
-from bt_executor.behaviours.mission_state import Action, MissionState, RecoveryRecord, describe_action
+from bt_executor.behaviours.mission_state import MissionState, RecoveryRecord, describe_action
 from bt_executor.behaviours.world_sightings import WorldSightings, observed_state
-from bt_executor.qtable.planner import PlanError, greedy_action
-from bt_executor.qtable.world_model import COLOURS, Positions, TaskModel, action_of, state_index
-
-_TASK = TaskModel()
+from bt_executor.qtable.planner import PlanError
+from bt_executor.qtable.policy import Action, Policy
+from bt_executor.qtable.world_model import COLOURS, Positions
 
 _SUCCESS = py_trees.common.Status.SUCCESS
 _FAILURE = py_trees.common.Status.FAILURE
 
 
-def next_action_from(q_matrix: np.ndarray, positions: Positions,
-                     skip_colours: frozenset[str] = frozenset()) -> Action | None:
-    """The Q-matrix's greedy action from ``positions``, leaving out the tubes in
-    ``skip_colours`` (given up on); ``None`` when no action is left.
-
-    Raises:
-        PlanError: the Q-matrix has the wrong shape or holds NaN.
-    """
-    if not skip_colours:
-        step = greedy_action(q_matrix, positions)
-        return None if step is None else (step.colour, step.tag)
-    best: tuple[float, int] | None = None
-    for action in _TASK.valid_actions[state_index(positions)]:
-        colour, tag = action_of(action)
-        if COLOURS[colour] not in skip_colours:
-            candidate = (float(q_matrix[state_index(positions), action]), -action)
-            best = candidate if best is None or candidate > best else best
-    if best is None:
-        return None
-    colour, tag = action_of(-best[1])
-    return COLOURS[colour], tag
-
-
 class StartMission(MissionBehaviour):
-    """On the first tick, writes the initial mission state (the Q-matrix's first action
+    """On the first tick, writes the initial mission state (the policy's first action
     from ``start``) and empty records; succeeds at once on every tick.
 
     Args:
         name: the behaviour's name.
-        q_matrix: the trained 64x9 Q-matrix.
+        policy: the trained Q-matrix and its task model.
         start: the believed starting positions.
     """
 
-    def __init__(self, name: str, q_matrix: np.ndarray, start: Positions = (0, 0, 0)) -> None:
+    def __init__(self, name: str, policy: Policy, start: Positions = (0, 0, 0)) -> None:
         super().__init__(name=name, writes=(keys.MISSION_STATE, keys.RECOVERIES, keys.STOP_REQUESTED))
-        self.q_matrix = q_matrix
+        self.policy = policy
         self.start = start
         self._started = False
 
@@ -63,7 +38,7 @@ class StartMission(MissionBehaviour):
         super().setup(**kwargs)
         self._started = False
         self.write(keys.MISSION_STATE, MissionState(positions=self.start,
-                                                    next_action=next_action_from(self.q_matrix, self.start)))
+                                                    next_action=self.policy.next_action(self.start)))
         self.write(keys.RECOVERIES, ())
         self.write(keys.LAST_FAILURE, None)
         if self.read(keys.STOP_REQUESTED) is None:
@@ -213,19 +188,19 @@ class AnnounceAction(MissionBehaviour):
 class CheckWorldAndReplan(MissionBehaviour):
     """Compares the world the camera saw with the state the plan expects; when they
     differ (a tube already at a tag, a dropped or moved tube, a placement not seen)
-    records a re-plan, then picks the next action with the Q-matrix from the observed
+    records a re-plan, then picks the next action with the policy from the observed
     state.
 
     Args:
         name: the behaviour's name.
-        q_matrix: the trained 64x9 Q-matrix.
+        policy: the trained Q-matrix and its task model.
         finished_action: the action just carried out, whose placement must have been
             seen to count.
     """
 
-    def __init__(self, name: str, q_matrix: np.ndarray, finished_action: Action) -> None:
+    def __init__(self, name: str, policy: Policy, finished_action: Action) -> None:
         super().__init__(name=name, reads=(keys.WORLD_SIGHTINGS,), writes=(keys.MISSION_STATE, keys.RECOVERIES))
-        self.q_matrix = q_matrix
+        self.policy = policy
         self.finished_action = finished_action
 
     def update(self) -> py_trees.common.Status:
@@ -244,7 +219,7 @@ class CheckWorldAndReplan(MissionBehaviour):
             self.write(keys.RECOVERIES, (*recoveries, RecoveryRecord("re-plan", self.name, now, cause)))
             observed = replace(observed, replans=observed.replans + 1)
         try:
-            next_action = next_action_from(self.q_matrix, observed.positions, observed.abandoned_colours)
+            next_action = self.policy.next_action(observed.positions, observed.abandoned_colours)
         except (PlanError, ValueError) as error:
             return self.fail(f"cannot re-plan from {observed.positions}: {error}")
         self.write(keys.MISSION_STATE, replace(observed, next_action=next_action, active_action=None))
@@ -259,13 +234,13 @@ class AbandonAction(MissionBehaviour):
 
     Args:
         name: the behaviour's name.
-        q_matrix: the trained 64x9 Q-matrix.
+        policy: the trained Q-matrix and its task model.
         action: ``(colour, tag)``.
     """
 
-    def __init__(self, name: str, q_matrix: np.ndarray, action: Action) -> None:
+    def __init__(self, name: str, policy: Policy, action: Action) -> None:
         super().__init__(name=name, writes=(keys.MISSION_STATE, keys.RECOVERIES))
-        self.q_matrix = q_matrix
+        self.policy = policy
         self.action = action
 
     def update(self) -> py_trees.common.Status:
@@ -276,7 +251,7 @@ class AbandonAction(MissionBehaviour):
                             carrying=None if state.carrying == colour else state.carrying)
         if abandoned.position_of(colour) == tag and colour not in abandoned.verified:
             abandoned = abandoned.with_position(colour, 0, self.now())
-        next_action = next_action_from(self.q_matrix, abandoned.positions, abandoned.abandoned_colours)
+        next_action = self.policy.next_action(abandoned.positions, abandoned.abandoned_colours)
         self.write(keys.MISSION_STATE, replace(abandoned, next_action=next_action))
         recoveries = self.read(keys.RECOVERIES) or ()
         self.write(keys.RECOVERIES, (*recoveries, RecoveryRecord("give up", describe_action(self.action),

@@ -21,7 +21,7 @@ import py_trees
 from bt_executor.behaviours.data_gathering import DetectObjects
 from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.harness.mission_runner import run_mission
-from bt_executor.qtable.planner import plan
+from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.world import SimWorld
@@ -32,7 +32,8 @@ def tick_costs(seed: int, q_matrix, parameters) -> tuple[list[float], list[float
     """Ticks one mission to its end; returns per tick the tree's wall time and the
     part of it spent in perception, seconds."""
     world = SimWorld(seed=seed)
-    host = MissionHost(name="bench_tree", parameters=parameters, q_matrix=q_matrix, steps=plan(q_matrix),
+    policy = Policy(q_matrix)
+    host = MissionHost(name="bench_tree", parameters=parameters, policy=policy, steps=policy.plan(),
                        robot=SimRobot(world), clock=lambda: world.time)
     root = host.root
     detect = next(node for node in root.iterate() if isinstance(node, DetectObjects))

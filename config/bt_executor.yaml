@@ -17,6 +17,9 @@ bt_executor:
     # A Q-matrix with no positive value along its plan looks untrained and is
     # refused; true drives its (meaningless) plan anyway.
     allow_untrained_q_matrix: false
+    # The course's matrices folder (actions.txt, states.txt, action_matrix.txt) the
+    # Q-matrix was trained with, as q_learning's matrices_dir; empty: the rules' own.
+    matrices_dir: ""
     # The tree's parameter files; empty means the shipped copy under config/.
     mission_config: ""
     arm_config: ""

@@ -16,7 +16,7 @@ import numpy as np
 import py_trees
 
 from bt_executor.behaviours.parameters import Parameters, load_parameters
-from bt_executor.qtable.planner import plan
+from bt_executor.qtable.policy import Policy
 from bt_executor.sim.config import SimConfig
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.judge import disagreement, tubes_at_goal
@@ -112,7 +112,8 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
     faults = faults or FaultSet()
     world = SimWorld(sim_config, seed=seed, faults=faults)
     robot = (robot_factory or SimRobot)(world)
-    host = MissionHost(name="mission runner", parameters=parameters, q_matrix=q_matrix, steps=plan(q_matrix),
+    policy = Policy(q_matrix)
+    host = MissionHost(name="mission runner", parameters=parameters, policy=policy, steps=policy.plan(),
                        robot=robot, clock=lambda: world.time)
     period = parameters.mission.tick_period
     started = time.perf_counter()

@@ -18,7 +18,8 @@ import argparse
 import sys
 
 from bt_executor.behaviours.parameters import load_parameters
-from bt_executor.qtable.planner import PlanError, check_trained, describe, plan
+from bt_executor.qtable.planner import PlanError, check_trained, describe
+from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.trees.mission_tree import create_mission_tree
 from bt_executor.trees.rendering import FORMATS, LEVELS, GraphvizMissing, render_tree
@@ -49,11 +50,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"render_tree: --format {args.format!r}: choose from {', '.join(FORMATS)}", file=sys.stderr)
         return 2
     try:
-        q_matrix = load_q_matrix(args.q_matrix)
-        steps = plan(q_matrix)
+        policy = Policy(load_q_matrix(args.q_matrix))
+        steps = policy.plan()
         if not args.allow_untrained:
             check_trained(steps, opt_in="--allow-untrained")
-        root = create_mission_tree(load_parameters(), q_matrix, steps)
+        root = create_mission_tree(load_parameters(), policy, steps)
     except (ValueError, OSError) as error:
         # A loader's message names the file; the planner's does not.
         kind = f"no plan: {args.q_matrix}" if isinstance(error, PlanError) else "bad input"

@@ -42,7 +42,7 @@ def greedy_action(q_matrix: np.ndarray, positions: Positions,
     Ties go to the lowest action number (pink before green before blue, lower tag first),
     so the same matrix always gives the same plan.
     """
-    q_matrix = _checked(q_matrix)
+    q_matrix = checked_q_matrix(q_matrix)
     state = state_index(positions)
     valid = task.valid_actions[state]
     if not valid:
@@ -64,7 +64,7 @@ def plan(q_matrix: np.ndarray, start: Positions = (0, 0, 0),
             course's code did, never reaches a terminal state from there); or when the plan
             does not reach a terminal state within three steps (a transition table with a cycle).
     """
-    q_matrix = _checked(q_matrix)
+    q_matrix = checked_q_matrix(q_matrix)
     steps: list[PlannedAction] = []
     positions = tuple(start)
     for _ in range(len(COLOURS) + 1):
@@ -116,7 +116,12 @@ def describe(steps: list[PlannedAction]) -> str:
     return ", ".join(f"{s.colour}->{s.tag}" for s in steps)
 
 
-def _checked(q_matrix: np.ndarray) -> np.ndarray:
+def checked_q_matrix(q_matrix: np.ndarray) -> np.ndarray:
+    """``q_matrix`` as floats, or why it cannot be planned with.
+
+    Raises:
+        PlanError: the shape is not 64x9, or a value is NaN or infinite.
+    """
     q_matrix = np.asarray(q_matrix, dtype=float)
     if q_matrix.shape != (NUM_STATES, NUM_ACTIONS):
         raise PlanError(f"a Q-matrix is {NUM_STATES}x{NUM_ACTIONS}, not {'x'.join(map(str, q_matrix.shape))}")

@@ -46,7 +46,9 @@ from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.config_fields import Bounds, bounds_of
 from bt_executor.common.output_paths import check_writable_file
-from bt_executor.qtable.planner import PlanError, check_trained, plan
+from bt_executor.qtable.course_files import load_task_model
+from bt_executor.qtable.planner import PlanError, check_trained
+from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
 from bt_executor.ros.namespace import RobotTopics, default_robot_namespace, topic
@@ -192,7 +194,7 @@ class ExecutorNode(Node):
             self._report_path = Path(values["report_path"]) if values["report_path"] else None
             self._silent_after_s = float(values["sensor_watchdog_s"])
             self._first_within_s = float(values["sensor_wait_s"])
-            self.host = MissionHost(name="bt_executor node", parameters=self.parameters, q_matrix=self.q_matrix,
+            self.host = MissionHost(name="bt_executor node", parameters=self.parameters, policy=self.policy,
                                     steps=self.steps, robot=self.robot, clock=self.now_seconds)
             latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -241,8 +243,9 @@ class ExecutorNode(Node):
                 self, {name: functools.reduce(getattr, path, files) for name, path in EXPOSED_FIELDS.items()},
                 {name: bounds_of(Parameters, *path) for name, path in EXPOSED_FIELDS.items()}))
             self.parameters = apply_overrides(files, values)
-            self.q_matrix = load_q_matrix(values["q_matrix_path"])
-            self.steps = plan(self.q_matrix)
+            task = load_task_model(Path(values["matrices_dir"])) if values["matrices_dir"] else None
+            self.policy = Policy(load_q_matrix(values["q_matrix_path"]), task)
+            self.steps = self.policy.plan()
             if not values["allow_untrained_q_matrix"]:
                 check_trained(self.steps, opt_in="-p allow_untrained_q_matrix:=true")
         except PlanError as error:

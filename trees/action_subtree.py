@@ -15,7 +15,6 @@ Graphviz), ``py-trees-render bt_executor.trees.mission_tree.create_root`` the wh
 """
 from __future__ import annotations
 
-import numpy as np
 import py_trees
 
 from bt_executor.behaviours.approach_target import ApproachTarget
@@ -28,7 +27,7 @@ from bt_executor.behaviours.grasp_checks import (
 from bt_executor.behaviours.gripper_command import CommandGripper
 from bt_executor.behaviours.line_up import LineUpWithTag
 from bt_executor.behaviours.look_around import LookAround
-from bt_executor.behaviours.mission_state import Action, describe_action
+from bt_executor.behaviours.mission_state import describe_action
 from bt_executor.behaviours.mission_steps import (
     AbandonAction, AnnounceAction, CheckWorldAndReplan, HasTubeFor, IsActionDone, IsCarrying, IsReleasedAt, IsSeenAtTag,
 )
@@ -36,6 +35,7 @@ from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.turn_in_place import TurnInPlace
 from bt_executor.behaviours.vantage_point import MoveToVantagePoint
 from bt_executor.behaviours.verify_placement import VerifyPlacement
+from bt_executor.qtable.policy import Action, Policy
 from bt_executor.qtable.world_model import TAGS, colour_index
 from bt_executor.trees.clock_timeout import ClockTimeout
 from bt_executor.trees.recovery import EscalatingRecovery
@@ -244,7 +244,7 @@ def create_deliver_subtree(parameters: Parameters, colour: str, tag: int) -> Beh
     ]), BlackBoxLevel.COMPONENT)
 
 
-def create_check_subtree(parameters: Parameters, q_matrix: np.ndarray, action: Action) -> Behaviour:
+def create_check_subtree(parameters: Parameters, policy: Policy, action: Action) -> Behaviour:
     """Backs away from the tag, stows the arm, looks for the tube at the tag, then
     compares the world with the plan and re-plans.
 
@@ -267,12 +267,12 @@ def create_check_subtree(parameters: Parameters, q_matrix: np.ndarray, action: A
         MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
         py_trees.decorators.FailureIsSuccess(name="Look, whatever is seen", child=VerifyPlacement(
             name=f"See the {colour} tube at tag {tag}", parameters=parameters, colour=colour, tag=tag)),
-        CheckWorldAndReplan(name="Compare the world with the plan and re-plan", q_matrix=q_matrix,
+        CheckWorldAndReplan(name="Compare the world with the plan and re-plan", policy=policy,
                             finished_action=action),
     ])
 
 
-def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: Action) -> Behaviour:
+def create_action_subtree(parameters: Parameters, policy: Policy, action: Action) -> Behaviour:
     """The whole of one action, ``(colour, tag)``: skipped when already done, bounded
     by the per-action timeout, started over (gripper opened, arm stowed) once when a
     part gives up, e.g. after the tube slipped out in transport, and given up on (a
@@ -294,7 +294,7 @@ def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: 
 
     Args:
         parameters: the mission's parameters.
-        q_matrix: the Q-matrix, for re-planning after the action.
+        policy: the trained Q-matrix and its task model, for re-planning after the action.
         action: ``(colour, tag)``.
 
     Returns:
@@ -322,7 +322,7 @@ def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: 
             IsReleasedAt(name=f"Released at tag {tag}?", action=action),
             create_deliver_subtree(parameters, colour, tag),
         ]),
-        create_check_subtree(parameters, q_matrix, action),
+        create_check_subtree(parameters, policy, action),
     ])
     start_over = _sequence("Start the action over", [
         _selector("Empty the gripper unless carrying", [
@@ -348,6 +348,6 @@ def create_action_subtree(parameters: Parameters, q_matrix: np.ndarray, action: 
             name=f"Put the {colour} tube at tag {tag}", task=body, recoveries=[start_over])),
         _sequence(f"Give up on {label}", [
             py_trees.decorators.FailureIsSuccess(name="Whether or not it can be set down", child=set_down),
-            AbandonAction(name=f"Give up on {label}, go on with the rest", q_matrix=q_matrix, action=action),
+            AbandonAction(name=f"Give up on {label}, go on with the rest", policy=policy, action=action),
         ]),
     ]), BlackBoxLevel.BIG_PICTURE)

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import numpy as np
 import py_trees
 
 from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters
 from bt_executor.qtable.planner import PlannedAction, describe
+from bt_executor.qtable.policy import Policy
 from bt_executor.robot.interface import RobotInterface
 from bt_executor.trees.mission_tree import create_mission_tree
 
@@ -42,19 +42,19 @@ class MissionHost:
     Args:
         name: who hosts the mission, for the blackboard client that reads its records.
         parameters: the tree's parameters.
-        q_matrix: the trained 64x9 Q-matrix, for re-planning when the world surprises the tree.
-        steps: the plan from it (``qtable.planner.plan``), checked by the caller.
+        policy: the trained Q-matrix and its task model, for re-planning when the world surprises the tree.
+        steps: the plan from it (``policy.plan()``), checked by the caller.
         robot: the robot the tree drives.
         clock: the tree's clock, in seconds.
     """
 
-    def __init__(self, *, name: str, parameters: Parameters, q_matrix: np.ndarray, steps: list[PlannedAction],
+    def __init__(self, *, name: str, parameters: Parameters, policy: Policy, steps: list[PlannedAction],
                  robot: RobotInterface, clock: Callable[[], float]) -> None:
         self.parameters = parameters
         self.robot = robot
         self.steps = steps
         py_trees.blackboard.Blackboard.clear()
-        self.root = create_mission_tree(parameters, q_matrix, self.steps)
+        self.root = create_mission_tree(parameters, policy, self.steps)
         self.tree = py_trees.trees.BehaviourTree(self.root)
         self.tree.setup(robot=robot, clock=clock)
         self.records = MissionRecords(name=name)

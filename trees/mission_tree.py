@@ -20,15 +20,15 @@ bt_executor.trees.mission_tree.create_root`` draws the default mission.
 """
 from __future__ import annotations
 
-import numpy as np
 import py_trees
 
 from bt_executor.behaviours.data_gathering import DetectObjects, ObserveWorld, SensorsToBlackboard
-from bt_executor.behaviours.mission_state import Action, describe_action
+from bt_executor.behaviours.mission_state import describe_action
 from bt_executor.behaviours.mission_steps import IsMissionComplete, IsNextAction, NoSubtreeFor, StartMission
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.behaviours.safety import SafeStop, SafetyHazard, SensorsAlive
-from bt_executor.qtable.planner import PlannedAction, plan
+from bt_executor.qtable.planner import PlannedAction
+from bt_executor.qtable.policy import Action, Policy
 from bt_executor.qtable.training import train_offline
 from bt_executor.qtable.world_model import Positions
 from bt_executor.trees.action_subtree import create_action_subtree
@@ -53,15 +53,15 @@ def create_safety_guard(parameters: Parameters) -> py_trees.behaviour.Behaviour:
     ])
 
 
-def create_mission_tree(parameters: Parameters, q_matrix: np.ndarray,
+def create_mission_tree(parameters: Parameters, policy: Policy,
                         steps: list[PlannedAction] | None = None,
                         start: Positions = (0, 0, 0)) -> py_trees.behaviour.Behaviour:
-    """Builds the mission tree for the plan of ``q_matrix`` from ``start``.
+    """Builds the mission tree for the plan of ``policy`` from ``start``.
 
     Args:
         parameters: the mission's parameters.
-        q_matrix: the trained 64x9 Q-matrix (also used to re-plan).
-        steps: the plan to expand; ``None`` for ``planner.plan(q_matrix, start)``.
+        policy: the trained Q-matrix and its task model (also used to re-plan).
+        steps: the plan to expand; ``None`` for ``policy.plan(start)``.
         start: the believed starting positions.
 
     Returns:
@@ -69,14 +69,14 @@ def create_mission_tree(parameters: Parameters, q_matrix: np.ndarray,
         ``py_trees.trees.BehaviourTree.setup``) before ticking.
 
     Raises:
-        PlanError: the Q-matrix gives no plan from ``start``.
+        PlanError: the policy gives no plan from ``start``.
     """
-    steps = plan(q_matrix, start) if steps is None else steps
+    steps = policy.plan(start) if steps is None else steps
     actions: tuple[Action, ...] = tuple((step.colour, step.tag) for step in steps)
     choose = py_trees.composites.Selector(name="Run the next planned action", memory=False, children=[
         *(py_trees.composites.Sequence(name=f"When {describe_action(action)} is next", memory=False, children=[
             IsNextAction(name=f"Is {describe_action(action)} next?", action=action),
-            create_action_subtree(parameters, q_matrix, action),
+            create_action_subtree(parameters, policy, action),
         ]) for action in actions),
         NoSubtreeFor(name="No subtree for the re-planned action", actions=actions),
     ])
@@ -89,7 +89,7 @@ def create_mission_tree(parameters: Parameters, q_matrix: np.ndarray,
         name="Tube mission", memory=False, children=[
             create_data_gathering(parameters),
             SensorsAlive(name="Sensors alive?", parameters=parameters),
-            StartMission(name="Mission state from the plan", q_matrix=q_matrix, start=start),
+            StartMission(name="Mission state from the plan", policy=policy, start=start),
             py_trees.composites.Selector(name="Safety first", memory=False, children=[
                 create_safety_guard(parameters),
                 mission,
@@ -100,4 +100,4 @@ def create_mission_tree(parameters: Parameters, q_matrix: np.ndarray,
 def create_root() -> py_trees.behaviour.Behaviour:
     """The default mission tree (for ``py-trees-render``): shipped parameters and a
     Q-matrix trained offline against the course's reward rule."""
-    return create_mission_tree(load_parameters(), train_offline().q)
+    return create_mission_tree(load_parameters(), Policy(train_offline().q))

@@ -6,6 +6,7 @@ import pytest
 
 from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.qtable.planner import PlannedAction
+from bt_executor.qtable.policy import Policy
 from bt_executor.ros.reward_simulator_node import CourseRewardWorld
 from bt_executor.trees.action_subtree import create_action_subtree
 from bt_executor.trees.mission_tree import create_mission_tree
@@ -16,7 +17,7 @@ BAD_ACTIONS = [(("purple", 3), "purple"), (("pink", 0), "tag 0"), (("pink", 4), 
 @pytest.mark.parametrize("action, named", BAD_ACTIONS)
 def test_the_action_subtree_refuses_a_bad_action(trained_q, action, named):
     with pytest.raises(ValueError, match=named):
-        create_action_subtree(load_parameters(), trained_q, action)
+        create_action_subtree(load_parameters(), Policy(trained_q), action)
 
 
 @pytest.mark.parametrize("action, named", BAD_ACTIONS)
@@ -24,7 +25,7 @@ def test_the_mission_tree_refuses_a_plan_with_a_bad_action(trained_q, robots, ac
     step = PlannedAction(colour=action[0], tag=action[1], state_before=(0, 0, 0), state_after=(0, 0, 0),
                          q_value=1.0)
     with pytest.raises(ValueError, match=named):
-        create_mission_tree(load_parameters(), trained_q, [step])
+        create_mission_tree(load_parameters(), Policy(trained_q), [step])
     assert robots == []
 
 

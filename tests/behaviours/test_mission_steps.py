@@ -1,24 +1,25 @@
 """The mission's bookkeeping: announce once per start, skip what is done, compare what
-the camera saw with the plan and re-plan with the Q-matrix."""
+the camera saw with the plan and re-plan with the policy."""
 import pytest
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_state import MissionState
 from bt_executor.behaviours.mission_steps import (
     AbandonAction, AnnounceAction, CheckWorldAndReplan, HasTubeFor, IsActionDone, IsMissionComplete, NoSubtreeFor,
-    StartMission, next_action_from,
+    StartMission,
 )
+from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
 from tick_harness import Harness, Status
 
 
 @pytest.fixture(scope="session")
-def q_matrix():
-    return train_offline().q
+def policy():
+    return Policy(train_offline().q)
 
 
-def test_the_mission_starts_from_the_q_matrix_first_action(parameters, q_matrix):
-    harness = Harness(StartMission(name="Start", q_matrix=q_matrix), parameters)
+def test_the_mission_starts_from_the_policy_first_action(parameters, policy):
+    harness = Harness(StartMission(name="Start", policy=policy), parameters)
 
     assert harness.tick() == Status.SUCCESS
     assert harness.state == MissionState(next_action=("pink", 3))
@@ -61,8 +62,8 @@ def test_the_mission_is_complete_only_when_every_placement_was_seen(parameters):
     assert harness.tick() == Status.SUCCESS
 
 
-def test_a_placement_not_seen_is_undone_and_re_planned(parameters, q_matrix):
-    harness = Harness(CheckWorldAndReplan(name="Compare", q_matrix=q_matrix, finished_action=("pink", 3)),
+def test_a_placement_not_seen_is_undone_and_re_planned(parameters, policy):
+    harness = Harness(CheckWorldAndReplan(name="Compare", policy=policy, finished_action=("pink", 3)),
                       parameters, state=MissionState(positions=(3, 0, 0), active_action=("pink", 3)))
 
     assert harness.tick() == Status.SUCCESS
@@ -75,8 +76,8 @@ def test_a_placement_not_seen_is_undone_and_re_planned(parameters, q_matrix):
     assert record.kind == "re-plan" and record.cause == "pink is not seen standing at tag 3 after its release"
 
 
-def test_a_verified_placement_moves_the_plan_on(parameters, q_matrix):
-    harness = Harness(CheckWorldAndReplan(name="Compare", q_matrix=q_matrix, finished_action=("pink", 3)),
+def test_a_verified_placement_moves_the_plan_on(parameters, policy):
+    harness = Harness(CheckWorldAndReplan(name="Compare", policy=policy, finished_action=("pink", 3)),
                       parameters, state=MissionState(positions=(3, 0, 0), verified=frozenset({"pink"})))
 
     harness.tick()
@@ -98,14 +99,8 @@ def test_an_action_outside_the_tree_gives_up_with_the_reason(parameters):
     assert harness.last_failure == "earlier reason"
 
 
-def test_the_next_action_leaves_out_tubes_given_up_on(q_matrix):
-    assert next_action_from(q_matrix, (0, 0, 0)) == ("pink", 3)
-    assert next_action_from(q_matrix, (0, 0, 0), frozenset({"pink"})) == ("green", 1)
-    assert next_action_from(q_matrix, (0, 1, 2), frozenset({"pink"})) is None
-
-
-def test_giving_up_on_an_action_records_why_and_goes_on_with_the_rest(parameters, q_matrix):
-    harness = Harness(AbandonAction(name="Give up", q_matrix=q_matrix, action=("pink", 3)), parameters,
+def test_giving_up_on_an_action_records_why_and_goes_on_with_the_rest(parameters, policy):
+    harness = Harness(AbandonAction(name="Give up", policy=policy, action=("pink", 3)), parameters,
                       state=MissionState(next_action=("pink", 3), active_action=("pink", 3)))
     harness.blackboard.set(keys.LAST_FAILURE, "Fetch the pink tube: gave up after 4 attempts (it fell over)")
 

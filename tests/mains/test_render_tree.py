@@ -54,10 +54,11 @@ def test_another_plan_gives_other_subtrees(tmp_path):
 
 def test_every_behaviour_is_its_own_node_in_the_graph(course_q):
     from bt_executor.behaviours.parameters import load_parameters
+    from bt_executor.qtable.policy import Policy
     from bt_executor.qtable.q_matrix_io import load_q_matrix
     from bt_executor.trees.mission_tree import create_mission_tree
 
-    root = create_mission_tree(load_parameters(), load_q_matrix(course_q))
+    root = create_mission_tree(load_parameters(), Policy(load_q_matrix(course_q)))
     graph = rendering.tree_graph(root)
 
     drawn = [node for node in graph.get_nodes() if node.get_name() not in ("graph", "node", "edge")]

@@ -5,6 +5,7 @@ and that the running tree is rendered on request."""
 from __future__ import annotations
 
 import json
+import shutil
 import threading
 import time
 
@@ -20,8 +21,10 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from bt_executor.behaviours.parameters import load_parameters
+from bt_executor.common.paths import matrices_dir
 from bt_executor.harness.mission_over_dds import reserved_domain
 from bt_executor.mains.executor_main import main
+from bt_executor.qtable import world_model as wm
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.ros.executor_node import ExecutorNode, apply_overrides, lost_sensors, robot_namespace
@@ -121,6 +124,26 @@ def test_a_bad_parameter_exits_2_naming_it(domain, q_matrix_file, capsys, parame
 def test_unparsable_ros_arguments_exit_2(domain, capsys):
     assert main(["--ros-args", "-p", "no_value_here"]) == 2
     assert "the ROS arguments are not valid" in capsys.readouterr().err
+
+
+def test_the_plan_follows_a_course_matrices_folder_and_a_broken_one_exits_2_naming_its_file(
+        tmp_path, domain, q_matrix_file, capsys):
+    course = tmp_path / "matrices"
+    shutil.copytree(matrices_dir(), course)
+    table = np.loadtxt(course / "action_matrix.txt", dtype=int)
+    pink_to_3 = next(a for a in range(wm.NUM_ACTIONS) if wm.action_of(a) == (0, 3))
+    table[0][table[0] == pink_to_3] = -1  # this course forbids pink->3 as the first move
+    np.savetxt(course / "action_matrix.txt", table, fmt="%d")
+    executor = InProcessExecutor(domain, f"q_matrix_path:={q_matrix_file}", f"matrices_dir:={course}")
+    try:
+        first = executor.node.steps[0]
+    finally:
+        executor.close()
+    assert (first.colour, first.tag) != ("pink", 3)
+
+    (course / "states.txt").unlink()
+    assert main(["--ros-args", "-p", f"q_matrix_path:={q_matrix_file}", "-p", f"matrices_dir:={course}"]) == 2
+    assert f"{course / 'states.txt'}: file not found" in capsys.readouterr().err
 
 
 def test_without_sensors_the_watchdog_ends_the_mission_stops_the_robot_and_reports_why(tmp_path, domain,

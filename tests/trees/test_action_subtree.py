@@ -9,6 +9,7 @@ import pytest
 
 from bt_executor.behaviours.detections import TubeTarget
 from bt_executor.behaviours.mission_state import MissionState
+from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import GRIPPER_JOINT
 from bt_executor.trees.action_subtree import (
@@ -315,7 +316,7 @@ CHECK = ("Check the pink tube at tag 3", "Back away from tag 3", "Stow the arm",
 
 
 def test_check_path_confirms_the_placement_and_plans_the_next_action(parameters, q_matrix):
-    harness = Harness(create_check_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+    harness = Harness(create_check_subtree(parameters, Policy(q_matrix), ("pink", 3)), parameters,
                       Scene(tubes=[SceneTube("pink", 0.45, 0.0)], tags=[SceneTag(3, 0.58, 0.0)]),
                       state=MissionState(positions=(3, 0, 0), changed_at=(0.0, -1.0, -1.0)))
 
@@ -326,7 +327,7 @@ def test_check_path_confirms_the_placement_and_plans_the_next_action(parameters,
 
 
 def test_check_path_re_plans_when_the_tube_is_not_at_the_tag(parameters, q_matrix):
-    harness = Harness(create_check_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+    harness = Harness(create_check_subtree(parameters, Policy(q_matrix), ("pink", 3)), parameters,
                       Scene(tags=[SceneTag(3, 0.58, 0.0)]),
                       state=MissionState(positions=(3, 0, 0), changed_at=(0.0, -1.0, -1.0)))
 
@@ -342,7 +343,7 @@ ACTION = ("pink to tag 3", "The pink tube seen at tag 3?", "Announce pink to tag
 
 
 def test_action_success_path(parameters, q_matrix):
-    harness = Harness(create_action_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+    harness = Harness(create_action_subtree(parameters, Policy(q_matrix), ("pink", 3)), parameters,
                       Scene(tubes=[SceneTube("pink", 0.8, 0.6)], tags=[SceneTag(3, 1.0, -1.2)]))
 
     # Once the work is under way the selector (with memory) no longer asks whether it is done.
@@ -353,7 +354,7 @@ def test_action_success_path(parameters, q_matrix):
 
 
 def test_an_action_already_done_is_skipped(parameters, q_matrix):
-    harness = Harness(create_action_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+    harness = Harness(create_action_subtree(parameters, Policy(q_matrix), ("pink", 3)), parameters,
                       state=MissionState(positions=(3, 0, 0), verified=frozenset({"pink"})))
 
     assert harness.trace(*ACTION) == [(S, S, I, I, I, I)]
@@ -367,7 +368,7 @@ GIVE_UP = ("pink to tag 3", "Put the pink tube at tag 3", "Set the pink tube dow
 def test_giving_up_while_carrying_sets_the_tube_down_first(parameters, q_matrix):
     # Tag 3 is nowhere to be seen: delivering fails, the action is started over once,
     # fails again and is given up on, with the tube set down rather than dropped.
-    harness = Harness(create_action_subtree(parameters, q_matrix, ("pink", 3)), parameters,
+    harness = Harness(create_action_subtree(parameters, Policy(q_matrix), ("pink", 3)), parameters,
                       Scene(tubes=[SceneTube("pink", GRIPPER_AHEAD, 0.0)]), state=MissionState(carrying="pink"))
     harness.robot.holding = "pink"
     harness.robot.joints[GRIPPER_JOINT] = 0.004

@@ -7,6 +7,7 @@ import py_trees
 import pytest
 
 from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
 from bt_executor.trees.mission_tree import create_mission_tree, create_root
 from scripted_robot import FakeClock, FakeEyes, Scene, SceneTag, SceneTube, ScriptedRobot
@@ -31,7 +32,7 @@ class Mission:
     def __init__(self, parameters, q_matrix, scene=None):
         self.clock = FakeClock()
         self.robot = ScriptedRobot(self.clock, parameters, scene or _scene())
-        self.root = create_mission_tree(parameters, q_matrix)
+        self.root = create_mission_tree(parameters, Policy(q_matrix))
         gather = self.node("Gather data")
         gather.replace_child(self.node("Detect tubes and tags"), FakeEyes(name="Fake eyes", robot=self.robot))
         py_trees.trees.setup(self.root, robot=self.robot, clock=self.clock)
@@ -56,7 +57,7 @@ class Mission:
 
 
 def test_one_subtree_per_planned_action_named_for_a_person(parameters, q_matrix):
-    root = create_mission_tree(parameters, q_matrix)
+    root = create_mission_tree(parameters, Policy(q_matrix))
     choose = next(node for node in root.iterate() if node.name == "Run the next planned action")
 
     assert [child.name for child in choose.children] == [

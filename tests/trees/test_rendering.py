@@ -3,6 +3,7 @@ factories set: an overview of the mission, and one picture per kind of subtree."
 import numpy as np
 import py_trees
 
+from bt_executor.qtable.policy import Policy
 from bt_executor.trees.action_subtree import create_action_subtree
 from bt_executor.trees.rendering import subtree_kinds, tree_graph, tree_pictures
 
@@ -15,7 +16,7 @@ def _labels(graph):
 
 
 def test_each_kind_of_subtree_is_found_once_with_the_level_its_factory_set(parameters):
-    action = create_action_subtree(parameters, np.zeros((64, 9)), ("pink", 3))
+    action = create_action_subtree(parameters, Policy(np.zeros((64, 9))), ("pink", 3))
 
     kinds = subtree_kinds(action)
 
@@ -29,7 +30,7 @@ def test_each_kind_of_subtree_is_found_once_with_the_level_its_factory_set(param
 
 
 def test_a_subtree_picture_draws_its_own_behaviours_and_collapses_the_ones_inside(parameters):
-    action = create_action_subtree(parameters, np.zeros((64, 9)), ("pink", 3))
+    action = create_action_subtree(parameters, Policy(np.zeros((64, 9))), ("pink", 3))
 
     pictures = tree_pictures(action, level="subtrees", name="tree")
 
@@ -42,7 +43,7 @@ def test_a_subtree_picture_draws_its_own_behaviours_and_collapses_the_ones_insid
 
 
 def test_the_full_picture_names_every_behaviour_once(parameters):
-    action = create_action_subtree(parameters, np.zeros((64, 9)), ("green", 1))
+    action = create_action_subtree(parameters, Policy(np.zeros((64, 9))), ("green", 1))
 
     graph = tree_pictures(action, level="full")["mission_tree"]
 
