@@ -16,10 +16,11 @@ demo: setup
 # Four workers on any machine: tests sharing a module fixture stay together, the
 # long ones start first (tests/conftest.py),
 # and a DDS mission, run at the robot's own speed, mostly waits, so while one runs
-# the other workers go on with the tests that need the processor.
+# the other workers go on with the tests that need the processor. The 15 slowest
+# tests are listed at the end, to see where the time goes.
 XDIST := -n 4 --dist loadgroup
 test: setup
-	@$(PY) -m pytest -q $(XDIST) tests
+	@$(PY) -m pytest -q $(XDIST) --durations=15 tests
 	@bash tools/test_py_trees24.sh $(XDIST)
 	@bash tools/test_opencv46.sh $(XDIST)
 
