@@ -24,7 +24,7 @@ def declared_executables():
     end = source.index("}", start) + 1
     exec(source[start:end], namespace)
     return sorted(name for name, target in namespace["EXECUTABLES"].items()
-                  if (REPO / "bt_executor" / (target.split(":")[0].split(".")[-1] + ".py")).exists())
+                  if REPO.joinpath(*target.split(":")[0].split(".")[1:]).with_suffix(".py").exists())
 
 
 def ros2_run_lookup(prefix_path: str, executable: str) -> Path:

@@ -1,9 +1,12 @@
 """A plain rclpy node in the test process that talks over DDS to a program under test."""
 from __future__ import annotations
 
+import fcntl
 import itertools
 import os
+import tempfile
 import time
+from pathlib import Path
 from typing import Callable
 
 import rclpy
@@ -12,6 +15,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 _domains = itertools.count()
+_held: list = []
+_LOCKS = Path(tempfile.gettempdir()) / "bt_executor_test_domains"
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 # The executor keeps its actions for listeners that join late.
 ACTION_HISTORY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
@@ -19,15 +24,35 @@ ACTION_HISTORY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
 
 
 def next_domain() -> int:
-    """Returns a ROS domain id for one test.
+    """Returns a ROS domain id for one test, held until this process asks for the next.
 
-    Ids start at an offset from the pid so that test runs in parallel processes
-    spread over 100..199, the range left to the test suites by ``mission_over_dds``.
+    Ids start at an offset from the pid and move on with each call, so parallel test
+    processes spread over 100..199 (the range ``mission_over_dds`` leaves to the test
+    suites) and a test does not meet what the previous one left running; a lock file
+    per id keeps two processes from ever holding the same one (two xdist workers whose
+    pids differ by 3 used to meet on their first and fourth domains).
 
     Returns:
-        The domain id, a different one on each call within a process (up to 100 calls).
+        The domain id.
+
+    Raises:
+        RuntimeError: every id of the range is held by another process.
     """
-    return 100 + (os.getpid() + next(_domains)) % 100
+    for handle in _held:
+        handle.close()
+    _held.clear()
+    _LOCKS.mkdir(parents=True, exist_ok=True)
+    for _ in range(100):
+        domain = 100 + (os.getpid() + next(_domains)) % 100
+        handle = open(_LOCKS / f"test_domain_{domain}.lock", "w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            continue
+        _held.append(handle)
+        return domain
+    raise RuntimeError(f"every test domain 100..199 is held by another process (locks under {_LOCKS})")
 
 
 class DdsTestPeer:

@@ -120,10 +120,11 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
     truth = json.loads((tmp_path / f"truth_{namespace}.json").read_text())
     assert truth["placement"] == [3, 1, 2] and all(tube["standing"] for tube in truth["tubes"].values())
     assert [(msg.robot_object, msg.tag_id) for _, msg in actions] == [("pink", 3), ("green", 1), ("blue", 2)]
-    # The simulator got what the executor sent, but for a few at either end: the first
+    # The simulator got what the executor sent, but for some at either end: the first
     # ones before its subscription matched, the last ones still in flight when it
-    # writes its final truth (2038 of 2056 in one run; the listener joins first).
-    assert truth["commands_received"]["cmd_vel"] >= 0.95 * len(cmd_vel) and len(cmd_vel) > 100
+    # writes its final truth (2038 of 2056 in one quiet run, 1425 of 1509 at a load
+    # of 20 on 2 cores; the listener joins first).
+    assert truth["commands_received"]["cmd_vel"] >= 0.9 * len(cmd_vel) and len(cmd_vel) > 100
     assert is_zero(cmd_vel[-1][1]), "the last velocity command must be a stop"
     assert tree, "no latched tree"
     assert tree[-1][1].data.splitlines()[0].startswith("-^- Mission") and "[✓]" in tree[-1][1].data.splitlines()[0]
@@ -184,8 +185,10 @@ def test_a_mission_succeeds_whichever_way_the_robots_clock_is_seconds_off_and_th
     skewed = {f"{namespace}/oakd/rgb/preview/image_raw/compressed", f"{namespace}/scan", f"{namespace}/odom",
               "/joint_states"}
     assert set(report["clock_skews_s"]) == skewed
-    # Positive skews are stamps behind the executor's clock: a robot clock ahead gives negative ones.
-    assert all(skew == pytest.approx(-offset_s, abs=0.5) for skew in report["clock_skews_s"].values())
+    # Positive skews are stamps behind the executor's clock: a robot clock ahead gives
+    # negative ones. A loaded host adds its queueing delay to each estimate (off by
+    # more than 0.5 s at a load of 20 on 2 cores), but never seconds of it.
+    assert all(skew == pytest.approx(-offset_s, abs=1.5) for skew in report["clock_skews_s"].values())
 
 
 def test_a_mission_succeeds_on_the_raw_camera_preview_alone(tmp_path, domain, q_matrix_file):
