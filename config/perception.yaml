@@ -40,6 +40,17 @@ tags:
     # candidates (6 px sides at 250x250; the smallest tag seen in whole missions
     # has 11 px) cannot be decoded, and skipping them saves a sixth of the time.
     min_marker_perimeter_rate: 0.1
+    # A second look at every frame, for the ids the first missed (0 turns it off;
+    # it costs about as much as the first): a 17 px window that reads only each
+    # cell's centre (perspectiveRemoveIgnoredMarginPerCell, OpenCV 0.13) and lets
+    # half the border's bits read white (maxErroneousBitsInBorderRate, OpenCV
+    # 0.35) finds tags of 24-41 px behind a 5-9 px motion streak, which the first
+    # does not even outline. On such frames (tests/perception's small blurred
+    # tags, 100 each, seeds not tuned on) recall rose from 0.67-0.75 to 0.87-0.88
+    # at 640x480 and from 0.68-0.70 to 0.81-0.86 at 250x250, no id misread.
+    blur_window_px: 17
+    blur_cell_margin_rate: 0.3
+    blur_border_error_rate: 0.5
 
 camera:
   # Used only where no CameraInfo is at hand (detect_image and calibrate_colour

@@ -37,11 +37,20 @@ class DetectorTuning:
             (``adaptiveThreshWinSizeMin`` and ``adaptiveThreshWinSizeMax``).
         min_marker_distance_rate: ``minMarkerDistanceRate``, a share of the marker's perimeter.
         min_marker_perimeter_rate: ``minMarkerPerimeterRate``, a share of the frame's larger side.
+        blur_window_px: the window of a second look at every frame, odd, for the tags
+            the first missed; 0 for none.
+        blur_cell_margin_rate: the second look's ``perspectiveRemoveIgnoredMarginPerCell``,
+            the share of each cell's side left out around it when its bit is read.
+        blur_border_error_rate: the second look's ``maxErroneousBitsInBorderRate``, the
+            share of the black border's bits that may read white.
     """
 
     adaptive_threshold_window_px: int
     min_marker_distance_rate: float
     min_marker_perimeter_rate: float
+    blur_window_px: int
+    blur_cell_margin_rate: float
+    blur_border_error_rate: float
 
 
 @dataclass(frozen=True)
@@ -81,19 +90,36 @@ class TagDetector:
     def __init__(self, accepted_ids: Iterable[int] = (1, 2, 3), *, tuning: DetectorTuning) -> None:
         self.accepted_ids = frozenset(int(tag_id) for tag_id in accepted_ids)
         self.api = aruco_api()
+        self._detect = self._detector(tuning, tuning.adaptive_threshold_window_px)
+        # A motion streak smears a small tag's edges over several pixels: the first
+        # look's small window does not outline it at all, a larger window that reads
+        # only the cells' centres finds it. The first look's corners are the more
+        # exact (distance within 5 %), so the second adds only the ids it missed.
+        self._detect_blurred = self._detector(tuning, tuning.blur_window_px, tuning.blur_cell_margin_rate,
+                                              tuning.blur_border_error_rate) if tuning.blur_window_px else None
+
+    def _detector(self, tuning: DetectorTuning, window_px: int, cell_margin_rate: float | None = None,
+                  border_error_rate: float | None = None):
+        """One ``detectMarkers`` of this OpenCV's API, with one adaptive-threshold window."""
         dictionary = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
         if self.api == ARUCO_DETECTOR_API:
             parameters = cv2.aruco.DetectorParameters()
         else:
             parameters = cv2.aruco.DetectorParameters_create()
-        parameters.adaptiveThreshWinSizeMin = tuning.adaptive_threshold_window_px
-        parameters.adaptiveThreshWinSizeMax = tuning.adaptive_threshold_window_px
+        parameters.adaptiveThreshWinSizeMin = window_px
+        parameters.adaptiveThreshWinSizeMax = window_px
         parameters.minMarkerDistanceRate = tuning.min_marker_distance_rate
         parameters.minMarkerPerimeterRate = tuning.min_marker_perimeter_rate
+        if cell_margin_rate is not None:
+            parameters.perspectiveRemoveIgnoredMarginPerCell = cell_margin_rate
+        if border_error_rate is not None:
+            parameters.maxErroneousBitsInBorderRate = border_error_rate
+            # Its corners, from the larger window's smeared outline, are fitted to
+            # the contour's edges: unrefined, a distance came out 17 % short.
+            parameters.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_CONTOUR
         if self.api == ARUCO_DETECTOR_API:
-            self._detect = cv2.aruco.ArucoDetector(dictionary, parameters).detectMarkers
-        else:
-            self._detect = functools.partial(cv2.aruco.detectMarkers, dictionary=dictionary, parameters=parameters)
+            return cv2.aruco.ArucoDetector(dictionary, parameters).detectMarkers
+        return functools.partial(cv2.aruco.detectMarkers, dictionary=dictionary, parameters=parameters)
 
     def detect(self, image_bgr: np.ndarray, camera_matrix: np.ndarray, tag_size_m: float) -> list[TagDetection]:
         """Finds the accepted tags in a frame.
@@ -111,10 +137,15 @@ class TagDetector:
             raise ValueError(f"tag side length must be positive, got {tag_size_m} m")
         gray = cv2.cvtColor(image_bgr, cv2.COLOR_BGR2GRAY)
         corner_sets, ids, _rejected = self._detect(gray)
-        if ids is None:
-            return []
+        read = [] if ids is None else list(zip(corner_sets, ids.ravel()))
+        if self._detect_blurred is not None:
+            seen = {int(tag_id) for _, tag_id in read}
+            more_corners, more_ids, _ = self._detect_blurred(gray)
+            if more_ids is not None:
+                read += [(corners, tag_id) for corners, tag_id in zip(more_corners, more_ids.ravel())
+                         if int(tag_id) not in seen]
         found = []
-        for corners, tag_id in zip(corner_sets, ids.ravel()):
+        for corners, tag_id in read:
             if int(tag_id) not in self.accepted_ids:
                 continue
             quad = _offset_edges(corners.reshape(4, 2).astype(np.float64), EDGE_OFFSET_PX)

@@ -18,7 +18,8 @@ from bt_executor.perception.config_fields import Fields
 
 SECTIONS: tuple[str, ...] = ("colours", "blobs", "tags", "camera", "lidar", "calibration")
 DETECTOR_KEYS: tuple[str, ...] = ("adaptive_threshold_window_px", "min_marker_distance_rate",
-                                  "min_marker_perimeter_rate")
+                                  "min_marker_perimeter_rate", "blur_window_px", "blur_cell_margin_rate",
+                                  "blur_border_error_rate")
 # Every tag distance scales with the side: from a millimetre (a typo still refused at
 # zero) to 10 m, wider than any board the course could hang, as the file always allowed.
 TAG_SIDE = Bounds(low=0.001, high=10.0, unit="m")
@@ -158,12 +159,21 @@ def _with_fallback(data: dict[str, Any], defaults: dict[str, Any]) -> dict[str, 
 
 
 def _detector_tuning(detector: Fields) -> DetectorTuning:
-    window = detector.integer("adaptive_threshold_window_px", 3, 99)
-    if window % 2 == 0:
-        # OpenCV would quietly use the next odd window instead.
-        raise detector.error("adaptive_threshold_window_px", f"expected an odd number of pixels, got {window}")
+    window = _odd_window(detector, "adaptive_threshold_window_px", 3)
     return DetectorTuning(
         adaptive_threshold_window_px=window,
         min_marker_distance_rate=detector.number("min_marker_distance_rate", 0.0, 1.0, positive=True),
         min_marker_perimeter_rate=detector.number("min_marker_perimeter_rate", 0.0, 4.0, positive=True),
+        blur_window_px=_odd_window(detector, "blur_window_px", 0),
+        blur_cell_margin_rate=detector.number("blur_cell_margin_rate", 0.0, 0.5),
+        blur_border_error_rate=detector.number("blur_border_error_rate", 0.0, 1.0),
     )
+
+
+def _odd_window(detector: Fields, key: str, least: int) -> int:
+    """An adaptive-threshold window in ``least``..99 pixels, odd (0 may stand for none)."""
+    window = detector.integer(key, least, 99)
+    if window % 2 == 0 and window != 0:
+        # OpenCV would quietly use the next odd window instead.
+        raise detector.error(key, f"expected an odd number of pixels, got {window}")
+    return window

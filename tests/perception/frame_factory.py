@@ -571,6 +571,25 @@ def single_tag_frame(
     return Frame(scene.photograph(nuisance), scene.camera_matrix, (truth,), (), (), nuisance)
 
 
+def small_blurred_tag_frame(rng: np.random.Generator, width: int, height: int,
+                            horizontal_fov_rad: float) -> Frame:
+    """One tag of 24 to 41 px side, yawed up to 45 degrees, behind a near-horizontal
+    motion streak of up to 9 px, with noise and JPEG quality 30 to 85: the kind of
+    frame on which an outside set found the detector missing 7 % of tags."""
+    fx = (width / 2) / math.tan(horizontal_fov_rad / 2)
+    while True:
+        nuisance = Nuisance(brightness=float(rng.uniform(0.6, 1.3)),
+                            tint=tuple(float(g) for g in rng.uniform(0.93, 1.07, size=3)),
+                            blur_px=float(rng.uniform(0.0, 9.0)), blur_angle_rad=float(rng.normal(0.0, 0.1)),
+                            noise_sigma=float(rng.uniform(1.0, 6.0)), jpeg_quality=int(rng.integers(30, 85)))
+        distance_m = 0.2 * fx / rng.uniform(24.0, 41.0)
+        try:
+            return single_tag_frame(int(rng.integers(1, 4)), distance_m, float(rng.uniform(-0.8, 0.8)), width, height,
+                                    horizontal_fov_rad, rng, nuisance=nuisance)
+        except ValueError:  # the yawed board did not fit the frame: draw again
+            continue
+
+
 def single_tube_frame(
     colour: str,
     distance_m: float,

@@ -41,6 +41,22 @@ def test_a_tag_is_found_with_its_pose_within_ten_percent(detector, width, height
     assert tag.bearing_rad == pytest.approx(bearing_from_pixel(truth.centre[0], frame.camera_matrix), abs=0.005)
 
 
+@pytest.mark.parametrize("width, height, fov_rad, seed, least", [
+    (640, 480, CAMERA_FOV_RAD, 3, 0.85),
+    (250, 250, math.radians(42.0), 4, 0.78),
+])
+def test_small_tags_behind_a_motion_streak_are_mostly_found_and_never_misread(detector, width, height, fov_rad, seed,
+                                                                              least):
+    rng = np.random.default_rng(seed)  # not the seeds the tuning was chosen on (1 and 2)
+    found = misread = 0
+    for _ in range(100):
+        frame = ff.small_blurred_tag_frame(rng, width, height, fov_rad)
+        ids = {tag.tag_id for tag in detector.detect(frame.image, frame.camera_matrix, 0.2)}
+        found += frame.tags[0].tag_id in ids
+        misread += len(ids - {frame.tags[0].tag_id})
+    assert found >= least * 100 and misread == 0
+
+
 def test_the_distance_scales_with_the_tag_side_given(detector):
     frame = ff.single_tag_frame(3, 1.0, 0.0, 250, 250, CAMERA_FOV_RAD, np.random.default_rng(1), tag_side_m=0.10,
                                 nuisance=CLEAN)

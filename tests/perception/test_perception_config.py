@@ -22,9 +22,11 @@ def test_the_shipped_file_holds_the_simulator_tag_size_the_course_ids_and_the_tu
     assert perception_config.horizontal_fov_rad == pytest.approx(math.radians(42.0))
 
 
-def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_and_the_measured_rates(perception_config):
+def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_a_second_look_and_the_measured_rates(
+        perception_config):
     assert perception_config.tags.detector == DetectorTuning(
-        adaptive_threshold_window_px=7, min_marker_distance_rate=0.05, min_marker_perimeter_rate=0.1
+        adaptive_threshold_window_px=7, min_marker_distance_rate=0.05, min_marker_perimeter_rate=0.1,
+        blur_window_px=17, blur_cell_margin_rate=0.3, blur_border_error_rate=0.5,
     )
 
 
@@ -43,6 +45,10 @@ def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_and_the_measured
          r"tags\.detector\.adaptive_threshold_window_px: expected an odd number of pixels, got 8"),
         ("    adaptive_threshold_window_px: 7", "    adaptive_threshold_window_px: 7.0",
          r"tags\.detector\.adaptive_threshold_window_px: expected an integer, got 7\.0"),
+        ("    blur_window_px: 17", "    blur_window_px: 16",
+         r"tags\.detector\.blur_window_px: expected an odd number of pixels, got 16"),
+        ("    blur_cell_margin_rate: 0.3", "    blur_cell_margin_rate: 0.6",
+         r"tags\.detector\.blur_cell_margin_rate: 0\.6 is outside 0\.\.0\.5"),
         ("    min_marker_distance_rate: 0.05", "    min_marker_distance_rate: 0",
          r"tags\.detector\.min_marker_distance_rate: must be positive, got 0"),
         ("    min_marker_perimeter_rate: 0.1", "    min_marker_perimeter_rate: 5",
