@@ -178,7 +178,8 @@ class ExecutorNode(Node):
                 cmd_vel_stamped=bool(values["cmd_vel_stamped"]), cmd_vel_rate_hz=float(values["cmd_vel_rate_hz"]),
                 command_hold_s=float(values["command_hold_s"]), zero_after_stop_s=float(values["zero_after_stop_s"]),
                 clock_skew_warning_s=float(values["clock_skew_warning_s"]),
-                clock_skew_messages=int(values["clock_skew_messages"]))
+                clock_skew_messages=int(values["clock_skew_messages"]),
+                gripper_closed_limit=self.parameters.arm.gripper.position_min)
             self.stow_settle_s = float(values["stow_settle_s"])
             self._report_path = Path(values["report_path"]) if values["report_path"] else None
             self._silent_after_s = float(values["sensor_watchdog_s"])

@@ -11,7 +11,9 @@ A topic gives no answer, so what goes wrong with the arm is found out and report
 once (``arm_problems``, and a warning saying what to do): no subscriber on the arm's
 topic, the controller's own error on ``/rosout`` when it rejects a trajectory, and an
 arm that does not start moving (a controller that is loaded but not active). A gripper
-goal that ends ABORTED after closing on a tube is a grasp, not a failure.
+goal that ends ABORTED after closing on a tube is a grasp, not a failure, and one that
+stalls at the gripper's closed stop closed empty (the tree judges either from the
+joint states).
 
 The repetition of ``cmd_vel`` and the arrival times of sensor messages run on the
 host's steady clock, not the node's: the Create 3 times out in wall seconds, and a
@@ -54,7 +56,8 @@ from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor import message_records as records
 from bt_executor.clock_skew import ClockSkewMonitor, StampCorrector, describe_skew
-from bt_executor.motion.controller_rules import closed_on_an_object
+from bt_executor.motion.arm_config import load_arm_config
+from bt_executor.motion.controller_rules import aborted_close
 from bt_executor.namespace import RobotTopics, controller_logger, topic
 from bt_executor.robot.types import CameraFrame, Hazards, JointStates, JointTrajectory, LaserScan, Odometry
 
@@ -102,13 +105,18 @@ class RosRobot:
         clock_skew_warning_s: a sensor topic whose stamps stay further than this from
             the node's clock is reported once (``clock_skews``, and a warning).
         clock_skew_messages: how many messages in a row make it stay.
+        gripper_closed_limit: the gripper joint's closed limit (m), where a stall means
+            it closed empty; ``None``: the shipped arm.yaml's ``position_min``.
     """
 
     def __init__(self, node: Node, namespace: str, topics: RobotTopics = RobotTopics(),
                  cmd_vel_stamped: bool = True, cmd_vel_rate_hz: float = 20.0,
                  command_hold_s: float = 0.3, zero_after_stop_s: float = 1.0,
-                 clock_skew_warning_s: float = 1.0, clock_skew_messages: int = 10) -> None:
+                 clock_skew_warning_s: float = 1.0, clock_skew_messages: int = 10,
+                 gripper_closed_limit: Optional[float] = None) -> None:
         self._node = node
+        self._gripper_closed_limit = (load_arm_config().gripper.position_min if gripper_closed_limit is None
+                                      else gripper_closed_limit)
         self._namespace = namespace
         self._stamped = cmd_vel_stamped
         self._hold = command_hold_s
@@ -283,10 +291,11 @@ class RosRobot:
         result = response.result
         if response.status == GoalStatus.STATUS_SUCCEEDED:
             return
-        if response.status == GoalStatus.STATUS_ABORTED and closed_on_an_object(position, result.position,
-                                                                                result.stalled):
-            # allow_stalling is false: a grasp ends ABORTED with the fingers on the tube.
-            self._node.get_logger().info(f"{self.gripper_action}: closed on an object at {result.position:.4f} m")
+        meaning = (aborted_close(position, result.position, result.stalled, self._gripper_closed_limit)
+                   if response.status == GoalStatus.STATUS_ABORTED else None)
+        if meaning is not None:
+            # allow_stalling is false: a closing goal that stalls ends ABORTED where the fingers stopped.
+            self._node.get_logger().info(f"{self.gripper_action}: closed {meaning} at {result.position:.4f} m")
             return
         ending = _GOAL_ENDINGS.get(response.status, f"with status {response.status}")
         self._gripper_failed(number, f"the gripper goal ended {ending} at {result.position:.4f} m")

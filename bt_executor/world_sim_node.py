@@ -11,7 +11,8 @@ states on ``/joint_states``, trajectories on ``/arm_controller/joint_trajectory`
 namespace). The arm and the gripper answer as ros2_controllers' controllers do: a
 trajectory the JointTrajectoryController would reject is logged with its reason (on
 ``/rosout``, under the controller's logger name) and changes nothing, a new one replaces
-the old, and a gripper goal that stalls on a tube ends ABORTED at the stall position.
+the old, and a gripper goal that stalls on a tube ends ABORTED at the stall position
+once it has stalled for the GripperActionController's ``stall_timeout`` (sim.yaml).
 The world is plain Python (:class:`bt_executor.sim.world.SimWorld`); this node only steps
 it on a wall-clock timer, scaled by ``real_time_factor``, and converts at the edge.
 

@@ -109,6 +109,15 @@ gripper:
   contact_radius: 0.045      # nearer than this (but outside grasp_radius) the tube is hit
   knock_probability: 0.5     # a hit tube falls over, else it is pushed
   standing_release_height: 0.2   # opened (or slipping out) below this, a held tube stands
+  # The GripperActionController's stall rule: a goal not yet within goal_tolerance whose
+  # finger has moved no faster than stall_velocity_threshold (m/s) for longer than
+  # stall_timeout (s) ends ABORTED, stalled, where the finger stands (allow_stalling
+  # false). Defaults of ros2_controllers' jazzy gripper_controllers/src/
+  # gripper_action_controller_parameters.yaml, which ROBOTIS' open_manipulator jazzy
+  # open_manipulator_bringup/config/open_manipulator_x/hardware_controller_manager.yaml
+  # keeps (it sets only the joint). goal_tolerance is motion/controller_rules.py's.
+  stall_timeout: 1.0
+  stall_velocity_threshold: 0.001
 
 faults:
   grasp_slip:

@@ -5,9 +5,10 @@
 it, or ``None`` when the controller takes the trajectory. A rejected trajectory
 changes nothing: the arm keeps following the previous one. ``trajectory_problems``
 adds our own rules for what the executor sends (every joint named, times positive,
-positions and velocities within the arm's limits). ``closed_on_an_object`` reads a
+positions and velocities within the arm's limits). ``aborted_close`` reads a
 GripperActionController result: with ``allow_stalling: false`` a goal that stalls
-ends ABORTED at the stall position, which is what closing on a tube looks like.
+ends ABORTED at the stall position, which is what closing on a tube looks like; a
+stall within the goal tolerance of the closed limit is a gripper that closed empty.
 """
 from __future__ import annotations
 
@@ -91,14 +92,26 @@ def trajectory_problems(trajectory: JointTrajectory, arm: ArmConfig) -> list[str
     return problems
 
 
-def closed_on_an_object(goal_position: float, result_position: float, stalled: bool) -> bool:
-    """Whether an ABORTED gripper goal is a grasp: a closing goal that stalled short of
-    its position (the fingers stopped on the tube) rather than a gripper that failed.
+ON_AN_OBJECT, EMPTY = "on an object", "empty"
+
+
+def aborted_close(goal_position: float, result_position: float, stalled: bool,
+                  closed_limit: float) -> Optional[str]:
+    """What an ABORTED gripper goal means: ``ON_AN_OBJECT`` for a closing goal that
+    stalled short of its position on something (a grasp), ``EMPTY`` for one that
+    stalled against the gripper's own closed stop (a goal beyond the joint's limit),
+    ``None`` for a gripper that failed.
 
     Args:
         goal_position: the goal's position (m; smaller is more closed).
         result_position: the result's position, where the fingers stopped.
         stalled: the result's ``stalled`` flag.
+        closed_limit: the gripper joint's closed limit (arm.yaml's ``position_min``).
     """
-    closing_short = result_position > goal_position
-    return closing_short and (stalled or result_position - goal_position > GRIPPER_GOAL_TOLERANCE)
+    if result_position <= goal_position:
+        return None
+    if result_position - closed_limit <= GRIPPER_GOAL_TOLERANCE:
+        return EMPTY if stalled else None
+    if stalled or result_position - goal_position > GRIPPER_GOAL_TOLERANCE:
+        return ON_AN_OBJECT
+    return None

@@ -176,6 +176,8 @@ class GripperConfig:
     contact_radius: float
     knock_probability: float
     standing_release_height: float
+    stall_timeout: float
+    stall_velocity_threshold: float
 
 
 @dataclass(frozen=True)
@@ -476,6 +478,8 @@ def _gripper(r: _Reader, limits: _Reader) -> GripperConfig:
         grasp_radius=r.number("grasp_radius", positive=True), contact_radius=r.number("contact_radius", positive=True),
         knock_probability=r.probability("knock_probability"),
         standing_release_height=r.number("standing_release_height", positive=True),
+        stall_timeout=r.number("stall_timeout", minimum=0.0),
+        stall_velocity_threshold=r.number("stall_velocity_threshold", positive=True),
     )
     if not gripper.position_min < gripper.stall_opening < gripper.position_max:
         raise r.error("stall_opening", "must lie inside the gripper's position limits")

@@ -218,13 +218,14 @@ def test_cmd_vel_is_repeated_while_moving_then_zero_for_a_while_then_quiet(peer)
     assert len(stopped) >= 7
 
 
-@pytest.mark.parametrize("server, goal, failure", [
-    ("rejects", -0.01, "the gripper goal was rejected"),
-    ("aborts", 0.019, "the gripper goal ended aborted at 0.0050 m"),
-    ("stalls", -0.01, None),
+@pytest.mark.parametrize("server, goal, stopped, outcome", [
+    ("rejects", -0.01, 0.005, "the gripper goal was rejected"),
+    ("aborts", 0.019, 0.005, "the gripper goal ended aborted at 0.0050 m"),
+    ("stalls", -0.01, 0.005, "closed on an object at 0.0050 m"),
+    ("stallsempty", -0.03, -0.011, "closed empty at -0.0110 m"),
 ])
-def test_a_gripper_goal_refused_or_aborted_is_reported_but_a_stall_closing_on_a_tube_is_a_grasp(
-        peer, capfd, server, goal, failure):
+def test_a_gripper_goal_refused_or_aborted_is_reported_but_a_stall_closing_is_a_grasp_or_empty(
+        peer, capfd, server, goal, stopped, outcome):
     # A namespace of its own: the next test may get the same domain, and this server
     # can linger in its graph for a moment after this test's context is shut down.
     namespace = f"tbgripper{server}"
@@ -236,21 +237,20 @@ def test_a_gripper_goal_refused_or_aborted_is_reported_but_a_stall_closing_on_a_
         # As GripperActionController with allow_stalling false: a stall aborts where the fingers stopped.
         handle.abort()
         ended.append(handle.request.command.position)
-        return GripperCommand.Result(position=0.005, stalled=True)
+        return GripperCommand.Result(position=stopped, stalled=True)
 
     ActionServer(peer.node, GripperCommand, gripper, execute,
                  goal_callback=lambda _goal: GoalResponse.REJECT if server == "rejects" else GoalResponse.ACCEPT)
     robot.send_gripper(goal, 1.0)
-    if failure is None:
+    if outcome.startswith("closed"):
         log = []
-        assert peer.spin_until(lambda: log.append(capfd.readouterr().err) or "closed on an object" in "".join(log),
-                               10)
-        assert f"{gripper}: closed on an object at 0.0050 m" in "".join(log)
-        assert ended == [-0.01] and robot.gripper_failures == []
+        assert peer.spin_until(lambda: log.append(capfd.readouterr().err) or outcome in "".join(log), 10)
+        assert f"{gripper}: {outcome}" in "".join(log)
+        assert ended == [goal] and robot.gripper_failures == []
         return
     assert peer.spin_until(lambda: bool(robot.gripper_failures), 10)
-    assert robot.gripper_failures == [f"{gripper}: {failure}"]
-    assert f"{gripper}: {failure}" in capfd.readouterr().err
+    assert robot.gripper_failures == [f"{gripper}: {outcome}"]
+    assert f"{gripper}: {outcome}" in capfd.readouterr().err
 
 
 def test_cmd_vel_can_be_a_plain_twist(peer):

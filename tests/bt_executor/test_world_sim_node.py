@@ -33,6 +33,7 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, Lase
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from bt_executor.motion.controller_rules import GRIPPER_GOAL_TOLERANCE
 from bt_executor.robot.types import ARM_JOINTS, JointStates, LaserScan as ScanRecord, Odometry
 from bt_executor.ros_conversions import (
     camera_info_msg, clock_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg, sim_time_msg,
@@ -226,8 +227,13 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         result = sent.result().get_result_async()
         assert peer.spin_until(lambda: result.done(), 5)
         outcome = result.result().result
+        # SUCCEEDED as soon as the finger is within the controller's goal tolerance; it goes on closing.
+        assert result.result().status == GoalStatus.STATUS_SUCCEEDED
         assert outcome.reached_goal and not outcome.stalled
-        assert outcome.position == pytest.approx(-0.01)
+        assert abs(outcome.position - -0.01) < GRIPPER_GOAL_TOLERANCE
+        assert peer.spin_until(lambda: abs(dict(zip(peer.latest["/joint_states"].name,
+                                                    peer.latest["/joint_states"].position))["gripper_left_joint"]
+                                           - -0.01) < 1e-6, 5)
         gripper.destroy()
     finally:
         peer.close()
@@ -322,7 +328,7 @@ def test_a_stamp_offset_beyond_ten_minutes_exits_2_naming_it(tmp_path):
 
 def test_world_sim_answers_commands_as_the_ros2_controllers_do():
     """Rejected trajectories change nothing, a new one replaces the old, a stall on a tube
-    ends ABORTED. The node runs in this process so the test can stand a tube between the
+    ends ABORTED at the stall position once it has lasted the stall timeout. The node runs in this process so the test can stand a tube between the
     fingers; it is driven over DDS by a plain rclpy peer all the same."""
     domain = next_domain()
     context = Context()
@@ -392,12 +398,24 @@ def test_world_sim_answers_commands_as_the_ros2_controllers_do():
         sent = gripper.send_goal_async(goal)
         assert spin_until(lambda: sent.done(), 10) and sent.result().accepted
         result = sent.result().get_result_async()
-        assert spin_until(lambda: result.done(), 10)
+        stall = world.config.gripper.stall_opening
+        on_the_tube: list[float] = []
+
+        def stalled_and_done() -> bool:
+            states = peer.latest["/joint_states"]
+            if not on_the_tube and abs(joint("gripper_left_joint") - stall) < 1e-6:
+                on_the_tube.append(states.header.stamp.sec + states.header.stamp.nanosec * 1e-9)
+            return result.done()
+
+        assert spin_until(stalled_and_done, 10)
+        ended_at = world.time
         assert result.result().status == GoalStatus.STATUS_ABORTED
         outcome = result.result().result
         assert outcome.stalled and not outcome.reached_goal
-        assert outcome.position == pytest.approx(world.config.gripper.stall_opening, abs=1e-3)
+        assert outcome.position == pytest.approx(stall, abs=1e-6)
         assert world.held_tube() == "pink"
+        # As the GripperActionController: ABORTED only after stall_timeout on the tube, not at once.
+        assert on_the_tube and ended_at - on_the_tube[0] >= world.config.gripper.stall_timeout
         gripper.destroy()
     finally:
         peer.close()

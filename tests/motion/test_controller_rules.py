@@ -4,7 +4,7 @@ import pytest
 
 from bt_executor.motion.arm_config import load_arm_config
 from bt_executor.motion.arm_trajectory import JointKinematicState, plan_arm_motion
-from bt_executor.motion.controller_rules import closed_on_an_object, jtc_rejection, trajectory_problems
+from bt_executor.motion.controller_rules import EMPTY, ON_AN_OBJECT, aborted_close, jtc_rejection, trajectory_problems
 from bt_executor.robot.types import ARM_JOINTS, JointTrajectory, TrajectoryPoint
 
 STILL = (0.0,) * 4
@@ -48,12 +48,15 @@ def test_a_planned_motion_passes_every_rule_and_limit_and_a_bad_one_is_named():
                                              "point 0: joint2 velocity 5.0000 exceeds 0.9"]
 
 
-@pytest.mark.parametrize("goal, position, stalled, grasp", [
-    (-0.01, 0.004, True, True),     # closed on a tube
-    (-0.01, 0.004, False, True),    # short of a closing goal by more than the tolerance
-    (-0.01, -0.008, True, True),    # stalled just short of closed
-    (0.019, 0.005, True, False),    # an opening that stalled is a failure
-    (-0.01, -0.01, False, False),   # at the goal: not a stall
+@pytest.mark.parametrize("goal, position, stalled, meaning", [
+    (-0.01, 0.004, True, ON_AN_OBJECT),     # closed on a tube
+    (-0.01, 0.004, False, ON_AN_OBJECT),    # short of a closing goal by more than the tolerance
+    (-0.01, 0.0005, True, ON_AN_OBJECT),    # a thin object, off the stop by more than the tolerance
+    (-0.03, -0.011, True, EMPTY),           # a goal beyond the limit stalled at the closed stop
+    (-0.01, -0.008, True, EMPTY),           # stalled within the tolerance of the closed stop
+    (-0.03, -0.011, False, None),           # aborted at the stop without a stall: a failure
+    (0.019, 0.005, True, None),             # an opening that stalled is a failure
+    (-0.01, -0.01, False, None),            # at the goal: not a stall
 ])
-def test_an_aborted_closing_goal_short_of_its_position_is_a_grasp(goal, position, stalled, grasp):
-    assert closed_on_an_object(goal, position, stalled) is grasp
+def test_an_aborted_close_is_a_grasp_off_the_closed_stop_and_empty_on_it(goal, position, stalled, meaning):
+    assert aborted_close(goal, position, stalled, closed_limit=-0.011) == meaning

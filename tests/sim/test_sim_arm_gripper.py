@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 import ruckig
 
+from bt_executor.motion.controller_rules import GRIPPER_GOAL_TOLERANCE
 from bt_executor.robot.types import ARM_JOINTS, GRIPPER_JOINT, JointTrajectory, TrajectoryPoint
 from bt_executor.sim.arm import gripper_pose
+from bt_executor.sim.gripper import ABORTED, SUCCEEDED
 from bt_executor.sim.world import SimWorld
 
 OPEN, CLOSED = 0.019, -0.01  # the gripper's named open and close positions (arm.yaml)
@@ -139,25 +141,52 @@ def test_a_partial_trajectory_holds_the_joints_it_leaves_out(sim_config):
     np.testing.assert_allclose(world.arm_positions(), (0.5, *before[1:]), atol=0.01)
 
 
-def test_an_empty_close_reaches_the_closed_position(sim_config):
+def test_an_empty_close_succeeds_within_the_goal_tolerance_and_goes_on_to_the_closed_position(sim_config):
+    # GripperActionController: SUCCEEDED once the finger is within goal_tolerance (0.01 m) of the goal.
     world = SimWorld(sim_config, seed=0)
-    goal = world.command_gripper(-0.01, 1.0)
+    goal = world.command_gripper(CLOSED, 1.0)
     world.step(0.2)
     assert goal.result is None
-    world.step(1.0)
-    assert goal.result.reached_goal and not goal.result.stalled
-    assert goal.result.position == pytest.approx(-0.01)
-    assert world.latest_joint_states().positions[GRIPPER_JOINT] == pytest.approx(-0.01)
+    world.step(0.5)
+    assert goal.status == SUCCEEDED and goal.result.reached_goal and not goal.result.stalled
+    assert CLOSED < goal.result.position < CLOSED + GRIPPER_GOAL_TOLERANCE
+    assert goal.result.position > CLOSED + GRIPPER_GOAL_TOLERANCE - 0.002, "it ended as soon as it was within"
+    world.step(0.5)
+    assert world.latest_joint_states().positions[GRIPPER_JOINT] == pytest.approx(CLOSED)
+
+
+def test_a_close_beyond_the_joint_limit_stalls_empty_at_the_limit_after_the_stall_timeout(sim_config):
+    world = SimWorld(sim_config, seed=0)
+    goal = world.command_gripper(-0.03, 1.0)
+    travel = (OPEN - sim_config.gripper.position_min) / sim_config.gripper.max_velocity
+    world.step(travel + sim_config.gripper.stall_timeout - 0.05)
+    assert goal.result is None, "stalled at the limit for less than stall_timeout"
+    world.step(0.1)
+    assert goal.status == ABORTED and goal.result.stalled and not goal.result.reached_goal
+    assert goal.result.position == pytest.approx(sim_config.gripper.position_min)
+    assert world.held_tube() is None
 
 
 @pytest.mark.parametrize("lateral, forward", [(0.0, 0.0), (0.012, 0.0), (-0.01, 0.01), (0.0, -0.015)])
-def test_a_grasp_inside_the_envelope_holds_the_tube_and_stalls(sim_config, tools, lateral, forward):
+def test_a_grasp_inside_the_envelope_holds_the_tube_and_aborts_stalled_after_the_stall_timeout(
+        sim_config, tools, lateral, forward):
     world = _world_at_a_tube(sim_config, tools, lateral=lateral, forward=forward)
-    goal = _grasp_sequence(world, tools)
-    assert world.held_tube() == "pink"
-    assert goal.result.stalled and not goal.result.reached_goal
-    assert goal.result.position == pytest.approx(sim_config.gripper.stall_opening)
-    assert world.latest_joint_states().positions[GRIPPER_JOINT] == pytest.approx(sim_config.gripper.stall_opening)
+    tools.gripper(world, OPEN)
+    tools.move_arm(world, "pre_grasp")
+    tools.move_arm(world, "grasp")
+    stall = sim_config.gripper.stall_opening
+    goal = world.command_gripper(CLOSED, 1.0)
+    met_at = None
+    while goal.result is None and world.time < 10.0:
+        world.step(0.01)
+        if met_at is None and world.held_tube() == "pink":
+            met_at = world.time
+    assert met_at is not None and world.held_tube() == "pink"
+    # ABORTED only once the fingers have stood on the tube for longer than stall_timeout.
+    assert world.time - met_at == pytest.approx(sim_config.gripper.stall_timeout, abs=0.03)
+    assert goal.status == ABORTED and goal.result.stalled and not goal.result.reached_goal
+    assert goal.result.position == pytest.approx(stall)
+    assert world.latest_joint_states().positions[GRIPPER_JOINT] == pytest.approx(stall)
     assert world.tube_states()["pink"].held
 
 
@@ -170,7 +199,8 @@ def test_a_tube_off_centre_beyond_the_envelope_is_knocked_or_pushed_not_held(sim
     goal = _grasp_sequence(world, tools)
     after = world.tube_states()["pink"]
     assert world.held_tube() is None and not after.held
-    assert goal.result.reached_goal and goal.result.position == pytest.approx(-0.01)
+    assert goal.status == SUCCEEDED and goal.result.reached_goal
+    assert world.latest_joint_states().positions[GRIPPER_JOINT] == pytest.approx(CLOSED)
     assert (not after.standing) or math.hypot(after.x - before.x, after.y - before.y) > 0.005
     gx, gy, _ = world.gripper_position()
     assert (not after.standing) or math.hypot(after.x - gx, after.y - gy) >= sim_config.gripper.contact_radius
