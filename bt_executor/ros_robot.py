@@ -59,8 +59,12 @@ from bt_executor.clock_skew import ClockSkewMonitor, StampCorrector, describe_sk
 from bt_executor.motion.arm_config import load_arm_config
 from bt_executor.motion.controller_rules import aborted_close
 from bt_executor.namespace import RobotTopics, controller_logger, topic
-from bt_executor.robot.types import CameraFrame, Hazards, JointStates, JointTrajectory, LaserScan, Odometry
+from bt_executor.robot.types import (
+    ARM_JOINTS, GRIPPER_JOINT, CameraFrame, Hazards, JointStates, JointTrajectory, LaserScan, Odometry,
+)
 
+# A joint_states message naming none of these is not the arm's.
+_ARM_STATE_JOINTS = frozenset((*ARM_JOINTS, GRIPPER_JOINT))
 # Camera frames tolerated before a camera_info (at 15 Hz, about two seconds).
 _FRAMES_BEFORE_INFO_MISSING = 30
 # Steady seconds the compressed camera topic may have no publisher before the raw one is taken.
@@ -399,5 +403,10 @@ class RosRobot:
         return True
 
     def _on_joint_states(self, msg: JointState, topic: str, stamp: float) -> bool:
+        # With the arm's names namespaced, the arm's joint states share <ns>/joint_states
+        # with the TurtleBot's own (its wheel joints): those are not the arm's state, and
+        # do not keep an arm that went quiet looking alive.
+        if not any(name in _ARM_STATE_JOINTS for name in msg.name):
+            return False
         self._joint_states = dataclasses.replace(records.joint_states_from_msg(msg, topic), stamp=stamp)
         return True

@@ -2,8 +2,9 @@
 
 Under the robot namespace it publishes the OAK-D preview (compressed JPEG, or the raw
 ``image_raw`` with ``camera_raw``, and camera_info), ``scan``, ``odom``,
-``hazard_detection`` (bump, backup limit) and ``q_learning/reward`` (when the tubes'
-placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
+``hazard_detection`` (bump, backup limit), ``joint_states`` (the wheel joints only, as
+the TurtleBot 4's joint_state_publisher has them) and ``q_learning/reward`` (when the
+tubes' placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
 bringup has them, the arm's names are in the root namespace by default: the arm's joint
 states on ``/joint_states``, trajectories on ``/arm_controller/joint_trajectory`` and the
 ``/gripper_controller/gripper_cmd`` action (parameters ``joint_states_topic``,
@@ -68,6 +69,9 @@ from bt_executor.sim.world import SimWorld
 
 NODE_NAME = "world_sim"
 RELIABLE = QoSProfile(depth=10)
+# The TurtleBot 4's own joint states (its joint_state_publisher's, under the robot
+# namespace): the Create 3's wheel joints only, never the arm's.
+WHEEL_STATES_TOPIC = "joint_states"
 # Sim seconds between ground-truth snapshots (when truth_path is set): often enough
 # that a run whose simulator was killed still has a recent truth to be judged by.
 TRUTH_PERIOD_S = 2.0
@@ -144,7 +148,7 @@ class WorldSimNode(Node):
             names = RobotTopics()
             self.topics = {name: topic(namespace, name) for name in (
                 names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.hazard_detection,
-                names.cmd_vel,
+                names.cmd_vel, WHEEL_STATES_TOPIC,
                 "q_learning/reward")}
             for parameter, name in arm_names.items():
                 try:
@@ -165,6 +169,8 @@ class WorldSimNode(Node):
             self._hazard_pub = self.create_publisher(HazardDetectionVector, t[names.hazard_detection],
                                                      qos_profile_sensor_data)
             self._joint_pub = self.create_publisher(JointState, t["joint_states_topic"], RELIABLE)
+            # RELIABLE as joint_state_publisher's: depth 10, reliable.
+            self._wheel_pub = self.create_publisher(JointState, t[WHEEL_STATES_TOPIC], RELIABLE)
             self._reward_pub = self.create_publisher(QLearningReward, t["q_learning/reward"], RELIABLE)
             self._clock_pub = self.create_publisher(ClockMsg, "/clock", RELIABLE)
             self.create_subscription(TwistStamped if stamped else Twist, t["cmd_vel"], self._on_cmd_vel, RELIABLE)
@@ -293,6 +299,9 @@ class WorldSimNode(Node):
         joints = world.latest_joint_states()
         if joints is not None and self._fresh("joints", joints.stamp):
             self._joint_pub.publish(joint_state_msg(dataclasses.replace(joints, stamp=joints.stamp + offset)))
+        wheels = world.latest_wheel_states()
+        if wheels is not None and self._fresh("wheels", wheels.stamp):
+            self._wheel_pub.publish(joint_state_msg(dataclasses.replace(wheels, stamp=wheels.stamp + offset)))
 
     def _serve_gripper_goals(self) -> None:
         waiting = []

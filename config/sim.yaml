@@ -28,6 +28,15 @@ base:
   backup_limit: 0.15
   backup_warning: 0.05
   hazard_rate_hz: 20.0       # hazard_detection vectors
+  # The wheels, as create3_sim's irobot_create_description has them (wheel.urdf.xacro:
+  # radius 3.575 cm; create3.urdf.xacro: 23.3 cm between the wheels). The TurtleBot 4's
+  # joint_state_publisher (turtlebot4_description robot_description.launch.py) publishes
+  # their joints on <ns>/joint_states at its default 10 Hz (with no source_list, at their
+  # default positions, 0); here their positions follow the wheels' travel, as a
+  # simulator's do.
+  wheel_radius: 0.03575
+  wheel_separation: 0.233
+  wheel_state_rate_hz: 10.0
 
 tubes:
   diameter: 0.045

@@ -12,6 +12,11 @@ import numpy as np
 
 ARM_JOINTS: tuple[str, ...] = ("joint1", "joint2", "joint3", "joint4")
 GRIPPER_JOINT = "gripper_left_joint"
+# The Create 3's wheel joints in its URDF's order (create3_sim's irobot_create_description:
+# wheel_with_wheeldrop.urdf.xacro names the drop joint, then the wheel, per side), which
+# the TurtleBot 4's joint_state_publisher puts on <ns>/joint_states; never the arm's.
+WHEEL_JOINTS: tuple[str, ...] = ("wheel_drop_left_joint", "left_wheel_joint",
+                                 "wheel_drop_right_joint", "right_wheel_joint")
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,8 @@ class DiffDriveBase:
         self._command = (0.0, 0.0)
         self._command_time = -math.inf
         self.backup_room = config.backup_limit
+        # Wheel angles (rad) as the encoders count them, from the wheels' travel.
+        self.wheel_angles = (0.0, 0.0)
 
     def command(self, linear: float, angular: float, now: float) -> None:
         """Takes a velocity command (clamped to the limits) received at time ``now``."""
@@ -68,6 +70,11 @@ class DiffDriveBase:
         self.y += self.linear * math.sin(heading) * dt
         self.yaw = wrap_angle(self.yaw + self.angular * dt)
         self.backup_room = min(self._config.backup_limit, self.backup_room + self.linear * dt)
+        half_track = 0.5 * self._config.wheel_separation * self.angular
+        left, right = self.wheel_angles
+        radius = self._config.wheel_radius
+        self.wheel_angles = (left + (self.linear - half_track) * dt / radius,
+                             right + (self.linear + half_track) * dt / radius)
 
     def stop_at(self, x: float, y: float) -> None:
         """Puts the base back at ``(x, y)`` with no forward speed (it ran into something)."""

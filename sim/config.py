@@ -45,6 +45,9 @@ class BaseConfig:
     backup_limit: float
     backup_warning: float
     hazard_rate_hz: float
+    wheel_radius: float
+    wheel_separation: float
+    wheel_state_rate_hz: float
 
 
 @dataclass(frozen=True)
@@ -371,6 +374,9 @@ def _base(r: _Reader) -> BaseConfig:
         backup_limit=r.number("backup_limit", minimum=0.0),
         backup_warning=r.number("backup_warning", minimum=0.0),
         hazard_rate_hz=r.number("hazard_rate_hz", positive=True),
+        wheel_radius=r.number("wheel_radius", positive=True),
+        wheel_separation=r.number("wheel_separation", positive=True),
+        wheel_state_rate_hz=r.number("wheel_state_rate_hz", positive=True),
     )
 
 

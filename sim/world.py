@@ -16,8 +16,8 @@ import cv2
 import numpy as np
 
 from bt_executor.robot.types import (
-    ARM_JOINTS, GRIPPER_JOINT, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory, LaserScan,
-    Odometry,
+    ARM_JOINTS, GRIPPER_JOINT, WHEEL_JOINTS, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory,
+    LaserScan, Odometry,
 )
 from bt_executor.sim.arm import ArmModel
 from bt_executor.sim.base import DiffDriveBase
@@ -98,6 +98,7 @@ class SimWorld:
         self._odom_rate = _Rate(self.config.odometry.rate_hz)
         self._hazard_rate = _Rate(self.config.base.hazard_rate_hz)
         self._joint_rate = _Rate(self.config.arm.joint_state_rate_hz)
+        self._wheel_rate = _Rate(self.config.base.wheel_state_rate_hz)
         self._frames_in_flight: collections.deque[tuple[float, float, bytes]] = collections.deque()
         # A slow link (WiFi, a loaded host) delivers every sensor record late and
         # applies every base command late, each by the same delay.
@@ -109,6 +110,7 @@ class SimWorld:
         self._scan: LaserScan | None = None
         self._odometry: Odometry | None = None
         self._joint_states: JointStates | None = None
+        self._wheel_states: JointStates | None = None
         self._hazards: Hazards | None = None
         self._reverse_refused = False
 
@@ -203,6 +205,11 @@ class SimWorld:
 
     def latest_joint_states(self) -> JointStates | None:
         return self._joint_states
+
+    def latest_wheel_states(self) -> JointStates | None:
+        """The base's wheel joints (``WHEEL_JOINTS``), as the TurtleBot 4 publishes them on
+        its own ``joint_states``: never the arm's, and no business of the tree's."""
+        return self._wheel_states
 
     def latest_hazards(self) -> Hazards | None:
         """Newest hazard vector, as the Create 3 publishes it on ``hazard_detection``."""
@@ -575,6 +582,8 @@ class SimWorld:
                 self.path.append((x, y))
         if self._joint_rate.fire(now):
             self._send_record(now, "_joint_states", self._joint_states_now(now))
+        if self._wheel_rate.fire(now):
+            self._send_record(now, "_wheel_states", self._wheel_states_now(now))
         if self._hazard_rate.fire(now):
             self._send_record(now, "_hazards", self._hazards_now(now))
         while self._records_in_flight and self._records_in_flight[0][0] <= now + _EPS:
@@ -626,6 +635,16 @@ class SimWorld:
         positions[GRIPPER_JOINT] = float(self._gripper.position)
         velocities[GRIPPER_JOINT] = float(self._gripper.velocity)
         return JointStates(stamp=now, positions=positions, velocities=velocities)
+
+    def _wheel_states_now(self, now: float) -> JointStates:
+        base, config = self._base, self.config.base
+        half_track = 0.5 * config.wheel_separation * base.angular
+        left, right = base.wheel_angles
+        # The wheel-drop joints sit on their stop while the robot stands on the floor.
+        positions = dict(zip(WHEEL_JOINTS, (0.0, left, 0.0, right)))
+        speeds = (0.0, (base.linear - half_track) / config.wheel_radius,
+                  0.0, (base.linear + half_track) / config.wheel_radius)
+        return JointStates(stamp=now, positions=positions, velocities=dict(zip(WHEEL_JOINTS, speeds)))
 
     def _event(self, kind: str, detail: str) -> None:
         self.events.append(SimEvent(self.time, kind, detail))

@@ -20,7 +20,7 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, Lase
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.mission_over_dds import reserved_domain
-from bt_executor.robot.types import ARM_JOINTS, JointTrajectory, TrajectoryPoint
+from bt_executor.robot.types import ARM_JOINTS, WHEEL_JOINTS, JointTrajectory, TrajectoryPoint
 from bt_executor.namespace import RobotTopics
 from bt_executor.ros_robot import RosRobot
 from test_executor_dds import ACTION_HISTORY, RELIABLE, Peer
@@ -126,6 +126,23 @@ def test_sensor_messages_become_plain_records_and_mark_their_topics_alive(peer):
     assert set(robot.arrivals) == {f"/{NS}/oakd/rgb/preview/image_raw/compressed", f"/{NS}/scan", f"/{NS}/odom",
                                    f"/{NS}/joint_states"}
     assert all(arrival is not None for arrival in robot.arrivals.values())
+    assert robot.problems == {}
+
+
+def test_the_turtlebots_wheel_joint_states_on_a_shared_topic_are_not_taken_for_the_arms(peer):
+    # The arm's names namespaced: the arm's joint states share /<ns>/joint_states with the
+    # TurtleBot's joint_state_publisher, whose messages carry the wheel joints only.
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
+    sensors = Sensors(peer)
+    assert feed_until(peer, lambda: sensors.publish_good(7), lambda: robot.latest_joint_states() is not None)
+    topic = f"/{NS}/joint_states"
+    arm_arrival = robot.arrivals[topic]
+    heard = peer.record(JointState, topic)
+    wheels = joints(8, list(WHEEL_JOINTS), [0.0, 12.5, 0.0, 12.7])
+    assert feed_until(peer, lambda: sensors.joints.publish(wheels), lambda: len(heard) >= 5)
+    peer.spin_until(lambda: False, 0.2)
+    assert robot.latest_joint_states().positions == {"joint1": 0.25, "gripper_left_joint": 0.004}
+    assert robot.arrivals[topic] == arm_arrival, "wheel states kept the arm's joint states looking alive"
     assert robot.problems == {}
 
 

@@ -174,6 +174,7 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         f"{ns}/scan": (LaserScan, qos_profile_sensor_data),
         f"{ns}/odom": (OdometryMsg, RELIABLE),
         "/joint_states": (JointState, RELIABLE),
+        f"{ns}/joint_states": (JointState, RELIABLE),
         "/clock": (Clock, RELIABLE),
     }
     try:
@@ -194,6 +195,11 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         assert scan.angle_min == pytest.approx(-3.124, abs=1e-3) and scan.range_max == 12.0
         joints = peer.latest["/joint_states"]
         assert set(joints.name) == {"joint1", "joint2", "joint3", "joint4", "gripper_left_joint"}
+        # The TurtleBot's own joint states: the Create 3's wheel joints only, in its URDF's order.
+        wheels = peer.latest[f"{ns}/joint_states"]
+        assert list(wheels.name) == ["wheel_drop_left_joint", "left_wheel_joint",
+                                     "wheel_drop_right_joint", "right_wheel_joint"]
+        wheels_before = dict(zip(wheels.name, wheels.position))
         clock = peer.latest["/clock"].clock
         first_clock = clock.sec + clock.nanosec * 1e-9
         assert peer.spin_until(lambda: (lambda c: c.sec + c.nanosec * 1e-9)(peer.latest["/clock"].clock)
@@ -210,6 +216,16 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         odom = peer.latest[f"{ns}/odom"]
         assert odom.twist.twist.linear.x == pytest.approx(0.2, abs=0.01)
         assert math.hypot(odom.pose.pose.position.x - start, odom.pose.pose.position.y) > 0.1
+        # Stopped (the command timed out), the wheels have turned by the distance driven over their radius.
+        assert peer.spin_until(lambda: peer.latest[f"{ns}/odom"].twist.twist.linear.x == 0.0
+                               and peer.latest[f"{ns}/joint_states"].velocity[1] == 0.0, 5)
+        peer.spin_until(lambda: False, 0.3)
+        travelled = peer.latest[f"{ns}/odom"].pose.pose.position.x - start
+        wheels_after = dict(zip(peer.latest[f"{ns}/joint_states"].name, peer.latest[f"{ns}/joint_states"].position))
+        for wheel in ("left_wheel_joint", "right_wheel_joint"):
+            turned = (wheels_after[wheel] - wheels_before[wheel]) * 0.03575
+            assert turned == pytest.approx(travelled, rel=0.02), wheel
+        assert wheels_after["wheel_drop_left_joint"] == wheels_after["wheel_drop_right_joint"] == 0.0
 
         arm = peer.node.create_publisher(JointTrajectoryMsg, "/arm_controller/joint_trajectory", RELIABLE)
         peer.spin_until(lambda: arm.get_subscription_count() > 0, 3)

@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from bt_executor.robot.types import ARM_JOINTS, WHEEL_JOINTS
 from bt_executor.sim.geometry import wrap_angle
 from bt_executor.sim.world import SimWorld
 
@@ -41,6 +42,33 @@ def test_turning_turns_by_rate_times_time_less_the_ramp(sim_config):
     ramp = 1.0 ** 2 / (2 * sim_config.base.max_angular_acceleration)
     assert wrap_angle(world.robot_pose()[2] - start_yaw) == pytest.approx(1.5 - ramp, abs=0.02)
     assert world.latest_odometry().angular == pytest.approx(1.0)
+
+
+def test_the_wheel_joints_turn_with_the_wheels_travel_and_never_carry_the_arms(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    lane = tools.clear_lane(world)
+    world.set_robot_pose(-1.0, lane, 0.0)
+    tools.park_tubes_behind(world)
+    radius, track = sim_config.base.wheel_radius, sim_config.base.wheel_separation
+    _drive(world, 0.2, 0.0, 1.0)
+    _drive(world, 0.0, 0.0, 1.0)
+    wheels = world.latest_wheel_states()
+    assert list(wheels.positions) == list(WHEEL_JOINTS) and not set(wheels.positions) & set(ARM_JOINTS)
+    travelled = world.robot_pose()[0] - (-1.0)
+    assert wheels.positions["left_wheel_joint"] * radius == pytest.approx(travelled, rel=1e-3)
+    assert wheels.positions["right_wheel_joint"] * radius == pytest.approx(travelled, rel=1e-3)
+    before = dict(wheels.positions)
+    start_yaw = world.robot_pose()[2]
+    _drive(world, 0.0, 1.0, 1.0)
+    _drive(world, 0.0, 0.0, 1.0)
+    turned = wrap_angle(world.robot_pose()[2] - start_yaw)
+    after = world.latest_wheel_states().positions
+    # Turning in place: the wheels turn opposite ways by half the track's arc each.
+    assert (after["right_wheel_joint"] - before["right_wheel_joint"]) * radius == pytest.approx(turned * track / 2,
+                                                                                                 rel=1e-3)
+    assert (after["left_wheel_joint"] - before["left_wheel_joint"]) * radius == pytest.approx(-turned * track / 2,
+                                                                                               rel=1e-3)
+    assert after["wheel_drop_left_joint"] == after["wheel_drop_right_joint"] == 0.0
 
 
 def test_commands_beyond_the_create3_limits_are_clamped(sim_config):
