@@ -157,19 +157,23 @@ class ApproachTarget(BaseMotionBehaviour):
         self._last_seen = self.now()
         self._passed_since_seen = False
         if isinstance(self.target, TubeTarget):
-            point = tube_foot_position(standing_tube(detections, self.target.colour, config), detections, config)
+            point = tube_foot_position(standing_tube(detections, self.target.colour, config), detections,
+                                       self.parameters.geometry.camera)
         else:
-            point = tag_floor_position(tag_by_id(detections, self.target.tag_id), detections, config)
+            point = tag_floor_position(tag_by_id(detections, self.target.tag_id), detections,
+                                       self.parameters.geometry.camera)
         self._target_point = None if point is None else frame_pose.to_odometry(point)
 
     def _centre_bearing(self, camera_bearing: float) -> float:
         """The bearing from the robot's centre (about which it turns) of a target seen at
-        ``camera_bearing`` from the camera ahead of it, at the last lidar range: near a
+        ``camera_bearing`` from the camera ahead of or behind it, at the last lidar range: near a
         tube the two differ enough that correcting a lagging frame by the turn made
         since would leave the robot off-centre."""
-        offset = self.parameters.mission.tubes.camera_forward_offset
+        offset = self.parameters.geometry.camera.forward
         distance = self._range
-        if not math.isfinite(distance) or distance <= offset:
+        # The camera may sit behind the centre (a stock TurtleBot 4's does): only a
+        # range beyond its offset either way puts the target in front of both.
+        if not math.isfinite(distance) or distance <= abs(offset):
             return camera_bearing
         sine, cosine = math.sin(camera_bearing), math.cos(camera_bearing)
         from_camera = -offset * cosine + math.sqrt(distance * distance - (offset * sine) ** 2)

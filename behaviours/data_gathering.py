@@ -95,7 +95,7 @@ class ObserveWorld(MissionBehaviour):
 
     def __init__(self, name: str, parameters: Parameters) -> None:
         super().__init__(name=name, reads=(keys.DETECTIONS,), writes=(keys.WORLD_SIGHTINGS,))
-        self.sightings = WorldSightings(parameters.mission.tubes)
+        self.sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
         self._last_stamp: float | None = None
 
     def setup(self, **kwargs) -> None:

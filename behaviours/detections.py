@@ -16,6 +16,7 @@ from bt_executor.behaviours.mission_config import TubeConfig
 from bt_executor.behaviours.pose_history import Pose2D
 from bt_executor.perception.aruco_tags import TagDetection
 from bt_executor.perception.colour_blobs import TubeDetection
+from bt_executor.robot.geometry import CameraMount
 
 
 @dataclass(frozen=True)
@@ -107,10 +108,16 @@ def sight_target(detections: FrameDetections, target: Target, config: TubeConfig
 
 
 def tube_foot_position(
-    tube: TubeDetection, detections: FrameDetections, config: TubeConfig
+    tube: TubeDetection, detections: FrameDetections, camera: CameraMount
 ) -> tuple[float, float] | None:
     """Returns the robot-frame floor point under a standing tube, or ``None`` when its
-    foot is out of the frame (the tube is too near) or at the horizon."""
+    foot is out of the frame (the tube is too near) or at the horizon.
+
+    Args:
+        tube: the tube's blob.
+        detections: the frame it was found in (its intrinsics).
+        camera: where the (level) camera sits on the robot.
+    """
     _x, top, _w, height = tube.bbox
     foot_row = top + height
     if foot_row >= detections.image_height - 1:
@@ -120,19 +127,20 @@ def tube_foot_position(
     below_horizon = foot_row - cy
     if below_horizon <= 1.0:
         return None
-    ahead = config.camera_height * fy / below_horizon
-    return (config.camera_forward_offset + ahead, ahead * math.tan(tube.bearing_rad))
+    ahead = camera.height * fy / below_horizon
+    return (camera.forward + ahead, ahead * math.tan(tube.bearing_rad))
 
 
 def tag_floor_position(
-    tag: TagDetection, detections: FrameDetections, config: TubeConfig
+    tag: TagDetection, detections: FrameDetections, camera: CameraMount
 ) -> tuple[float, float]:
-    """Returns the robot-frame floor point under a tag's centre (on the board's face)."""
+    """Returns the robot-frame floor point under a tag's centre (on the board's face),
+    seen by the camera mounted at ``camera``."""
     fy = float(detections.camera_matrix[1, 1])
     cy = float(detections.camera_matrix[1, 2])
     elevation = math.atan2(cy - tag.cy, fy)
     horizontal = tag.distance_m * math.cos(elevation)
-    return (config.camera_forward_offset + horizontal * math.cos(tag.bearing_rad),
+    return (camera.forward + horizontal * math.cos(tag.bearing_rad),
             horizontal * math.sin(tag.bearing_rad))
 
 

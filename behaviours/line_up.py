@@ -71,7 +71,7 @@ class LineUpWithTag(BaseMotionBehaviour):
             self.stop_base()
             return py_trees.common.Status.RUNNING
         frame_pose = detections.pose or pose
-        spot = frame_pose.to_odometry(tag_floor_position(tag, detections, self.parameters.mission.tubes))
+        spot = frame_pose.to_odometry(tag_floor_position(tag, detections, self.parameters.geometry.camera))
         # The scan is taken where the robot is now: put the spot in that frame.
         spot_here = pose.to_robot(spot)
         points = scan_points(scan, self.parameters.perception.lidar.front_angle_rad,

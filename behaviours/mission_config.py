@@ -48,8 +48,6 @@ _GAIN = Bounds(low=0.0, high=20.0, low_open=True, unit="1/s")
 # it would exceed what it is a share of.
 _FRACTION = Bounds(low=0.0, high=1.0, low_open=True)
 _TUBE_SIZE = Bounds(low=0.0, high=0.2, low_open=True, unit="m")
-# The camera's mounting on the robot's body.
-_MOUNT = Bounds(low=0.0, high=1.0, low_open=True, unit="m")
 # Image areas and heights: far beyond the 250 x 250 preview, yet finite.
 _AREA = Bounds(low=0.0, high=1e6, low_open=True, unit="px")
 _PIXELS = Bounds(low=0.0, high=1000.0, low_open=True, unit="px")
@@ -98,8 +96,6 @@ class TubeConfig:
     present_frames: int = bounded(_FRAMES)
     absent_frames: int = bounded(_FRAMES)
     near_tag_bearing: float = bounded(_BEARING)
-    camera_height: float = bounded(_MOUNT)
-    camera_forward_offset: float = bounded(_MOUNT)
 
 
 @dataclasses.dataclass(frozen=True)

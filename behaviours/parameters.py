@@ -1,9 +1,10 @@
 """The parameter bundle every mission behaviour is built with.
 
-One record gathers the four shipped files the tree acts on, so a factory passes one
-object down instead of four: ``mission.yaml`` (steps, timeouts, safety), ``arm.yaml``
-(limits, named poses, gripper), ``base.yaml`` (Create 3 limits) and
-``perception.yaml`` (colours, tag size, lidar mounting).
+One record gathers the five shipped files the tree acts on, so a factory passes one
+object down instead of five: ``mission.yaml`` (steps, timeouts, safety), ``arm.yaml``
+(limits, named poses, gripper), ``base.yaml`` (Create 3 limits),
+``perception.yaml`` (colours, tag size, lidar mounting) and ``robot_geometry.yaml``
+(where the camera, the lidar and the arm sit, which the simulator reads too).
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ from bt_executor.motion.arm_config import ArmConfig, load_arm_config
 from bt_executor.motion.base_velocity import BaseLimits, load_base_limits
 from bt_executor.common.paths import config_file
 from bt_executor.perception.perception_config import PerceptionConfig, load_perception_config
+from bt_executor.robot.geometry import RobotGeometry, load_robot_geometry
 
 
 @dataclass(frozen=True)
@@ -26,12 +28,14 @@ class Parameters:
         arm: arm limits, named poses and the gripper.
         base: base speed and acceleration limits.
         perception: colour ranges, tag size, lidar mounting.
+        geometry: the camera's, the lidar's and the arm's places on the robot.
     """
 
     mission: MissionConfig
     arm: ArmConfig
     base: BaseLimits
     perception: PerceptionConfig
+    geometry: RobotGeometry
 
 
 def load_parameters(
@@ -39,8 +43,9 @@ def load_parameters(
     arm_path: str | Path | None = None,
     base_path: str | Path | None = None,
     perception_path: str | Path | None = None,
+    geometry_path: str | Path | None = None,
 ) -> Parameters:
-    """Loads the four files, each defaulting to its shipped copy under ``config/``.
+    """Loads the five files, each defaulting to its shipped copy under ``config/``.
 
     Raises:
         ValueError: the loaders' errors, each naming its file and key; a carry pose
@@ -58,4 +63,5 @@ def load_parameters(
         base=load_base_limits(base_path),
         perception=load_perception_config(config_file("perception.yaml") if perception_path is None
                                           else perception_path),
+        geometry=load_robot_geometry(geometry_path),
     )

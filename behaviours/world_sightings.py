@@ -18,6 +18,7 @@ from bt_executor.behaviours.mission_state import MissionState
 from bt_executor.behaviours.pose_history import Pose2D
 from bt_executor.perception.aruco_tags import TagDetection
 from bt_executor.perception.colour_blobs import TubeDetection
+from bt_executor.robot.geometry import CameraMount
 from bt_executor.qtable.world_model import COLOURS
 
 Landmark = tuple[str, int | str]  # ("tag", 3) or ("tube", "pink")
@@ -37,10 +38,12 @@ class WorldSightings:
 
     Args:
         config: the tube and placement-judging parameters.
+        camera: where the camera sits on the robot.
     """
 
-    def __init__(self, config: TubeConfig) -> None:
+    def __init__(self, config: TubeConfig, camera: CameraMount) -> None:
         self.config = config
+        self.camera = camera
         self.landmarks: dict[Landmark, Seen] = {}
         self.present: dict[tuple[str, int], float] = {}
         self.absent: dict[tuple[str, int], float] = {}
@@ -63,14 +66,14 @@ class WorldSightings:
                 self.lying_frames[tube.colour] = self.lying_frames.get(tube.colour, 0) + 1
                 continue
             self.lying_frames[tube.colour] = 0
-            foot = tube_foot_position(tube, detections, config)
+            foot = tube_foot_position(tube, detections, self.camera)
             if foot is None:
                 near.append(tube)
             else:
                 standing.append((tube.colour, foot))
                 self._remember(("tube", tube.colour), foot, detections.pose, stamp)
         for tag in detections.tags:
-            spot = tag_floor_position(tag, detections, config)
+            spot = tag_floor_position(tag, detections, self.camera)
             self._remember(("tag", tag.tag_id), spot, detections.pose, stamp)
             here = self._colours_at(spot, standing) | self._colours_just_below(tag, spot, near, detections)
             for colour in here:
@@ -119,7 +122,7 @@ class WorldSightings:
         for tube in near:
             if abs(tube.bearing_rad - tag.bearing_rad) > self.config.near_tag_bearing or tube.bbox[2] <= 0:
                 continue
-            ahead = self.config.camera_forward_offset + fx * self.config.diameter / tube.bbox[2]
+            ahead = self.camera.forward + fx * self.config.diameter / tube.bbox[2]
             if 0.0 < board_distance - ahead <= self.config.at_tag_radius:
                 here.add(tube.colour)
         return here

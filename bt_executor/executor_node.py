@@ -96,7 +96,8 @@ NODE_BOUNDS: dict[str, Bounds] = {
 
 
 # Parameters naming a file the node reads at start (empty: the shipped one, or none).
-_FILE_PARAMETERS = ("mission_config", "arm_config", "base_config", "perception_config", "q_matrix_path")
+_FILE_PARAMETERS = ("mission_config", "arm_config", "base_config", "perception_config", "geometry_config",
+                    "q_matrix_path")
 
 
 class ExecutorStartError(RuntimeError):
@@ -228,7 +229,8 @@ class ExecutorNode(Node):
                 if values[name] and not Path(str(values[name])).is_file():
                     raise ValueError(f"parameter {self.get_name()}.{name}: {values[name]}: no such file")
             files = load_parameters(_optional_path(values["mission_config"]), _optional_path(values["arm_config"]),
-                                    _optional_path(values["base_config"]), _optional_path(values["perception_config"]))
+                                    _optional_path(values["base_config"]), _optional_path(values["perception_config"]),
+                                    _optional_path(values["geometry_config"]))
             values.update(declare_defaults(
                 self, {name: functools.reduce(getattr, path, files) for name, path in EXPOSED_FIELDS.items()},
                 {name: bounds_of(Parameters, *path) for name, path in EXPOSED_FIELDS.items()}))

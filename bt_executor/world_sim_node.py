@@ -87,6 +87,7 @@ class WorldSimNode(Node):
     Parameters: ``robot_namespace`` (default ``tbNN`` from ``ROS_DOMAIN_ID``, else ``tb10``),
     ``seed``, ``faults`` (``none``, ``all`` or a comma list), ``real_time_factor``,
     ``cmd_vel_stamped``, ``sim_config`` (a sim YAML file; empty for the shipped one),
+    ``geometry_config`` (the robot's geometry, the file the executor reads; empty for the shipped one),
     ``truth_path`` (a JSON file for the ground truth; empty for none), ``truth_period_s``,
     ``stamp_offset_s`` (the sensors' stamps ahead of ``/clock``), ``camera_raw`` (publish
     the raw preview instead of the compressed one),
@@ -105,10 +106,11 @@ class WorldSimNode(Node):
         except InvalidParameterTypeException as error:
             raise ValueError(rclpy_type_problem(NODE_NAME, error)) from None
         with destroyed_if_refused(self):
-            config_path = declare_defaults(self, {"sim_config": ""})["sim_config"]
-            if config_path and not Path(config_path).is_file():
-                raise ValueError(f"parameter {NODE_NAME}.sim_config: {config_path}: no such file")
-            config = SimConfig.load(config_path or None)
+            files = declare_defaults(self, {"sim_config": "", "geometry_config": ""})
+            for name, path in files.items():
+                if path and not Path(path).is_file():
+                    raise ValueError(f"parameter {NODE_NAME}.{name}: {path}: no such file")
+            config = SimConfig.load(files["sim_config"] or None, geometry_path=files["geometry_config"] or None)
             defaults = config.node
             values = declare_defaults(self, {
                 "robot_namespace": "", "seed": defaults.seed, "faults": defaults.faults,

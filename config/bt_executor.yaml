@@ -23,6 +23,9 @@ bt_executor:
     base_config: ""
     # HSV ranges of the tubes and the tag size (config/perception.yaml when empty).
     perception_config: ""
+    # Where the camera, the lidar and the arm sit on this robot, as measured
+    # (config/robot_geometry.yaml, a stock TurtleBot 4's camera, when empty).
+    geometry_config: ""
     # Jazzy's cmd_vel takes TwistStamped; false publishes Twist (Humble-style setups).
     cmd_vel_stamped: true
     # cmd_vel is repeated at this rate while the base moves (the Create 3 stops

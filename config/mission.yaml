@@ -48,10 +48,7 @@ tubes:
   # bearing, stands at the tag when its distance (from its width) is within
   # at_tag_radius short of the tag's spot.
   near_tag_bearing: 0.15
-  # The camera's height above the floor, for the distance to a tube's foot.
-  camera_height: 0.25
-  # The camera sits this far ahead of the robot centre (the lidar's origin).
-  camera_forward_offset: 0.10
+  # Distances from the camera use its mount in robot_geometry.yaml.
 
 motion_control:
   # Turning: done within turn_tolerance of the goal; the turn rate is heading_gain
@@ -201,8 +198,9 @@ gripper:
   # reaching its closed position (-0.01 m).
   holding_min_opening: -0.003
   # The camera sees the lifted tube as a large blob of its colour near the centre,
-  # reaching above the horizon: a tube standing on the floor is as tall as the
-  # camera is high, so its top is at the horizon, while a lifted one rises above it.
+  # reaching above the horizon: a tube standing on the floor (0.25 m) is about as
+  # tall as the camera is high (0.2435 m, robot_geometry.yaml), so its top is a few
+  # pixels above the horizon, while a lifted one rises well above it.
   held_min_area_px: 1500.0
   held_max_bearing: 0.25
   held_min_rise_px: 15.0

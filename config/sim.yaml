@@ -1,7 +1,8 @@
 # Embedded simulator defaults (issue 4): a TurtleBot 4 + OpenMANIPULATOR-X world.
 # Metres, radians, seconds; colours are BGR. The behaviour tree is tuned against the
 # geometry below (see the geometry contract), so change it with care.
-# Arm joint limits and named poses are read from arm.yaml (the motion config).
+# Arm joint limits and named poses are read from arm.yaml (the motion config); where
+# the camera, the lidar and the arm sit, from robot_geometry.yaml (the tree reads it too).
 
 physics_dt: 0.01            # fixed physics sub-step
 
@@ -71,8 +72,6 @@ camera:
   height: 250
   fov_x: 1.2
   fov_y: 1.2
-  mount_forward: 0.10        # ahead of the robot centre
-  mount_height: 0.25         # level: pitch 0
   rate_hz: 15.0
   jpeg_quality: 80
   noise_sigma: 3.0           # grey levels
@@ -86,7 +85,6 @@ lighting:
   gain_range: [0.9, 1.1]     # each world's room brightness, drawn from the seed
 
 lidar:
-  height: 0.18
   angle_min: -3.1241390705108643
   angle_increment: 0.017453292519943295
   beams: 360
@@ -103,11 +101,6 @@ odometry:
   child_frame_id: base_link
 
 arm:
-  base_height: 0.10          # arm base above the floor, at the robot centre
-  joint2_height: 0.077       # joint2 axis above the arm base
-  link2: [0.024, 0.128]      # joint2 to joint3 (forward, up) at joint2 = 0
-  link3: 0.124               # joint3 to joint4
-  link4: 0.126               # joint4 to the gripper centre
   start_pose: stow           # a named pose of arm.yaml
   joint_state_rate_hz: 50.0
 

@@ -46,7 +46,7 @@ def gripper_pose(positions: np.ndarray | tuple[float, ...], arm: ArmConfig) -> G
     pitch += q4
     reach += arm.link4 * math.cos(pitch)
     z -= arm.link4 * math.sin(pitch)
-    return GripperPose(x=reach * math.cos(q1), y=reach * math.sin(q1), z=z, heading=q1)
+    return GripperPose(x=arm.base_forward + reach * math.cos(q1), y=reach * math.sin(q1), z=z, heading=q1)
 
 
 class ArmModel:

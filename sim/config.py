@@ -1,5 +1,6 @@
-"""The simulator's parameters, loaded from ``config/sim.yaml`` (and the arm's limits and
-named poses from ``config/arm.yaml``).
+"""The simulator's parameters, loaded from ``config/sim.yaml`` (the arm's limits and
+named poses from ``config/arm.yaml``, where the camera, the lidar and the arm sit from
+``config/robot_geometry.yaml``, which the tree reads too).
 
 Every number the world uses lives in those files; this module only reads and checks
 them. A missing or malformed value raises :class:`SimConfigError` naming the file and
@@ -13,6 +14,7 @@ from pathlib import Path
 
 from bt_executor.common.config_fields import Bounds, Wording, YamlFields, bounded
 from bt_executor.common.paths import config_file
+from bt_executor.robot.geometry import ArmMount, CameraMount, GeometryError, load_robot_geometry
 
 Colour = tuple[int, int, int]
 Range = tuple[float, float]
@@ -152,8 +154,9 @@ class OdometryConfig:
 
 @dataclass(frozen=True)
 class ArmConfig:
-    """Arm geometry (sim.yaml) with the joint limits and named poses of arm.yaml."""
+    """Arm geometry (robot_geometry.yaml) with the joint limits and named poses of arm.yaml."""
 
+    base_forward: float
     base_height: float
     joint2_height: float
     link2_forward: float
@@ -258,12 +261,15 @@ class SimConfig:
     reward: RewardConfig
 
     @classmethod
-    def load(cls, path: str | Path | None = None, arm_path: str | Path | None = None) -> "SimConfig":
+    def load(cls, path: str | Path | None = None, arm_path: str | Path | None = None,
+             geometry_path: str | Path | None = None) -> "SimConfig":
         """Reads the simulator configuration.
 
         Args:
             path: the sim YAML file; ``None`` for the shipped ``config/sim.yaml``.
             arm_path: the arm YAML file (limits, named poses); ``None`` for ``config/arm.yaml``.
+            geometry_path: where the camera, the lidar and the arm sit (the file the tree
+                reads too); ``None`` for ``config/robot_geometry.yaml``.
 
         Returns:
             The checked configuration.
@@ -273,17 +279,21 @@ class SimConfig:
         """
         sim = _Reader.load(path if path is not None else config_file("sim.yaml"))
         arm = _Reader.load(arm_path if arm_path is not None else config_file("arm.yaml"))
+        try:
+            geometry = load_robot_geometry(geometry_path)
+        except GeometryError as error:
+            raise SimConfigError(str(error)) from None
         return cls(
             physics_dt=sim.number("physics_dt", positive=True),
             arena=_arena(sim.section("arena")),
             base=_base(sim.section("base")),
             tubes=_tubes(sim.section("tubes")),
             tags=_tags(sim.section("tags")),
-            camera=_camera(sim.section("camera")),
+            camera=_camera(sim.section("camera"), geometry.camera),
             lighting=_lighting(sim.section("lighting")),
-            lidar=_lidar(sim.section("lidar")),
+            lidar=_lidar(sim.section("lidar"), geometry.lidar_height),
             odometry=_odometry(sim.section("odometry")),
-            arm=_arm(sim.section("arm"), arm),
+            arm=_arm(sim.section("arm"), arm, geometry.arm),
             gripper=_gripper(sim.section("gripper"), arm.section("gripper")),
             faults=_faults(sim.section("faults")),
             node=_node(sim.section("world_sim")),
@@ -423,11 +433,11 @@ def _tags(r: _Reader) -> TagConfig:
     return tags
 
 
-def _camera(r: _Reader) -> CameraConfig:
+def _camera(r: _Reader, mount: CameraMount) -> CameraConfig:
     return CameraConfig(
         width=r.integer("width", minimum=16), height=r.integer("height", minimum=16),
         fov_x=r.number("fov_x", positive=True, maximum=3.0), fov_y=r.number("fov_y", positive=True, maximum=3.0),
-        mount_forward=r.number("mount_forward"), mount_height=r.number("mount_height", positive=True),
+        mount_forward=mount.forward, mount_height=mount.height,
         rate_hz=r.number("rate_hz", positive=True), jpeg_quality=r.integer("jpeg_quality", minimum=1, maximum=100),
         noise_sigma=r.number("noise_sigma", minimum=0.0), blur_sigma=r.number("blur_sigma", minimum=0.0),
         frame_id=r.string("frame_id"),
@@ -439,9 +449,9 @@ def _lighting(r: _Reader) -> LightingConfig:
                           azimuth=r.number("azimuth"), gain_range=r.range("gain_range", minimum=0.0))
 
 
-def _lidar(r: _Reader) -> LidarConfig:
+def _lidar(r: _Reader, height: float) -> LidarConfig:
     lidar = LidarConfig(
-        height=r.number("height", positive=True), angle_min=r.number("angle_min"),
+        height=height, angle_min=r.number("angle_min"),
         angle_increment=r.number("angle_increment", positive=True), beams=r.integer("beams", minimum=2),
         range_min=r.number("range_min", minimum=0.0), range_max=r.number("range_max", positive=True),
         rate_hz=r.number("rate_hz", positive=True), noise_sigma=r.number("noise_sigma", minimum=0.0),
@@ -457,7 +467,7 @@ def _odometry(r: _Reader) -> OdometryConfig:
                           child_frame_id=r.string("child_frame_id"))
 
 
-def _arm(r: _Reader, arm_file: _Reader) -> ArmConfig:
+def _arm(r: _Reader, arm_file: _Reader, mount: ArmMount) -> ArmConfig:
     limits = arm_file.section("arm")
     joints = len(limits.numbers("position_min"))
     poses_section = limits.section("poses")
@@ -465,11 +475,10 @@ def _arm(r: _Reader, arm_file: _Reader) -> ArmConfig:
     start = r.string("start_pose")
     if start not in poses:
         raise r.error("start_pose", f"names no pose of the arm configuration; known: {', '.join(poses)}")
-    link2_forward, link2_up = r.numbers("link2", 2)
     return ArmConfig(
-        base_height=r.number("base_height", minimum=0.0), joint2_height=r.number("joint2_height", minimum=0.0),
-        link2_forward=link2_forward, link2_up=link2_up, link3=r.number("link3", positive=True),
-        link4=r.number("link4", positive=True), start_positions=poses[start],
+        base_forward=mount.base_forward, base_height=mount.base_height, joint2_height=mount.joint2_height,
+        link2_forward=mount.link2_forward, link2_up=mount.link2_up, link3=mount.link3, link4=mount.link4,
+        start_positions=poses[start],
         joint_state_rate_hz=r.number("joint_state_rate_hz", positive=True),
         position_min=limits.numbers("position_min", joints), position_max=limits.numbers("position_max", joints),
         max_velocity=limits.numbers("max_velocity", joints, positive=True), poses=poses,

@@ -25,6 +25,7 @@ from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.pose_history import Pose2D
 from bt_executor.perception.aruco_tags import TagDetection
 from bt_executor.perception.colour_blobs import TubeDetection
+from bt_executor.robot.geometry import load_robot_geometry
 from bt_executor.robot.types import (
     ARM_JOINTS, GRIPPER_JOINT, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory, LaserScan,
     Odometry,
@@ -32,8 +33,10 @@ from bt_executor.robot.types import (
 
 FX = FY = 125.0 / math.tan(0.6)
 CAMERA_MATRIX = np.array([[FX, 0.0, 125.0], [0.0, FY, 125.0], [0.0, 0.0, 1.0]])
-CAMERA_AHEAD = 0.10
-CAMERA_HEIGHT = 0.25
+# The shipped robot geometry's camera mount, which the tree reads too.
+_CAMERA = load_robot_geometry().camera
+CAMERA_AHEAD = _CAMERA.forward
+CAMERA_HEIGHT = _CAMERA.height
 TUBE_RADIUS = 0.0225
 TUBE_HEIGHT = 0.25
 TAG_HEIGHT = 0.35
@@ -281,8 +284,9 @@ def tube_detection(colour: str, x: float, y: float, standing: bool = True, lifte
         top = 125.0 + FY * (CAMERA_HEIGHT - 2 * TUBE_RADIUS) / depth
         foot = min(249.0, 125.0 + FY * CAMERA_HEIGHT / depth)
     height = foot - top
+    # The box spans whole pixel rows from the top's to the foot's.
     return TubeDetection(colour, u, top + height / 2, width * height,
-                         (int(u - width / 2), int(top), max(1, int(width)), max(1, int(height))),
+                         (int(u - width / 2), int(top), max(1, int(width)), max(1, int(foot) - int(top))),
                          math.atan2(lateral, depth))
 
 

@@ -18,7 +18,7 @@ def _look(sightings, frames, start, tubes=(), tags=()):
 
 
 def test_a_tube_standing_in_front_of_a_tag_is_seen_at_it_after_a_few_frames(parameters):
-    sightings = WorldSightings(parameters.mission.tubes)
+    sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
     tag = tag_detection(3, 1.2, 0.0)
     tube = tube_detection("pink", 1.05, 0.05)
 
@@ -32,28 +32,28 @@ def test_a_tube_standing_in_front_of_a_tag_is_seen_at_it_after_a_few_frames(para
 
 
 def test_a_tube_too_near_for_its_foot_to_show_stands_at_a_tag_just_beyond_it(parameters):
-    # Right after a release: the tube in the fingers' reach, the board just behind it.
-    sightings = WorldSightings(parameters.mission.tubes)
-    tube = tube_detection("pink", 0.34, 0.0)
+    # A tube nearer than its foot shows (from about 0.30 m with the stock camera), the board just behind it.
+    sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
+    tube = tube_detection("pink", 0.27, 0.0)
     assert tube.bbox[1] + tube.bbox[3] >= 249
 
-    _look(sightings, 2, 1.0, [tube], [tag_detection(3, 0.5, 0.0)])
+    _look(sightings, 2, 1.0, [tube], [tag_detection(3, 0.43, 0.0)])
 
     assert sightings.seen_at("pink", 3, since=0.0)
 
 
 def test_a_tube_too_near_for_its_foot_to_show_stands_short_of_a_farther_tag(parameters):
     # A tube just set down (or slipped) in front of the robot, a tag 0.4 m behind it.
-    sightings = WorldSightings(parameters.mission.tubes)
+    sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
 
-    _look(sightings, 5, 1.0, [tube_detection("pink", 0.34, 0.0)], [tag_detection(3, 0.75, 0.0)])
+    _look(sightings, 5, 1.0, [tube_detection("pink", 0.27, 0.0)], [tag_detection(3, 0.68, 0.0)])
 
     assert not sightings.seen_at("pink", 3, since=0.0)
 
 
 def test_a_tag_seen_clearly_without_the_tube_counts_as_gone_only_after_enough_frames(parameters):
     config = parameters.mission.tubes
-    sightings = WorldSightings(config)
+    sightings = WorldSightings(config, parameters.geometry.camera)
     tag = tag_detection(3, 1.2, 0.0)
     _look(sightings, 2, 1.0, [tube_detection("pink", 1.05, 0.0)], [tag])
 
@@ -66,7 +66,7 @@ def test_a_tag_seen_clearly_without_the_tube_counts_as_gone_only_after_enough_fr
 
 
 def test_a_tag_too_far_off_centre_says_nothing_about_absence(parameters):
-    sightings = WorldSightings(parameters.mission.tubes)
+    sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
 
     _look(sightings, 10, 1.0, [], [tag_detection(3, 1.2, 0.5)])
 
@@ -75,7 +75,7 @@ def test_a_tag_too_far_off_centre_says_nothing_about_absence(parameters):
 
 def test_the_belief_is_corrected_from_what_was_seen(parameters):
     config = parameters.mission.tubes
-    sightings = WorldSightings(config)
+    sightings = WorldSightings(config, parameters.geometry.camera)
     state = MissionState(positions=(3, 0, 0), verified=frozenset({"pink"}), changed_at=(0.5, 0.0, 0.0))
     # Tag 3 seen without pink (it was moved), green seen standing at tag 1.
     _look(sightings, config.absent_frames, 1.0, [], [tag_detection(3, 1.2, 0.0)])
@@ -90,7 +90,7 @@ def test_the_belief_is_corrected_from_what_was_seen(parameters):
 
 def test_sightings_older_than_the_belief_do_not_undo_it(parameters):
     config = parameters.mission.tubes
-    sightings = WorldSightings(config)
+    sightings = WorldSightings(config, parameters.geometry.camera)
     _look(sightings, config.absent_frames, 1.0, [], [tag_detection(3, 1.2, 0.0)])
     state = MissionState(positions=(3, 0, 0), changed_at=(5.0, 0.0, 0.0))
 
@@ -98,7 +98,7 @@ def test_sightings_older_than_the_belief_do_not_undo_it(parameters):
 
 
 def test_a_lying_tube_is_remembered(parameters):
-    sightings = WorldSightings(parameters.mission.tubes)
+    sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
 
     sightings.update(_frame(1.0, [tube_detection("blue", 1.0, 0.0, standing=False)]))
 

@@ -1,4 +1,4 @@
-"""Fuzzing the YAML config loaders (perception/HSV, mission, arm): any text, and any one
+"""Fuzzing the YAML config loaders (perception/HSV, mission, arm, robot geometry): any text, and any one
 value of a shipped file changed to anything, gives a checked config or a ValueError
 naming the file, never another exception.
 
@@ -13,11 +13,13 @@ from bt_executor.behaviours.mission_config import load_mission_config
 from bt_executor.motion.arm_config import load_arm_config
 from bt_executor.common.paths import config_file
 from bt_executor.perception.perception_config import load_perception_config
+from bt_executor.robot.geometry import load_robot_geometry
 
 LOADERS = {
     "perception.yaml": load_perception_config,
     "mission.yaml": load_mission_config,
     "arm.yaml": load_arm_config,
+    "robot_geometry.yaml": load_robot_geometry,
 }
 FUZZ = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 

@@ -117,6 +117,8 @@ def test_the_tag_faced_at_one_metre_is_found_and_only_tags_in_view(sim_config, t
     world = SimWorld(sim_config, seed=seed)
     for board in world.layout.boards:
         _face(world, board, 1.0)
+        # A tube's start spot may lie in the line of sight: this is about the tags.
+        tools.park_tubes_behind(world)
         found = tools.detect_ids(world.render_camera())
         in_view = {b.tag_id for b in world.layout.boards if _marker_view(world, b)[0]}
         assert board.tag_id in found

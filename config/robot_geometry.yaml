@@ -1,0 +1,35 @@
+# The robot's geometry (issue 12, item 11): where the camera, the lidar and the arm sit
+# on this TurtleBot 4 + OpenMANIPULATOR-X. The behaviour tree and the simulator both
+# read this file, so a measured robot is set here once (README: "Measuring the robot").
+# Metres and radians in the robot frame base_link: on the floor between the wheels,
+# x forward, z up.
+
+camera:
+  # The OAK-D's RGB optical centre. A stock TurtleBot 4 (turtlebot4_description,
+  # urdf/standard/turtlebot4.urdf.xacro: camera bracket at x -0.118, z 0.05257 on the
+  # shell, itself 0.03 above create3's base_link_z_offset 0.0642; the OAK-D Pro 0.0584
+  # ahead of and 0.09676 above the bracket, unrotated) has it at x -0.0596, z 0.2435.
+  forward: -0.0596
+  height: 0.2435
+  # Pitch down from level. The stock mount is level; the tree and the simulator take
+  # the camera level, and refuse any other value.
+  tilt: 0.0
+
+lidar:
+  # The RPLIDAR's rplidar_link above the floor (turtlebot4.urdf.xacro: z 0.098715 on
+  # the shell, which is 0.0942 above base_link). Its x (-0.04 on a stock robot) is taken
+  # as the robot centre: the tree measures ranges from the lidar.
+  height: 0.193
+
+arm:
+  # The OpenMANIPULATOR-X's base (joint1's axis) on the robot: no public TurtleBot 4
+  # mounting kit gives it; these are this project's mount, to be measured.
+  base_forward: 0.0
+  base_height: 0.10
+  # The arm's own links (ROBOTIS' OMX drawing; open_manipulator_description's
+  # open_manipulator_x_arm.urdf.xacro has joint3 at (0.024, 0.128) from joint2, joint4
+  # 0.124 on, the end effector 0.126 on).
+  joint2_height: 0.077
+  link2: [0.024, 0.128]
+  link3: 0.124
+  link4: 0.126

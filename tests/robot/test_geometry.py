@@ -1,0 +1,64 @@
+"""The robot's geometry: one checked file, whose camera, lidar and arm both the tree and the
+simulator take."""
+from pathlib import Path
+
+import pytest
+import yaml
+
+from bt_executor.behaviours.parameters import load_parameters
+from bt_executor.common.paths import config_file
+from bt_executor.robot.geometry import GeometryError, load_robot_geometry
+from bt_executor.sim.arm import gripper_pose
+from bt_executor.sim.config import SimConfig, SimConfigError
+
+
+def _write(tmp_path: Path, change) -> Path:
+    data = yaml.safe_load(config_file("robot_geometry.yaml").read_text())
+    change(data)
+    path = tmp_path / "robot_geometry.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_the_shipped_file_has_a_stock_turtlebot4s_camera_behind_the_centre():
+    geometry = load_robot_geometry()
+    # turtlebot4_description: bracket -0.118 + OAK-D 0.0584 ahead; 0.0642 + 0.03 + 0.05257 + 0.09676 up.
+    assert geometry.camera.forward == pytest.approx(-0.118 + 0.0584, abs=1e-4)
+    assert geometry.camera.height == pytest.approx(0.0642 + 0.03 + 0.05257 + 0.09676, abs=1e-4)
+    assert geometry.camera.tilt == 0.0
+
+
+def test_the_tree_and_the_simulator_take_the_same_measured_file(tmp_path):
+    def measured(data):
+        data["camera"].update(forward=0.05, height=0.21)
+        data["lidar"]["height"] = 0.17
+        data["arm"].update(base_forward=0.04, base_height=0.12)
+
+    path = _write(tmp_path, measured)
+    tree = load_parameters(geometry_path=path).geometry
+    sim = SimConfig.load(geometry_path=path)
+    assert (tree.camera.forward, tree.camera.height) == (sim.camera.mount_forward, sim.camera.mount_height) \
+        == (0.05, 0.21)
+    assert sim.lidar.height == tree.lidar_height == 0.17
+    assert (sim.arm.base_forward, sim.arm.base_height) == (tree.arm.base_forward, tree.arm.base_height) == (0.04, 0.12)
+    # The arm base's place moves the simulated gripper with it.
+    shipped = SimConfig.load()
+    grasp = sim.arm.poses["grasp"]
+    assert gripper_pose(grasp, sim.arm).x - gripper_pose(grasp, shipped.arm).x == pytest.approx(0.04)
+    assert gripper_pose(grasp, sim.arm).z - gripper_pose(grasp, shipped.arm).z == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda d: d["camera"].update(tilt=0.3), "camera.tilt: must be 0"),
+    (lambda d: d["camera"].update(height=-0.1), "camera.height"),
+    (lambda d: d["camera"].update(mount="front"), "unknown key mount in camera; expected forward, height, tilt"),
+    (lambda d: d["arm"].pop("link3"), "arm.link3"),
+    (lambda d: d.pop("lidar"), "lidar"),
+])
+def test_a_bad_geometry_file_is_refused_naming_the_file_and_key(tmp_path, change, message):
+    path = _write(tmp_path, change)
+    with pytest.raises(GeometryError, match=message) as refused:
+        load_robot_geometry(path)
+    assert str(refused.value).startswith(str(path))
+    with pytest.raises(SimConfigError, match=message):
+        SimConfig.load(geometry_path=path)
