@@ -15,7 +15,8 @@ arena:
 
 base:
   body_radius: 0.17
-  max_linear: 0.306          # Create 3 with safety on
+  max_linear: 0.306          # Create 3 with safety on (safety_override none or backup_only)
+  max_linear_unsafe: 0.46    # with safety_override full (create3_sim motion_control_node.hpp)
   max_angular: 1.9
   max_linear_acceleration: 1.0
   max_angular_acceleration: 4.0
@@ -153,6 +154,10 @@ world_sim:                   # defaults of the world_sim node's parameters
   faults: none
   real_time_factor: 1.0
   cmd_vel_stamped: true      # TwistStamped on Jazzy; false for Twist
+  # The Create 3 motion_control parameter (create3_docs api/safety.md): none (its
+  # default), backup_only (no backup limit) or full (no backup limit, no cliff stops,
+  # 0.46 m/s). create3_sim's own bringup runs backup_only; a real robot runs none.
+  safety_override: none
   step_period: 0.01          # wall seconds between world steps
   max_lag: 0.1               # most wall seconds one step makes up when the host falls behind
 

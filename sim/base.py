@@ -5,12 +5,17 @@ With safety on (``safety_override: none``) the Create 3 has cliff sensors only i
 front, so it backs up only as far as it drove forward before, up to a limit: with
 no room left it ignores a reverse command and brakes (Create 3 docs, api/safety.md;
 iRobot's create3_sim keeps this "backup buffer", capped at 0.15 m).
+
+``safety_override`` takes the motion_control parameter's values (create3_docs
+api/safety.md; create3_sim's motion_control_node): ``backup_only`` lifts the backup
+limit and its hazard, ``full`` also lifts the cliff stops and raises the speed limit
+from 0.306 to 0.46 m/s.
 """
 from __future__ import annotations
 
 import math
 
-from bt_executor.sim.config import BaseConfig
+from bt_executor.sim.config import BaseConfig, check_safety_override
 from bt_executor.sim.geometry import wrap_angle
 
 
@@ -20,10 +25,16 @@ class DiffDriveBase:
     Args:
         config: base limits.
         x, y, yaw: start pose in the world frame.
+        safety_override: ``none`` (the Create 3's default), ``backup_only`` or ``full``.
+
+    Raises:
+        ValueError: ``safety_override`` is none of those.
     """
 
-    def __init__(self, config: BaseConfig, x: float, y: float, yaw: float):
+    def __init__(self, config: BaseConfig, x: float, y: float, yaw: float, safety_override: str = "none"):
         self._config = config
+        self.safety_override = check_safety_override(safety_override)
+        self._max_linear = config.max_linear_unsafe if safety_override == "full" else config.max_linear
         self.x, self.y, self.yaw = x, y, yaw
         self.linear = 0.0
         self.angular = 0.0
@@ -35,8 +46,8 @@ class DiffDriveBase:
 
     def command(self, linear: float, angular: float, now: float) -> None:
         """Takes a velocity command (clamped to the limits) received at time ``now``."""
-        limits = self._config
-        self._command = (max(-limits.max_linear, min(limits.max_linear, float(linear))),
+        limits, top = self._config, self._max_linear
+        self._command = (max(-top, min(top, float(linear))),
                          max(-limits.max_angular, min(limits.max_angular, float(angular))))
         self._command_time = now
 
@@ -49,14 +60,15 @@ class DiffDriveBase:
 
     @property
     def reverse_refused(self) -> bool:
-        """Whether the command backs up with no backup room left (the base brakes instead)."""
-        return self._command[0] < 0.0 and self.backup_room <= 0.0
+        """Whether the command backs up with no backup room left (the base brakes instead);
+        never with the backup limit overridden."""
+        return self.safety_override == "none" and self._command[0] < 0.0 and self.backup_room <= 0.0
 
     @property
     def backup_warning(self) -> bool:
         """Whether the backup room is down to the warning margin (the Create 3 then
-        reports the ``BACKUP_LIMIT`` hazard)."""
-        return self.backup_room <= self._config.backup_warning
+        reports the ``BACKUP_LIMIT`` hazard, only with the backup limit on)."""
+        return self.safety_override == "none" and self.backup_room <= self._config.backup_warning
 
     def step(self, dt: float, now: float) -> None:
         """Ramps the velocities towards the target and integrates the pose over ``dt``."""

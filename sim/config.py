@@ -34,10 +34,26 @@ class ArenaConfig:
     room_bgr: Colour
 
 
+# The Create 3 motion_control node's safety_override values (create3_docs api/safety.md).
+SAFETY_OVERRIDES: tuple[str, ...] = ("none", "backup_only", "full")
+
+
+def check_safety_override(value: str) -> str:
+    """Returns ``value`` if it is one of ``SAFETY_OVERRIDES``.
+
+    Raises:
+        ValueError: naming the values allowed.
+    """
+    if value not in SAFETY_OVERRIDES:
+        raise ValueError(f"must be one of {', '.join(SAFETY_OVERRIDES)}, got {value!r}")
+    return value
+
+
 @dataclass(frozen=True)
 class BaseConfig:
     body_radius: float
     max_linear: float
+    max_linear_unsafe: float
     max_angular: float
     max_linear_acceleration: float
     max_angular_acceleration: float
@@ -224,6 +240,7 @@ class NodeConfig:
     faults: str
     real_time_factor: float = bounded(REAL_TIME_FACTOR)
     cmd_vel_stamped: bool
+    safety_override: str
     step_period: float
     max_lag: float
 
@@ -375,6 +392,7 @@ def _base(r: _Reader) -> BaseConfig:
     return BaseConfig(
         body_radius=r.number("body_radius", positive=True),
         max_linear=r.number("max_linear", positive=True),
+        max_linear_unsafe=r.number("max_linear_unsafe", positive=True),
         max_angular=r.number("max_angular", positive=True),
         max_linear_acceleration=r.number("max_linear_acceleration", positive=True),
         max_angular_acceleration=r.number("max_angular_acceleration", positive=True),
@@ -532,8 +550,16 @@ def _node(r: _Reader) -> NodeConfig:
     faults = r.value("faults")
     return NodeConfig(seed=r.bounded("seed", SEED), faults=str(faults),
                       real_time_factor=r.bounded("real_time_factor", REAL_TIME_FACTOR),
-                      cmd_vel_stamped=r.boolean("cmd_vel_stamped"), step_period=r.number("step_period", positive=True),
+                      cmd_vel_stamped=r.boolean("cmd_vel_stamped"), safety_override=_safety_override(r),
+                      step_period=r.number("step_period", positive=True),
                       max_lag=r.number("max_lag", positive=True))
+
+
+def _safety_override(r: _Reader) -> str:
+    try:
+        return check_safety_override(r.string("safety_override"))
+    except ValueError as error:
+        raise r.error("safety_override", str(error)) from None
 
 
 def _topdown(r: _Reader) -> TopdownConfig:

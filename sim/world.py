@@ -68,9 +68,14 @@ class SimWorld:
         config: simulator configuration; ``None`` loads ``config/sim.yaml``.
         seed: fixes the layout, sensor noise, contacts and fault timing.
         faults: the faults to inject; ``None`` for none.
+        safety_override: the Create 3's ``safety_override`` (``none``, ``backup_only``, ``full``).
+
+    Raises:
+        ValueError: an unknown ``safety_override``.
     """
 
-    def __init__(self, config: SimConfig | None = None, seed: int = 0, faults: FaultSet | None = None):
+    def __init__(self, config: SimConfig | None = None, seed: int = 0, faults: FaultSet | None = None,
+                 safety_override: str = "none"):
         self.config = config if config is not None else SimConfig.load()
         self.seed = int(seed)
         self.faults = faults if faults is not None else FaultSet()
@@ -80,7 +85,7 @@ class SimWorld:
         self._fault_rng = {name: np.random.default_rng(s) for name, s in zip(FAULT_NAMES, streams[6:])}
         self.layout: WorldLayout = generate_layout(self.config, layout_rng)
         x0, y0, yaw0 = self.layout.robot_start
-        self._base = DiffDriveBase(self.config.base, x0, y0, yaw0)
+        self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override)
         self._arm = ArmModel(self.config.arm)
         self._gripper = GripperModel(self.config.gripper)
         self._tubes = {name: Tube(name, x, y) for name, (x, y) in self.layout.tube_starts.items()}

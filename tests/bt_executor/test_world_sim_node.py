@@ -257,10 +257,12 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
     assert code == 0, log.read_text()
 
 
-def test_world_sim_refuses_to_back_up_beyond_the_backup_limit_and_publishes_the_hazard(tmp_path):
+@pytest.mark.parametrize("override", ["none", "backup_only"])
+def test_world_sim_refuses_to_back_up_beyond_the_backup_limit_and_publishes_the_hazard_unless_overridden(
+        tmp_path, override):
     domain = next_domain()
     log = tmp_path / "world_sim.log"
-    process = _start_world_sim(domain, log)
+    process = _start_world_sim(domain, log, f"safety_override:={override}")
     peer = Peer(domain)
     hazards, odom = f"/{NAMESPACE}/hazard_detection", f"/{NAMESPACE}/odom"
     try:
@@ -283,11 +285,16 @@ def test_world_sim_refuses_to_back_up_beyond_the_backup_limit_and_publishes_the_
 
         now = peer.latest[odom]
         backed = math.hypot(now.pose.pose.position.x - start.x, now.pose.pose.position.y - start.y)
+        vector = peer.latest[hazards]
+        assert vector.header.frame_id == "base_link"
+        if override == "backup_only":
+            # The limit and its hazard lifted (create3_docs api/safety.md): the reverse goes on.
+            assert backed > 0.25 and now.twist.twist.linear.x == pytest.approx(-0.15, abs=0.01)
+            assert list(vector.detections) == []
+            return
         assert 0.15 <= backed < 0.18  # 0.15 m of room, then the base brakes
         assert now.twist.twist.linear.x == pytest.approx(0.0, abs=1e-6)
-        vector = peer.latest[hazards]
         assert [(d.type, d.header.frame_id) for d in vector.detections] == [(HazardDetection.BACKUP_LIMIT, "base_link")]
-        assert vector.header.frame_id == "base_link"
     finally:
         peer.close()
         code = _stop_world_sim(process)
@@ -301,6 +308,15 @@ def test_an_unknown_fault_parameter_exits_2_naming_it(tmp_path):
     errors = log.read_text().strip().splitlines()
     assert len(errors) == 1
     assert errors[0].startswith("world_sim: error: parameter world_sim.faults: unknown fault 'camera_blur'; valid faults:")
+
+
+def test_an_unknown_safety_override_exits_2_naming_the_parameter_and_the_values(tmp_path):
+    log = tmp_path / "world_sim.log"
+    process = _start_world_sim(next_domain(), log, "safety_override:=partial")
+    assert process.wait(timeout=20) == 2
+    errors = log.read_text().strip().splitlines()
+    assert errors == ["world_sim: error: parameter world_sim.safety_override: must be one of none, backup_only, "
+                      "full, got 'partial'"], errors
 
 
 def test_world_sim_can_stamp_its_sensors_ahead_of_its_clock_and_publish_the_raw_preview_only(tmp_path):

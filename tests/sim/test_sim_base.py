@@ -176,6 +176,43 @@ def test_the_backup_limit_stops_a_long_reverse_and_raises_the_hazard(sim_config,
     assert [event.kind for event in world.events].count("backup_limit") == 1
 
 
+def _reverse_lane(world: SimWorld, tools) -> float:
+    """Puts the robot at x 0.5 on a clear lane facing +x, the tubes parked ahead of it."""
+    lane = tools.clear_lane(world)
+    world.set_robot_pose(0.5, lane, math.pi)
+    tools.park_tubes_behind(world)
+    world.set_robot_pose(0.5, lane, 0.0)
+    return lane
+
+
+@pytest.mark.parametrize("override", ["backup_only", "full"])
+def test_with_the_safety_overridden_a_long_reverse_goes_on_without_the_hazard(sim_config, tools, override):
+    world = SimWorld(sim_config, seed=0, safety_override=override)
+    _reverse_lane(world, tools)
+    _drive(world, -0.15, 0.0, 4.0)
+    backed = 0.5 - world.robot_pose()[0]
+    ramp = 0.15 ** 2 / (2 * sim_config.base.max_linear_acceleration)
+    assert backed == pytest.approx(0.15 * 4.0 - ramp, abs=0.01)  # four times the 0.15 m limit
+    assert world.latest_odometry().linear == pytest.approx(-0.15)
+    assert not world.latest_hazards().has("backup_limit")
+    assert "backup_limit" not in [event.kind for event in world.events]
+
+
+@pytest.mark.parametrize("override, top", [("none", 0.306), ("backup_only", 0.306), ("full", 0.46)])
+def test_only_a_full_override_raises_the_speed_limit(sim_config, tools, override, top):
+    world = SimWorld(sim_config, seed=0, safety_override=override)
+    lane = tools.clear_lane(world)
+    world.set_robot_pose(-1.0, lane, 0.0)
+    tools.park_tubes_behind(world)
+    _drive(world, 0.6, 0.0, 1.0)
+    assert world.latest_odometry().linear == pytest.approx(top)
+
+
+def test_an_unknown_safety_override_is_refused_naming_the_values(sim_config):
+    with pytest.raises(ValueError, match="must be one of none, backup_only, full, got 'off'"):
+        SimWorld(sim_config, seed=0, safety_override="off")
+
+
 def test_the_backup_limit_hazard_warns_before_the_base_stops(sim_config, tools):
     world = SimWorld(sim_config, seed=0)
     world.set_robot_pose(0.5, 0.0, 0.0)
