@@ -2,7 +2,7 @@
 
 Under the robot namespace it publishes the OAK-D preview (compressed JPEG, or the raw
 ``image_raw`` with ``camera_raw``, and camera_info), ``scan``, ``odom``,
-``hazard_detection`` (bump, backup limit), ``joint_states`` (the wheel joints only, as
+``hazard_detection`` (bump, backup limit, cliff), ``joint_states`` (the wheel joints only, as
 the TurtleBot 4's joint_state_publisher has them) and ``q_learning/reward`` (when the
 tubes' placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
 bringup has them, the arm's names are in the root namespace by default: the arm's joint

@@ -39,6 +39,14 @@ base:
   wheel_radius: 0.03575
   wheel_separation: 0.233
   wheel_state_rate_hz: 10.0
+  # The Create 3's four cliff sensors (x, y) on base_link, as create3_sim's
+  # irobot_create_description/urdf/create3.urdf.xacro places them; the frame ids of
+  # their CLIFF hazards are cliff_<name> (create3_docs api/hazards.md).
+  cliff_sensors:
+    front_left: [0.16, 0.045]
+    front_right: [0.16, -0.045]
+    side_left: [0.06, 0.145]
+    side_right: [0.06, -0.145]
 
 tubes:
   diameter: 0.045
@@ -148,6 +156,11 @@ faults:
     tint: 0.12               # largest per-channel colour shift
   link_latency:
     latency_s: 0.3           # each way: sensor records arrive, base commands act this late
+  cliff:                     # a square drop in the floor, which only the cliff sensors see
+    side: [0.3, 0.45]
+    # Its edge keeps this from the robot's start, the tubes and the boards' fronts
+    # (beyond the robot's body), so every tube and tag stays reachable around it.
+    clearance: 0.35
 
 world_sim:                   # defaults of the world_sim node's parameters
   seed: 0

@@ -6,10 +6,13 @@ front, so it backs up only as far as it drove forward before, up to a limit: wit
 no room left it ignores a reverse command and brakes (Create 3 docs, api/safety.md;
 iRobot's create3_sim keeps this "backup buffer", capped at 0.15 m).
 
+A cliff under one of its cliff sensors (all in front) makes the base refuse forward
+commands, braking instead, while turning and backing away stay allowed.
+
 ``safety_override`` takes the motion_control parameter's values (create3_docs
 api/safety.md; create3_sim's motion_control_node): ``backup_only`` lifts the backup
 limit and its hazard, ``full`` also lifts the cliff stops and raises the speed limit
-from 0.306 to 0.46 m/s.
+from 0.306 to 0.46 m/s. A base whose centre goes over a drop has fallen: it moves no more.
 """
 from __future__ import annotations
 
@@ -41,6 +44,9 @@ class DiffDriveBase:
         self._command = (0.0, 0.0)
         self._command_time = -math.inf
         self.backup_room = config.backup_limit
+        # Set by the world: a cliff sensor sees a drop; the base went over one.
+        self.cliff_detected = False
+        self.fallen = False
         # Wheel angles (rad) as the encoders count them, from the wheels' travel.
         self.wheel_angles = (0.0, 0.0)
 
@@ -53,10 +59,17 @@ class DiffDriveBase:
 
     def target(self, now: float) -> tuple[float, float]:
         """The velocities the base steers to: the last command, or zero once it is stale
-        or backs up beyond the backup limit."""
-        if now - self._command_time > self._config.command_timeout or self.reverse_refused:
+        or backs up beyond the backup limit (or the base fell); no forward speed at a cliff."""
+        if self.fallen or now - self._command_time > self._config.command_timeout or self.reverse_refused:
             return (0.0, 0.0)
+        if self.forward_refused:
+            return (0.0, self._command[1])
         return self._command
+
+    @property
+    def forward_refused(self) -> bool:
+        """Whether the command drives forward with a cliff sensor over a drop (safety on)."""
+        return self.cliff_detected and self.safety_override != "full" and self._command[0] > 0.0
 
     @property
     def reverse_refused(self) -> bool:
@@ -72,6 +85,9 @@ class DiffDriveBase:
 
     def step(self, dt: float, now: float) -> None:
         """Ramps the velocities towards the target and integrates the pose over ``dt``."""
+        if self.fallen:
+            self.linear = self.angular = 0.0
+            return
         linear, angular = self.target(now)
         dv = self._config.max_linear_acceleration * dt
         dw = self._config.max_angular_acceleration * dt

@@ -66,6 +66,7 @@ class BaseConfig:
     wheel_radius: float
     wheel_separation: float
     wheel_state_rate_hz: float
+    cliff_sensors: dict[str, tuple[float, float]]
 
 
 @dataclass(frozen=True)
@@ -221,6 +222,8 @@ class FaultConfig:
     lighting_bright_gain: Range
     lighting_tint: float
     link_latency_s: float
+    cliff_side: Range
+    cliff_clearance: float
 
 
 # A seed travels to world_sim as a ROS 2 integer parameter (64-bit signed); a larger one
@@ -405,7 +408,14 @@ def _base(r: _Reader) -> BaseConfig:
         wheel_radius=r.number("wheel_radius", positive=True),
         wheel_separation=r.number("wheel_separation", positive=True),
         wheel_state_rate_hz=r.number("wheel_state_rate_hz", positive=True),
+        cliff_sensors=_cliff_sensors(r.section("cliff_sensors")),
     )
+
+
+def _cliff_sensors(r: _Reader) -> dict[str, tuple[float, float]]:
+    if not r.keys():
+        raise r.error("cliff_sensors", "must name at least one sensor")
+    return {name: r.numbers(name, 2) for name in r.keys()}
 
 
 def _tubes(r: _Reader) -> TubeConfig:
@@ -543,6 +553,8 @@ def _faults(r: _Reader) -> FaultConfig:
         lighting_bright_gain=light.range("bright_gain", minimum=0.0),
         lighting_tint=light.probability("tint"),
         link_latency_s=r.section("link_latency").number("latency_s", minimum=0.0),
+        cliff_side=r.section("cliff").range("side", minimum=0.0),
+        cliff_clearance=r.section("cliff").number("clearance", minimum=0.0),
     )
 
 

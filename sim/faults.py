@@ -3,9 +3,10 @@
 Fault names: ``grasp_slip`` (a held tube slips out in transport), ``tube_nudge`` (someone
 moves a tube mid-mission), ``camera_drop`` and ``camera_delay`` (frames lost, frames
 late), ``lidar_spikes`` (spurious short ranges), ``tag_occlusion`` (a marker covered for
-a while), ``lighting_change`` (the room gets dimmer or brighter) and ``link_latency``
+a while), ``lighting_change`` (the room gets dimmer or brighter), ``link_latency``
 (every sensor record arrives late and every base command acts late, as over a slow
-WiFi link or from a loaded host). Their parameters live
+WiFi link or from a loaded host) and ``cliff`` (a drop in the floor that only the
+Create 3's cliff sensors see, placed clear of the tubes, the boards and the start). Their parameters live
 in the ``faults`` section of ``config/sim.yaml``.
 """
 from __future__ import annotations
@@ -25,7 +26,12 @@ FAULT_NAMES: tuple[str, ...] = (
     "tag_occlusion",
     "lighting_change",
     "link_latency",
+    "cliff",
 )
+# What ``all`` enables: every fault but ``cliff``, which the tree cannot yet get around
+# when the drop lies in its way (it only stops at the edge, again and again), so that
+# campaigns of ``all`` keep measuring the faults the tree handles.
+ALL_FAULTS: tuple[str, ...] = tuple(name for name in FAULT_NAMES if name != "cliff")
 
 
 @dataclass(frozen=True)
@@ -37,7 +43,8 @@ class FaultSet:
     def __post_init__(self) -> None:
         unknown = sorted(set(self.enabled) - set(FAULT_NAMES))
         if unknown:
-            raise ValueError(f"unknown fault {unknown[0]!r}; valid faults: {', '.join(FAULT_NAMES)}, or all, none")
+            raise ValueError(f"unknown fault {unknown[0]!r}; valid faults: {', '.join(FAULT_NAMES)}, or all "
+                             f"(all but cliff), none")
 
     @classmethod
     def parse(cls, text: str) -> "FaultSet":
@@ -56,7 +63,7 @@ class FaultSet:
         if not names or names == ["none"]:
             return cls()
         if names == ["all"]:
-            return cls(frozenset(FAULT_NAMES))
+            return cls(frozenset(ALL_FAULTS))
         return cls(frozenset(names))
 
     def __contains__(self, name: object) -> bool:

@@ -25,6 +25,7 @@ from bt_executor.sim.camera import CameraRenderer, Lighting
 from bt_executor.sim.config import SimConfig
 from bt_executor.sim.faults import FAULT_NAMES, FaultSchedule, FaultSet
 from bt_executor.sim.geometry import point_rectangle_offset, point_segment_distance, wrap_angle
+from bt_executor.sim.cliff import CliffDrop, draw_cliff
 from bt_executor.sim.grasp import Contact, GripperPoint, classify_close, classify_motion, palm_push
 from bt_executor.sim.gripper import GripperGoal, GripperModel
 from bt_executor.sim.layout import WorldLayout, generate_layout
@@ -89,6 +90,9 @@ class SimWorld:
         self._arm = ArmModel(self.config.arm)
         self._gripper = GripperModel(self.config.gripper)
         self._tubes = {name: Tube(name, x, y) for name, (x, y) in self.layout.tube_starts.items()}
+        self.cliff: CliffDrop | None = (draw_cliff(self.config, self.layout, self.layout.tube_starts.values(),
+                                                   self._fault_rng["cliff"]) if "cliff" in self.faults else None)
+        self._cliff_sensors_over: tuple[str, ...] = ()
         self._renderer = CameraRenderer(self.config, self.layout, camera_rng)
         self._lidar = LidarScanner(self.config, self.layout, lidar_rng)
         self._schedule = FaultSchedule.draw(self.faults, self.config.faults, self.config.tags.ids, schedule_rng)
@@ -300,6 +304,7 @@ class SimWorld:
         base.step(dt, now)
         self._note_refused_reverse()
         self._resolve_body_collision(previous)
+        self._sense_cliff()
         self._push_tubes_with_body()
         self._arm.step(dt, now)
         opening = self._gripper.position
@@ -352,6 +357,22 @@ class SimWorld:
                 self._event("collision", f"body against a wall or board at ({base.x:.2f}, {base.y:.2f})")
         elif now_depth < -_CONTACT_RELEASE:
             self._in_contact = False
+
+    def _sense_cliff(self) -> None:
+        """The cliff sensors over the drop, the base's refusal to drive on, and a fall."""
+        drop, base = self.cliff, self._base
+        if drop is None or base.fallen:
+            return
+        c, s = math.cos(base.yaw), math.sin(base.yaw)
+        over = tuple(name for name, (sx, sy) in self.config.base.cliff_sensors.items()
+                     if drop.contains(base.x + c * sx - s * sy, base.y + s * sx + c * sy))
+        if over and not self._cliff_sensors_over:
+            self._event("cliff", f"cliff sensors {', '.join(over)} over the drop")
+        self._cliff_sensors_over = over
+        base.cliff_detected = bool(over)
+        if drop.contains(base.x, base.y):
+            base.fallen = True
+            self._event("cliff_fall", f"the robot went over the drop at ({base.x:.2f}, {base.y:.2f})")
 
     def _note_refused_reverse(self) -> None:
         refused = self._base.reverse_refused
@@ -632,6 +653,7 @@ class SimWorld:
             detections.append(Hazard(kind="bump", frame_id="bump_front_center"))
         if self._base.backup_warning:
             detections.append(Hazard(kind="backup_limit", frame_id="base_link"))
+        detections.extend(Hazard(kind="cliff", frame_id=f"cliff_{name}") for name in self._cliff_sensors_over)
         return Hazards(stamp=now, detections=tuple(detections))
 
     def _joint_states_now(self, now: float) -> JointStates:

@@ -40,6 +40,7 @@ from bt_executor.ros_conversions import (
     trajectory_from_msg, velocity_from_msg,
 )
 from bt_executor.sim.arm import gripper_pose
+from bt_executor.sim.cliff import CliffDrop
 from bt_executor.world_sim_node import WorldSimNode
 from dds_test_peer import DdsTestPeer, next_domain
 
@@ -449,6 +450,68 @@ def test_world_sim_answers_commands_as_the_ros2_controllers_do():
         # As the GripperActionController: ABORTED only after stall_timeout on the tube, not at once.
         assert on_the_tube and ended_at - on_the_tube[0] >= world.config.gripper.stall_timeout
         gripper.destroy()
+    finally:
+        peer.close()
+        sim_executor.shutdown()
+        world_sim.destroy_node()
+        context.try_shutdown()
+
+
+def test_world_sim_reports_the_cliff_sensors_over_a_drop_and_will_not_drive_on():
+    """The cliff fault over DDS: the drop stood in front of the robot in this process,
+    a plain rclpy peer drives at it and hears CLIFF hazards named as the Create 3 names
+    its sensors (create3_docs api/hazards.md)."""
+    domain = next_domain()
+    context = Context()
+    rclpy.init(context=context, domain_id=domain, args=["world_sim", "--ros-args", "-p", "seed:=0",
+                                                        "-p", "faults:=cliff", "-p", f"robot_namespace:={NAMESPACE}"])
+    world_sim = WorldSimNode(context=context)
+    sim_executor = SingleThreadedExecutor(context=context)
+    sim_executor.add_node(world_sim)
+    peer = Peer(domain)
+    hazards, odom = f"/{NAMESPACE}/hazard_detection", f"/{NAMESPACE}/odom"
+
+    def spin_until(condition, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                return False
+            sim_executor.spin_once(timeout_sec=0.005)
+            peer.executor.spin_once(timeout_sec=0.005)
+        return True
+
+    def cliff_frames() -> set[str]:
+        vector = peer.latest.get(hazards)
+        return set() if vector is None else {d.header.frame_id for d in vector.detections
+                                             if d.type == HazardDetection.CLIFF}
+
+    try:
+        world = world_sim.world
+        assert world.cliff is not None
+        x, y, yaw = world.robot_pose()
+        # The drop's near edge 0.4 m ahead of the robot.
+        world.cliff = CliffDrop(x + math.cos(yaw) * 0.6, y + math.sin(yaw) * 0.6, 0.2)
+        peer.listen(HazardDetectionVector, hazards, qos_profile_sensor_data)
+        peer.listen(OdometryMsg, odom, RELIABLE)
+        drive = peer.node.create_publisher(TwistStamped, f"/{NAMESPACE}/cmd_vel", RELIABLE)
+        assert spin_until(lambda: hazards in peer.latest and odom in peer.latest
+                          and drive.get_subscription_count() > 0, 15)
+        assert cliff_frames() == set()
+        command = TwistStamped()
+        command.twist.linear.x = 0.15
+        deadline = time.monotonic() + 6.0
+        while time.monotonic() < deadline and not (cliff_frames() and world.latest_odometry().linear == 0.0):
+            drive.publish(command)
+            spin_until(lambda: False, 0.05)
+        # The front sensors meet the edge first (which of them depends on the start's heading).
+        assert cliff_frames() and cliff_frames() <= {"cliff_front_left", "cliff_front_right"}
+        # Still commanded forward, the base stays at the edge, its centre on the floor.
+        for _ in range(10):
+            drive.publish(command)
+            spin_until(lambda: False, 0.05)
+        assert peer.latest[odom].twist.twist.linear.x == pytest.approx(0.0, abs=1e-6)
+        assert not world.cliff.contains(*world.robot_pose()[:2])
+        assert "cliff_fall" not in [event.kind for event in world.events]
     finally:
         peer.close()
         sim_executor.shutdown()

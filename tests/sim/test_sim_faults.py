@@ -19,7 +19,8 @@ def _with_faults(config, **changes):
 
 def test_fault_sets_parse_none_all_and_lists():
     assert FaultSet.parse("none").enabled == frozenset()
-    assert FaultSet.parse("all").enabled == frozenset(FAULT_NAMES)
+    # All but the cliff, which the tree cannot yet get around: it is asked for by name.
+    assert FaultSet.parse("all").enabled == frozenset(FAULT_NAMES) - {"cliff"}
     faults = FaultSet.parse("grasp_slip, lidar_spikes")
     assert "grasp_slip" in faults and "lidar_spikes" in faults and "camera_drop" not in faults
     assert str(faults) == "grasp_slip,lidar_spikes"
