@@ -55,6 +55,8 @@ def draw_cliff(config: SimConfig, layout: WorldLayout, tube_spots: Iterable[tupl
     start_x, start_y, _ = layout.robot_start
     # A robot places a tube standing about this far out from the board's face.
     in_front = 0.5
+    fronts = [(board.x + board.normal[0] * in_front, board.y + board.normal[1] * in_front)
+              for board in layout.boards]
     for _ in range(_TRIES):
         half = float(rng.uniform(*faults.cliff_side)) / 2.0
         x = float(rng.uniform(-layout.half_x + half, layout.half_x - half))
@@ -64,8 +66,6 @@ def draw_cliff(config: SimConfig, layout: WorldLayout, tube_spots: Iterable[tupl
             continue
         if any(drop.distance_to(tx, ty) < keep for tx, ty in spots):
             continue
-        fronts = [(board.x + board.normal[0] * in_front, board.y + board.normal[1] * in_front)
-                  for board in layout.boards]
         if any(drop.distance_to(fx, fy) < keep for fx, fy in fronts):
             continue
         if any(board.distance_to(x, y) < half * math.sqrt(2.0) + keep for board in layout.boards):

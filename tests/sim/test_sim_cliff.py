@@ -3,8 +3,6 @@ sensors report and the base will not drive over forward unless its safety is ful
 overridden."""
 from __future__ import annotations
 
-import math
-
 import pytest
 
 from bt_executor.sim.cliff import CliffDrop
@@ -54,7 +52,7 @@ def test_without_the_fault_there_is_no_drop(sim_config):
 
 
 def test_the_base_stops_at_the_edge_reports_its_front_cliff_sensors_and_may_turn_and_back_away(sim_config, tools):
-    world, lane = _facing_a_drop(sim_config, tools)
+    world, _ = _facing_a_drop(sim_config, tools)
     _drive(world, 0.2, 0.0, 4.0)
     x, y, _ = world.robot_pose()
     front = sim_config.base.cliff_sensors["front_left"][0]
@@ -72,7 +70,7 @@ def test_the_base_stops_at_the_edge_reports_its_front_cliff_sensors_and_may_turn
 
 
 def test_with_the_safety_fully_overridden_the_base_drives_over_the_edge_and_falls(sim_config, tools):
-    world, lane = _facing_a_drop(sim_config, tools, override="full")
+    world, _ = _facing_a_drop(sim_config, tools, override="full")
     _drive(world, 0.2, 0.0, 4.0)
     x, y, _ = world.robot_pose()
     assert world.cliff.contains(x, y) and "cliff_fall" in [event.kind for event in world.events]
