@@ -15,6 +15,15 @@ camera:
   # the camera level, and refuse any other value.
   tilt: 0.0
 
+# The Create 3's four cliff sensors (x, y), as create3_sim's irobot_create_description
+# urdf/create3.urdf.xacro places them; their CLIFF hazards name the frame
+# cliff_<name> (create3_docs api/hazards.md). The simulator's cliff fault uses them.
+cliff_sensors:
+  front_left: [0.16, 0.045]
+  front_right: [0.16, -0.045]
+  side_left: [0.06, 0.145]
+  side_right: [0.06, -0.145]
+
 lidar:
   # The RPLIDAR's rplidar_link above the floor (turtlebot4.urdf.xacro: z 0.098715 on
   # the shell, which is 0.0942 above base_link). Its x (-0.04 on a stock robot) is taken

@@ -39,14 +39,6 @@ base:
   wheel_radius: 0.03575
   wheel_separation: 0.233
   wheel_state_rate_hz: 10.0
-  # The Create 3's four cliff sensors (x, y) on base_link, as create3_sim's
-  # irobot_create_description/urdf/create3.urdf.xacro places them; the frame ids of
-  # their CLIFF hazards are cliff_<name> (create3_docs api/hazards.md).
-  cliff_sensors:
-    front_left: [0.16, 0.045]
-    front_right: [0.16, -0.045]
-    side_left: [0.06, 0.145]
-    side_right: [0.06, -0.145]
 
 tubes:
   diameter: 0.045

@@ -64,11 +64,17 @@ class ArmMount:
 
 @dataclass(frozen=True)
 class RobotGeometry:
-    """The camera, the lidar and the arm on the robot."""
+    """The camera, the lidar, the arm and the base's cliff sensors on the robot.
+
+    Attributes:
+        cliff_sensors: each cliff sensor's ``(x, y)`` by the frame its hazards name
+            (``cliff_front_left``, ...).
+    """
 
     camera: CameraMount
     lidar_height: float
     arm: ArmMount
+    cliff_sensors: dict[str, tuple[float, float]]
 
 
 def load_robot_geometry(path: Path | str | None = None) -> RobotGeometry:
@@ -81,7 +87,10 @@ def load_robot_geometry(path: Path | str | None = None) -> RobotGeometry:
         GeometryError: naming the file and key for a missing, unknown or bad value.
     """
     top = _Fields.load(config_file(ROBOT_GEOMETRY_FILE) if path is None else path)
-    top.reject_unknown(("camera", "lidar", "arm"), "section")
+    top.reject_unknown(("camera", "cliff_sensors", "lidar", "arm"), "section")
+    sensors = top.section("cliff_sensors")
+    if not sensors.keys():
+        raise top.error("cliff_sensors", "must name at least one sensor")
     camera, lidar, arm = top.section("camera"), top.section("lidar"), top.section("arm")
     camera.reject_unknown(("forward", "height", "tilt"))
     lidar.reject_unknown(("height",))
@@ -102,4 +111,5 @@ def load_robot_geometry(path: Path | str | None = None) -> RobotGeometry:
                      joint2_height=arm.number("joint2_height", 0.0, 1.0),
                      link2_forward=link2_forward, link2_up=link2_up,
                      link3=arm.number("link3", positive=True), link4=arm.number("link4", positive=True)),
+        cliff_sensors={f"cliff_{name}": sensors.numbers(name, 2) for name in sensors.keys()},
     )

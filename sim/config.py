@@ -306,7 +306,7 @@ class SimConfig:
         return cls(
             physics_dt=sim.number("physics_dt", positive=True),
             arena=_arena(sim.section("arena")),
-            base=_base(sim.section("base")),
+            base=_base(sim.section("base"), geometry.cliff_sensors),
             tubes=_tubes(sim.section("tubes")),
             tags=_tags(sim.section("tags")),
             camera=_camera(sim.section("camera"), geometry.camera),
@@ -391,7 +391,7 @@ def _arena(r: _Reader) -> ArenaConfig:
                        room_bgr=r.colour("room_bgr"))
 
 
-def _base(r: _Reader) -> BaseConfig:
+def _base(r: _Reader, cliff_sensors: dict[str, tuple[float, float]]) -> BaseConfig:
     return BaseConfig(
         body_radius=r.number("body_radius", positive=True),
         max_linear=r.number("max_linear", positive=True),
@@ -408,14 +408,8 @@ def _base(r: _Reader) -> BaseConfig:
         wheel_radius=r.number("wheel_radius", positive=True),
         wheel_separation=r.number("wheel_separation", positive=True),
         wheel_state_rate_hz=r.number("wheel_state_rate_hz", positive=True),
-        cliff_sensors=_cliff_sensors(r.section("cliff_sensors")),
+        cliff_sensors=cliff_sensors,
     )
-
-
-def _cliff_sensors(r: _Reader) -> dict[str, tuple[float, float]]:
-    if not r.keys():
-        raise r.error("cliff_sensors", "must name at least one sensor")
-    return {name: r.numbers(name, 2) for name in r.keys()}
 
 
 def _tubes(r: _Reader) -> TubeConfig:

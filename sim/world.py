@@ -364,10 +364,10 @@ class SimWorld:
         if drop is None or base.fallen:
             return
         c, s = math.cos(base.yaw), math.sin(base.yaw)
-        over = tuple(name for name, (sx, sy) in self.config.base.cliff_sensors.items()
+        over = tuple(frame for frame, (sx, sy) in self.config.base.cliff_sensors.items()
                      if drop.contains(base.x + c * sx - s * sy, base.y + s * sx + c * sy))
         if over and not self._cliff_sensors_over:
-            self._event("cliff", f"cliff sensors {', '.join(over)} over the drop")
+            self._event("cliff", f"{', '.join(over)} over the drop")
         self._cliff_sensors_over = over
         base.cliff_detected = bool(over)
         if drop.contains(base.x, base.y):
@@ -653,7 +653,7 @@ class SimWorld:
             detections.append(Hazard(kind="bump", frame_id="bump_front_center"))
         if self._base.backup_warning:
             detections.append(Hazard(kind="backup_limit", frame_id="base_link"))
-        detections.extend(Hazard(kind="cliff", frame_id=f"cliff_{name}") for name in self._cliff_sensors_over)
+        detections.extend(Hazard(kind="cliff", frame_id=frame) for frame in self._cliff_sensors_over)
         return Hazards(stamp=now, detections=tuple(detections))
 
     def _joint_states_now(self, now: float) -> JointStates:

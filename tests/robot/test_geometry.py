@@ -20,12 +20,15 @@ def _write(tmp_path: Path, change) -> Path:
     return path
 
 
-def test_the_shipped_file_has_a_stock_turtlebot4s_camera_behind_the_centre():
+def test_the_shipped_file_has_a_stock_turtlebot4s_camera_behind_the_centre_and_create3_cliff_sensors():
     geometry = load_robot_geometry()
     # turtlebot4_description: bracket -0.118 + OAK-D 0.0584 ahead; 0.0642 + 0.03 + 0.05257 + 0.09676 up.
     assert geometry.camera.forward == pytest.approx(-0.118 + 0.0584, abs=1e-4)
     assert geometry.camera.height == pytest.approx(0.0642 + 0.03 + 0.05257 + 0.09676, abs=1e-4)
     assert geometry.camera.tilt == 0.0
+    # create3_sim's create3.urdf.xacro: front pair at (0.16, +-0.045), side pair at (0.06, +-0.145).
+    assert geometry.cliff_sensors == {"cliff_front_left": (0.16, 0.045), "cliff_front_right": (0.16, -0.045),
+                                      "cliff_side_left": (0.06, 0.145), "cliff_side_right": (0.06, -0.145)}
 
 
 def test_the_tree_and_the_simulator_take_the_same_measured_file(tmp_path):
@@ -54,6 +57,7 @@ def test_the_tree_and_the_simulator_take_the_same_measured_file(tmp_path):
     (lambda d: d["camera"].update(mount="front"), "unknown key mount in camera; expected forward, height, tilt"),
     (lambda d: d["arm"].pop("link3"), "arm.link3"),
     (lambda d: d.pop("lidar"), "lidar"),
+    (lambda d: d.update(cliff_sensors={}), "cliff_sensors: must name at least one sensor"),
 ])
 def test_a_bad_geometry_file_is_refused_naming_the_file_and_key(tmp_path, change, message):
     path = _write(tmp_path, change)

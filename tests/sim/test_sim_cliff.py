@@ -55,7 +55,7 @@ def test_the_base_stops_at_the_edge_reports_its_front_cliff_sensors_and_may_turn
     world, _ = _facing_a_drop(sim_config, tools)
     _drive(world, 0.2, 0.0, 4.0)
     x, y, _ = world.robot_pose()
-    front = sim_config.base.cliff_sensors["front_left"][0]
+    front = sim_config.base.cliff_sensors["cliff_front_left"][0]
     # Stopped with its front sensors just over the edge (braking from 0.2 m/s), its centre on the floor.
     assert -0.5 - front <= x < -0.5 - front + 0.04 and not world.cliff.contains(x, y)
     assert world.latest_odometry().linear == pytest.approx(0.0)
