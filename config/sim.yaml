@@ -1,7 +1,8 @@
 # Embedded simulator defaults (issue 4): a TurtleBot 4 + OpenMANIPULATOR-X world.
 # Metres, radians, seconds; colours are BGR. The behaviour tree is tuned against the
 # geometry below (see the geometry contract), so change it with care.
-# Arm joint limits and named poses are read from arm.yaml (the motion config).
+# Arm joint limits and named poses are read from arm.yaml (the motion config); where
+# the camera, the lidar and the arm sit, from robot_geometry.yaml (the tree reads it too).
 
 physics_dt: 0.01            # fixed physics sub-step
 
@@ -14,7 +15,8 @@ arena:
 
 base:
   body_radius: 0.17
-  max_linear: 0.306          # Create 3 with safety on
+  max_linear: 0.306          # Create 3 with safety on (safety_override none or backup_only)
+  max_linear_unsafe: 0.46    # with safety_override full (create3_sim motion_control_node.hpp)
   max_angular: 1.9
   max_linear_acceleration: 1.0
   max_angular_acceleration: 4.0
@@ -28,6 +30,15 @@ base:
   backup_limit: 0.15
   backup_warning: 0.05
   hazard_rate_hz: 20.0       # hazard_detection vectors
+  # The wheels, as create3_sim's irobot_create_description has them (wheel.urdf.xacro:
+  # radius 3.575 cm; create3.urdf.xacro: 23.3 cm between the wheels). The TurtleBot 4's
+  # joint_state_publisher (turtlebot4_description robot_description.launch.py) publishes
+  # their joints on <ns>/joint_states at its default 10 Hz (with no source_list, at their
+  # default positions, 0); here their positions follow the wheels' travel, as a
+  # simulator's do.
+  wheel_radius: 0.03575
+  wheel_separation: 0.233
+  wheel_state_rate_hz: 10.0
 
 tubes:
   diameter: 0.045
@@ -62,8 +73,6 @@ camera:
   height: 250
   fov_x: 1.2
   fov_y: 1.2
-  mount_forward: 0.10        # ahead of the robot centre
-  mount_height: 0.25         # level: pitch 0
   rate_hz: 15.0
   jpeg_quality: 80
   noise_sigma: 3.0           # grey levels
@@ -77,7 +86,6 @@ lighting:
   gain_range: [0.9, 1.1]     # each world's room brightness, drawn from the seed
 
 lidar:
-  height: 0.18
   angle_min: -3.1241390705108643
   angle_increment: 0.017453292519943295
   beams: 360
@@ -94,11 +102,6 @@ odometry:
   child_frame_id: base_link
 
 arm:
-  base_height: 0.10          # arm base above the floor, at the robot centre
-  joint2_height: 0.077       # joint2 axis above the arm base
-  link2: [0.024, 0.128]      # joint2 to joint3 (forward, up) at joint2 = 0
-  link3: 0.124               # joint3 to joint4
-  link4: 0.126               # joint4 to the gripper centre
   start_pose: stow           # a named pose of arm.yaml
   joint_state_rate_hz: 50.0
 
@@ -109,6 +112,15 @@ gripper:
   contact_radius: 0.045      # nearer than this (but outside grasp_radius) the tube is hit
   knock_probability: 0.5     # a hit tube falls over, else it is pushed
   standing_release_height: 0.2   # opened (or slipping out) below this, a held tube stands
+  # The GripperActionController's stall rule: a goal not yet within goal_tolerance whose
+  # finger has moved no faster than stall_velocity_threshold (m/s) for longer than
+  # stall_timeout (s) ends ABORTED, stalled, where the finger stands (allow_stalling
+  # false). Defaults of ros2_controllers' jazzy gripper_controllers/src/
+  # gripper_action_controller_parameters.yaml, which ROBOTIS' open_manipulator jazzy
+  # open_manipulator_bringup/config/open_manipulator_x/hardware_controller_manager.yaml
+  # keeps (it sets only the joint). goal_tolerance is motion/controller_rules.py's.
+  stall_timeout: 1.0
+  stall_velocity_threshold: 0.001
 
 faults:
   grasp_slip:
@@ -136,12 +148,21 @@ faults:
     tint: 0.12               # largest per-channel colour shift
   link_latency:
     latency_s: 0.3           # each way: sensor records arrive, base commands act this late
+  cliff:                     # a square drop in the floor, which only the cliff sensors see
+    side: [0.3, 0.45]
+    # Its edge keeps this from the robot's start, the tubes and the boards' fronts
+    # (beyond the robot's body), so every tube and tag stays reachable around it.
+    clearance: 0.35
 
 world_sim:                   # defaults of the world_sim node's parameters
   seed: 0
   faults: none
   real_time_factor: 1.0
   cmd_vel_stamped: true      # TwistStamped on Jazzy; false for Twist
+  # The Create 3 motion_control parameter (create3_docs api/safety.md): none (its
+  # default), backup_only (no backup limit) or full (no backup limit, no cliff stops,
+  # 0.46 m/s). create3_sim's own bringup runs backup_only; a real robot runs none.
+  safety_override: none
   step_period: 0.01          # wall seconds between world steps
   max_lag: 0.1               # most wall seconds one step makes up when the host falls behind
 

@@ -107,7 +107,8 @@ NODE_BOUNDS: dict[str, Bounds] = {
 
 
 # Parameters naming a file the node reads at start (empty: the shipped one, or none).
-_FILE_PARAMETERS = ("mission_config", "arm_config", "base_config", "perception_config", "q_matrix_path")
+_FILE_PARAMETERS = ("mission_config", "arm_config", "base_config", "perception_config", "geometry_config",
+                    "q_matrix_path")
 
 
 class ExecutorStartError(RuntimeError):
@@ -189,7 +190,8 @@ class ExecutorNode(Node):
                 cmd_vel_stamped=bool(values["cmd_vel_stamped"]), cmd_vel_rate_hz=float(values["cmd_vel_rate_hz"]),
                 command_hold_s=float(values["command_hold_s"]), zero_after_stop_s=float(values["zero_after_stop_s"]),
                 clock_skew_warning_s=float(values["clock_skew_warning_s"]),
-                clock_skew_messages=int(values["clock_skew_messages"]))
+                clock_skew_messages=int(values["clock_skew_messages"]),
+                gripper_closed_limit=self.parameters.arm.gripper.position_min)
             self.stow_settle_s = float(values["stow_settle_s"])
             self._report_path = Path(values["report_path"]) if values["report_path"] else None
             self._silent_after_s = float(values["sensor_watchdog_s"])
@@ -238,7 +240,8 @@ class ExecutorNode(Node):
                 if values[name] and not Path(str(values[name])).is_file():
                     raise ValueError(f"parameter {self.get_name()}.{name}: {values[name]}: no such file")
             files = load_parameters(_optional_path(values["mission_config"]), _optional_path(values["arm_config"]),
-                                    _optional_path(values["base_config"]), _optional_path(values["perception_config"]))
+                                    _optional_path(values["base_config"]), _optional_path(values["perception_config"]),
+                                    _optional_path(values["geometry_config"]))
             values.update(declare_defaults(
                 self, {name: functools.reduce(getattr, path, files) for name, path in EXPOSED_FIELDS.items()},
                 {name: bounds_of(Parameters, *path) for name, path in EXPOSED_FIELDS.items()}))

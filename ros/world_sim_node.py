@@ -2,8 +2,9 @@
 
 Under the robot namespace it publishes the OAK-D preview (compressed JPEG, or the raw
 ``image_raw`` with ``camera_raw``, and camera_info), ``scan``, ``odom``,
-``hazard_detection`` (bump, backup limit) and ``q_learning/reward`` (when the tubes'
-placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
+``hazard_detection`` (bump, backup limit, cliff), ``joint_states`` (the wheel joints only, as
+the TurtleBot 4's joint_state_publisher has them) and ``q_learning/reward`` (when the
+tubes' placement changes), and ``/clock`` with the world's sim time; it takes ``cmd_vel``. As ROBOTIS'
 bringup has them, the arm's names are in the root namespace by default: the arm's joint
 states on ``/joint_states``, trajectories on ``/arm_controller/joint_trajectory`` and the
 ``/gripper_controller/gripper_cmd`` action (parameters ``joint_states_topic``,
@@ -11,7 +12,8 @@ states on ``/joint_states``, trajectories on ``/arm_controller/joint_trajectory`
 namespace). The arm and the gripper answer as ros2_controllers' controllers do: a
 trajectory the JointTrajectoryController would reject is logged with its reason (on
 ``/rosout``, under the controller's logger name) and changes nothing, a new one replaces
-the old, and a gripper goal that stalls on a tube ends ABORTED at the stall position.
+the old, and a gripper goal that stalls on a tube ends ABORTED at the stall position
+once it has stalled for the GripperActionController's ``stall_timeout`` (sim.yaml).
 The world is plain Python (:class:`bt_executor.sim.world.SimWorld`); this node only steps
 it on a wall-clock timer, scaled by ``real_time_factor``, and converts at the edge.
 
@@ -61,7 +63,7 @@ from bt_executor.ros.ros_conversions import (
     odometry_msg, reward_msg, trajectory_from_msg, velocity_from_msg,
 )
 from bt_executor.ros.ros_startup import destroyed_if_refused, init_ros, stop_signals_to
-from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, SimConfig
+from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, SimConfig, check_safety_override
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.gripper import ABORTED, GripperGoal
 from bt_executor.sim.layout import LayoutError
@@ -72,6 +74,9 @@ NODE_NAME = "world_sim"
 # Wall seconds between checks for a stop request while spinning.
 _SPIN_SLICE_S = 0.1
 RELIABLE = QoSProfile(depth=10)
+# The TurtleBot 4's own joint states (its joint_state_publisher's, under the robot
+# namespace): the Create 3's wheel joints only, never the arm's.
+WHEEL_STATES_TOPIC = "joint_states"
 # Sim seconds between ground-truth snapshots (when truth_path is set): often enough
 # that a run whose simulator was killed still has a recent truth to be judged by.
 TRUTH_PERIOD_S = 2.0
@@ -86,7 +91,9 @@ class WorldSimNode(Node):
 
     Parameters: ``robot_namespace`` (default ``tbNN`` from ``ROS_DOMAIN_ID``, else ``tb10``),
     ``seed``, ``faults`` (``none``, ``all`` or a comma list), ``real_time_factor``,
-    ``cmd_vel_stamped``, ``sim_config`` (a sim YAML file; empty for the shipped one),
+    ``cmd_vel_stamped``, ``safety_override`` (the Create 3's: ``none``, ``backup_only`` or
+    ``full``), ``sim_config`` (a sim YAML file; empty for the shipped one),
+    ``geometry_config`` (the robot's geometry, the file the executor reads; empty for the shipped one),
     ``truth_path`` (a JSON file for the ground truth; empty for none), ``truth_period_s``,
     ``stamp_offset_s`` (the sensors' stamps ahead of ``/clock``), ``camera_raw`` (publish
     the raw preview instead of the compressed one),
@@ -105,14 +112,16 @@ class WorldSimNode(Node):
         except InvalidParameterTypeException as error:
             raise ValueError(rclpy_type_problem(NODE_NAME, error)) from None
         with destroyed_if_refused(self):
-            config_path = declare_defaults(self, {"sim_config": ""})["sim_config"]
-            if config_path and not Path(config_path).is_file():
-                raise ValueError(f"parameter {NODE_NAME}.sim_config: {config_path}: no such file")
-            config = SimConfig.load(config_path or None)
+            files = declare_defaults(self, {"sim_config": "", "geometry_config": ""})
+            for name, path in files.items():
+                if path and not Path(path).is_file():
+                    raise ValueError(f"parameter {NODE_NAME}.{name}: {path}: no such file")
+            config = SimConfig.load(files["sim_config"] or None, geometry_path=files["geometry_config"] or None)
             defaults = config.node
             values = declare_defaults(self, {
                 "robot_namespace": "", "seed": defaults.seed, "faults": defaults.faults,
                 "real_time_factor": defaults.real_time_factor, "cmd_vel_stamped": defaults.cmd_vel_stamped,
+                "safety_override": defaults.safety_override,
                 "truth_path": "", "truth_period_s": TRUTH_PERIOD_S, "joint_states_topic": RobotTopics.joint_states,
                 "arm_trajectory_topic": RobotTopics.arm_trajectory, "gripper_action": RobotTopics.gripper_action,
                 "stamp_offset_s": 0.0, "camera_raw": False,
@@ -136,7 +145,11 @@ class WorldSimNode(Node):
                 faults = FaultSet.parse(values["faults"])
             except ValueError as error:
                 raise ValueError(f"parameter {NODE_NAME}.faults: {error}") from None
-            self.world = SimWorld(config, seed=seed, faults=faults)
+            try:
+                safety_override = check_safety_override(values["safety_override"])
+            except ValueError as error:
+                raise ValueError(f"parameter {NODE_NAME}.safety_override: {error}") from None
+            self.world = SimWorld(config, seed=seed, faults=faults, safety_override=safety_override)
             self.namespace = namespace.strip("/")
             self._faults = faults
             self._truth_path = Path(truth_path) if truth_path else None
@@ -148,7 +161,7 @@ class WorldSimNode(Node):
             names = RobotTopics()
             self.topics = {name: topic(namespace, name) for name in (
                 names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.hazard_detection,
-                names.cmd_vel,
+                names.cmd_vel, WHEEL_STATES_TOPIC,
                 "q_learning/reward")}
             for parameter, name in arm_names.items():
                 try:
@@ -169,6 +182,8 @@ class WorldSimNode(Node):
             self._hazard_pub = self.create_publisher(HazardDetectionVector, t[names.hazard_detection],
                                                      qos_profile_sensor_data)
             self._joint_pub = self.create_publisher(JointState, t["joint_states_topic"], RELIABLE)
+            # RELIABLE as joint_state_publisher's: depth 10, reliable.
+            self._wheel_pub = self.create_publisher(JointState, t[WHEEL_STATES_TOPIC], RELIABLE)
             self._reward_pub = self.create_publisher(QLearningReward, t["q_learning/reward"], RELIABLE)
             self._clock_pub = self.create_publisher(ClockMsg, "/clock", RELIABLE)
             self.create_subscription(TwistStamped if stamped else Twist, t["cmd_vel"], self._on_cmd_vel, RELIABLE)
@@ -189,7 +204,8 @@ class WorldSimNode(Node):
             except OSError as error:
                 raise ValueError(f"parameter truth_path: cannot write {truth_path} ({error.strerror})") from None
             self.get_logger().info(
-                f"world_sim: seed {seed}, faults {faults}, real-time factor {self._rate:g}, "
+                f"world_sim: seed {seed}, faults {faults}, safety_override {safety_override}, "
+                f"real-time factor {self._rate:g}, "
                 f"robot /{namespace.strip('/')}")
 
     def truth(self) -> dict:
@@ -297,6 +313,9 @@ class WorldSimNode(Node):
         joints = world.latest_joint_states()
         if joints is not None and self._fresh("joints", joints.stamp):
             self._joint_pub.publish(joint_state_msg(dataclasses.replace(joints, stamp=joints.stamp + offset)))
+        wheels = world.latest_wheel_states()
+        if wheels is not None and self._fresh("wheels", wheels.stamp):
+            self._wheel_pub.publish(joint_state_msg(dataclasses.replace(wheels, stamp=wheels.stamp + offset)))
 
     def _serve_gripper_goals(self) -> None:
         waiting = []

@@ -1,5 +1,6 @@
-"""The simulator's parameters, loaded from ``config/sim.yaml`` (and the arm's limits and
-named poses from ``config/arm.yaml``).
+"""The simulator's parameters, loaded from ``config/sim.yaml`` (the arm's limits and
+named poses from ``config/arm.yaml``, where the camera, the lidar and the arm sit from
+``config/robot_geometry.yaml``, which the tree reads too).
 
 Every number the world uses lives in those files; this module only reads and checks
 them. A missing or malformed value raises :class:`SimConfigError` naming the file and
@@ -13,6 +14,7 @@ from pathlib import Path
 
 from bt_executor.common.config_fields import Bounds, Wording, YamlFields, bounded
 from bt_executor.common.paths import config_file
+from bt_executor.robot.geometry import ArmMount, CameraMount, GeometryError, load_robot_geometry
 
 Colour = tuple[int, int, int]
 Range = tuple[float, float]
@@ -32,10 +34,26 @@ class ArenaConfig:
     room_bgr: Colour
 
 
+# The Create 3 motion_control node's safety_override values (create3_docs api/safety.md).
+SAFETY_OVERRIDES: tuple[str, ...] = ("none", "backup_only", "full")
+
+
+def check_safety_override(value: str) -> str:
+    """Returns ``value`` if it is one of ``SAFETY_OVERRIDES``.
+
+    Raises:
+        ValueError: naming the values allowed.
+    """
+    if value not in SAFETY_OVERRIDES:
+        raise ValueError(f"must be one of {', '.join(SAFETY_OVERRIDES)}, got {value!r}")
+    return value
+
+
 @dataclass(frozen=True)
 class BaseConfig:
     body_radius: float
     max_linear: float
+    max_linear_unsafe: float
     max_angular: float
     max_linear_acceleration: float
     max_angular_acceleration: float
@@ -45,6 +63,10 @@ class BaseConfig:
     backup_limit: float
     backup_warning: float
     hazard_rate_hz: float
+    wheel_radius: float
+    wheel_separation: float
+    wheel_state_rate_hz: float
+    cliff_sensors: dict[str, tuple[float, float]]
 
 
 @dataclass(frozen=True)
@@ -149,8 +171,9 @@ class OdometryConfig:
 
 @dataclass(frozen=True)
 class ArmConfig:
-    """Arm geometry (sim.yaml) with the joint limits and named poses of arm.yaml."""
+    """Arm geometry (robot_geometry.yaml) with the joint limits and named poses of arm.yaml."""
 
+    base_forward: float
     base_height: float
     joint2_height: float
     link2_forward: float
@@ -176,6 +199,8 @@ class GripperConfig:
     contact_radius: float
     knock_probability: float
     standing_release_height: float
+    stall_timeout: float
+    stall_velocity_threshold: float
 
 
 @dataclass(frozen=True)
@@ -197,6 +222,8 @@ class FaultConfig:
     lighting_bright_gain: Range
     lighting_tint: float
     link_latency_s: float
+    cliff_side: Range
+    cliff_clearance: float
 
 
 # A seed travels to world_sim as a ROS 2 integer parameter (64-bit signed); a larger one
@@ -216,6 +243,7 @@ class NodeConfig:
     faults: str
     real_time_factor: float = bounded(REAL_TIME_FACTOR)
     cmd_vel_stamped: bool
+    safety_override: str
     step_period: float
     max_lag: float
 
@@ -253,12 +281,15 @@ class SimConfig:
     reward: RewardConfig
 
     @classmethod
-    def load(cls, path: str | Path | None = None, arm_path: str | Path | None = None) -> "SimConfig":
+    def load(cls, path: str | Path | None = None, arm_path: str | Path | None = None,
+             geometry_path: str | Path | None = None) -> "SimConfig":
         """Reads the simulator configuration.
 
         Args:
             path: the sim YAML file; ``None`` for the shipped ``config/sim.yaml``.
             arm_path: the arm YAML file (limits, named poses); ``None`` for ``config/arm.yaml``.
+            geometry_path: where the camera, the lidar and the arm sit (the file the tree
+                reads too); ``None`` for ``config/robot_geometry.yaml``.
 
         Returns:
             The checked configuration.
@@ -268,17 +299,21 @@ class SimConfig:
         """
         sim = _Reader.load(path if path is not None else config_file("sim.yaml"))
         arm = _Reader.load(arm_path if arm_path is not None else config_file("arm.yaml"))
+        try:
+            geometry = load_robot_geometry(geometry_path)
+        except GeometryError as error:
+            raise SimConfigError(str(error)) from None
         return cls(
             physics_dt=sim.number("physics_dt", positive=True),
             arena=_arena(sim.section("arena")),
-            base=_base(sim.section("base")),
+            base=_base(sim.section("base"), geometry.cliff_sensors),
             tubes=_tubes(sim.section("tubes")),
             tags=_tags(sim.section("tags")),
-            camera=_camera(sim.section("camera")),
+            camera=_camera(sim.section("camera"), geometry.camera),
             lighting=_lighting(sim.section("lighting")),
-            lidar=_lidar(sim.section("lidar")),
+            lidar=_lidar(sim.section("lidar"), geometry.lidar_height),
             odometry=_odometry(sim.section("odometry")),
-            arm=_arm(sim.section("arm"), arm),
+            arm=_arm(sim.section("arm"), arm, geometry.arm),
             gripper=_gripper(sim.section("gripper"), arm.section("gripper")),
             faults=_faults(sim.section("faults")),
             node=_node(sim.section("world_sim")),
@@ -356,10 +391,11 @@ def _arena(r: _Reader) -> ArenaConfig:
                        room_bgr=r.colour("room_bgr"))
 
 
-def _base(r: _Reader) -> BaseConfig:
+def _base(r: _Reader, cliff_sensors: dict[str, tuple[float, float]]) -> BaseConfig:
     return BaseConfig(
         body_radius=r.number("body_radius", positive=True),
         max_linear=r.number("max_linear", positive=True),
+        max_linear_unsafe=r.number("max_linear_unsafe", positive=True),
         max_angular=r.number("max_angular", positive=True),
         max_linear_acceleration=r.number("max_linear_acceleration", positive=True),
         max_angular_acceleration=r.number("max_angular_acceleration", positive=True),
@@ -369,6 +405,10 @@ def _base(r: _Reader) -> BaseConfig:
         backup_limit=r.number("backup_limit", minimum=0.0),
         backup_warning=r.number("backup_warning", minimum=0.0),
         hazard_rate_hz=r.number("hazard_rate_hz", positive=True),
+        wheel_radius=r.number("wheel_radius", positive=True),
+        wheel_separation=r.number("wheel_separation", positive=True),
+        wheel_state_rate_hz=r.number("wheel_state_rate_hz", positive=True),
+        cliff_sensors=cliff_sensors,
     )
 
 
@@ -415,11 +455,11 @@ def _tags(r: _Reader) -> TagConfig:
     return tags
 
 
-def _camera(r: _Reader) -> CameraConfig:
+def _camera(r: _Reader, mount: CameraMount) -> CameraConfig:
     return CameraConfig(
         width=r.integer("width", minimum=16), height=r.integer("height", minimum=16),
         fov_x=r.number("fov_x", positive=True, maximum=3.0), fov_y=r.number("fov_y", positive=True, maximum=3.0),
-        mount_forward=r.number("mount_forward"), mount_height=r.number("mount_height", positive=True),
+        mount_forward=mount.forward, mount_height=mount.height,
         rate_hz=r.number("rate_hz", positive=True), jpeg_quality=r.integer("jpeg_quality", minimum=1, maximum=100),
         noise_sigma=r.number("noise_sigma", minimum=0.0), blur_sigma=r.number("blur_sigma", minimum=0.0),
         frame_id=r.string("frame_id"),
@@ -431,9 +471,9 @@ def _lighting(r: _Reader) -> LightingConfig:
                           azimuth=r.number("azimuth"), gain_range=r.range("gain_range", minimum=0.0))
 
 
-def _lidar(r: _Reader) -> LidarConfig:
+def _lidar(r: _Reader, height: float) -> LidarConfig:
     lidar = LidarConfig(
-        height=r.number("height", positive=True), angle_min=r.number("angle_min"),
+        height=height, angle_min=r.number("angle_min"),
         angle_increment=r.number("angle_increment", positive=True), beams=r.integer("beams", minimum=2),
         range_min=r.number("range_min", minimum=0.0), range_max=r.number("range_max", positive=True),
         rate_hz=r.number("rate_hz", positive=True), noise_sigma=r.number("noise_sigma", minimum=0.0),
@@ -449,7 +489,7 @@ def _odometry(r: _Reader) -> OdometryConfig:
                           child_frame_id=r.string("child_frame_id"))
 
 
-def _arm(r: _Reader, arm_file: _Reader) -> ArmConfig:
+def _arm(r: _Reader, arm_file: _Reader, mount: ArmMount) -> ArmConfig:
     limits = arm_file.section("arm")
     joints = len(limits.numbers("position_min"))
     poses_section = limits.section("poses")
@@ -457,11 +497,10 @@ def _arm(r: _Reader, arm_file: _Reader) -> ArmConfig:
     start = r.string("start_pose")
     if start not in poses:
         raise r.error("start_pose", f"names no pose of the arm configuration; known: {', '.join(poses)}")
-    link2_forward, link2_up = r.numbers("link2", 2)
     return ArmConfig(
-        base_height=r.number("base_height", minimum=0.0), joint2_height=r.number("joint2_height", minimum=0.0),
-        link2_forward=link2_forward, link2_up=link2_up, link3=r.number("link3", positive=True),
-        link4=r.number("link4", positive=True), start_positions=poses[start],
+        base_forward=mount.base_forward, base_height=mount.base_height, joint2_height=mount.joint2_height,
+        link2_forward=mount.link2_forward, link2_up=mount.link2_up, link3=mount.link3, link4=mount.link4,
+        start_positions=poses[start],
         joint_state_rate_hz=r.number("joint_state_rate_hz", positive=True),
         position_min=limits.numbers("position_min", joints), position_max=limits.numbers("position_max", joints),
         max_velocity=limits.numbers("max_velocity", joints, positive=True), poses=poses,
@@ -476,6 +515,8 @@ def _gripper(r: _Reader, limits: _Reader) -> GripperConfig:
         grasp_radius=r.number("grasp_radius", positive=True), contact_radius=r.number("contact_radius", positive=True),
         knock_probability=r.probability("knock_probability"),
         standing_release_height=r.number("standing_release_height", positive=True),
+        stall_timeout=r.number("stall_timeout", minimum=0.0),
+        stall_velocity_threshold=r.number("stall_velocity_threshold", positive=True),
     )
     if not gripper.position_min < gripper.stall_opening < gripper.position_max:
         raise r.error("stall_opening", "must lie inside the gripper's position limits")
@@ -506,6 +547,8 @@ def _faults(r: _Reader) -> FaultConfig:
         lighting_bright_gain=light.range("bright_gain", minimum=0.0),
         lighting_tint=light.probability("tint"),
         link_latency_s=r.section("link_latency").number("latency_s", minimum=0.0),
+        cliff_side=r.section("cliff").range("side", minimum=0.0),
+        cliff_clearance=r.section("cliff").number("clearance", minimum=0.0),
     )
 
 
@@ -513,8 +556,16 @@ def _node(r: _Reader) -> NodeConfig:
     faults = r.value("faults")
     return NodeConfig(seed=r.bounded("seed", SEED), faults=str(faults),
                       real_time_factor=r.bounded("real_time_factor", REAL_TIME_FACTOR),
-                      cmd_vel_stamped=r.boolean("cmd_vel_stamped"), step_period=r.number("step_period", positive=True),
+                      cmd_vel_stamped=r.boolean("cmd_vel_stamped"), safety_override=_safety_override(r),
+                      step_period=r.number("step_period", positive=True),
                       max_lag=r.number("max_lag", positive=True))
+
+
+def _safety_override(r: _Reader) -> str:
+    try:
+        return check_safety_override(r.string("safety_override"))
+    except ValueError as error:
+        raise r.error("safety_override", str(error)) from None
 
 
 def _topdown(r: _Reader) -> TopdownConfig:

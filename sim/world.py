@@ -18,12 +18,13 @@ import cv2
 import numpy as np
 
 from bt_executor.robot.types import (
-    ARM_JOINTS, GRIPPER_JOINT, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory, LaserScan,
-    Odometry,
+    ARM_JOINTS, GRIPPER_JOINT, WHEEL_JOINTS, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory,
+    LaserScan, Odometry,
 )
 from bt_executor.sim.arm import ArmModel
 from bt_executor.sim.base import DiffDriveBase
 from bt_executor.sim.camera import CameraRenderer, Lighting
+from bt_executor.sim.cliff import CliffDrop, draw_cliff
 from bt_executor.sim.config import SimConfig
 from bt_executor.sim.faults import FAULT_NAMES, FaultSchedule, FaultSet
 from bt_executor.sim.geometry import point_rectangle_offset, point_segment_distance, wrap_angle
@@ -70,9 +71,14 @@ class SimWorld:
         config: simulator configuration; ``None`` loads ``config/sim.yaml``.
         seed: fixes the layout, sensor noise, contacts and fault timing.
         faults: the faults to inject; ``None`` for none.
+        safety_override: the Create 3's ``safety_override`` (``none``, ``backup_only``, ``full``).
+
+    Raises:
+        ValueError: an unknown ``safety_override``.
     """
 
-    def __init__(self, config: SimConfig | None = None, seed: int = 0, faults: FaultSet | None = None):
+    def __init__(self, config: SimConfig | None = None, seed: int = 0, faults: FaultSet | None = None,
+                 safety_override: str = "none"):
         self.config = config if config is not None else SimConfig.load()
         self.seed = int(seed)
         self.faults = faults if faults is not None else FaultSet()
@@ -82,10 +88,13 @@ class SimWorld:
         self._fault_rng = {name: np.random.default_rng(s) for name, s in zip(FAULT_NAMES, streams[6:])}
         self.layout: WorldLayout = generate_layout(self.config, layout_rng)
         x0, y0, yaw0 = self.layout.robot_start
-        self._base = DiffDriveBase(self.config.base, x0, y0, yaw0)
+        self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override)
         self._arm = ArmModel(self.config.arm)
         self._gripper = GripperModel(self.config.gripper)
         self._tubes = {name: Tube(name, x, y) for name, (x, y) in self.layout.tube_starts.items()}
+        self.cliff: CliffDrop | None = (draw_cliff(self.config, self.layout, self.layout.tube_starts.values(),
+                                                   self._fault_rng["cliff"]) if "cliff" in self.faults else None)
+        self._cliff_sensors_over: tuple[str, ...] = ()
         self._renderer = CameraRenderer(self.config, self.layout, camera_rng)
         self._lidar = LidarScanner(self.config, self.layout, lidar_rng)
         self._schedule = FaultSchedule.draw(self.faults, self.config.faults, self.config.tags.ids, schedule_rng)
@@ -100,6 +109,7 @@ class SimWorld:
         self._odom_rate = _Rate(self.config.odometry.rate_hz)
         self._hazard_rate = _Rate(self.config.base.hazard_rate_hz)
         self._joint_rate = _Rate(self.config.arm.joint_state_rate_hz)
+        self._wheel_rate = _Rate(self.config.base.wheel_state_rate_hz)
         # A slow link (WiFi, a loaded host) delivers every sensor record late and
         # applies every base command late, each by the same delay.
         self._link_delay = self.config.faults.link_latency_s if "link_latency" in self.faults else 0.0
@@ -113,6 +123,7 @@ class SimWorld:
         self._scan: LaserScan | None = None
         self._odometry: Odometry | None = None
         self._joint_states: JointStates | None = None
+        self._wheel_states: JointStates | None = None
         self._hazards: Hazards | None = None
         self._reverse_refused = False
 
@@ -208,6 +219,11 @@ class SimWorld:
     def latest_joint_states(self) -> JointStates | None:
         return self._joint_states
 
+    def latest_wheel_states(self) -> JointStates | None:
+        """The base's wheel joints (``WHEEL_JOINTS``), as the TurtleBot 4 publishes them on
+        its own ``joint_states``: never the arm's, and no business of the tree's."""
+        return self._wheel_states
+
     def latest_hazards(self) -> Hazards | None:
         """Newest hazard vector, as the Create 3 publishes it on ``hazard_detection``."""
         return self._hazards
@@ -292,6 +308,7 @@ class SimWorld:
         base.step(dt, now)
         self._note_refused_reverse()
         self._resolve_body_collision(previous)
+        self._sense_cliff()
         self._push_tubes_with_body()
         self._arm.step(dt, now)
         opening = self._gripper.position
@@ -344,6 +361,22 @@ class SimWorld:
                 self._event("collision", f"body against a wall or board at ({base.x:.2f}, {base.y:.2f})")
         elif now_depth < -_CONTACT_RELEASE:
             self._in_contact = False
+
+    def _sense_cliff(self) -> None:
+        """The cliff sensors over the drop, the base's refusal to drive on, and a fall."""
+        drop, base = self.cliff, self._base
+        if drop is None or base.fallen:
+            return
+        c, s = math.cos(base.yaw), math.sin(base.yaw)
+        over = tuple(frame for frame, (sx, sy) in self.config.base.cliff_sensors.items()
+                     if drop.contains(base.x + c * sx - s * sy, base.y + s * sx + c * sy))
+        if over and not self._cliff_sensors_over:
+            self._event("cliff", f"{', '.join(over)} over the drop")
+        self._cliff_sensors_over = over
+        base.cliff_detected = bool(over)
+        if drop.contains(base.x, base.y):
+            base.fallen = True
+            self._event("cliff_fall", f"the robot went over the drop at ({base.x:.2f}, {base.y:.2f})")
 
     def _note_refused_reverse(self) -> None:
         refused = self._base.reverse_refused
@@ -578,6 +611,8 @@ class SimWorld:
                 self.path.append((x, y))
         if self._joint_rate.fire(now):
             self._send_record(now, "_joint_states", self._joint_states_now(now))
+        if self._wheel_rate.fire(now):
+            self._send_record(now, "_wheel_states", self._wheel_states_now(now))
         if self._hazard_rate.fire(now):
             self._send_record(now, "_hazards", self._hazards_now(now))
         while self._records_in_flight and self._records_in_flight[0][0] <= now + _EPS:
@@ -617,6 +652,7 @@ class SimWorld:
             detections.append(Hazard(kind="bump", frame_id="bump_front_center"))
         if self._base.backup_warning:
             detections.append(Hazard(kind="backup_limit", frame_id="base_link"))
+        detections.extend(Hazard(kind="cliff", frame_id=frame) for frame in self._cliff_sensors_over)
         return Hazards(stamp=now, detections=tuple(detections))
 
     def _joint_states_now(self, now: float) -> JointStates:
@@ -625,6 +661,16 @@ class SimWorld:
         positions[GRIPPER_JOINT] = float(self._gripper.position)
         velocities[GRIPPER_JOINT] = float(self._gripper.velocity)
         return JointStates(stamp=now, positions=positions, velocities=velocities)
+
+    def _wheel_states_now(self, now: float) -> JointStates:
+        base, config = self._base, self.config.base
+        half_track = 0.5 * config.wheel_separation * base.angular
+        left, right = base.wheel_angles
+        # The wheel-drop joints sit on their stop while the robot stands on the floor.
+        positions = dict(zip(WHEEL_JOINTS, (0.0, left, 0.0, right)))
+        speeds = (0.0, (base.linear - half_track) / config.wheel_radius,
+                  0.0, (base.linear + half_track) / config.wheel_radius)
+        return JointStates(stamp=now, positions=positions, velocities=dict(zip(WHEEL_JOINTS, speeds)))
 
     def _event(self, kind: str, detail: str) -> None:
         self.events.append(SimEvent(self.time, kind, detail))

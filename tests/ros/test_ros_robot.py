@@ -20,7 +20,7 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, Lase
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.harness.mission_over_dds import reserved_domain
-from bt_executor.robot.types import ARM_JOINTS, JointTrajectory, TrajectoryPoint
+from bt_executor.robot.types import ARM_JOINTS, WHEEL_JOINTS, JointTrajectory, TrajectoryPoint
 from bt_executor.ros.namespace import RobotTopics
 from bt_executor.ros.ros_robot import RosRobot
 from dds_test_peer import ACTION_HISTORY, RELIABLE, Peer
@@ -129,6 +129,23 @@ def test_sensor_messages_become_plain_records_and_mark_their_topics_alive(peer):
     assert robot.problems == {}
 
 
+def test_the_turtlebots_wheel_joint_states_on_a_shared_topic_are_not_taken_for_the_arms(peer):
+    # The arm's names namespaced: the arm's joint states share /<ns>/joint_states with the
+    # TurtleBot's joint_state_publisher, whose messages carry the wheel joints only.
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
+    sensors = Sensors(peer)
+    assert feed_until(peer, lambda: sensors.publish_good(7), lambda: robot.latest_joint_states() is not None)
+    topic = f"/{NS}/joint_states"
+    arm_arrival = robot.arrivals[topic]
+    heard = peer.record(JointState, topic)
+    wheels = joints(8, list(WHEEL_JOINTS), [0.0, 12.5, 0.0, 12.7])
+    assert feed_until(peer, lambda: sensors.joints.publish(wheels), lambda: len(heard) >= 5)
+    peer.spin_until(lambda: False, 0.2)
+    assert robot.latest_joint_states().positions == {"joint1": 0.25, "gripper_left_joint": 0.004}
+    assert robot.arrivals[topic] == arm_arrival, "wheel states kept the arm's joint states looking alive"
+    assert robot.problems == {}
+
+
 def test_hazards_of_the_base_become_a_record_stamped_on_arrival_and_are_no_watched_sensor(peer):
     robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
     publisher = peer.node.create_publisher(HazardDetectionVector, f"/{NS}/hazard_detection", qos_profile_sensor_data)
@@ -218,13 +235,14 @@ def test_cmd_vel_is_repeated_while_moving_then_zero_for_a_while_then_quiet(peer)
     assert len(stopped) >= 7
 
 
-@pytest.mark.parametrize("server, goal, failure", [
-    ("rejects", -0.01, "the gripper goal was rejected"),
-    ("aborts", 0.019, "the gripper goal ended aborted at 0.0050 m"),
-    ("stalls", -0.01, None),
+@pytest.mark.parametrize("server, goal, stopped, outcome", [
+    ("rejects", -0.01, 0.005, "the gripper goal was rejected"),
+    ("aborts", 0.019, 0.005, "the gripper goal ended aborted at 0.0050 m"),
+    ("stalls", -0.01, 0.005, "closed on an object at 0.0050 m"),
+    ("stallsempty", -0.03, -0.011, "closed empty at -0.0110 m"),
 ])
-def test_a_gripper_goal_refused_or_aborted_is_reported_but_a_stall_closing_on_a_tube_is_a_grasp(
-        peer, capfd, server, goal, failure):
+def test_a_gripper_goal_refused_or_aborted_is_reported_but_a_stall_closing_is_a_grasp_or_empty(
+        peer, capfd, server, goal, stopped, outcome):
     # A namespace of its own: the next test may get the same domain, and this server
     # can linger in its graph for a moment after this test's context is shut down.
     namespace = f"tbgripper{server}"
@@ -236,21 +254,20 @@ def test_a_gripper_goal_refused_or_aborted_is_reported_but_a_stall_closing_on_a_
         # As GripperActionController with allow_stalling false: a stall aborts where the fingers stopped.
         handle.abort()
         ended.append(handle.request.command.position)
-        return GripperCommand.Result(position=0.005, stalled=True)
+        return GripperCommand.Result(position=stopped, stalled=True)
 
     ActionServer(peer.node, GripperCommand, gripper, execute,
                  goal_callback=lambda _goal: GoalResponse.REJECT if server == "rejects" else GoalResponse.ACCEPT)
     robot.send_gripper(goal, 1.0)
-    if failure is None:
+    if outcome.startswith("closed"):
         log = []
-        assert peer.spin_until(lambda: log.append(capfd.readouterr().err) or "closed on an object" in "".join(log),
-                               10)
-        assert f"{gripper}: closed on an object at 0.0050 m" in "".join(log)
-        assert ended == [-0.01] and robot.gripper_failures == []
+        assert peer.spin_until(lambda: log.append(capfd.readouterr().err) or outcome in "".join(log), 10)
+        assert f"{gripper}: {outcome}" in "".join(log)
+        assert ended == [goal] and robot.gripper_failures == []
         return
     assert peer.spin_until(lambda: bool(robot.gripper_failures), 10)
-    assert robot.gripper_failures == [f"{gripper}: {failure}"]
-    assert f"{gripper}: {failure}" in capfd.readouterr().err
+    assert robot.gripper_failures == [f"{gripper}: {outcome}"]
+    assert f"{gripper}: {outcome}" in capfd.readouterr().err
 
 
 def test_cmd_vel_can_be_a_plain_twist(peer):

@@ -33,6 +33,7 @@ from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState, Lase
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from bt_executor.motion.controller_rules import GRIPPER_GOAL_TOLERANCE
 from bt_executor.robot.types import ARM_JOINTS, JointStates, LaserScan as ScanRecord, Odometry
 from bt_executor.ros.ros_conversions import (
     camera_info_msg, clock_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg, sim_time_msg,
@@ -40,6 +41,7 @@ from bt_executor.ros.ros_conversions import (
 )
 from bt_executor.ros.world_sim_node import WorldSimNode
 from bt_executor.sim.arm import gripper_pose
+from bt_executor.sim.cliff import CliffDrop
 from dds_test_peer import DdsTestPeer, next_domain
 
 # Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
@@ -173,6 +175,7 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         f"{ns}/scan": (LaserScan, qos_profile_sensor_data),
         f"{ns}/odom": (OdometryMsg, RELIABLE),
         "/joint_states": (JointState, RELIABLE),
+        f"{ns}/joint_states": (JointState, RELIABLE),
         "/clock": (Clock, RELIABLE),
     }
     try:
@@ -193,6 +196,11 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         assert scan.angle_min == pytest.approx(-3.124, abs=1e-3) and scan.range_max == 12.0
         joints = peer.latest["/joint_states"]
         assert set(joints.name) == {"joint1", "joint2", "joint3", "joint4", "gripper_left_joint"}
+        # The TurtleBot's own joint states: the Create 3's wheel joints only, in its URDF's order.
+        wheels = peer.latest[f"{ns}/joint_states"]
+        assert list(wheels.name) == ["wheel_drop_left_joint", "left_wheel_joint",
+                                     "wheel_drop_right_joint", "right_wheel_joint"]
+        wheels_before = dict(zip(wheels.name, wheels.position))
         clock = peer.latest["/clock"].clock
         first_clock = clock.sec + clock.nanosec * 1e-9
         assert peer.spin_until(lambda: (lambda c: c.sec + c.nanosec * 1e-9)(peer.latest["/clock"].clock)
@@ -209,6 +217,16 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         odom = peer.latest[f"{ns}/odom"]
         assert odom.twist.twist.linear.x == pytest.approx(0.2, abs=0.01)
         assert math.hypot(odom.pose.pose.position.x - start, odom.pose.pose.position.y) > 0.1
+        # Stopped (the command timed out), the wheels have turned by the distance driven over their radius.
+        assert peer.spin_until(lambda: peer.latest[f"{ns}/odom"].twist.twist.linear.x == 0.0
+                               and peer.latest[f"{ns}/joint_states"].velocity[1] == 0.0, 5)
+        peer.spin_until(lambda: False, 0.3)
+        travelled = peer.latest[f"{ns}/odom"].pose.pose.position.x - start
+        wheels_after = dict(zip(peer.latest[f"{ns}/joint_states"].name, peer.latest[f"{ns}/joint_states"].position))
+        for wheel in ("left_wheel_joint", "right_wheel_joint"):
+            turned = (wheels_after[wheel] - wheels_before[wheel]) * 0.03575
+            assert turned == pytest.approx(travelled, rel=0.02), wheel
+        assert wheels_after["wheel_drop_left_joint"] == wheels_after["wheel_drop_right_joint"] == 0.0
 
         arm = peer.node.create_publisher(JointTrajectoryMsg, "/arm_controller/joint_trajectory", RELIABLE)
         peer.spin_until(lambda: arm.get_subscription_count() > 0, 3)
@@ -226,8 +244,13 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
         result = sent.result().get_result_async()
         assert peer.spin_until(lambda: result.done(), 5)
         outcome = result.result().result
+        # SUCCEEDED as soon as the finger is within the controller's goal tolerance; it goes on closing.
+        assert result.result().status == GoalStatus.STATUS_SUCCEEDED
         assert outcome.reached_goal and not outcome.stalled
-        assert outcome.position == pytest.approx(-0.01)
+        assert abs(outcome.position - -0.01) < GRIPPER_GOAL_TOLERANCE
+        assert peer.spin_until(lambda: abs(dict(zip(peer.latest["/joint_states"].name,
+                                                    peer.latest["/joint_states"].position))["gripper_left_joint"]
+                                           - -0.01) < 1e-6, 5)
         gripper.destroy()
     finally:
         peer.close()
@@ -235,10 +258,12 @@ def test_world_sim_over_dds_publishes_the_turtlebot_topics_and_obeys_commands(tm
     assert code == 0, log.read_text()
 
 
-def test_world_sim_refuses_to_back_up_beyond_the_backup_limit_and_publishes_the_hazard(tmp_path):
+@pytest.mark.parametrize("override", ["none", "backup_only"])
+def test_world_sim_refuses_to_back_up_beyond_the_backup_limit_and_publishes_the_hazard_unless_overridden(
+        tmp_path, override):
     domain = next_domain()
     log = tmp_path / "world_sim.log"
-    process = _start_world_sim(domain, log)
+    process = _start_world_sim(domain, log, f"safety_override:={override}")
     peer = Peer(domain)
     hazards, odom = f"/{NAMESPACE}/hazard_detection", f"/{NAMESPACE}/odom"
     try:
@@ -261,11 +286,16 @@ def test_world_sim_refuses_to_back_up_beyond_the_backup_limit_and_publishes_the_
 
         now = peer.latest[odom]
         backed = math.hypot(now.pose.pose.position.x - start.x, now.pose.pose.position.y - start.y)
+        vector = peer.latest[hazards]
+        assert vector.header.frame_id == "base_link"
+        if override == "backup_only":
+            # The limit and its hazard lifted (create3_docs api/safety.md): the reverse goes on.
+            assert backed > 0.25 and now.twist.twist.linear.x == pytest.approx(-0.15, abs=0.01)
+            assert list(vector.detections) == []
+            return
         assert 0.15 <= backed < 0.18  # 0.15 m of room, then the base brakes
         assert now.twist.twist.linear.x == pytest.approx(0.0, abs=1e-6)
-        vector = peer.latest[hazards]
         assert [(d.type, d.header.frame_id) for d in vector.detections] == [(HazardDetection.BACKUP_LIMIT, "base_link")]
-        assert vector.header.frame_id == "base_link"
     finally:
         peer.close()
         code = _stop_world_sim(process)
@@ -279,6 +309,15 @@ def test_an_unknown_fault_parameter_exits_2_naming_it(tmp_path):
     errors = log.read_text().strip().splitlines()
     assert len(errors) == 1
     assert errors[0].startswith("world_sim: error: parameter world_sim.faults: unknown fault 'camera_blur'; valid faults:")
+
+
+def test_an_unknown_safety_override_exits_2_naming_the_parameter_and_the_values(tmp_path):
+    log = tmp_path / "world_sim.log"
+    process = _start_world_sim(next_domain(), log, "safety_override:=partial")
+    assert process.wait(timeout=20) == 2
+    errors = log.read_text().strip().splitlines()
+    assert errors == ["world_sim: error: parameter world_sim.safety_override: must be one of none, backup_only, "
+                      "full, got 'partial'"], errors
 
 
 def test_world_sim_can_stamp_its_sensors_ahead_of_its_clock_and_publish_the_raw_preview_only(tmp_path):
@@ -322,7 +361,7 @@ def test_a_stamp_offset_beyond_ten_minutes_exits_2_naming_it(tmp_path):
 
 def test_world_sim_answers_commands_as_the_ros2_controllers_do():
     """Rejected trajectories change nothing, a new one replaces the old, a stall on a tube
-    ends ABORTED. The node runs in this process so the test can stand a tube between the
+    ends ABORTED at the stall position once it has lasted the stall timeout. The node runs in this process so the test can stand a tube between the
     fingers; it is driven over DDS by a plain rclpy peer all the same."""
     domain = next_domain()
     context = Context()
@@ -392,13 +431,87 @@ def test_world_sim_answers_commands_as_the_ros2_controllers_do():
         sent = gripper.send_goal_async(goal)
         assert spin_until(lambda: sent.done(), 10) and sent.result().accepted
         result = sent.result().get_result_async()
-        assert spin_until(lambda: result.done(), 10)
+        stall = world.config.gripper.stall_opening
+        on_the_tube: list[float] = []
+
+        def stalled_and_done() -> bool:
+            states = peer.latest["/joint_states"]
+            if not on_the_tube and abs(joint("gripper_left_joint") - stall) < 1e-6:
+                on_the_tube.append(states.header.stamp.sec + states.header.stamp.nanosec * 1e-9)
+            return result.done()
+
+        assert spin_until(stalled_and_done, 10)
+        ended_at = world.time
         assert result.result().status == GoalStatus.STATUS_ABORTED
         outcome = result.result().result
         assert outcome.stalled and not outcome.reached_goal
-        assert outcome.position == pytest.approx(world.config.gripper.stall_opening, abs=1e-3)
+        assert outcome.position == pytest.approx(stall, abs=1e-6)
         assert world.held_tube() == "pink"
+        # As the GripperActionController: ABORTED only after stall_timeout on the tube, not at once.
+        assert on_the_tube and ended_at - on_the_tube[0] >= world.config.gripper.stall_timeout
         gripper.destroy()
+    finally:
+        peer.close()
+        sim_executor.shutdown()
+        world_sim.destroy_node()
+        context.try_shutdown()
+
+
+def test_world_sim_reports_the_cliff_sensors_over_a_drop_and_will_not_drive_on():
+    """The cliff fault over DDS: the drop stood in front of the robot in this process,
+    a plain rclpy peer drives at it and hears CLIFF hazards named as the Create 3 names
+    its sensors (create3_docs api/hazards.md)."""
+    domain = next_domain()
+    context = Context()
+    rclpy.init(context=context, domain_id=domain, args=["world_sim", "--ros-args", "-p", "seed:=0",
+                                                        "-p", "faults:=cliff", "-p", f"robot_namespace:={NAMESPACE}"])
+    world_sim = WorldSimNode(context=context)
+    sim_executor = SingleThreadedExecutor(context=context)
+    sim_executor.add_node(world_sim)
+    peer = Peer(domain)
+    hazards, odom = f"/{NAMESPACE}/hazard_detection", f"/{NAMESPACE}/odom"
+
+    def spin_until(condition, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                return False
+            sim_executor.spin_once(timeout_sec=0.005)
+            peer.executor.spin_once(timeout_sec=0.005)
+        return True
+
+    def cliff_frames() -> set[str]:
+        vector = peer.latest.get(hazards)
+        return set() if vector is None else {d.header.frame_id for d in vector.detections
+                                             if d.type == HazardDetection.CLIFF}
+
+    try:
+        world = world_sim.world
+        assert world.cliff is not None
+        x, y, yaw = world.robot_pose()
+        # The drop's near edge 0.4 m ahead of the robot.
+        world.cliff = CliffDrop(x + math.cos(yaw) * 0.6, y + math.sin(yaw) * 0.6, 0.2)
+        peer.listen(HazardDetectionVector, hazards, qos_profile_sensor_data)
+        peer.listen(OdometryMsg, odom, RELIABLE)
+        drive = peer.node.create_publisher(TwistStamped, f"/{NAMESPACE}/cmd_vel", RELIABLE)
+        assert spin_until(lambda: hazards in peer.latest and odom in peer.latest
+                          and drive.get_subscription_count() > 0, 15)
+        assert cliff_frames() == set()
+        command = TwistStamped()
+        command.twist.linear.x = 0.15
+        deadline = time.monotonic() + 6.0
+        while time.monotonic() < deadline and not (cliff_frames() and world.latest_odometry().linear == 0.0):
+            drive.publish(command)
+            spin_until(lambda: False, 0.05)
+        # The front sensors meet the edge first (which of them depends on the start's heading).
+        assert cliff_frames() and cliff_frames() <= {"cliff_front_left", "cliff_front_right"}
+        # Still commanded forward, the base stays at the edge, its centre on the floor.
+        for _ in range(10):
+            drive.publish(command)
+            spin_until(lambda: False, 0.05)
+        assert peer.latest[odom].twist.twist.linear.x == pytest.approx(0.0, abs=1e-6)
+        assert not world.cliff.contains(*world.robot_pose()[:2])
+        assert "cliff_fall" not in [event.kind for event in world.events]
     finally:
         peer.close()
         sim_executor.shutdown()

@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+from bt_executor.robot.types import ARM_JOINTS, WHEEL_JOINTS
 from bt_executor.sim.geometry import wrap_angle
 from bt_executor.sim.world import SimWorld
 
@@ -41,6 +42,33 @@ def test_turning_turns_by_rate_times_time_less_the_ramp(sim_config):
     ramp = 1.0 ** 2 / (2 * sim_config.base.max_angular_acceleration)
     assert wrap_angle(world.robot_pose()[2] - start_yaw) == pytest.approx(1.5 - ramp, abs=0.02)
     assert world.latest_odometry().angular == pytest.approx(1.0)
+
+
+def test_the_wheel_joints_turn_with_the_wheels_travel_and_never_carry_the_arms(sim_config, tools):
+    world = SimWorld(sim_config, seed=0)
+    lane = tools.clear_lane(world)
+    world.set_robot_pose(-1.0, lane, 0.0)
+    tools.park_tubes_behind(world)
+    radius, track = sim_config.base.wheel_radius, sim_config.base.wheel_separation
+    _drive(world, 0.2, 0.0, 1.0)
+    _drive(world, 0.0, 0.0, 1.0)
+    wheels = world.latest_wheel_states()
+    assert list(wheels.positions) == list(WHEEL_JOINTS) and not set(wheels.positions) & set(ARM_JOINTS)
+    travelled = world.robot_pose()[0] - (-1.0)
+    assert wheels.positions["left_wheel_joint"] * radius == pytest.approx(travelled, rel=1e-3)
+    assert wheels.positions["right_wheel_joint"] * radius == pytest.approx(travelled, rel=1e-3)
+    before = dict(wheels.positions)
+    start_yaw = world.robot_pose()[2]
+    _drive(world, 0.0, 1.0, 1.0)
+    _drive(world, 0.0, 0.0, 1.0)
+    turned = wrap_angle(world.robot_pose()[2] - start_yaw)
+    after = world.latest_wheel_states().positions
+    # Turning in place: the wheels turn opposite ways by half the track's arc each.
+    assert (after["right_wheel_joint"] - before["right_wheel_joint"]) * radius == pytest.approx(turned * track / 2,
+                                                                                                 rel=1e-3)
+    assert (after["left_wheel_joint"] - before["left_wheel_joint"]) * radius == pytest.approx(-turned * track / 2,
+                                                                                               rel=1e-3)
+    assert after["wheel_drop_left_joint"] == after["wheel_drop_right_joint"] == 0.0
 
 
 def test_commands_beyond_the_create3_limits_are_clamped(sim_config):
@@ -146,6 +174,43 @@ def test_the_backup_limit_stops_a_long_reverse_and_raises_the_hazard(sim_config,
     assert world.latest_odometry().linear == pytest.approx(0.0)
     assert world.latest_hazards().has("backup_limit")
     assert [event.kind for event in world.events].count("backup_limit") == 1
+
+
+def _reverse_lane(world: SimWorld, tools) -> float:
+    """Puts the robot at x 0.5 on a clear lane facing +x, the tubes parked ahead of it."""
+    lane = tools.clear_lane(world)
+    world.set_robot_pose(0.5, lane, math.pi)
+    tools.park_tubes_behind(world)
+    world.set_robot_pose(0.5, lane, 0.0)
+    return lane
+
+
+@pytest.mark.parametrize("override", ["backup_only", "full"])
+def test_with_the_safety_overridden_a_long_reverse_goes_on_without_the_hazard(sim_config, tools, override):
+    world = SimWorld(sim_config, seed=0, safety_override=override)
+    _reverse_lane(world, tools)
+    _drive(world, -0.15, 0.0, 4.0)
+    backed = 0.5 - world.robot_pose()[0]
+    ramp = 0.15 ** 2 / (2 * sim_config.base.max_linear_acceleration)
+    assert backed == pytest.approx(0.15 * 4.0 - ramp, abs=0.01)  # four times the 0.15 m limit
+    assert world.latest_odometry().linear == pytest.approx(-0.15)
+    assert not world.latest_hazards().has("backup_limit")
+    assert "backup_limit" not in [event.kind for event in world.events]
+
+
+@pytest.mark.parametrize("override, top", [("none", 0.306), ("backup_only", 0.306), ("full", 0.46)])
+def test_only_a_full_override_raises_the_speed_limit(sim_config, tools, override, top):
+    world = SimWorld(sim_config, seed=0, safety_override=override)
+    lane = tools.clear_lane(world)
+    world.set_robot_pose(-1.0, lane, 0.0)
+    tools.park_tubes_behind(world)
+    _drive(world, 0.6, 0.0, 1.0)
+    assert world.latest_odometry().linear == pytest.approx(top)
+
+
+def test_an_unknown_safety_override_is_refused_naming_the_values(sim_config):
+    with pytest.raises(ValueError, match="must be one of none, backup_only, full, got 'off'"):
+        SimWorld(sim_config, seed=0, safety_override="off")
 
 
 def test_the_backup_limit_hazard_warns_before_the_base_stops(sim_config, tools):
