@@ -17,7 +17,7 @@ import os
 from setuptools import find_packages, setup
 
 PACKAGE = "bt_executor"
-SUBPACKAGES = ("common", "qtable", "perception", "motion", "robot", "behaviours", "trees", "sim", "report",
+SUBPACKAGES = ("common", "qtable", "perception", "motion", "robot", "behaviours", "trees", "sim", "report", "live",
                "ros", "harness", "mains")
 
 EXECUTABLES = {
@@ -60,7 +60,7 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(include=[PACKAGE, PACKAGE + ".*"]),
-    package_data={PACKAGE + ".report": ["templates/*.html.j2"]},
+    package_data={PACKAGE + ".report": ["templates/*.html.j2"], PACKAGE + ".live": ["static/*"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),

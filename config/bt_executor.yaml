@@ -55,6 +55,12 @@ bt_executor:
     # (`ros2 param set /tb01/bt_executor render_tree_dir /tmp/tree`);
     # `render_tree` does the same offline.
     render_tree_dir: ""
+    # When set, the live view of the mission is served there while it runs: the tree
+    # (running branch open), the camera with detections, the belief, the plan and the
+    # recoveries, in a browser at http://HOST:PORT/ (and as JSON at /state.json).
+    # HOST:PORT, or PORT alone for this computer only (127.0.0.1); 0.0.0.0:PORT lets
+    # the lab's network see the robot's camera. Empty: off.
+    serve: ""
     # Wall seconds the robot gets, after a successful mission, to reach the stow pose
     # before the node exits (after a failure it exits as soon as the stop is sent).
     stow_settle_s: 3.0

@@ -14,19 +14,16 @@ import re
 from pathlib import Path
 from typing import Any, Optional
 
-import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.detections import FrameDetections
 from bt_executor.harness.mission_runner import MissionRun
-from bt_executor.perception.annotation import draw_detections
 from bt_executor.qtable.world_model import COLOURS
 from bt_executor.report.html_report import KeyFrame, TreePicture, write_report
 from bt_executor.report.path_plot import Board, PathScene, TubeTrack
 from bt_executor.report.timeline import Span, TimelineRecorder, running_chain
-from bt_executor.robot.types import CameraFrame
 from bt_executor.sim.world import SimWorld
+from bt_executor.trees.live_snapshot import camera_picture
 from bt_executor.trees.rendering import graphviz_available, tree_pictures
 
 _COLOUR = "(" + "|".join(COLOURS) + ")"
@@ -154,7 +151,7 @@ class ReportCapture:
         return labels
 
     def _keep_frame(self, time_s: float, label: str) -> bool:
-        image = annotated_camera(_read(self._client, keys.CAMERA), _read(self._client, keys.DETECTIONS))
+        image = camera_picture(_read(self._client, keys.CAMERA), _read(self._client, keys.DETECTIONS))
         if image is None:
             return False
         self.frames.append(KeyFrame(time_s=time_s, label=label, image=image))
@@ -169,16 +166,6 @@ def timeline_depths(root: py_trees.behaviour.Behaviour) -> list[int]:
             if level not in found and pattern.match(node.name):
                 found[level] = _depth(node)
     return sorted(set(found.values()))
-
-
-def annotated_camera(frame: Optional[CameraFrame], detections: Optional[FrameDetections]) -> Optional[np.ndarray]:
-    """Returns the frame with perception's findings drawn on it (none drawn when they
-    belong to another frame), or ``None`` before the first frame."""
-    if frame is None:
-        return None
-    if detections is None or detections.stamp != frame.stamp:
-        return draw_detections(frame.image, (), ())
-    return draw_detections(frame.image, detections.tubes, detections.tags)
 
 
 def _depth(node: py_trees.behaviour.Behaviour) -> int:

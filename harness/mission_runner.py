@@ -16,12 +16,14 @@ import numpy as np
 import py_trees
 
 from bt_executor.behaviours.parameters import Parameters, load_parameters
+from bt_executor.common.latest_value import LatestValue
 from bt_executor.qtable.planner import plan
 from bt_executor.sim.config import SimConfig
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.judge import disagreement, tubes_at_goal
 from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.world import SimWorld
+from bt_executor.trees.live_snapshot import LiveSnapshot
 from bt_executor.trees.mission_host import MissionHost
 
 # Sim seconds allowed after the tree ends for the arm to reach stow.
@@ -87,7 +89,9 @@ TickObserver = Callable[[py_trees.behaviour.Behaviour, SimWorld], None]
 def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
                 parameters: Parameters | None = None, sim_config: SimConfig | None = None,
                 on_tick: Optional[TickObserver] = None,
-                robot_factory: Optional[Callable[[SimWorld], SimRobot]] = None) -> MissionRun:
+                robot_factory: Optional[Callable[[SimWorld], SimRobot]] = None,
+                live: Optional[LatestValue[LiveSnapshot]] = None,
+                real_time_factor: Optional[float] = None) -> MissionRun:
     """Runs one mission to its end in a fresh simulated world.
 
     Args:
@@ -100,6 +104,10 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
             key frames, recording); it must not command the robot.
         robot_factory: builds the robot the tree drives from the world (a ``SimRobot``
             by default; a subclass can record commands or withhold a sensor).
+        live: where the host puts the live view's snapshots (``trees.live_snapshot``).
+        real_time_factor: when given, the run waits so that sim time goes at most this
+            many times faster than wall time (for a person watching the live view);
+            else it runs as fast as it can.
 
     Returns:
         The report and the world as the mission left it.
@@ -113,7 +121,7 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
     world = SimWorld(sim_config, seed=seed, faults=faults)
     robot = (robot_factory or SimRobot)(world)
     host = MissionHost(name="mission runner", parameters=parameters, q_matrix=q_matrix, steps=plan(q_matrix),
-                       robot=robot, clock=lambda: world.time)
+                       robot=robot, clock=lambda: world.time, live=live)
     period = parameters.mission.tick_period
     started = time.perf_counter()
     try:
@@ -122,6 +130,10 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
             host.tick()
             if on_tick is not None:
                 on_tick(host.root, world)
+            if real_time_factor is not None:
+                ahead = world.time / real_time_factor - (time.perf_counter() - started)
+                if ahead > 0.0:
+                    time.sleep(ahead)
     finally:
         host.stop_tree()
         host.stop_robot()

@@ -1,7 +1,8 @@
 """``mission_sim``: whole missions in the simulator, one or a campaign of many.
 
     mission_sim [--seed N] [--q-matrix PATH] [--faults none|all|NAME,...] [--out DIR]
-                [--record [PATH]] [--namespace NS] [--hsv PATH] [--mission-config PATH] [--json]
+                [--record [PATH]] [--namespace NS] [--hsv PATH] [--mission-config PATH]
+                [--serve HOST:PORT] [--real-time-factor F] [--json]
     mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--json]
     mission_sim --ros ...   (the same over DDS: world_sim and bt_executor as processes)
 
@@ -12,6 +13,11 @@ the last line printed is one JSON object: the mission's report, or the campaign'
 summary. ``--out`` gets the mission report (``index.html`` with the path, the
 timeline, key camera frames and ``mission.json``), or a campaign's ``campaign.json``.
 ``--record`` writes the run's topics to an MCAP file (default ``<out>/mission.mcap``).
+``--serve`` serves the live view of a single in-process mission while it runs
+(``HOST:PORT``, or ``PORT`` for 127.0.0.1 only; port 0 picks a free one): the
+address is printed before the mission starts. ``--real-time-factor F`` paces an
+in-process mission to at most F sim seconds per wall second, for a person
+watching; without it the mission runs as fast as it can.
 Exit codes: 0 success (every mission), 1 a mission failed, 2 bad input, 130
 interrupted by SIGINT, 143 by SIGTERM. Either signal stops the robot (and with
 ``--ros`` the ``world_sim`` and ``bt_executor`` processes; with ``--jobs`` the
@@ -35,21 +41,25 @@ import py_trees
 
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
+from bt_executor.common.latest_value import LatestValue
 from bt_executor.common.output_paths import check_writable_file, check_writable_folder
 from bt_executor.harness.campaign import in_process_mission, mission_line, run_campaign, summarise
 from bt_executor.harness.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
 from bt_executor.harness.mission_recording import MissionRecorder
 from bt_executor.harness.mission_report_writer import ReportCapture
 from bt_executor.harness.mission_runner import run_mission
+from bt_executor.live.address import parse_address
+from bt_executor.live.server import LiveServer
 from bt_executor.qtable.planner import PlanError, check_trained, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.report.html_report import foreign_frames
 from bt_executor.ros.namespace import FALLBACK_NAMESPACE, topic
 from bt_executor.ros.ros_startup import stop_signals_to
-from bt_executor.sim.config import SEED
+from bt_executor.sim.config import REAL_TIME_FACTOR, SEED
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.world import SimWorld
+from bt_executor.trees.live_snapshot import LiveSnapshot
 
 INTERRUPTED = "mission_sim: interrupted by {signal}; the robot was stopped and its arm sent to stow"
 
@@ -106,6 +116,10 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--hsv", help="perception config (HSV ranges) instead of config/perception.yaml")
     parser.add_argument("--mission-config", help="mission parameters instead of config/mission.yaml")
     parser.add_argument("--ros", action="store_true", help="run over DDS with world_sim and bt_executor processes")
+    parser.add_argument("--serve", metavar="HOST:PORT",
+                        help="serve the live view of the mission there (PORT alone: on 127.0.0.1)")
+    parser.add_argument("--real-time-factor", type=float, metavar="F",
+                        help="pace a single in-process mission to at most F sim seconds per wall second")
     parser.add_argument("--json", action="store_true", help="print the report or summary as JSON on the last line")
     return parser
 
@@ -152,6 +166,9 @@ def _run(argv: list[str] | None) -> int:
     except DdsMissionError as error:
         print(f"mission_sim: the mission over DDS could not run: {error}", file=sys.stderr)
         return 1
+    except BadInput as error:
+        print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
+        return 2
     except OSError as error:
         print(f"mission_sim: cannot write the results: {error}", file=sys.stderr)
         return 2
@@ -174,6 +191,17 @@ def _check_arguments(args: argparse.Namespace) -> None:
         raise BadInput("--record, --hsv and --mission-config apply to a single mission, not to --campaign")
     if args.ros and (args.record is not None or args.hsv or args.mission_config or args.jobs != 1):
         raise BadInput("--ros runs with the shipped configuration and --jobs 1; record over DDS with ros2 bag")
+    if args.serve is not None:
+        if args.campaign is not None or args.ros:
+            raise BadInput("--serve applies to a single in-process mission, not to --campaign or --ros "
+                           "(bt_executor serves its own with -p serve:=HOST:PORT)")
+        parse_address(args.serve, "--serve")
+    if args.real_time_factor is not None:
+        if args.campaign is not None or args.ros:
+            raise BadInput("--real-time-factor paces a single in-process mission, not --campaign or --ros")
+        problem = REAL_TIME_FACTOR.problem(args.real_time_factor)
+        if problem is not None:
+            raise BadInput(f"--real-time-factor {problem}")
     topic(args.namespace, "scan")
 
 
@@ -219,9 +247,12 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
     capture = ReportCapture() if args.out else None
     recorder = MissionRecorder(_bag_path(args), args.namespace) if args.record is not None else None
     observers = [observer for observer in (capture, recorder) if observer is not None]
+    live: Optional[LatestValue[LiveSnapshot]] = LatestValue() if args.serve is not None else None
+    server = _serve(args.serve, live) if live is not None else None
     try:
         run = run_mission(args.seed, q_matrix, faults, parameters, on_tick=_each(observers) if observers else None,
-                          robot_factory=recorder.robot_factory if recorder else None)
+                          robot_factory=recorder.robot_factory if recorder else None, live=live,
+                          real_time_factor=args.real_time_factor)
     except BaseException as error:
         # What was recorded up to an interruption is kept: it shows how the run ended.
         if recorder is not None:
@@ -229,6 +260,9 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
         if isinstance(error, KeyboardInterrupt):
             _save_interrupted(args, faults, capture, error)
         raise
+    finally:
+        if server is not None:
+            server.stop()
     if recorder is not None:
         recorder.finish(run.world)
     report = run.report
@@ -240,6 +274,22 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
     if args.json:
         print(json.dumps(report.as_dict()))
     return 0 if report.success else 1
+
+
+def _serve(address: str, live: LatestValue[LiveSnapshot]) -> LiveServer:
+    """Starts the live view's server and says where it is.
+
+    Raises:
+        BadInput: the address cannot be listened on.
+    """
+    host, port = parse_address(address, "--serve")
+    server = LiveServer(slot=live, host=host, port=port)
+    try:
+        url = server.start()
+    except OSError as error:
+        raise BadInput(f"--serve {address}: {error}") from None
+    print(f"live view at {url}", flush=True)
+    return server
 
 
 def _campaign(args: argparse.Namespace, q_matrix: np.ndarray) -> int:

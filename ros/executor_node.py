@@ -8,8 +8,9 @@ Observability: the tree as unicode text on the latched ``~/tree`` topic whenever
 changes, each tick's running chain and status on ``~/tick_log`` (``12 t=3.45 RUNNING:
 a > b``, ending ``[fell behind: skipped 2 ticks]`` when the host could not keep the
 tick rate; see ``tick_pacing``), a log line for each
-new step, recovery and safety stop, and the running tree rendered (dot, svg, png)
-into ``render_tree_dir`` at start and whenever that parameter is set.
+new step, recovery and safety stop, the running tree rendered (dot, svg, png)
+into ``render_tree_dir`` at start and whenever that parameter is set, and with
+``serve`` set the live view in a browser (``live.server``).
 
 Whatever ends the mission (success, failure, lost sensors, a signal, an exception),
 ``finish`` stops the tree and the robot (zero velocity, arm to stow) and, with
@@ -27,7 +28,7 @@ import threading
 import time
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional
 
 import py_trees
 from rcl_interfaces.msg import SetParametersResult
@@ -45,7 +46,9 @@ from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.config_fields import Bounds, bounds_of
+from bt_executor.common.latest_value import LatestValue
 from bt_executor.common.output_paths import check_writable_file
+from bt_executor.live.address import parse_address
 from bt_executor.qtable.planner import PlanError, check_trained, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
@@ -54,8 +57,12 @@ from bt_executor.ros.parameter_file import declare_defaults, parameter_defaults,
 from bt_executor.ros.ros_robot import RosRobot
 from bt_executor.ros.ros_startup import destroyed_if_refused, init_ros, stop_signals_to
 from bt_executor.ros.tick_pacing import TickPacer
+from bt_executor.trees.live_snapshot import LiveSnapshot
 from bt_executor.trees.mission_host import MissionHost
 from bt_executor.trees.rendering import GraphvizMissing, render_tree
+
+if TYPE_CHECKING:
+    from bt_executor.live.server import LiveServer
 
 PARAMETER_FILE = "bt_executor.yaml"
 EXIT_SUCCESS, EXIT_MISSION_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -173,6 +180,7 @@ class ExecutorNode(Node):
     """
 
     def __init__(self, *, context: Optional[Context] = None, environ: Optional[Mapping[str, str]] = None) -> None:
+        self._live_server: Optional[LiveServer] = None
         try:
             super().__init__("bt_executor", context=context)
         except InvalidParameterTypeException as error:
@@ -192,8 +200,10 @@ class ExecutorNode(Node):
             self._report_path = Path(values["report_path"]) if values["report_path"] else None
             self._silent_after_s = float(values["sensor_watchdog_s"])
             self._first_within_s = float(values["sensor_wait_s"])
+            live: Optional[LatestValue[LiveSnapshot]] = LatestValue() if self._serve_at is not None else None
             self.host = MissionHost(name="bt_executor node", parameters=self.parameters, q_matrix=self.q_matrix,
-                                    steps=self.steps, robot=self.robot, clock=self.now_seconds)
+                                    steps=self.steps, robot=self.robot, clock=self.now_seconds, live=live)
+            self.live_view_url: Optional[str] = None
             latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self._tree_pub = self.create_publisher(String, "~/tree", latched)
@@ -220,6 +230,9 @@ class ExecutorNode(Node):
             self._timer = self.create_timer(self.parameters.mission.tick_period, self.tick)
             self._watchdog = self.create_timer(_WATCHDOG_PERIOD_S, self.check_sensors,
                                                clock=Clock(clock_type=ClockType.STEADY_TIME))
+            # Last: nothing after it can refuse the start and leave the server running.
+            if live is not None:
+                self._live_server = self._start_live_view(live)
 
     def _declare_parameters(self) -> dict[str, object]:
         """Declares the parameters, loads the tree's files and the Q-matrix, and plans.
@@ -229,6 +242,8 @@ class ExecutorNode(Node):
         """
         try:
             values = declare_defaults(self, parameter_defaults("bt_executor", PARAMETER_FILE), NODE_BOUNDS)
+            self._serve_at = (parse_address(str(values["serve"]), f"parameter {self.get_name()}.serve")
+                              if values["serve"] else None)
             if values["report_path"]:
                 # Found now, not when the mission ends and its report would be lost.
                 check_writable_file(values["report_path"], f"parameter {self.get_name()}.report_path")
@@ -250,6 +265,31 @@ class ExecutorNode(Node):
         except (ValueError, OSError) as error:
             raise ExecutorStartError(str(error)) from None
         return values
+
+    def _start_live_view(self, live: LatestValue[LiveSnapshot]) -> LiveServer:
+        """Starts serving the live view at ``serve``.
+
+        Raises:
+            ExecutorStartError: the address cannot be listened on.
+        """
+        # Imported only when serving: a robot's laptop without the web server library runs the rest.
+        from bt_executor.live.server import LiveServer
+
+        host, port = self._serve_at
+        server = LiveServer(slot=live, host=host, port=port)
+        try:
+            self.live_view_url = server.start()
+        except OSError as error:
+            raise ExecutorStartError(f"parameter {self.get_name()}.serve: {error}") from None
+        self.get_logger().info(f"live view at {self.live_view_url}")
+        return server
+
+    def destroy_node(self) -> None:
+        """Stops the live view's server, if one runs, and destroys the node."""
+        if self._live_server is not None:
+            self._live_server.stop()
+            self._live_server = None
+        super().destroy_node()
 
     def _check_topic_names(self, values: Mapping[str, object]) -> None:
         """Raises ``ExecutorStartError`` naming a namespace or topic parameter that is not a ROS name."""

@@ -23,10 +23,12 @@ CORE = {
 }
 ALLOWED = {
     **CORE,
+    # The live view's web server reads the tree's snapshots; the node and mission_sim start it.
+    "live": {"common", "trees"},
     # world_sim's node wraps the simulator; the executor's node must not reach it (tested below).
-    "ros": set(CORE),
+    "ros": set(CORE) | {"live"},
     "harness": set(CORE) | {"ros"},
-    "mains": set(CORE) | {"ros", "harness"},
+    "mains": set(CORE) | {"ros", "harness", "live"},
 }
 # What the ROS side is built of: only ros/ may import these.
 ROS_PACKAGES = {"rclpy", "rcl_interfaces", "builtin_interfaces", "action_msgs", "rosgraph_msgs", "std_msgs",

@@ -4,11 +4,13 @@ The ROS node ticks it on a timer of its clock, the in-process runner after each
 step of the simulator; both get the same life cycle from here: a fresh blackboard,
 the plan, the tree built and set up, ticks until the tree ends, and a stop that
 leaves the robot safe (zero velocity, the arm held and sent to stow) whatever
-ended the mission.
+ended the mission. Given a live slot, the host also puts a snapshot of the mission
+there after its ticks, for the live view (``live_snapshot``).
 """
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Optional
 
 import numpy as np
 import py_trees
@@ -16,8 +18,10 @@ import py_trees
 from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters
+from bt_executor.common.latest_value import LatestValue
 from bt_executor.qtable.planner import PlannedAction, describe
 from bt_executor.robot.interface import RobotInterface
+from bt_executor.trees.live_snapshot import LiveFeed, LiveSnapshot
 from bt_executor.trees.mission_tree import create_mission_tree
 
 _DONE = (py_trees.common.Status.SUCCESS, py_trees.common.Status.FAILURE)
@@ -46,10 +50,12 @@ class MissionHost:
         steps: the plan from it (``qtable.planner.plan``), checked by the caller.
         robot: the robot the tree drives.
         clock: the tree's clock, in seconds.
+        live: where to put the snapshots for the live view (none are taken without it).
     """
 
     def __init__(self, *, name: str, parameters: Parameters, q_matrix: np.ndarray, steps: list[PlannedAction],
-                 robot: RobotInterface, clock: Callable[[], float]) -> None:
+                 robot: RobotInterface, clock: Callable[[], float],
+                 live: Optional[LatestValue[LiveSnapshot]] = None) -> None:
         self.parameters = parameters
         self.robot = robot
         self.steps = steps
@@ -59,6 +65,10 @@ class MissionHost:
         self.tree.setup(robot=robot, clock=clock)
         self.records = MissionRecords(name=name)
         self.ticks = 0
+        self._clock = clock
+        self.live = None if live is None else LiveFeed(name=f"{name} live view", slot=live, steps=steps)
+        if self.live is not None:
+            self.live.after_tick(self.root, 0, clock(), force=True)
 
     @property
     def plan_text(self) -> str:
@@ -76,6 +86,9 @@ class MissionHost:
         # with none attached, ticking the root alone does the same work faster.
         self.root.tick_once()
         self.ticks += 1
+        if self.live is not None:
+            # The last tick's snapshot always goes out: the page ends on how the mission ended.
+            self.live.after_tick(self.root, self.ticks, self._clock(), force=self.done)
         return self.root.status
 
     def failure(self) -> str:

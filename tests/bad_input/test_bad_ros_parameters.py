@@ -4,6 +4,7 @@ the parameter and its range, before the robot or the world is built; a value the
 robot cannot honour (faster than the Create 3) is refused, not clamped."""
 import functools
 import math
+import socket
 
 import pytest
 import rclpy
@@ -66,6 +67,9 @@ def built(monkeypatch, domain):
     ("cmd_vel_rate_hz:=1.0", "cmd_vel_rate_hz must be in [2, 100] Hz, got 1.0"),
     ("max_linear_speed:=fast", "max_linear_speed must be float, got 'fast'"),
     ("use_sim_time:=abc", "use_sim_time: Trying to set parameter 'use_sim_time' to 'abc'"),
+    ("serve:=localhost", "serve must be HOST:PORT or PORT with a port of 0 to 65535 (0: any free port), "
+                         "got 'localhost'"),
+    ("serve:=:99999", "serve must be HOST:PORT or PORT"),
 ])
 def test_a_bad_executor_parameter_exits_2_naming_its_range_before_anything_starts(built, q_path, capsys,
                                                                                    parameter, expected):
@@ -73,6 +77,18 @@ def test_a_bad_executor_parameter_exits_2_naming_its_range_before_anything_start
 
     assert error.startswith("bt_executor: error: parameter bt_executor.") and expected in error
     assert built == []
+
+
+def test_a_live_view_address_in_use_exits_2_naming_the_parameter(built, q_path, capsys):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        error = refused(executor_main.main, ["--ros-args", "-p", f"q_matrix_path:={q_path}",
+                                             "-p", f"serve:=127.0.0.1:{port}"], capsys)
+
+    assert error.startswith(f"bt_executor: error: parameter bt_executor.serve: cannot serve the live view on "
+                            f"127.0.0.1:{port}: "), error
 
 
 def test_a_file_value_and_a_parameter_value_get_the_same_check(tmp_path, built, q_path, capsys):

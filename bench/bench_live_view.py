@@ -1,0 +1,133 @@
+"""Benchmark of the live view (issue 19): what serving a page costs the tree.
+
+Ticks the same in-process mission (same seed, so the same ticks) with the live view
+off, and served with a page connected: headless Chromium when it is installed, else
+a reader process that takes every server-sent event and the camera JPEG of each new
+frame, as the page does. The rounds alternate, so a machine busy in one stretch
+weighs on both. Prints the wall time per tick (``MissionHost.tick``: the tree and
+the snapshot it publishes; and the whole loop step: the world's step too, which
+the server thread's share of the interpreter would slow as well), side by side,
+and their ratio (target: within 10 %).
+
+Usage: .venv/bin/python bench/bench_live_view.py [--seed S] [--ticks N] [--rounds R]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+import py_trees
+
+from bt_executor.behaviours.parameters import load_parameters
+from bt_executor.common.latest_value import LatestValue
+from bt_executor.live.server import LiveServer
+from bt_executor.qtable.planner import plan
+from bt_executor.qtable.training import train_offline
+from bt_executor.sim.robot_adapter import SimRobot
+from bt_executor.sim.world import SimWorld
+from bt_executor.trees.mission_host import MissionHost
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def tick_costs(seed: int, ticks: int, q_matrix, parameters, live) -> tuple[list[float], list[float]]:
+    """Ticks one mission ``ticks`` times (or to its end); returns per tick the wall
+    seconds of ``MissionHost.tick`` and of the whole loop step."""
+    py_trees.blackboard.Blackboard.clear()
+    world = SimWorld(seed=seed)
+    host = MissionHost(name="bench_live_view", parameters=parameters, q_matrix=q_matrix, steps=plan(q_matrix),
+                       robot=SimRobot(world), clock=lambda: world.time, live=live)
+    tree, loop = [], []
+    while not host.done and len(tree) < ticks:
+        started = time.perf_counter()
+        world.step(parameters.mission.tick_period)
+        ticking = time.perf_counter()
+        host.tick()
+        ended = time.perf_counter()
+        tree.append(ended - ticking)
+        loop.append(ended - started)
+    host.stop_tree()
+    return tree, loop
+
+
+def connect_page(url: str, profile: Path) -> subprocess.Popen:
+    """Opens the page in headless Chromium, else starts a reader process; waits until it reads events."""
+    if CHROMIUM:
+        command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-sync",
+                   "--disable-background-networking", "--disable-component-update", f"--user-data-dir={profile}",
+                   "--remote-debugging-port=0", url]
+    else:
+        command = [sys.executable, __file__, "--read", url]
+    return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def read_page(url: str) -> None:
+    """The reader process: every event, and the camera JPEG of each new frame, until killed."""
+    camera = None
+    with urllib.request.urlopen(url + "events") as stream:
+        for line in stream:
+            if not line.startswith(b"data: "):
+                continue
+            stamp = json.loads(line[len(b"data: "):])["camera_stamp"]
+            if stamp is not None and stamp != camera:
+                camera = stamp
+                urllib.request.urlopen(url + "camera.jpg").read()
+
+
+def _ms(values: list[float], fraction: float | None = None) -> float:
+    if fraction is None:
+        return statistics.fmean(values) * 1e3
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(fraction * len(ordered)))] * 1e3
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seed", type=int, default=1, help="the mission's seed")
+    parser.add_argument("--ticks", type=int, default=600, help="ticks per run")
+    parser.add_argument("--rounds", type=int, default=3, help="runs of each kind, alternating")
+    parser.add_argument("--read", metavar="URL", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.read:
+        read_page(args.read)
+        return
+    parameters = load_parameters()
+    q_matrix = train_offline().q
+    slot = LatestValue()
+    server = LiveServer(slot=slot, host="127.0.0.1", port=0)
+    url = server.start()
+    costs = {"off": ([], []), "page": ([], [])}
+    with tempfile.TemporaryDirectory(prefix="bench_live_view_") as profile:
+        page = connect_page(url, Path(profile))
+        try:
+            # A snapshot to load, then time for the page to connect to the events.
+            tick_costs(args.seed, 20, q_matrix, parameters, slot)
+            time.sleep(5.0)
+            for _round in range(args.rounds):
+                for kind, live in (("off", None), ("page", slot)):
+                    tree, loop = tick_costs(args.seed, args.ticks, q_matrix, parameters, live)
+                    costs[kind][0].extend(tree)
+                    costs[kind][1].extend(loop)
+        finally:
+            page.kill()
+            page.wait()
+            server.stop()
+    client = "headless Chromium" if CHROMIUM else "an event reader process"
+    print(f"seed {args.seed}, {args.rounds} rounds of {args.ticks} ticks each way; page: {client} at {url}")
+    for label, index in (("MissionHost.tick", 0), ("loop step (world + tick)", 1)):
+        off, on = costs["off"][index], costs["page"][index]
+        print(f"{label}: without the live view mean {_ms(off):.3f} ms (p95 {_ms(off, 0.95):.3f}), "
+              f"served with a page connected mean {_ms(on):.3f} ms (p95 {_ms(on, 0.95):.3f}); "
+              f"ratio {_ms(on) / _ms(off):.3f}")
+
+
+if __name__ == "__main__":
+    main()

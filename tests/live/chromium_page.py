@@ -1,0 +1,67 @@
+"""A page open in headless Chromium, looked at over the DevTools protocol: the test
+evaluates JavaScript in it as often as it likes while the page stays open, as a
+person's browser would."""
+import asyncio
+import json
+import shutil
+import subprocess
+import time
+import urllib.request
+from pathlib import Path
+
+import aiohttp
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+INSTALL = "Chromium is not installed (apt install chromium; CI installs it)"
+
+
+class HeadlessPage:
+    """Headless Chromium with ``url`` open.
+
+    Args:
+        url: the page.
+        profile: an empty folder for Chromium's profile.
+        timeout_s: wall seconds to wait for Chromium to start.
+    """
+
+    def __init__(self, url: str, profile: Path, timeout_s: float = 60.0) -> None:
+        profile.mkdir(parents=True, exist_ok=True)
+        self.process = subprocess.Popen(
+            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-sync",
+             "--disable-background-networking", "--disable-component-update", f"--user-data-dir={profile}",
+             "--remote-debugging-port=0", url], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        # Chromium writes the port it picked into its profile once it listens.
+        active = profile / "DevToolsActivePort"
+        deadline = time.monotonic() + timeout_s
+        while not (active.is_file() and active.read_text().strip()):
+            if time.monotonic() > deadline or self.process.poll() is not None:
+                self.kill()
+                raise RuntimeError(f"headless Chromium did not open its DevTools port (exit {self.process.poll()})")
+            time.sleep(0.1)
+        port = int(active.read_text().split()[0])
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10) as response:
+            pages = [target for target in json.load(response) if target["type"] == "page"]
+        self._socket = pages[0]["webSocketDebuggerUrl"]
+
+    def evaluate(self, expression: str):
+        """Returns the value of the JavaScript ``expression`` in the page (JSON-like values)."""
+        return asyncio.run(self._evaluate(expression))
+
+    async def _evaluate(self, expression: str):
+        async with aiohttp.ClientSession() as session:
+            async with session.ws_connect(self._socket, max_msg_size=0) as socket:
+                await socket.send_json({"id": 1, "method": "Runtime.evaluate",
+                                        "params": {"expression": expression, "returnByValue": True}})
+                async for message in socket:
+                    reply = json.loads(message.data)
+                    if reply.get("id") == 1:
+                        result = reply["result"]
+                        assert "exceptionDetails" not in result, result
+                        return result["result"].get("value")
+        raise RuntimeError("Chromium closed the DevTools connection")
+
+    def kill(self) -> None:
+        """Kills the browser, as a user closing it hard would."""
+        if self.process.poll() is None:
+            self.process.kill()
+        self.process.wait()

@@ -1,0 +1,111 @@
+"""The live view during a whole in-process mission (``mission_sim --serve``), looked at
+in headless Chromium: the tree, the camera image and the belief picture are rendered
+and change between two looks a second apart; ``/state.json`` is valid and its running
+node changes; killing the browser leaves the mission to succeed."""
+import json
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+from chromium_page import CHROMIUM, INSTALL, HeadlessPage
+
+BIN = Path(sys.executable).parent
+SEED = 1
+# What the page shows, as one JSON-like value per look.
+LOOK = """(() => {
+  if (!document.getElementById("tree")) return null;  // the page is still loading
+  const camera = document.getElementById("camera");
+  const robot = document.querySelector("#belief .robot");
+  return {
+    tick: document.getElementById("tree").dataset.tick || "",
+    nodes: document.querySelectorAll("#tree [data-node]").length,
+    open: document.querySelectorAll("#tree details[open]").length,
+    running: Array.from(document.querySelectorAll("#tree .status.RUNNING")).length,
+    camera: camera.complete && camera.naturalWidth > 0 ? camera.dataset.stamp : "",
+    cameraWidth: camera.naturalWidth,
+    robot: robot ? robot.getAttribute("transform") : "",
+    sightings: document.querySelectorAll("#belief rect, #belief circle").length,
+    plan: document.querySelectorAll("#plan tbody tr").length,
+    status: document.getElementById("status").textContent,
+  };
+})()"""
+
+
+def _state(url):
+    """The state as scripts get it; ``None`` before the mission's first snapshot (503)."""
+    try:
+        with urllib.request.urlopen(url + "state.json", timeout=10) as response:
+            return json.load(response)
+    except urllib.error.HTTPError as error:
+        assert error.code == 503, error
+        return None
+
+
+def _wait_for(condition, what, timeout_s=120.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.2)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+@pytest.fixture
+def mission(tmp_path):
+    """``mission_sim --serve`` on a free port, and the page's address."""
+    process = subprocess.Popen([str(BIN / "mission_sim"), "--seed", str(SEED), "--serve", "127.0.0.1:0",
+                                "--real-time-factor", "4"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        url = None
+        for line in process.stdout:
+            if line.startswith("live view at "):
+                url = line.split()[-1]
+                break
+        assert url, process.stderr.read()
+        yield process, url
+    finally:
+        if process.poll() is None:
+            process.kill()
+        process.wait()
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
+def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_not_matter(mission, tmp_path):
+    process, url = mission
+    first = _wait_for(lambda: _state(url), "the first snapshot")
+    assert first["tree"][0]["parent"] == -1 and {"belief", "plan", "recoveries", "running"} <= first.keys()
+    page = HeadlessPage(url, tmp_path / "profile")
+    try:
+        before = _wait_for(lambda: (look := page.evaluate(LOOK)) and look["nodes"] and look["camera"]
+                           and look["robot"] and look, "the page to show the tree, the camera and the belief")
+        time.sleep(1.0)
+        after = page.evaluate(LOOK)
+    finally:
+        page.kill()
+
+    assert before["nodes"] == after["nodes"] == len(first["tree"]) > 100
+    assert 0 < before["open"] < before["nodes"]  # collapsed to the running branch
+    assert before["running"] > 0 and before["cameraWidth"] == 250 and before["plan"] == 3
+    for part in ("tick", "camera", "robot"):
+        assert before[part] != after[part], (part, before, after)
+
+    running = set()
+    while process.poll() is None:
+        try:
+            state = _state(url)
+        except OSError:
+            break  # the mission ended and its server with it
+        running.add(state["tree"][state["running"][-1]]["name"] if state["running"] else "")
+        time.sleep(0.3)
+    assert len(running) > 1, running
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 0, out + err
+    assert "success" in out

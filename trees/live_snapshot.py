@@ -1,0 +1,246 @@
+"""What the live view shows, taken from the tree at tick time: a snapshot.
+
+The host publishes a ``LiveSnapshot`` into a ``LatestValue`` slot after a tick (at
+most every ``SNAPSHOT_PERIOD_S`` of wall time) and a server, on its own thread,
+reads the newest one. A snapshot holds only frozen records and copies, so the tree
+may go on changing its blackboard while the server reads: the tree (each node's
+status and feedback message, the running branch), the newest camera frame and
+perception's findings in it, the belief (the robot's odometry pose, tubes and tags
+where the camera last saw them, the current target), the plan with each action's
+state, and the recoveries so far. Nothing here reads the simulator: only what the
+tree itself knows.
+"""
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as np
+import py_trees
+
+from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.detections import FrameDetections
+from bt_executor.behaviours.mission_records import MissionRecords
+from bt_executor.behaviours.mission_state import Action, MissionState, describe_action
+from bt_executor.behaviours.world_sightings import WorldSightings
+from bt_executor.common.latest_value import LatestValue
+from bt_executor.perception.annotation import draw_detections
+from bt_executor.qtable.planner import PlannedAction
+from bt_executor.robot.types import CameraFrame, Odometry
+
+# Wall seconds between snapshots: the page shows at most five updates a second, and
+# walking the whole tree (over 300 nodes) on every tick of a fast in-process run
+# would cost the tree more than the page is worth.
+SNAPSHOT_PERIOD_S = 0.1
+_RUNNING = py_trees.common.Status.RUNNING
+
+
+@dataclass(frozen=True)
+class NodeView:
+    """One node of the tree as it stood: ``parent`` is the index of its parent (-1 for the root)."""
+
+    parent: int
+    name: str
+    kind: str
+    status: str
+    feedback: str
+
+
+@dataclass(frozen=True)
+class Sighting:
+    """Where the camera last saw a tube or a tag, in the odometry frame, and when."""
+
+    kind: str
+    name: str
+    x: float
+    y: float
+    stamp: float
+
+
+@dataclass(frozen=True)
+class PlanStep:
+    """An action of the plan and how far it got: pending, running, done or abandoned."""
+
+    action: str
+    state: str
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class LiveSnapshot:
+    """The mission as the tree saw it after one tick.
+
+    Args:
+        tick: ticks so far.
+        time: the tree's clock, in seconds.
+        status: the root's status.
+        nodes: every node, parents before children (pre-order).
+        running: the indices of the running branch, root first.
+        frame: the newest camera frame (its image is never written to after it arrived).
+        detections: perception's findings in the newest analysed frame.
+        pose: the robot's newest odometry pose.
+        sightings: tubes and tags where last seen.
+        target: the landmark the running action heads for (``("tube", "pink")``), if any.
+        plan: the plan's actions, with the ones started on a re-plan after them.
+        recoveries: recoveries and safety stops so far (``MissionRecords.as_report``).
+    """
+
+    tick: int
+    time: float
+    status: str
+    nodes: tuple[NodeView, ...]
+    running: tuple[int, ...]
+    frame: Optional[CameraFrame]
+    detections: Optional[FrameDetections]
+    pose: Optional[Odometry]
+    sightings: tuple[Sighting, ...]
+    target: Optional[tuple[str, str]]
+    plan: tuple[PlanStep, ...]
+    recoveries: tuple[dict, ...]
+
+    def as_dict(self) -> dict[str, Any]:
+        """Returns the snapshot as JSON-ready values (the camera frame as its stamp only)."""
+        return {
+            "tick": self.tick,
+            "time": round(self.time, 3),
+            "status": self.status,
+            "running": list(self.running),
+            "tree": [{"parent": node.parent, "name": node.name, "kind": node.kind, "status": node.status,
+                      "feedback": node.feedback} for node in self.nodes],
+            "camera_stamp": None if self.frame is None else round(self.frame.stamp, 3),
+            "belief": {
+                "robot": None if self.pose is None else
+                {"x": round(self.pose.x, 3), "y": round(self.pose.y, 3), "yaw": round(self.pose.yaw, 3)},
+                "seen": [{"kind": seen.kind, "name": seen.name, "x": round(seen.x, 3), "y": round(seen.y, 3),
+                          "stamp": round(seen.stamp, 3)} for seen in self.sightings],
+                "target": None if self.target is None else {"kind": self.target[0], "name": self.target[1]},
+            },
+            "plan": [{"action": step.action, "state": step.state, "note": step.note} for step in self.plan],
+            "recoveries": list(self.recoveries),
+        }
+
+
+def camera_picture(frame: Optional[CameraFrame], detections: Optional[FrameDetections]) -> Optional[np.ndarray]:
+    """Returns the frame with perception's findings drawn on it (none drawn when they
+    belong to another frame), or ``None`` before the first frame."""
+    if frame is None:
+        return None
+    if detections is None or detections.stamp != frame.stamp:
+        return draw_detections(frame.image, (), ())
+    return draw_detections(frame.image, detections.tubes, detections.tags)
+
+
+def tree_nodes(root: py_trees.behaviour.Behaviour) -> tuple[tuple[NodeView, ...], tuple[int, ...]]:
+    """Returns every node of the tree in pre-order, and the indices of the running branch."""
+    nodes: list[NodeView] = []
+    running: list[int] = []
+    todo: list[tuple[py_trees.behaviour.Behaviour, int, bool]] = [(root, -1, True)]
+    while todo:
+        node, parent, parent_running = todo.pop()
+        index = len(nodes)
+        nodes.append(NodeView(parent=parent, name=node.name, kind=type(node).__name__, status=node.status.name,
+                              feedback=node.feedback_message))
+        on_branch = parent_running and node.status == _RUNNING
+        if on_branch and (not running or running[-1] == parent):
+            running.append(index)
+        todo.extend((child, index, on_branch) for child in reversed(getattr(node, "children", ())))
+    return tuple(nodes), tuple(running)
+
+
+def plan_steps(steps: list[PlannedAction], state: Optional[MissionState]) -> tuple[PlanStep, ...]:
+    """Returns each planned action's state, then the actions started that the plan lacked."""
+    actions: list[Action] = [(step.colour, step.tag) for step in steps]
+    if state is not None:
+        actions += [action for action, _count in state.starts if action not in actions]
+    abandoned = dict(state.abandoned) if state is not None else {}
+    result = []
+    for action in actions:
+        if state is None:
+            result.append(PlanStep(describe_action(action), "pending"))
+        elif state.is_done(*action):
+            result.append(PlanStep(describe_action(action), "done"))
+        elif action in abandoned:
+            result.append(PlanStep(describe_action(action), "abandoned", abandoned[action]))
+        elif state.active_action == action:
+            result.append(PlanStep(describe_action(action), "running", f"start {state.starts_of(action)}"))
+        else:
+            result.append(PlanStep(describe_action(action), "pending"))
+    return tuple(result)
+
+
+def current_target(state: Optional[MissionState]) -> Optional[tuple[str, str]]:
+    """The landmark the running action heads for: its tag while the tube is carried, else its tube."""
+    if state is None or state.active_action is None:
+        return None
+    colour, tag = state.active_action
+    if colour in (state.carrying, state.gripped):
+        return ("tag", str(tag))
+    return ("tube", colour)
+
+
+def sightings_of(sightings: Optional[WorldSightings]) -> tuple[Sighting, ...]:
+    """Tubes and tags where last seen, tags first, each by name."""
+    if sightings is None:
+        return ()
+    # A copy of the dict's items: the observer adds to it on the tree's next tick.
+    seen = [Sighting(kind, str(name), place.x, place.y, place.stamp)
+            for (kind, name), place in list(sightings.landmarks.items())]
+    return tuple(sorted(seen, key=lambda s: (s.kind != "tag", s.name)))
+
+
+class LiveFeed:
+    """Puts a snapshot of the mission into ``slot`` after a tick, at most every ``period_s`` of wall time.
+
+    Create it after the mission's blackboard was cleared: it reads the blackboard
+    through a client of its own.
+
+    Args:
+        name: the blackboard client's name.
+        slot: where the newest snapshot goes.
+        steps: the plan.
+        period_s: the least wall time between two snapshots.
+        wall_clock: the wall clock, in seconds.
+    """
+
+    KEYS = (keys.CAMERA, keys.DETECTIONS, keys.ODOMETRY, keys.WORLD_SIGHTINGS, keys.MISSION_STATE)
+
+    def __init__(self, *, name: str, slot: LatestValue[LiveSnapshot], steps: list[PlannedAction],
+                 period_s: float = SNAPSHOT_PERIOD_S, wall_clock: Callable[[], float] = time.monotonic) -> None:
+        self.slot = slot
+        self.steps = steps
+        self.period_s = period_s
+        self._wall_clock = wall_clock
+        self._last = -math.inf
+        self._client = py_trees.blackboard.Client(name=name)
+        for key in self.KEYS:
+            self._client.register_key(key=key, access=py_trees.common.Access.READ)
+        self._records = MissionRecords(name=f"{name} records")
+
+    def after_tick(self, root: py_trees.behaviour.Behaviour, tick: int, time_s: float, force: bool = False) -> bool:
+        """Publishes a snapshot when ``period_s`` has passed since the last one (or ``force``).
+
+        Returns:
+            Whether a snapshot was published.
+        """
+        now = self._wall_clock()
+        if not force and now - self._last < self.period_s:
+            return False
+        self._last = now
+        self.slot.put(self.snapshot(root, tick, time_s))
+        return True
+
+    def snapshot(self, root: py_trees.behaviour.Behaviour, tick: int, time_s: float) -> LiveSnapshot:
+        """Returns the mission as it stands now."""
+        nodes, running = tree_nodes(root)
+        state: Optional[MissionState] = keys.read_or_none(self._client, keys.MISSION_STATE)
+        return LiveSnapshot(
+            tick=tick, time=time_s, status=root.status.name, nodes=nodes, running=running,
+            frame=keys.read_or_none(self._client, keys.CAMERA),
+            detections=keys.read_or_none(self._client, keys.DETECTIONS),
+            pose=keys.read_or_none(self._client, keys.ODOMETRY),
+            sightings=sightings_of(keys.read_or_none(self._client, keys.WORLD_SIGHTINGS)),
+            target=current_target(state), plan=plan_steps(self.steps, state),
+            recoveries=tuple(self._records.as_report()))
