@@ -1,15 +1,18 @@
 """Benchmark of the live view (issue 19): what serving a page costs the tree.
 
 Ticks the same in-process mission (same seed, so the same ticks) with the live view
-off, and served with a page connected: headless Chromium when it is installed, else
-a reader process that takes every server-sent event and the camera JPEG of each new
-frame, as the page does. The rounds alternate, so a machine busy in one stretch
+off (no snapshots; the server idle), and served with a page connected: headless
+Chromium when it is installed, else (or with ``--client reader``) a reader process
+that takes every server-sent event and the camera JPEG of each new frame, as the
+page does. The rounds alternate, so a machine busy in one stretch
 weighs on both. Prints the wall time per tick (``MissionHost.tick``: the tree and
 the snapshot it publishes; and the whole loop step: the world's step too, which
 the server thread's share of the interpreter would slow as well), side by side,
-and their ratio (target: within 10 %).
+and their ratio (target: within 10 %); and the loop step's CPU time on the tree's
+thread, which tells the tree's own work from the share of the cores the page and
+the server take on a busy machine.
 
-Usage: .venv/bin/python bench/bench_live_view.py [--seed S] [--ticks N] [--rounds R]
+Usage: .venv/bin/python bench/bench_live_view.py [--seed S] [--ticks N] [--rounds R] [--client chromium|reader]
 """
 from __future__ import annotations
 
@@ -38,29 +41,31 @@ from bt_executor.trees.mission_host import MissionHost
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 
-def tick_costs(seed: int, ticks: int, q_matrix, parameters, live) -> tuple[list[float], list[float]]:
+def tick_costs(seed: int, ticks: int, q_matrix, parameters, live) -> tuple[list[float], list[float], list[float]]:
     """Ticks one mission ``ticks`` times (or to its end); returns per tick the wall
-    seconds of ``MissionHost.tick`` and of the whole loop step."""
+    seconds of ``MissionHost.tick``, of the whole loop step, and the loop step's CPU
+    seconds on this thread (which neither the other threads nor processes add to)."""
     py_trees.blackboard.Blackboard.clear()
     world = SimWorld(seed=seed)
     host = MissionHost(name="bench_live_view", parameters=parameters, q_matrix=q_matrix, steps=plan(q_matrix),
                        robot=SimRobot(world), clock=lambda: world.time, live=live)
-    tree, loop = [], []
+    tree, loop, cpu = [], [], []
     while not host.done and len(tree) < ticks:
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.thread_time()
         world.step(parameters.mission.tick_period)
         ticking = time.perf_counter()
         host.tick()
         ended = time.perf_counter()
         tree.append(ended - ticking)
         loop.append(ended - started)
+        cpu.append(time.thread_time() - started_cpu)
     host.stop_tree()
-    return tree, loop
+    return tree, loop, cpu
 
 
-def connect_page(url: str, profile: Path) -> subprocess.Popen:
-    """Opens the page in headless Chromium, else starts a reader process; waits until it reads events."""
-    if CHROMIUM:
+def connect_page(url: str, profile: Path, client: str) -> subprocess.Popen:
+    """Opens the page in headless Chromium, or starts a reader process."""
+    if client == "chromium":
         command = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-sync",
                    "--disable-background-networking", "--disable-component-update", f"--user-data-dir={profile}",
                    "--remote-debugging-port=0", url]
@@ -94,35 +99,39 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1, help="the mission's seed")
     parser.add_argument("--ticks", type=int, default=600, help="ticks per run")
     parser.add_argument("--rounds", type=int, default=3, help="runs of each kind, alternating")
+    parser.add_argument("--client", choices=("chromium", "reader"), default="chromium" if CHROMIUM else "reader",
+                        help="what connects: headless Chromium (the default when installed) or a reader process")
     parser.add_argument("--read", metavar="URL", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.read:
         read_page(args.read)
         return
+    if args.client == "chromium" and not CHROMIUM:
+        parser.error("--client chromium: Chromium is not installed (apt install chromium)")
     parameters = load_parameters()
     q_matrix = train_offline().q
     slot = LatestValue()
     server = LiveServer(slot=slot, host="127.0.0.1", port=0)
     url = server.start()
-    costs = {"off": ([], []), "page": ([], [])}
+    costs = {"off": ([], [], []), "page": ([], [], [])}
     with tempfile.TemporaryDirectory(prefix="bench_live_view_") as profile:
-        page = connect_page(url, Path(profile))
+        page = connect_page(url, Path(profile), args.client)
         try:
             # A snapshot to load, then time for the page to connect to the events.
             tick_costs(args.seed, 20, q_matrix, parameters, slot)
             time.sleep(5.0)
             for _round in range(args.rounds):
                 for kind, live in (("off", None), ("page", slot)):
-                    tree, loop = tick_costs(args.seed, args.ticks, q_matrix, parameters, live)
-                    costs[kind][0].extend(tree)
-                    costs[kind][1].extend(loop)
+                    for index, values in enumerate(tick_costs(args.seed, args.ticks, q_matrix, parameters, live)):
+                        costs[kind][index].extend(values)
         finally:
             page.kill()
             page.wait()
             server.stop()
-    client = "headless Chromium" if CHROMIUM else "an event reader process"
+    client = "headless Chromium" if args.client == "chromium" else "an event reader process"
     print(f"seed {args.seed}, {args.rounds} rounds of {args.ticks} ticks each way; page: {client} at {url}")
-    for label, index in (("MissionHost.tick", 0), ("loop step (world + tick)", 1)):
+    for label, index in (("MissionHost.tick, wall", 0), ("loop step (world + tick), wall", 1),
+                         ("loop step, CPU of the tree's thread", 2)):
         off, on = costs["off"][index], costs["page"][index]
         print(f"{label}: without the live view mean {_ms(off):.3f} ms (p95 {_ms(off, 0.95):.3f}), "
               f"served with a page connected mean {_ms(on):.3f} ms (p95 {_ms(on, 0.95):.3f}); "

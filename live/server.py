@@ -26,9 +26,10 @@ from aiohttp import web
 from bt_executor.common.latest_value import LatestValue
 from bt_executor.trees.live_snapshot import LiveSnapshot, camera_picture
 
-# Wall seconds between two pushes to a page: five updates a second, well over the
-# two a person needs to follow the tree, and each costs a JSON of the whole tree.
-PUSH_PERIOD_S = 0.2
+# Wall seconds between two pushes to a page: 2.5 updates a second, over the two a
+# person needs to follow the tree; each costs a JSON of the whole tree here and a
+# redraw in the browser, which on the robot's laptop shares the cores with the tree.
+PUSH_PERIOD_S = 0.4
 # Wall seconds start() waits for the server to listen.
 _START_TIMEOUT_S = 10.0
 _STATIC = Path(__file__).resolve().parent / "static"

@@ -31,22 +31,24 @@ from bt_executor.perception.annotation import draw_detections
 from bt_executor.qtable.planner import PlannedAction
 from bt_executor.robot.types import CameraFrame, Odometry
 
-# Wall seconds between snapshots: the page shows at most five updates a second, and
-# walking the whole tree (over 300 nodes) on every tick of a fast in-process run
-# would cost the tree more than the page is worth.
-SNAPSHOT_PERIOD_S = 0.1
+# Wall seconds between snapshots: half the page's update period (live.server), so
+# each update shows a fresh one, while a snapshot on every tick of a fast
+# in-process run would cost the tree more than the page is worth.
+SNAPSHOT_PERIOD_S = 0.2
 _RUNNING = py_trees.common.Status.RUNNING
 
 
 @dataclass(frozen=True)
-class NodeView:
-    """One node of the tree as it stood: ``parent`` is the index of its parent (-1 for the root)."""
+class TreeShape:
+    """The tree's nodes in pre-order: names, kinds and parents (-1 for the root).
 
-    parent: int
-    name: str
-    kind: str
-    status: str
-    feedback: str
+    The mission tree's shape is fixed once built (its factories build every subtree
+    up front), so it is read once and each snapshot takes only statuses and feedback.
+    """
+
+    names: tuple[str, ...]
+    kinds: tuple[str, ...]
+    parents: tuple[int, ...]
 
 
 @dataclass(frozen=True)
@@ -76,9 +78,9 @@ class LiveSnapshot:
     Args:
         tick: ticks so far.
         time: the tree's clock, in seconds.
-        status: the root's status.
-        nodes: every node, parents before children (pre-order).
-        running: the indices of the running branch, root first.
+        shape: the tree's nodes, parents before children (pre-order).
+        statuses: each node's status, in the shape's order.
+        feedback: each node's feedback message, in the shape's order.
         frame: the newest camera frame (its image is never written to after it arrived).
         detections: perception's findings in the newest analysed frame.
         pose: the robot's newest odometry pose.
@@ -90,9 +92,9 @@ class LiveSnapshot:
 
     tick: int
     time: float
-    status: str
-    nodes: tuple[NodeView, ...]
-    running: tuple[int, ...]
+    shape: TreeShape
+    statuses: tuple[py_trees.common.Status, ...]
+    feedback: tuple[str, ...]
     frame: Optional[CameraFrame]
     detections: Optional[FrameDetections]
     pose: Optional[Odometry]
@@ -101,15 +103,25 @@ class LiveSnapshot:
     plan: tuple[PlanStep, ...]
     recoveries: tuple[dict, ...]
 
+    def running(self) -> tuple[int, ...]:
+        """The indices of the running branch, root first: the first running child at each level."""
+        branch: list[int] = []
+        for index, (parent, status) in enumerate(zip(self.shape.parents, self.statuses)):
+            if status == _RUNNING and (parent == -1 if not branch else parent == branch[-1]):
+                branch.append(index)
+        return tuple(branch)
+
     def as_dict(self) -> dict[str, Any]:
         """Returns the snapshot as JSON-ready values (the camera frame as its stamp only)."""
+        shape = self.shape
         return {
             "tick": self.tick,
             "time": round(self.time, 3),
-            "status": self.status,
-            "running": list(self.running),
-            "tree": [{"parent": node.parent, "name": node.name, "kind": node.kind, "status": node.status,
-                      "feedback": node.feedback} for node in self.nodes],
+            "status": self.statuses[0].name,
+            "running": list(self.running()),
+            "tree": [{"parent": parent, "name": name, "kind": kind, "status": status.name, "feedback": feedback}
+                     for parent, name, kind, status, feedback
+                     in zip(shape.parents, shape.names, shape.kinds, self.statuses, self.feedback)],
             "camera_stamp": None if self.frame is None else round(self.frame.stamp, 3),
             "belief": {
                 "robot": None if self.pose is None else
@@ -133,21 +145,18 @@ def camera_picture(frame: Optional[CameraFrame], detections: Optional[FrameDetec
     return draw_detections(frame.image, detections.tubes, detections.tags)
 
 
-def tree_nodes(root: py_trees.behaviour.Behaviour) -> tuple[tuple[NodeView, ...], tuple[int, ...]]:
-    """Returns every node of the tree in pre-order, and the indices of the running branch."""
-    nodes: list[NodeView] = []
-    running: list[int] = []
-    todo: list[tuple[py_trees.behaviour.Behaviour, int, bool]] = [(root, -1, True)]
+def preorder(root: py_trees.behaviour.Behaviour) -> tuple[list[py_trees.behaviour.Behaviour], TreeShape]:
+    """Returns the tree's nodes in pre-order and their shape."""
+    nodes: list[py_trees.behaviour.Behaviour] = []
+    parents: list[int] = []
+    todo: list[tuple[py_trees.behaviour.Behaviour, int]] = [(root, -1)]
     while todo:
-        node, parent, parent_running = todo.pop()
-        index = len(nodes)
-        nodes.append(NodeView(parent=parent, name=node.name, kind=type(node).__name__, status=node.status.name,
-                              feedback=node.feedback_message))
-        on_branch = parent_running and node.status == _RUNNING
-        if on_branch and (not running or running[-1] == parent):
-            running.append(index)
-        todo.extend((child, index, on_branch) for child in reversed(getattr(node, "children", ())))
-    return tuple(nodes), tuple(running)
+        node, parent = todo.pop()
+        parents.append(parent)
+        nodes.append(node)
+        todo.extend((child, len(nodes) - 1) for child in reversed(getattr(node, "children", ())))
+    return nodes, TreeShape(names=tuple(node.name for node in nodes), kinds=tuple(type(node).__name__ for node in nodes),
+                            parents=tuple(parents))
 
 
 def plan_steps(steps: list[PlannedAction], state: Optional[MissionState]) -> tuple[PlanStep, ...]:
@@ -194,11 +203,12 @@ def sightings_of(sightings: Optional[WorldSightings]) -> tuple[Sighting, ...]:
 class LiveFeed:
     """Puts a snapshot of the mission into ``slot`` after a tick, at most every ``period_s`` of wall time.
 
-    Create it after the mission's blackboard was cleared: it reads the blackboard
-    through a client of its own.
+    Create it once the tree is built and the mission's blackboard cleared: it reads
+    the blackboard through a client of its own.
 
     Args:
         name: the blackboard client's name.
+        root: the tree.
         slot: where the newest snapshot goes.
         steps: the plan.
         period_s: the least wall time between two snapshots.
@@ -207,8 +217,10 @@ class LiveFeed:
 
     KEYS = (keys.CAMERA, keys.DETECTIONS, keys.ODOMETRY, keys.WORLD_SIGHTINGS, keys.MISSION_STATE)
 
-    def __init__(self, *, name: str, slot: LatestValue[LiveSnapshot], steps: list[PlannedAction],
-                 period_s: float = SNAPSHOT_PERIOD_S, wall_clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(self, *, name: str, root: py_trees.behaviour.Behaviour, slot: LatestValue[LiveSnapshot],
+                 steps: list[PlannedAction], period_s: float = SNAPSHOT_PERIOD_S,
+                 wall_clock: Callable[[], float] = time.monotonic) -> None:
+        self._nodes, self.shape = preorder(root)
         self.slot = slot
         self.steps = steps
         self.period_s = period_s
@@ -219,7 +231,7 @@ class LiveFeed:
             self._client.register_key(key=key, access=py_trees.common.Access.READ)
         self._records = MissionRecords(name=f"{name} records")
 
-    def after_tick(self, root: py_trees.behaviour.Behaviour, tick: int, time_s: float, force: bool = False) -> bool:
+    def after_tick(self, tick: int, time_s: float, force: bool = False) -> bool:
         """Publishes a snapshot when ``period_s`` has passed since the last one (or ``force``).
 
         Returns:
@@ -229,15 +241,15 @@ class LiveFeed:
         if not force and now - self._last < self.period_s:
             return False
         self._last = now
-        self.slot.put(self.snapshot(root, tick, time_s))
+        self.slot.put(self.snapshot(tick, time_s))
         return True
 
-    def snapshot(self, root: py_trees.behaviour.Behaviour, tick: int, time_s: float) -> LiveSnapshot:
+    def snapshot(self, tick: int, time_s: float) -> LiveSnapshot:
         """Returns the mission as it stands now."""
-        nodes, running = tree_nodes(root)
         state: Optional[MissionState] = keys.read_or_none(self._client, keys.MISSION_STATE)
         return LiveSnapshot(
-            tick=tick, time=time_s, status=root.status.name, nodes=nodes, running=running,
+            tick=tick, time=time_s, shape=self.shape, statuses=tuple(node.status for node in self._nodes),
+            feedback=tuple(node.feedback_message for node in self._nodes),
             frame=keys.read_or_none(self._client, keys.CAMERA),
             detections=keys.read_or_none(self._client, keys.DETECTIONS),
             pose=keys.read_or_none(self._client, keys.ODOMETRY),

@@ -66,9 +66,10 @@ class MissionHost:
         self.records = MissionRecords(name=name)
         self.ticks = 0
         self._clock = clock
-        self.live = None if live is None else LiveFeed(name=f"{name} live view", slot=live, steps=steps)
+        self.live = None if live is None else LiveFeed(name=f"{name} live view", root=self.root, slot=live,
+                                                       steps=steps)
         if self.live is not None:
-            self.live.after_tick(self.root, 0, clock(), force=True)
+            self.live.after_tick(0, clock(), force=True)
 
     @property
     def plan_text(self) -> str:
@@ -88,7 +89,7 @@ class MissionHost:
         self.ticks += 1
         if self.live is not None:
             # The last tick's snapshot always goes out: the page ends on how the mission ended.
-            self.live.after_tick(self.root, self.ticks, self._clock(), force=self.done)
+            self.live.after_tick(self.ticks, self._clock(), force=self.done)
         return self.root.status
 
     def failure(self) -> str:

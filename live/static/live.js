@@ -5,14 +5,16 @@ const chosen = new Map();  // node index -> open or closed, where the user click
 const COLOURS = { pink: "#ff69b4", green: "#2e9e3e", blue: "#2864dc" };
 let cameraStamp = null;
 
+// An HTML element, or an SVG one when the attributes say svg.
 function element(tag, attributes = {}, text = "") {
-  const node = document.createElementNS(tag === "svg" || attributes.svg ? "http://www.w3.org/2000/svg"
-    : "http://www.w3.org/1999/xhtml", tag);
+  const node = attributes.svg ? document.createElementNS("http://www.w3.org/2000/svg", tag)
+    : document.createElement(tag);
   for (const [name, value] of Object.entries(attributes)) if (name !== "svg") node.setAttribute(name, value);
   if (text) node.textContent = text;
   return node;
 }
 
+// Only open nodes have their children drawn: the whole tree is over 300 nodes.
 function showTree(state) {
   const children = state.tree.map(() => []);
   state.tree.forEach((node, index) => { if (node.parent >= 0) children[node.parent].push(index); });
@@ -24,14 +26,22 @@ function showTree(state) {
     if (node.feedback) label.append(" ", element("span", { class: "feedback" }, node.feedback));
     const li = element("li");
     if (!children[index].length) { li.append(label); return li; }
+    const open = chosen.has(index) ? chosen.get(index) : running.has(index);
     const details = element("details");
-    details.open = chosen.has(index) ? chosen.get(index) : running.has(index);
+    details.open = open;
     const summary = element("summary");
     summary.append(label);
-    summary.addEventListener("click", () => chosen.set(index, !details.open));
-    const list = element("ul");
-    list.append(...children[index].map(item));
-    details.append(summary, list);
+    summary.addEventListener("click", (event) => {
+      event.preventDefault();
+      chosen.set(index, !open);
+      showTree(state);
+    });
+    details.append(summary);
+    if (open) {
+      const list = element("ul");
+      list.append(...children[index].map(item));
+      details.append(list);
+    }
     li.append(details);
     return li;
   }
@@ -40,6 +50,7 @@ function showTree(state) {
   if (state.tree.length) list.append(item(0));
   tree.replaceChildren(list);
   tree.dataset.tick = state.tick;
+  tree.dataset.nodes = state.tree.length;
 }
 
 function showCamera(state) {

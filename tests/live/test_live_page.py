@@ -23,6 +23,7 @@ LOOK = """(() => {
   const robot = document.querySelector("#belief .robot");
   return {
     tick: document.getElementById("tree").dataset.tick || "",
+    total: Number(document.getElementById("tree").dataset.nodes || 0),
     nodes: document.querySelectorAll("#tree [data-node]").length,
     open: document.querySelectorAll("#tree details[open]").length,
     running: Array.from(document.querySelectorAll("#tree .status.RUNNING")).length,
@@ -91,8 +92,8 @@ def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_no
     finally:
         page.kill()
 
-    assert before["nodes"] == after["nodes"] == len(first["tree"]) > 100
-    assert 0 < before["open"] < before["nodes"]  # collapsed to the running branch
+    assert before["total"] == len(first["tree"]) > 100
+    assert 0 < before["open"] < before["nodes"] < before["total"]  # collapsed to the running branch
     assert before["running"] > 0 and before["cameraWidth"] == 250 and before["plan"] == 3
     for part in ("tick", "camera", "robot"):
         assert before[part] != after[part], (part, before, after)

@@ -7,21 +7,23 @@ import urllib.request
 
 import cv2
 import numpy as np
+import py_trees
 import pytest
 
 from bt_executor.common.latest_value import LatestValue
 from bt_executor.live.address import parse_address
 from bt_executor.live.server import LiveServer
 from bt_executor.robot.types import CameraFrame
-from bt_executor.trees.live_snapshot import LiveSnapshot, NodeView
+from bt_executor.trees.live_snapshot import LiveSnapshot, TreeShape
+
+RUNNING = py_trees.common.Status.RUNNING
 
 
 def _snapshot(tick, frame=None):
-    return LiveSnapshot(tick=tick, time=tick * 0.1, status="RUNNING",
-                        nodes=(NodeView(-1, "root", "Parallel", "RUNNING", ""),
-                               NodeView(0, "approach", "Approach", "RUNNING", "0.4 m to go")),
-                        running=(0, 1), frame=frame, detections=None, pose=None, sightings=(), target=None,
-                        plan=(), recoveries=())
+    return LiveSnapshot(tick=tick, time=tick * 0.1,
+                        shape=TreeShape(names=("root", "approach"), kinds=("Parallel", "Approach"), parents=(-1, 0)),
+                        statuses=(RUNNING, RUNNING), feedback=("", "0.4 m to go"), frame=frame, detections=None,
+                        pose=None, sightings=(), target=None, plan=(), recoveries=())
 
 
 @pytest.fixture

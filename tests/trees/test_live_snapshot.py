@@ -10,9 +10,7 @@ from bt_executor.behaviours.mission_state import MissionState
 from bt_executor.common.latest_value import LatestValue
 from bt_executor.qtable.planner import PlannedAction
 from bt_executor.robot.types import CameraFrame, Odometry
-from bt_executor.trees.live_snapshot import (
-    LiveFeed, camera_picture, current_target, plan_steps, tree_nodes,
-)
+from bt_executor.trees.live_snapshot import LiveFeed, camera_picture, current_target, plan_steps
 
 Status = py_trees.common.Status
 
@@ -26,18 +24,22 @@ def _tree():
                                         children=[done, mission])
 
 
-def test_the_tree_in_preorder_with_statuses_feedback_and_the_running_branch():
+def test_the_tree_in_preorder_with_statuses_feedback_and_the_running_branch(fresh_blackboard):
     root = _tree()
+    feed = LiveFeed(name="test", root=root, slot=LatestValue(), steps=[])
     root.tick_once()
     root.children[1].children[0].feedback_message = "0.42 m to the pink tube"
 
-    nodes, running = tree_nodes(root)
+    snapshot = feed.snapshot(1, 0.05)
+    nodes = snapshot.as_dict()["tree"]
 
-    assert [(n.name, n.parent, n.status) for n in nodes] == [
+    assert [(n["name"], n["parent"], n["status"]) for n in nodes] == [
         ("root", -1, "RUNNING"), ("gather", 0, "SUCCESS"), ("mission", 0, "RUNNING"),
         ("approach", 2, "RUNNING"), ("later", 2, "INVALID")]
-    assert nodes[3].feedback == "0.42 m to the pink tube" and nodes[2].kind == "Sequence"
-    assert running == (0, 2, 3)
+    assert nodes[3]["feedback"] == "0.42 m to the pink tube" and nodes[2]["kind"] == "Sequence"
+    assert snapshot.running() == (0, 2, 3)
+    root.tick_once()
+    assert feed.snapshot(2, 0.1).running() == (0, 2, 3) and snapshot.statuses[4] == Status.INVALID
 
 
 def _action(colour, tag):
@@ -92,16 +94,17 @@ class _Writer(py_trees.behaviour.Behaviour):
 def test_the_feed_publishes_at_most_once_a_period_and_the_snapshot_reads_the_blackboard(fresh_blackboard):
     wall = [0.0]
     slot = LatestValue()
-    feed = LiveFeed(name="test", slot=slot, steps=[_action("green", 2)], period_s=0.1, wall_clock=lambda: wall[0])
     root = _Writer()
+    feed = LiveFeed(name="test", root=root, slot=slot, steps=[_action("green", 2)], period_s=0.1,
+                    wall_clock=lambda: wall[0])
     root.tick_once()
 
     published = []
     for step in range(10):
         wall[0] = step * 0.03
-        published.append(feed.after_tick(root, step, step * 0.1))
+        published.append(feed.after_tick(step, step * 0.1))
     assert published == [True, False, False, False, True, False, False, False, True, False]
-    assert feed.after_tick(root, 10, 1.0, force=True)
+    assert feed.after_tick(10, 1.0, force=True)
 
     version, snapshot = slot.get()
     assert version == 4 and snapshot.tick == 10
