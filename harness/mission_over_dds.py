@@ -197,7 +197,7 @@ def stop_process(process: subprocess.Popen, grace_s: float = _EXIT_GRACE_S) -> i
 def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[FaultSet] = None, *,
                          real_time_factor: float = 3.0, discovery_server: bool = False,
                          work_dir: str | Path | None = None, render_tree_dir: str | Path | None = None,
-                         timeout_s: Optional[float] = None) -> DdsMissionRun:
+                         timeout_s: Optional[float] = None, serve: Optional[str] = None) -> DdsMissionRun:
     """Runs one mission with ``world_sim`` and ``bt_executor`` as processes over DDS.
 
     Args:
@@ -212,6 +212,7 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
         render_tree_dir: when given, the executor renders its running tree there.
         timeout_s: wall seconds before the executor is interrupted (default: the
             mission timeout over the real-time factor, plus a margin).
+        serve: when given (``HOST:PORT``), the executor serves its live view there.
 
     Returns:
         The judged run.
@@ -245,6 +246,8 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
         for stale in (truth_path, report_path):  # a reused folder must not judge by an old run
             stale.unlink(missing_ok=True)
         extra = () if render_tree_dir is None else ("-p", f"render_tree_dir:={Path(render_tree_dir).resolve()}")
+        if serve is not None:
+            extra += ("-p", f"serve:={serve}")
         world = processes.start("world_sim", world_sim_command(namespace, seed, faults, real_time_factor,
                                                                truth_path), env)
         executor = processes.start("bt_executor", executor_command(namespace, q_matrix_path, report_path, extra),

@@ -13,9 +13,9 @@ the last line printed is one JSON object: the mission's report, or the campaign'
 summary. ``--out`` gets the mission report (``index.html`` with the path, the
 timeline, key camera frames and ``mission.json``), or a campaign's ``campaign.json``.
 ``--record`` writes the run's topics to an MCAP file (default ``<out>/mission.mcap``).
-``--serve`` serves the live view of a single in-process mission while it runs
-(``HOST:PORT``, or ``PORT`` for 127.0.0.1 only; port 0 picks a free one): the
-address is printed before the mission starts. ``--real-time-factor F`` paces an
+``--serve`` serves the live view of a single mission while it runs (``HOST:PORT``,
+or ``PORT`` for 127.0.0.1 only; port 0 picks a free one): the address is printed
+before the mission starts; with ``--ros`` the ``bt_executor`` process serves it. ``--real-time-factor F`` paces an
 in-process mission to at most F sim seconds per wall second, for a person
 watching; without it the mission runs as fast as it can.
 Exit codes: 0 success (every mission), 1 a mission failed, 2 bad input, 130
@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import json
 import signal
+import socket
 import sys
 import tempfile
 import time
@@ -192,9 +193,8 @@ def _check_arguments(args: argparse.Namespace) -> None:
     if args.ros and (args.record is not None or args.hsv or args.mission_config or args.jobs != 1):
         raise BadInput("--ros runs with the shipped configuration and --jobs 1; record over DDS with ros2 bag")
     if args.serve is not None:
-        if args.campaign is not None or args.ros:
-            raise BadInput("--serve applies to a single in-process mission, not to --campaign or --ros "
-                           "(bt_executor serves its own with -p serve:=HOST:PORT)")
+        if args.campaign is not None:
+            raise BadInput("--serve applies to a single mission, not to --campaign")
         parse_address(args.serve, "--serve")
     if args.real_time_factor is not None:
         if args.campaign is not None or args.ros:
@@ -235,8 +235,9 @@ def _source(args: argparse.Namespace) -> str:
 def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
             parameters: Optional[Parameters]) -> int:
     if args.ros:
+        serve = _executor_address(args.serve) if args.serve is not None else None
         try:
-            report = _dds_mission(q_matrix, faults, args.out)(args.seed)
+            report = _dds_mission(q_matrix, faults, args.out, serve)(args.seed)
         except KeyboardInterrupt as interrupt:
             _save_interrupted(args, faults, None, interrupt)
             raise
@@ -274,6 +275,22 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
     if args.json:
         print(json.dumps(report.as_dict()))
     return 0 if report.success else 1
+
+
+def _executor_address(address: str) -> str:
+    """The ``HOST:PORT`` the ``bt_executor`` process is to serve at (port 0 resolved
+    here, so the address can be printed), said before the processes start."""
+    host, port = parse_address(address, "--serve")
+    if port == 0:
+        try:
+            with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as probe:
+                probe.bind((host, 0))
+                port = probe.getsockname()[1]
+        except OSError as error:
+            raise BadInput(f"--serve {address}: cannot listen there: {error}") from None
+    shown = f"[{host}]" if ":" in host else host
+    print(f"live view at http://{shown}:{port}/ (served by bt_executor once it starts)", flush=True)
+    return f"{shown}:{port}"
 
 
 def _serve(address: str, live: LatestValue[LiveSnapshot]) -> LiveServer:
@@ -360,12 +377,14 @@ def _bag_path(args: argparse.Namespace) -> Path:
     return Path(args.out or ".") / "mission.mcap"
 
 
-def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str]) -> Callable[[int], dict]:
-    """Returns seed -> report of a mission over DDS (the Q-matrix goes to a temporary file)."""
+def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str],
+                 serve: Optional[str] = None) -> Callable[[int], dict]:
+    """Returns seed -> report of a mission over DDS (the Q-matrix goes to a temporary file);
+    with ``serve``, the executor serves its live view there."""
     def mission(seed: int) -> dict:
         with tempfile.TemporaryDirectory(prefix="mission_sim_") as folder:
             q_path = save_q_matrix(Path(folder) / "q_matrix.txt", q_matrix)
-            run = run_mission_over_dds(seed, q_path, faults)
+            run = run_mission_over_dds(seed, q_path, faults, serve=serve)
         if out:
             save_dds_run(run, out)
         return run.report.as_dict()

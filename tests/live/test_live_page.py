@@ -2,17 +2,15 @@
 in headless Chromium: the tree, the camera image and the belief picture are rendered
 and change between two looks a second apart; ``/state.json`` is valid and its running
 node changes; killing the browser leaves the mission to succeed."""
-import json
 import subprocess
 import sys
 import time
-import urllib.error
-import urllib.request
 from pathlib import Path
 
 import pytest
 
 from chromium_page import CHROMIUM, INSTALL, HeadlessPage
+from live_support import running_tips, state, wait_for
 
 BIN = Path(sys.executable).parent
 SEED = 1
@@ -35,26 +33,6 @@ LOOK = """(() => {
     status: document.getElementById("status").textContent,
   };
 })()"""
-
-
-def _state(url):
-    """The state as scripts get it; ``None`` before the mission's first snapshot (503)."""
-    try:
-        with urllib.request.urlopen(url + "state.json", timeout=10) as response:
-            return json.load(response)
-    except urllib.error.HTTPError as error:
-        assert error.code == 503, error
-        return None
-
-
-def _wait_for(condition, what, timeout_s=120.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = condition()
-        if value:
-            return value
-        time.sleep(0.2)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 @pytest.fixture
@@ -81,11 +59,11 @@ def mission(tmp_path):
 @pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
 def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_not_matter(mission, tmp_path):
     process, url = mission
-    first = _wait_for(lambda: _state(url), "the first snapshot")
+    first = wait_for(lambda: state(url), "the first snapshot")
     assert first["tree"][0]["parent"] == -1 and {"belief", "plan", "recoveries", "running"} <= first.keys()
     page = HeadlessPage(url, tmp_path / "profile")
     try:
-        before = _wait_for(lambda: (look := page.evaluate(LOOK)) and look["nodes"] and look["camera"]
+        before = wait_for(lambda: (look := page.evaluate(LOOK)) and look["nodes"] and look["camera"]
                            and look["robot"] and look, "the page to show the tree, the camera and the belief")
         time.sleep(1.0)
         after = page.evaluate(LOOK)
@@ -98,14 +76,7 @@ def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_no
     for part in ("tick", "camera", "robot"):
         assert before[part] != after[part], (part, before, after)
 
-    running = set()
-    while process.poll() is None:
-        try:
-            state = _state(url)
-        except OSError:
-            break  # the mission ended and its server with it
-        running.add(state["tree"][state["running"][-1]]["name"] if state["running"] else "")
-        time.sleep(0.3)
+    running = running_tips(url, process)
     assert len(running) > 1, running
     out, err = process.communicate(timeout=60)
     assert process.returncode == 0, out + err

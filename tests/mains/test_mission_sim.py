@@ -93,7 +93,7 @@ def test_with_faults_the_recoveries_used_are_reported(capsys):
     (["--seed", "0", "--faults", "gremlins"], "gremlins"),
     (["--seed", "0", "--q-matrix", "/nonexistent/q.txt"], "/nonexistent/q.txt"),
     (["--seed", "0", "--serve", "localhost"], "--serve must be HOST:PORT or PORT"),
-    (["--campaign", "2", "--serve", "8080"], "--serve applies to a single in-process mission"),
+    (["--campaign", "2", "--serve", "8080"], "--serve applies to a single mission, not to --campaign"),
     (["--seed", "0", "--real-time-factor", "0"], "--real-time-factor must be in (0, 20], got 0.0"),
 ])
 def test_bad_input_is_refused_with_one_line_and_exit_code_2(argv, message, capsys):

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import threading
 import time
+import urllib.request
 
 import numpy as np
 import pytest
@@ -27,7 +28,7 @@ from bt_executor.qtable.training import train_offline
 from bt_executor.ros.executor_node import ExecutorNode, apply_overrides, lost_sensors, robot_namespace
 from bt_executor.ros.ros_robot import RosRobot
 from bt_executor.trees.rendering import graphviz_available
-from test_executor_dds import RELIABLE
+from dds_test_peer import RELIABLE
 
 # Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
 pytestmark = pytest.mark.dds
@@ -252,3 +253,19 @@ def test_an_untrained_q_matrix_starts_when_the_parameter_allows_it(domain, untra
         assert [(step.colour, step.tag) for step in run.node.steps] == [("pink", 1), ("green", 2), ("blue", 3)]
     finally:
         run.close()
+
+
+def test_with_serve_set_the_node_serves_its_state_until_it_is_destroyed(domain, q_matrix_file):
+    executor = InProcessExecutor(domain, f"q_matrix_path:={q_matrix_file}", "serve:=127.0.0.1:0")
+    try:
+        url = executor.node.live_view_url
+        assert url.startswith("http://127.0.0.1:")
+        with urllib.request.urlopen(url + "state.json", timeout=10) as response:
+            state = json.load(response)
+        # Before the sensors arrive, the tree waits: the host's first snapshot, of tick 0.
+        assert state["tick"] == 0 and state["tree"][0]["parent"] == -1 and len(state["tree"]) > 100
+        assert [step["state"] for step in state["plan"]] == ["pending"] * 3
+    finally:
+        executor.close()
+    with pytest.raises(OSError):
+        urllib.request.urlopen(url + "state.json", timeout=5)
