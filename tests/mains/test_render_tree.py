@@ -5,6 +5,7 @@ import re
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import py_trees
@@ -14,6 +15,7 @@ from bt_executor.mains import render_tree_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.trees import rendering
+from chromium_page import CHROMIUM, INSTALL, HeadlessPage
 
 ACTION_SUBTREES = r'^"(?:pink|green|blue) to tag \d" \['
 
@@ -191,3 +193,55 @@ def test_py_trees_render_draws_the_default_tree(tmp_path):
 
     assert result.returncode == 0, result.stderr
     assert '"pink to tag 3"' in (tmp_path / "mission_at_most_1500_s.dot").read_text()
+
+
+# Per node of a Graphviz svg as Chromium lays it out: its label, whether every line
+# of the label lies inside the node's shape, and the smallest font size in px.
+_NODES_AS_DRAWN = """(() => {
+  const svg = document.documentElement;
+  if (!svg || svg.tagName !== "svg" || document.readyState !== "complete") return null;
+  const inside = (inner, outer) => inner.x >= outer.x - 1 && inner.y >= outer.y - 1
+    && inner.x + inner.width <= outer.x + outer.width + 1 && inner.y + inner.height <= outer.y + outer.height + 1;
+  return {
+    width: svg.width.baseVal.value, height: svg.height.baseVal.value,
+    nodes: Array.from(document.querySelectorAll("g.node")).map(node => {
+      const shape = node.querySelector("polygon, ellipse, path").getBBox();
+      const lines = Array.from(node.querySelectorAll("text"));
+      return { label: lines.map(line => line.textContent).join(" "),
+               fits: lines.every(line => inside(line.getBBox(), shape)),
+               font: Math.min(...lines.map(line => parseFloat(getComputedStyle(line).fontSize))) };
+    }),
+  };
+})()"""
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed (apt install graphviz)")
+@pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
+def test_in_headless_chromium_every_label_fits_its_box_at_a_readable_size(course_q, tmp_path):
+    assert _render(course_q, tmp_path / "parts", "--level", "subtrees", "--format", "svg") == 0
+    pictures = sorted((tmp_path / "parts").glob("*.svg"))
+    assert len(pictures) == 6
+
+    for picture in pictures:
+        page = HeadlessPage(picture.as_uri(), tmp_path / f"profile_{picture.stem}")
+        try:
+            drawn = _wait_until_drawn(page)
+        finally:
+            page.kill()
+        dot_labels = re.findall(r'label="([^"]+)"', (tmp_path / "parts" / f"{picture.stem}.dot").read_text())
+        assert len(drawn["nodes"]) >= 5, picture.name
+        assert drawn["width"] <= 2800 and drawn["height"] <= 1200, (picture.name, drawn["width"], drawn["height"])
+        for node in drawn["nodes"]:
+            assert node["fits"], (picture.name, node["label"])
+            assert node["font"] >= 11, (picture.name, node["label"], node["font"])
+        assert len(dot_labels) >= len(drawn["nodes"]), picture.name
+
+
+def _wait_until_drawn(page, timeout_s=60.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        drawn = page.evaluate(_NODES_AS_DRAWN)
+        if drawn:
+            return drawn
+        time.sleep(0.2)
+    raise AssertionError("the svg did not load in Chromium")
