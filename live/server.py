@@ -152,11 +152,14 @@ class LiveServer:
         await response.prepare(request)
         sent = -1
         try:
-            while not self._closing.is_set():
+            while True:
+                closing = self._closing.is_set()
                 version, body = self._state_bytes()
                 if body is not None and version != sent:
                     await response.write(b"data: " + body + b"\n\n")
                     sent = version
+                if closing:
+                    break  # after one last push: the page ends on how the mission ended
                 try:
                     await asyncio.wait_for(self._closing.wait(), PUSH_PERIOD_S)
                 except asyncio.TimeoutError:

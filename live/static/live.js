@@ -3,6 +3,7 @@
 
 const chosen = new Map();  // node index -> open or closed, where the user clicked
 const COLOURS = { pink: "#ff69b4", green: "#2e9e3e", blue: "#2864dc" };
+const LOST = " (connection lost: the mission ended, or the server is unreachable; retrying)";
 let cameraStamp = null;
 
 // An HTML element, or an SVG one when the attributes say svg.
@@ -131,4 +132,8 @@ function show(state) {
 
 const events = new EventSource("events");
 events.onmessage = (message) => show(JSON.parse(message.data));
-events.onerror = () => { document.getElementById("status").textContent += " (connection lost; retrying)"; };
+// The browser retries on its own; the page says so once, until the next state arrives.
+events.onerror = () => {
+  const status = document.getElementById("status");
+  if (!status.textContent.endsWith(LOST)) status.textContent += LOST;
+};

@@ -117,3 +117,16 @@ def test_an_address_is_host_and_port_or_the_port_alone_for_this_computer(text, a
 def test_a_bad_address_is_refused_naming_where_it_came_from(text):
     with pytest.raises(ValueError, match=r"^--serve must be HOST:PORT or PORT"):
         parse_address(text, "--serve")
+
+
+def test_stopping_ends_an_open_stream_after_a_last_push_of_the_newest_state():
+    slot = LatestValue()
+    server = LiveServer(slot=slot, host="127.0.0.1", port=0)
+    url = server.start()
+    slot.put(_snapshot(1))
+    with urllib.request.urlopen(url + "events", timeout=10) as stream:
+        assert _next_event(stream)["tick"] == 1
+        slot.put(_snapshot(2))
+        server.stop()
+        assert _next_event(stream)["tick"] == 2
+        assert stream.read().strip() == b""  # the stream ended
