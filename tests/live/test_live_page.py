@@ -35,6 +35,17 @@ LOOK = """(() => {
 })()"""
 
 
+OPEN_A_CLOSED_NODE = """(() => {
+  const closed = document.querySelector("#tree details:not([open]) > summary");
+  const before = document.querySelectorAll("#tree [data-node]").length;
+  const name = closed.textContent;
+  closed.click();
+  const after = document.querySelector("#tree details[open] > summary [data-node='" +
+    closed.querySelector("[data-node]").dataset.node + "']");
+  return { name, before, after: document.querySelectorAll("#tree [data-node]").length, open: after !== null };
+})()"""
+
+
 @pytest.fixture
 def mission(tmp_path):
     """``mission_sim --serve`` on a free port, and the page's address."""
@@ -67,6 +78,8 @@ def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_no
                            and look["robot"] and look, "the page to show the tree, the camera and the belief")
         time.sleep(1.0)
         after = page.evaluate(LOOK)
+        # A closed node opens on a click and shows its children.
+        opened = page.evaluate(OPEN_A_CLOSED_NODE)
     finally:
         page.kill()
 
@@ -75,6 +88,7 @@ def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_no
     assert before["running"] > 0 and before["cameraWidth"] == 250 and before["plan"] == 3
     for part in ("tick", "camera", "robot"):
         assert before[part] != after[part], (part, before, after)
+    assert opened["open"] and opened["after"] > opened["before"], opened
 
     running = running_tips(url, process)
     assert len(running) > 1, running

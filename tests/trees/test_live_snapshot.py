@@ -3,7 +3,6 @@ status and feedback and the running branch, the plan's states, the current targe
 the sightings, and at most one snapshot per period of wall time."""
 import numpy as np
 import py_trees
-import pytest
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_state import MissionState
