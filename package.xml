@@ -26,6 +26,9 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- The live view's web server (`serve` parameter); rosdep's key installs Ubuntu's
+       python3-aiohttp. Only a node started with `serve` set imports it. -->
+  <exec_depend>python3-aiohttp</exec_depend>
   <!-- ruckig's Python module comes from PyPI: rosdep has no key for it on Jazzy (rosdistro's
        `ruckig` key is the ROS release of the C++ library, ros-jazzy-ruckig 0.9, which is not the
        Python package imported here). The name follows rosdep's convention for pip keys; until a

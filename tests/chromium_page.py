@@ -45,19 +45,22 @@ class HeadlessPage:
 
     def evaluate(self, expression: str):
         """Returns the value of the JavaScript ``expression`` in the page (JSON-like values)."""
-        return asyncio.run(self._evaluate(expression))
+        result = asyncio.run(self._call("Runtime.evaluate", {"expression": expression, "returnByValue": True}))
+        assert "exceptionDetails" not in result, result
+        return result["result"].get("value")
 
-    async def _evaluate(self, expression: str):
+    def navigate(self, url: str) -> None:
+        """Opens ``url`` in the same page (``evaluate`` then sees it once it has loaded)."""
+        asyncio.run(self._call("Page.navigate", {"url": url}))
+
+    async def _call(self, method: str, params: dict) -> dict:
         async with aiohttp.ClientSession() as session:
             async with session.ws_connect(self._socket, max_msg_size=0) as socket:
-                await socket.send_json({"id": 1, "method": "Runtime.evaluate",
-                                        "params": {"expression": expression, "returnByValue": True}})
+                await socket.send_json({"id": 1, "method": method, "params": params})
                 async for message in socket:
                     reply = json.loads(message.data)
                     if reply.get("id") == 1:
-                        result = reply["result"]
-                        assert "exceptionDetails" not in result, result
-                        return result["result"].get("value")
+                        return reply["result"]
         raise RuntimeError("Chromium closed the DevTools connection")
 
     def kill(self) -> None:

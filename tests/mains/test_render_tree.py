@@ -1,6 +1,7 @@
 """render_tree: the mission tree of a Q-matrix's plan, one subtree per planned action
 with names a person reads, drawn as an overview (the default), one picture per kind of
 subtree, or whole; dot always, svg and png with Graphviz."""
+import json
 import re
 import shutil
 import subprocess
@@ -197,9 +198,9 @@ def test_py_trees_render_draws_the_default_tree(tmp_path):
 
 # Per node of a Graphviz svg as Chromium lays it out: its label, whether every line
 # of the label lies inside the node's shape, and the smallest font size in px.
-_NODES_AS_DRAWN = """(() => {
+_NODES_AS_DRAWN = """((url) => {
   const svg = document.documentElement;
-  if (!svg || svg.tagName !== "svg" || document.readyState !== "complete") return null;
+  if (location.href !== url || !svg || svg.tagName !== "svg" || document.readyState !== "complete") return null;
   const inside = (inner, outer) => inner.x >= outer.x - 1 && inner.y >= outer.y - 1
     && inner.x + inner.width <= outer.x + outer.width + 1 && inner.y + inner.height <= outer.y + outer.height + 1;
   return {
@@ -212,7 +213,7 @@ _NODES_AS_DRAWN = """(() => {
                font: Math.min(...lines.map(line => parseFloat(getComputedStyle(line).fontSize))) };
     }),
   };
-})()"""
+})"""
 
 
 @pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed (apt install graphviz)")
@@ -222,25 +223,30 @@ def test_in_headless_chromium_every_label_fits_its_box_at_a_readable_size(course
     pictures = sorted((tmp_path / "parts").glob("*.svg"))
     assert len(pictures) == 6
 
-    for picture in pictures:
-        page = HeadlessPage(picture.as_uri(), tmp_path / f"profile_{picture.stem}")
-        try:
-            drawn = _wait_until_drawn(page)
-        finally:
-            page.kill()
-        dot_labels = re.findall(r'label="([^"]+)"', (tmp_path / "parts" / f"{picture.stem}.dot").read_text())
+    page = HeadlessPage("about:blank", tmp_path / "profile")
+    try:
+        drawn_pictures = {}
+        for picture in pictures:
+            page.navigate(picture.as_uri())
+            drawn_pictures[picture] = _wait_until_drawn(page, picture.as_uri())
+    finally:
+        page.kill()
+    for picture, drawn in drawn_pictures.items():
+        dot = (tmp_path / "parts" / f"{picture.stem}.dot").read_text()
+        dot_labels = sorted(label.replace("\\n", " ") for label in re.findall(r'label="([^"]+)"', dot))
         assert len(drawn["nodes"]) >= 5, picture.name
+        # Every node the dot file names is drawn, with its whole label.
+        assert sorted(node["label"] for node in drawn["nodes"]) == dot_labels, picture.name
         assert drawn["width"] <= 2800 and drawn["height"] <= 1200, (picture.name, drawn["width"], drawn["height"])
         for node in drawn["nodes"]:
             assert node["fits"], (picture.name, node["label"])
             assert node["font"] >= 11, (picture.name, node["label"], node["font"])
-        assert len(dot_labels) >= len(drawn["nodes"]), picture.name
 
 
-def _wait_until_drawn(page, timeout_s=60.0):
+def _wait_until_drawn(page, url, timeout_s=60.0):
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        drawn = page.evaluate(_NODES_AS_DRAWN)
+        drawn = page.evaluate(f"{_NODES_AS_DRAWN}({json.dumps(url)})")
         if drawn:
             return drawn
         time.sleep(0.2)
