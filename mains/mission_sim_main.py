@@ -15,9 +15,9 @@ timeline, key camera frames and ``mission.json``), or a campaign's ``campaign.js
 ``--record`` writes the run's topics to an MCAP file (default ``<out>/mission.mcap``).
 ``--serve`` serves the live view of a single mission while it runs (``HOST:PORT``,
 or ``PORT`` for 127.0.0.1 only; port 0 picks a free one): the address is printed
-before the mission starts; with ``--ros`` the ``bt_executor`` process serves it. ``--real-time-factor F`` paces an
-in-process mission to at most F sim seconds per wall second, for a person
-watching; without it the mission runs as fast as it can.
+before the mission starts; with ``--ros`` the ``bt_executor`` process serves it.
+``--real-time-factor F`` paces an in-process mission to at most F sim seconds per
+wall second, for a person watching; without it the mission runs as fast as it can.
 Exit codes: 0 success (every mission), 1 a mission failed, 2 bad input, 130
 interrupted by SIGINT, 143 by SIGTERM. Either signal stops the robot (and with
 ``--ros`` the ``world_sim`` and ``bt_executor`` processes; with ``--jobs`` the

@@ -2,6 +2,7 @@
 in headless Chromium: the tree, the camera image and the belief picture are rendered
 and change between two looks a second apart; ``/state.json`` is valid and its running
 node changes; killing the browser leaves the mission to succeed."""
+import json
 import subprocess
 import sys
 import time
@@ -50,7 +51,7 @@ OPEN_A_CLOSED_NODE = """(() => {
 def mission(tmp_path):
     """``mission_sim --serve`` on a free port, and the page's address."""
     process = subprocess.Popen([str(BIN / "mission_sim"), "--seed", str(SEED), "--serve", "127.0.0.1:0",
-                                "--real-time-factor", "4"],
+                                "--real-time-factor", "4", "--json"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         url = None
@@ -94,4 +95,5 @@ def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_no
     assert len(running) > 1, running
     out, err = process.communicate(timeout=60)
     assert process.returncode == 0, out + err
-    assert "success" in out
+    report = json.loads(out.splitlines()[-1])
+    assert report["success"] and report["real_time_factor"] <= 4.0  # paced for a person watching
