@@ -8,7 +8,6 @@ import html
 import io
 import json
 import re
-import shutil
 import subprocess
 
 import cv2
@@ -23,10 +22,11 @@ from bt_executor.report.html_report import KeyFrame, write_report
 from bt_executor.report.path_plot import PathScene
 from bt_executor.trees.rendering import graphviz_available
 
+from chromium_page import CHROMIUM, INSTALL
+
 # Its module fixture runs a whole mission with faults and writes its report.
 pytestmark = pytest.mark.slow
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 # BGR colours perception.annotation draws tube boxes and tag outlines in.
 DRAWN_COLOURS = [(180, 105, 255), (60, 220, 60), (255, 150, 40), (0, 230, 255)]
 
@@ -116,7 +116,7 @@ def test_perception_is_drawn_on_the_key_frames(written):
     assert drawn >= 3  # at least the frames of each action's start show a detected tube
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt install chromium; CI installs it)")
+@pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
 def test_headless_chromium_renders_every_part_and_every_picture(written, tmp_path):
     out, _code, report, _lines = written
     frames = len(list((out / "frames").iterdir()))

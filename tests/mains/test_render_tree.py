@@ -16,6 +16,7 @@ from bt_executor.mains import render_tree_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.trees import rendering
+
 from chromium_page import CHROMIUM, INSTALL, HeadlessPage
 
 ACTION_SUBTREES = r'^"(?:pink|green|blue) to tag \d" \['

@@ -3,7 +3,6 @@ summary without raw JSON, tables of the tubes and the recoveries, the path with 
 tubes' start and end, the timeline, the tree's overview and the key frames."""
 import json
 import re
-import shutil
 import subprocess
 
 import numpy as np
@@ -14,7 +13,8 @@ from bt_executor.report.html_report import KeyFrame, TreePicture, plain, write_r
 from bt_executor.report.path_plot import Board, PathScene, TubeTrack
 from bt_executor.report.timeline import Span, TimelineRecorder, running_chain
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+from chromium_page import CHROMIUM, INSTALL
+
 TREE_SVG = b'<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect width="40" height="20"/></svg>'
 SUMMARY = {"success": True, "final_state": [3, 1, 2], "sim_seconds": 30.0, "actions": [["pink", 3], ["green", 1]],
            "failure_reason": None, "clock_skews_s": {"scan": 1.5},
@@ -86,7 +86,7 @@ def summary_text(dom):
     return re.sub(r"<[^>]+>", " ", section)
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (apt install chromium; CI installs it)")
+@pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
 def test_headless_chromium_renders_every_part(tmp_path):
     dom = chromium_dom(sample_report(tmp_path), tmp_path / "profile")
 
