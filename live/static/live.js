@@ -80,10 +80,11 @@ function showBelief(belief) {
     const aimed = target && target.kind === seen.kind && target.name === seen.name;
     if (seen.kind === "tag") {
       parts.push(element("rect", { svg: 1, x: x - 6, y: y - 6, width: 12, height: 12, fill: "#333" }));
-      parts.push(element("text", { svg: 1, x: x + 9, y: y + 4, "font-size": 12 }, `tag ${seen.name}`));
+      // Tag labels above, tube labels below: a tube placed at its tag stands just in front of it.
+      parts.push(element("text", { svg: 1, x: x + 9, y: y - 4, "font-size": 12 }, `tag ${seen.name}`));
     } else {
       parts.push(element("circle", { svg: 1, cx: x, cy: y, r: 6, fill: COLOURS[seen.name] || "#888" }));
-      parts.push(element("text", { svg: 1, x: x + 9, y: y + 4, "font-size": 12 }, seen.name));
+      parts.push(element("text", { svg: 1, x: x + 9, y: y + 14, "font-size": 12 }, seen.name));
     }
     if (aimed) {
       parts.push(element("circle", { svg: 1, cx: x, cy: y, r: 11, fill: "none", stroke: "#c62828",
