@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -71,7 +73,8 @@ def connect_page(url: str, profile: Path, client: str) -> subprocess.Popen:
                    "--remote-debugging-port=0", url]
     else:
         command = [sys.executable, __file__, "--read", url]
-    return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # A session of its own, so that the browser's helper processes end with it.
+    return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
 
 
 def read_page(url: str) -> None:
@@ -119,17 +122,22 @@ def main() -> None:
         try:
             # A snapshot to load, then time for the page to connect to the events.
             tick_costs(args.seed, 20, q_matrix, parameters, slot)
-            time.sleep(5.0)
+            deadline = time.monotonic() + 60.0
+            while server.open_streams == 0 and time.monotonic() < deadline:
+                time.sleep(0.1)
+            watching = []
             for _round in range(args.rounds):
                 for kind, live in (("off", None), ("page", slot)):
                     for index, values in enumerate(tick_costs(args.seed, args.ticks, q_matrix, parameters, live)):
                         costs[kind][index].extend(values)
+                    watching.append(server.open_streams)
         finally:
-            page.kill()
+            os.killpg(page.pid, signal.SIGKILL)
             page.wait()
             server.stop()
     client = "headless Chromium" if args.client == "chromium" else "an event reader process"
-    print(f"seed {args.seed}, {args.rounds} rounds of {args.ticks} ticks each way; page: {client} at {url}")
+    print(f"seed {args.seed}, {args.rounds} rounds of {args.ticks} ticks each way; page: {client} at {url}; "
+          f"event streams open after each run: {watching}")
     for label, index in (("MissionHost.tick, wall", 0), ("loop step (world + tick), wall", 1),
                          ("loop step, CPU of the tree's thread", 2)):
         off, on = costs["off"][index], costs["page"][index]

@@ -56,6 +56,7 @@ class LiveServer:
         self._ready = threading.Event()
         self._error: Optional[OSError] = None
         self._state: tuple[int, bytes] = (-1, b"")
+        self._streams = 0
         self._camera: tuple[Optional[tuple[float, Optional[float]]], bytes] = (None, b"")
 
     def start(self) -> str:
@@ -72,6 +73,11 @@ class LiveServer:
         if self._error is not None:
             raise OSError(f"cannot serve the live view on {self.host}:{self.port}: {self._error.strerror or self._error}")
         return self.url
+
+    @property
+    def open_streams(self) -> int:
+        """How many pages are reading the events now."""
+        return self._streams
 
     def stop(self) -> None:
         """Closes every page's stream and stops the server."""
@@ -151,6 +157,7 @@ class LiveServer:
         response = web.StreamResponse(headers={"Content-Type": "text/event-stream", "Cache-Control": "no-store"})
         await response.prepare(request)
         sent = -1
+        self._streams += 1
         try:
             while True:
                 closing = self._closing.is_set()
@@ -166,4 +173,6 @@ class LiveServer:
                     pass
         except ConnectionResetError:
             pass  # the page was closed: nothing of the mission depends on it
+        finally:
+            self._streams -= 1
         return response

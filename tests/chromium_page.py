@@ -3,7 +3,9 @@ evaluates JavaScript in it as often as it likes while the page stays open, as a
 person's browser would."""
 import asyncio
 import json
+import os
 import shutil
+import signal
 import subprocess
 import time
 import urllib.request
@@ -29,7 +31,8 @@ class HeadlessPage:
         self.process = subprocess.Popen(
             [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-sync",
              "--disable-background-networking", "--disable-component-update", f"--user-data-dir={profile}",
-             "--remote-debugging-port=0", url], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             "--remote-debugging-port=0", url], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            start_new_session=True)
         # Chromium writes the port it picked into its profile once it listens.
         active = profile / "DevToolsActivePort"
         deadline = time.monotonic() + timeout_s
@@ -64,7 +67,9 @@ class HeadlessPage:
         raise RuntimeError("Chromium closed the DevTools connection")
 
     def kill(self) -> None:
-        """Kills the browser, as a user closing it hard would."""
-        if self.process.poll() is None:
-            self.process.kill()
+        """Kills the browser and its helper processes, as a user closing it hard would."""
+        try:
+            os.killpg(self.process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass  # it had ended, helpers and all
         self.process.wait()

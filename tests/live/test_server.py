@@ -2,6 +2,7 @@
 the camera frame with detections as JPEG; an address it cannot listen on is refused."""
 import json
 import socket
+import time
 import urllib.error
 import urllib.request
 
@@ -130,3 +131,23 @@ def test_stopping_ends_an_open_stream_after_a_last_push_of_the_newest_state():
         server.stop()
         assert _next_event(stream)["tick"] == 2
         assert stream.read().strip() == b""  # the stream ended
+
+
+def test_the_server_counts_the_pages_reading_its_events_and_a_closed_one_goes():
+    slot = LatestValue()
+    server = LiveServer(slot=slot, host="127.0.0.1", port=0)
+    url = server.start()
+    try:
+        slot.put(_snapshot(1))
+        with urllib.request.urlopen(url + "events", timeout=10) as stream:
+            _next_event(stream)
+            assert server.open_streams == 1
+        # The server learns of a closed page when it next writes to it.
+        for tick in range(2, 100):
+            slot.put(_snapshot(tick))
+            if server.open_streams == 0:
+                break
+            time.sleep(0.1)
+        assert server.open_streams == 0
+    finally:
+        server.stop()
