@@ -1,13 +1,20 @@
 """Move to a new vantage point: turn to the most open direction and drive a little,
-so a search can look again from somewhere else."""
+so a search can look again from somewhere else.
+
+"Open" is judged over the robot's width, not along a line: a tube 25 degrees off
+the chosen heading and 0.34 m away is outside any narrow cone, yet the body drives
+into it (nominal seed 6)."""
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import py_trees
 
+from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
 from bt_executor.behaviours.parameters import Parameters
+from bt_executor.behaviours.path_check import corridor_obstacle, scan_points
 from bt_executor.behaviours.pose_history import Pose2D, forward_travel, wrap_angle
 
 class MoveToVantagePoint(BaseMotionBehaviour):
@@ -58,7 +65,7 @@ class MoveToVantagePoint(BaseMotionBehaviour):
             self._start = pose
         travelled = forward_travel(self._start, pose)
         remaining = self._distance - travelled
-        ahead = self.range_towards(0.0, self.search.vantage_window)
+        ahead = min(self.range_towards(0.0, self.search.vantage_window), self._free_along(0.0))
         if remaining <= self.parameters.mission.motion_control.drive_tolerance or ahead < self.search.vantage_clearance:
             self.stop_base()
             self.feedback_message = f"new vantage point {travelled:.2f} m on"
@@ -74,7 +81,7 @@ class MoveToVantagePoint(BaseMotionBehaviour):
         best: tuple[float, float, float] | None = None
         for index in range(search.vantage_candidates):
             bearing = wrap_angle(2.0 * math.pi * index / search.vantage_candidates)
-            free = self.range_towards(bearing, search.vantage_window)
+            free = min(self.range_towards(bearing, search.vantage_window), self._free_along(bearing))
             distance = min(search.vantage_distance, free - search.vantage_clearance)
             if distance < search.vantage_min_move:
                 continue
@@ -87,3 +94,16 @@ class MoveToVantagePoint(BaseMotionBehaviour):
             if best is None or score > best[0]:
                 best = (score, bearing, distance)
         return None if best is None else (best[1], best[2])
+
+    def _free_along(self, bearing: float) -> float:
+        """How far the lidar shows the robot's width free along a robot-frame bearing
+        (``math.inf`` without a scan)."""
+        scan = self.read(keys.SCAN)
+        if scan is None:
+            return math.inf
+        avoidance = self.parameters.mission.avoidance
+        points = scan_points(scan, self.parameters.perception.lidar.front_angle_rad, avoidance.spike_gap)
+        c, s = math.cos(bearing), math.sin(bearing)
+        along = np.column_stack((points[:, 0] * c + points[:, 1] * s, points[:, 1] * c - points[:, 0] * s))
+        obstacle = corridor_obstacle(along, self.search.vantage_distance + self.search.vantage_clearance, avoidance)
+        return math.inf if obstacle is None else obstacle.ahead

@@ -5,13 +5,15 @@ import math
 import pytest
 
 from bt_executor.behaviours.vantage_point import MoveToVantagePoint
+from scripted_robot import SceneTube
 from tick_harness import Harness, Status
 
 
 def test_drives_the_vantage_distance_towards_open_space(parameters):
     harness = Harness(MoveToVantagePoint(name="Vantage", parameters=parameters), parameters)
     harness.robot.scene.wall_range = 0.45
-    harness.robot.range_overrides[-math.pi / 2] = 3.0
+    for bearing in (-math.pi / 2 - 0.4, -math.pi / 2, -math.pi / 2 + 0.4):  # an opening the body fits through
+        harness.robot.range_overrides[bearing] = 3.0
 
     harness.tick_until(lambda: False)
 
@@ -38,3 +40,17 @@ def test_fails_when_boxed_in(parameters):
 
     assert harness.tick() == Status.FAILURE
     assert harness.last_failure == "Vantage: no open direction to move to"
+
+
+def test_a_tube_beside_the_most_open_line_is_not_driven_into(parameters):
+    # 25 degrees off the first candidate direction, outside its cone but inside the body's width.
+    tube = SceneTube("green", 0.34 * math.cos(math.radians(25)), 0.34 * math.sin(math.radians(25)))
+    harness = Harness(MoveToVantagePoint(name="Vantage", parameters=parameters), parameters)
+    harness.robot.scene.tubes.append(tube)
+    nearest = []
+
+    harness.tick_until(lambda: nearest.append(math.hypot(tube.x - harness.robot.pose.x,
+                                                         tube.y - harness.robot.pose.y)) and False)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert min(nearest) > parameters.mission.avoidance.corridor_half_width
