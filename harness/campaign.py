@@ -1,8 +1,10 @@
 """Campaigns: many randomised missions, and the figures that judge the executor.
 
 Each mission runs in a fresh world from its own seed (seeds ``first_seed`` onward),
-in-process, spread over ``jobs`` worker processes; the summary is the same whatever
-the number of jobs, because every mission is deterministic for its seed.
+in-process, here or spread over ``jobs`` worker processes (or a Ray cluster, see
+``ray_backend``); the summary is the same wherever the missions ran, because every
+mission is deterministic for its seed and runs on the configuration the campaign
+ships with it, by value. Reports stream back as missions finish, in any order.
 """
 from __future__ import annotations
 
@@ -10,74 +12,101 @@ import multiprocessing
 import re
 import statistics
 from collections import Counter
-from dataclasses import dataclass
-from typing import Callable, Iterable, Optional
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from typing import Callable, Optional
 
 import numpy as np
 
+from bt_executor.common.config_bundle import ConfigBundle
+
 Mission = Callable[[int], dict]
+# Runs a mission for every seed and yields each report as its mission finishes.
+Backend = Callable[[Mission, list[int]], Iterator[dict]]
+
+
+class CampaignTaskError(RuntimeError):
+    """A mission could not be run to its end by the backend (a Ray task's retries spent,
+    or the mission raised on a worker)."""
 
 
 @dataclass(frozen=True)
-class _InProcessMission:
-    """Runs one in-process mission for a seed (picklable, for worker processes)."""
+class ShippedMission:
+    """Runs one in-process mission for a seed on the configuration it carries
+    (picklable: it travels to worker processes and Ray tasks whole).
+
+    Args:
+        q_matrix: the trained 64x9 Q-matrix.
+        faults: the fault set, as ``FaultSet.parse`` reads it.
+        config: every configuration file's contents; the worker's own ``config/`` is not read.
+    """
 
     q_matrix: np.ndarray
     faults: str
+    config: ConfigBundle = field(default_factory=ConfigBundle.shipped)
 
     def __call__(self, seed: int) -> dict:
         from bt_executor.harness.mission_runner import run_mission
         from bt_executor.sim.faults import FaultSet
 
-        report = run_mission(seed, self.q_matrix, FaultSet.parse(self.faults)).report.as_dict()
+        with self.config.in_use():
+            report = run_mission(seed, self.q_matrix, FaultSet.parse(self.faults)).report.as_dict()
         report.pop("tubes", None)
         return report
 
 
-def in_process_mission(q_matrix: np.ndarray, faults: str) -> Mission:
-    """Returns a mission function for ``run_campaign`` that runs in the embedded simulator."""
-    return _InProcessMission(q_matrix=np.asarray(q_matrix), faults=faults)
+def in_process_mission(q_matrix: np.ndarray, faults: str, config: Optional[ConfigBundle] = None) -> ShippedMission:
+    """Returns a mission function for ``run_campaign`` that runs in the embedded simulator,
+    on ``config`` (default: the configuration files as they are now)."""
+    return ShippedMission(q_matrix=np.asarray(q_matrix), faults=faults, config=config or ConfigBundle.shipped())
+
+
+def local_backend(jobs: int) -> Backend:
+    """Returns the backend that runs the missions in this process (``jobs`` 1) or in a pool
+    of ``jobs`` worker processes."""
+    if jobs < 1:
+        raise ValueError(f"jobs must be at least 1, got {jobs}")
+
+    def results(mission: Mission, seeds: list[int]) -> Iterator[dict]:
+        if jobs == 1:
+            yield from map(mission, seeds)
+            return
+        # Workers come from a fresh server process, not forked from this one: a fork
+        # of a process that already runs DDS participants (rclpy) can crash.
+        with multiprocessing.get_context("forkserver").Pool(processes=jobs) as pool:
+            yield from pool.imap_unordered(mission, seeds)
+    return results
 
 
 def run_campaign(mission: Mission, seeds: Iterable[int], jobs: int = 1,
-                 on_result: Optional[Callable[[dict], None]] = None) -> dict:
+                 on_result: Optional[Callable[[dict], None]] = None, backend: Optional[Backend] = None,
+                 earlier: Iterable[dict] = ()) -> dict:
     """Runs ``mission`` for every seed and summarises the results.
 
     Args:
         mission: seed -> mission report dict (``success``, ``sim_seconds``, ``recoveries``,
             ``failure_reason``, ``collisions`` ...).
         seeds: the seeds, one mission each.
-        jobs: worker processes (1 runs in this process).
-        on_result: called with each report as it completes, in seed order.
+        jobs: worker processes of the local backend (1 runs in this process).
+        on_result: called with each report as its mission finishes.
+        backend: where the missions run (default: ``local_backend(jobs)``).
+        earlier: reports of missions run before (a resumed campaign), counted in the summary.
 
     Returns:
         The summary: missions, successes, success_rate, sim seconds per mission (median,
-        95th percentile), recoveries by kind, failure reasons by kind, collisions, and the
-        per-mission lines.
+        95th percentile), recoveries by kind, failure reasons by kind, collisions, failed seeds.
     """
-    seeds = list(seeds)
-    if jobs < 1:
-        raise ValueError(f"jobs must be at least 1, got {jobs}")
-    reports: list[dict] = []
-    if jobs == 1:
-        results: Iterable[dict] = map(mission, seeds)
-        for report in results:
-            reports.append(report)
-            if on_result:
-                on_result(report)
-    else:
-        # Workers come from a fresh server process, not forked from this one: a fork
-        # of a process that already runs DDS participants (rclpy) can crash.
-        with multiprocessing.get_context("forkserver").Pool(processes=jobs) as pool:
-            for report in pool.imap(mission, seeds):
-                reports.append(report)
-                if on_result:
-                    on_result(report)
+    reports = list(earlier)
+    for report in (backend or local_backend(jobs))(mission, list(seeds)):
+        reports.append(report)
+        if on_result:
+            on_result(report)
     return summarise(reports)
 
 
 def summarise(reports: list[dict]) -> dict:
-    """Returns the campaign figures for a list of mission reports."""
+    """Returns the campaign figures for a list of mission reports (in any order)."""
+    reports = sorted(reports, key=lambda r: r.get("seed", 0))
     successes = sum(1 for r in reports if r["success"])
     times = [float(r["sim_seconds"]) for r in reports]
     recoveries = Counter(rec["kind"] for r in reports for rec in r.get("recoveries", []))

@@ -2,7 +2,8 @@
 
     mission_sim [--seed N] [--q-matrix PATH] [--faults none|all|NAME,...] [--out DIR]
                 [--record [PATH]] [--namespace NS] [--hsv PATH] [--mission-config PATH] [--json]
-    mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--json]
+    mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--resume] [--json]
+    mission_sim --campaign K --backend ray [--ray-address HOST:PORT] [--retries N] ...
     mission_sim --ros ...   (the same over DDS: world_sim and bt_executor as processes)
 
 Without a Q-matrix one is trained offline first; an untrained one is refused unless
@@ -17,10 +18,17 @@ interrupted by SIGINT, 143 by SIGTERM. Either signal stops the robot (and with
 ``--ros`` the ``world_sim`` and ``bt_executor`` processes; with ``--jobs`` the
 workers) and keeps what ran so far: ``--out`` then gets the partial mission report,
 or the campaign's ``campaign.json`` of the missions finished, marked ``interrupted``.
+
+A campaign runs its missions in this process, in ``--jobs`` worker processes, or with
+``--backend ray`` as Ray tasks (a local instance, or the cluster at ``--ray-address``);
+every mission gets the Q-matrix and the configuration files by value, and
+``campaign.json`` records their sha256. ``campaign.json`` is rewritten (atomically) as
+each mission finishes; ``--resume`` runs only the seeds it does not hold yet.
 """
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import signal
 import sys
@@ -36,7 +44,11 @@ import py_trees
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.output_paths import check_writable_file, check_writable_folder
-from bt_executor.harness.campaign import in_process_mission, mission_line, run_campaign, summarise
+from bt_executor.common.config_bundle import ConfigBundle
+from bt_executor.harness.campaign import (Backend, CampaignTaskError, in_process_mission, local_backend, mission_line,
+                                          run_campaign, summarise)
+from bt_executor.harness.campaign_progress import CampaignProgress
+from bt_executor.harness.sweep import Sweep, configured, parse_sets
 from bt_executor.harness.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
 from bt_executor.harness.mission_recording import MissionRecorder
 from bt_executor.harness.mission_report_writer import ReportCapture
@@ -44,6 +56,7 @@ from bt_executor.harness.mission_runner import run_mission
 from bt_executor.qtable.planner import PlanError, check_trained, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
 from bt_executor.qtable.training import train_offline
+from bt_executor.report.campaign_report import write_campaign_report
 from bt_executor.report.html_report import foreign_frames
 from bt_executor.ros.namespace import FALLBACK_NAMESPACE, topic
 from bt_executor.ros.ros_startup import stop_signals_to
@@ -95,6 +108,17 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--campaign", type=int, metavar="K", help="run K missions, seeds --first-seed onward")
     parser.add_argument("--first-seed", type=int, default=0, metavar="S", help="a campaign's first seed")
     parser.add_argument("--jobs", type=int, default=1, metavar="J", help="a campaign's worker processes")
+    parser.add_argument("--backend", choices=("local", "ray"), default="local",
+                        help="where a campaign's missions run: this machine's processes (default) or Ray tasks")
+    parser.add_argument("--ray-address", metavar="HOST:PORT",
+                        help="the Ray cluster to join (default: start a local Ray instance)")
+    parser.add_argument("--retries", type=int, default=2, metavar="N",
+                        help="with --backend ray, runs of a mission whose worker died (default 2)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=V1[,V2...]",
+                        help="a campaign per value of a config key, e.g. mission.approach_tag.cruise_speed=0.2,0.3; "
+                             "several --set run every combination")
+    parser.add_argument("--resume", action="store_true",
+                        help="run only the seeds that --out's campaign.json does not hold yet")
     parser.add_argument("--q-matrix", help="a trained Q-matrix file; trained offline when left out")
     parser.add_argument("--allow-untrained", action="store_true",
                         help="run a Q-matrix that looks untrained (all zero or negative along its plan)")
@@ -139,6 +163,11 @@ def _run(argv: list[str] | None) -> int:
         steps = plan(q_matrix)
         if not args.allow_untrained:
             check_trained(steps, opt_in="--allow-untrained")
+        sweep = parse_sets(args.set)
+        # Checked here, before any mission: a bad value ends the run at once, not a night later.
+        shipped = ConfigBundle.shipped() if args.campaign is not None else None
+        configurations = [(settings, configured(shipped, settings)) for settings in sweep.combinations()] \
+            if shipped is not None else []
     except PlanError as error:
         print(f"mission_sim: no plan: {_source(args)}{_one_line(error)}", file=sys.stderr)
         return 2
@@ -147,8 +176,12 @@ def _run(argv: list[str] | None) -> int:
         return 2
     try:
         if args.campaign is not None:
-            return _campaign(args, q_matrix)
+            return _campaign(args, q_matrix, sweep, configurations)
         return _single(args, q_matrix, faults, parameters)
+    except BadInput as error:
+        # Found only once the campaign looks at --out (a campaign.json to resume).
+        print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
+        return 2
     except DdsMissionError as error:
         print(f"mission_sim: the mission over DDS could not run: {error}", file=sys.stderr)
         return 1
@@ -174,6 +207,19 @@ def _check_arguments(args: argparse.Namespace) -> None:
         raise BadInput("--record, --hsv and --mission-config apply to a single mission, not to --campaign")
     if args.ros and (args.record is not None or args.hsv or args.mission_config or args.jobs != 1):
         raise BadInput("--ros runs with the shipped configuration and --jobs 1; record over DDS with ros2 bag")
+    if args.campaign is None and (args.backend != "local" or args.ray_address or args.resume or args.set):
+        raise BadInput("--backend, --ray-address, --resume and --set apply to --campaign")
+    if args.ros and args.set:
+        raise BadInput("--set changes the configuration in-process missions are shipped; --ros runs the shipped one")
+    if args.ray_address and args.backend != "ray":
+        raise BadInput("--ray-address needs --backend ray")
+    if args.backend == "ray" and (args.ros or args.jobs != 1):
+        raise BadInput("--backend ray runs in-process missions, one Ray task per CPU of the cluster: "
+                       "leave out --ros and --jobs")
+    if args.retries < 0:
+        raise BadInput(f"--retries must be at least 0, got {args.retries}")
+    if args.resume and not args.out:
+        raise BadInput("--resume needs --out, the folder of the campaign.json to resume")
     topic(args.namespace, "scan")
 
 
@@ -242,39 +288,140 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
     return 0 if report.success else 1
 
 
-def _campaign(args: argparse.Namespace, q_matrix: np.ndarray) -> int:
-    seeds = range(args.first_seed, args.first_seed + args.campaign)
+def _campaign(args: argparse.Namespace, q_matrix: np.ndarray, sweep: Sweep,
+              configurations: list[tuple[dict, ConfigBundle]]) -> int:
+    """Runs the campaign once per configuration (one without ``--set``); returns the exit code."""
+    # What every mission runs on, recorded so that a result can be traced to it (and a
+    # resumed campaign is refused when it changed).
+    common = {"faults": args.faults, "first_seed": args.first_seed, "missions_planned": args.campaign,
+              "backend": args.backend, "q_matrix_sha256": _sha256(np.ascontiguousarray(q_matrix, dtype=float).tobytes())}
+    before = _earlier_campaign(args) if args.resume else None
+    finished: list[dict] = []
+
+    def write(current: dict) -> Optional[Path]:
+        if not args.out:
+            return None
+        if not sweep.keys:
+            return _write_campaign(args.out, current)
+        stopped = {"interrupted": current["interrupted"]} if "interrupted" in current else {}
+        return _write_campaign(args.out, {"sweep": list(sweep.keys), **common, **stopped,
+                                          "combinations": [*finished, current]})
+
+    for settings, config in configurations:
+        record = {**common, "settings": settings, "config_sha256": config.sha256()}
+        earlier = _resumed(args, before, record) if before is not None else []
+        done = _one_configuration(args, q_matrix, config, record, earlier, write,
+                                  label="".join(f"{key}={value} " for key, value in settings.items()))
+        if done is None:
+            return 1
+        finished.append(done)
+    if args.out:
+        written = finished[0] if not sweep.keys else {"sweep": list(sweep.keys), **common, "combinations": finished}
+        print(f"wrote {_write_campaign(args.out, written)}")
+        print(f"wrote {write_campaign_report(args.out, finished, sweep.keys)}")
+    summaries = [{key: value for key, value in done.items() if key not in _RECORDED} for done in finished]
+    if args.json:
+        print(json.dumps({key: value for key, value in summaries[0].items() if key != "settings"} if not sweep.keys
+                         else {"sweep": list(sweep.keys), "combinations": summaries}))
+    return 0 if all(summary["successes"] == summary["missions"] for summary in summaries) else 1
+
+
+# Entries of campaign.json that record what ran, beside the summary's figures.
+_RECORDED = ("faults", "first_seed", "missions_planned", "backend", "q_matrix_sha256", "config_sha256", "reports")
+
+
+def _one_configuration(args: argparse.Namespace, q_matrix: np.ndarray, config: ConfigBundle, record: dict,
+                       earlier: list[dict], write: Callable[[dict], Optional[Path]], label: str) -> Optional[dict]:
+    """Runs the campaign's seeds (those not in ``earlier``) on one configuration; returns its
+    summary with ``record`` and the reports, or None when a mission was lost for good."""
+    done = {report["seed"] for report in earlier}
+    seeds = [seed for seed in range(args.first_seed, args.first_seed + args.campaign) if seed not in done]
     mission = _dds_mission(q_matrix, FaultSet.parse(args.faults), None) if args.ros \
-        else in_process_mission(q_matrix, args.faults)
-    sim_seconds = []
-    reports = []
+        else in_process_mission(q_matrix, args.faults, config)
+    reports = list(earlier)
+    progress = CampaignProgress(args.campaign, sys.stderr, done=len(earlier),
+                                failed=sum(1 for report in earlier if not report["success"]))
+    if earlier:
+        print(f"{label}resuming: {len(earlier)} of {args.campaign} missions done, {len(seeds)} to run")
 
     def on_result(report: dict) -> None:
         reports.append(report)
-        sim_seconds.append(float(report["sim_seconds"]))
-        print(mission_line(report), flush=True)
+        print(label + mission_line(report), flush=True)
+        progress.update(report)
+        write({**summarise(reports), **record, "reports": _by_seed(reports)})
 
     started = time.perf_counter()
     try:
-        summary = run_campaign(mission, seeds, jobs=args.jobs, on_result=on_result)
+        summary = run_campaign(mission, seeds, on_result=on_result, backend=_backend(args), earlier=earlier)
     except KeyboardInterrupt as interrupt:
-        # The missions finished so far are kept; with --jobs the pool has stopped its workers.
-        partial = {**summarise(reports), "interrupted": _signal_name(interrupt), "missions_planned": args.campaign}
-        if args.out:
-            print(f"wrote {_write_campaign(args.out, partial)} ({len(reports)} of {args.campaign} missions)")
+        # The missions finished so far are kept; the pool or Ray has stopped its workers.
+        path = write({**summarise(reports), "interrupted": _signal_name(interrupt), **record,
+                      "reports": _by_seed(reports)})
+        if path is not None:
+            print(f"wrote {path} ({len(reports)} of {args.campaign} missions)")
         raise
+    except CampaignTaskError as error:
+        # A mission lost for good on Ray (its retries spent): what finished is in campaign.json.
+        print(f"mission_sim: {_one_line(error)}; {len(reports)} of {args.campaign} missions are done"
+              f"{' (--resume runs the rest)' if args.out else ''}", file=sys.stderr)
+        return None
     wall = time.perf_counter() - started
+    ran = reports[len(earlier):]
     summary["wall_seconds"] = round(wall, 3)
-    summary["real_time_factor"] = round(sum(sim_seconds) / wall, 2) if wall > 0 else None
-    print(f"{summary['successes']}/{summary['missions']} missions succeeded "
+    summary["real_time_factor"] = round(sum(float(r["sim_seconds"]) for r in ran) / wall, 2) if wall > 0 else None
+    print(f"{label}{summary['successes']}/{summary['missions']} missions succeeded "
           f"({100.0 * summary['success_rate']:.1f} %), sim s per mission: median {summary['sim_seconds_median']:.1f}, "
           f"p95 {summary['sim_seconds_p95']:.1f}; {summary['collisions']} collision(s); {wall:.1f} wall s, "
           f"{summary['real_time_factor']}x real time")
-    if args.out:
-        print(f"wrote {_write_campaign(args.out, summary)}")
-    if args.json:
-        print(json.dumps(summary))
-    return 0 if summary["successes"] == summary["missions"] else 1
+    return {**summary, **record, "reports": _by_seed(reports)}
+
+
+def _backend(args: argparse.Namespace) -> Backend:
+    if args.backend == "ray":
+        # Imported here only: nothing else of mission_sim needs Ray installed.
+        from bt_executor.harness.ray_backend import ray_backend
+
+        return ray_backend(address=args.ray_address, retries=args.retries)
+    return local_backend(args.jobs)
+
+
+def _earlier_campaign(args: argparse.Namespace) -> Optional[dict]:
+    """Returns ``--out``'s campaign.json, or None when there is none yet."""
+    path = Path(args.out) / "campaign.json"
+    if not path.exists():
+        return None
+    try:
+        earlier = json.loads(path.read_text())
+        for combination in earlier["combinations"] if "combinations" in earlier else [earlier]:
+            combination["seeds"] = [int(report["seed"]) for report in combination["reports"]]
+    except (ValueError, KeyError, TypeError) as error:
+        raise BadInput(f"--resume: {path} is not a campaign.json with its reports ({_one_line(error)})") from None
+    return earlier
+
+
+def _resumed(args: argparse.Namespace, before: dict, record: dict) -> list[dict]:
+    """Returns the reports of the earlier campaign.json for this configuration and this
+    campaign's seeds; refuses one that ran another Q-matrix, fault set or configuration."""
+    path = Path(args.out) / "campaign.json"
+    combinations = before.get("combinations", [before])
+    matching = [c for c in combinations if c.get("settings", {}) == record["settings"]]
+    if not matching:
+        return []
+    earlier = matching[0]
+    for key in ("faults", "q_matrix_sha256", "config_sha256"):
+        if earlier.get(key) != record[key]:
+            raise BadInput(f"--resume: {path} ran with another {key.replace('_sha256', ' (sha256)')} "
+                           f"than this campaign; resume it with the same inputs or choose a new --out")
+    planned = range(args.first_seed, args.first_seed + args.campaign)
+    return [report for report, seed in zip(earlier["reports"], earlier["seeds"]) if seed in planned]
+
+
+def _by_seed(reports: list[dict]) -> list[dict]:
+    return sorted(reports, key=lambda report: report["seed"])
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
 
 
 def _write_campaign(out: str, summary: dict) -> Path:

@@ -4,6 +4,8 @@ simulator or the mission harness."""
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -95,3 +97,13 @@ def test_the_layer_rules_see_a_crossing_when_there_is_one(tmp_path):
     source.write_text("import rclpy\nfrom bt_executor.sim.world import SimWorld\n")
     assert {layer_of(name) for name in imports_of(source)} >= {"sim"}
     assert "rclpy" in imports_of(source)
+
+
+def test_only_the_ray_backend_imports_ray_and_mission_sim_starts_without_it():
+    importers = sorted(path.relative_to(ROOT).as_posix() for folder in ALLOWED for path in (ROOT / folder).rglob("*.py")
+                       if any(name.split(".")[0] == "ray" for name in imports_of(path)))
+    assert importers == ["harness/ray_backend.py"]
+    loaded = subprocess.run([sys.executable, "-c", "import sys, bt_executor.mains.mission_sim_main; "
+                             "print(sorted(m for m in sys.modules if m.split('.')[0] == 'ray'))"],
+                            capture_output=True, text=True, check=True).stdout
+    assert loaded.strip() == "[]"

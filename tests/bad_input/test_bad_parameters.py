@@ -55,6 +55,12 @@ def test_a_mission_yaml_with_a_bad_value_names_the_file_and_key(tmp_path, q_path
     (["--namespace", "9lives", "--record"], "robot namespace '9lives' is not a valid ROS 2 name"),
     (["--ros", "--jobs", "2", "--campaign", "2"], "--ros runs with the shipped configuration and --jobs 1"),
     (["--speed", "11"], "unrecognized arguments: --speed 11"),
+    (["--backend", "ray"], "--backend, --ray-address, --resume and --set apply to --campaign"),
+    (["--campaign", "2", "--ray-address", "127.0.0.1:6379"], "--ray-address needs --backend ray"),
+    (["--campaign", "2", "--backend", "ray", "--jobs", "2"], "--backend ray runs in-process missions"),
+    (["--campaign", "2", "--backend", "dask"], "argument --backend: invalid choice: 'dask'"),
+    (["--campaign", "2", "--resume"], "--resume needs --out"),
+    (["--campaign", "2", "--backend", "ray", "--retries", "-1"], "--retries must be at least 0, got -1"),
 ])
 def test_a_bad_option_is_refused_in_one_line(q_path, robots, capsys, argv, expected):
     error = refused(mission_sim_main.main, [*argv, "--q-matrix", str(q_path)], capsys)

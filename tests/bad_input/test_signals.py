@@ -129,7 +129,7 @@ def test_sigterm_during_a_campaign_with_two_jobs_stops_the_workers_and_keeps_the
     process = started("--campaign", "40", "--jobs", "2", "--q-matrix", str(q_path), "--out", str(out))
     # A mission line means the pool runs and the first mission is done.
     first = wait_for(lambda: process.stdout.readline(), what="the first mission line")
-    assert first.startswith("seed 0: ")
+    assert first.startswith(("seed 0: ", "seed 1: "))
     workers = wait_for(lambda: len(descendants(process.pid)) >= 2 and descendants(process.pid),
                        what="the worker processes")
 

@@ -25,11 +25,22 @@ def test_summary_counts_successes_times_recoveries_and_failures():
     assert summary["failed_seeds"] == [1, 3, 5, 7, 9]
 
 
-def test_parallel_jobs_give_the_same_summary_in_seed_order():
+def test_parallel_jobs_give_the_same_summary_whatever_order_the_missions_finish_in():
     seen = []
     parallel = run_campaign(fake_mission, range(8), jobs=2, on_result=lambda r: seen.append(r["seed"]))
     assert parallel == run_campaign(fake_mission, range(8))
-    assert seen == list(range(8))
+    assert sorted(seen) == list(range(8))
+
+
+def test_a_backend_runs_the_missions_and_earlier_reports_count_in_the_summary():
+    def backwards(mission, seeds):
+        yield from (mission(seed) for seed in reversed(seeds))
+
+    seen = []
+    summary = run_campaign(fake_mission, range(3, 10), backend=backwards, on_result=lambda r: seen.append(r["seed"]),
+                           earlier=[fake_mission(seed) for seed in range(3)])
+    assert seen == list(range(9, 2, -1))
+    assert summary == run_campaign(fake_mission, range(10))
 
 
 def test_failure_kind_is_the_root_cause_without_colours_and_numbers():

@@ -40,10 +40,10 @@ def two_missions(campaign):
     return code, lines
 
 
-def test_a_line_per_mission_in_seed_order_then_the_summary(two_missions):
+def test_a_line_per_mission_as_it_finishes_then_the_summary(two_missions):
     code, lines = two_missions
     missions = [LINE.match(line) for line in lines if LINE.match(line)]
-    assert [int(m.group(1)) for m in missions] == [1, 2]
+    assert sorted(int(m.group(1)) for m in missions) == [1, 2]
     summary = json.loads(lines[-1])
     assert SUMMARY_KEYS <= summary.keys()
     ok = sum(m.group(2) == "ok  " for m in missions)
@@ -64,7 +64,11 @@ def test_the_summary_gives_wall_time_and_real_time_factor(two_missions, campaign
     assert summary["wall_seconds"] > 0
     assert summary["real_time_factor"] == pytest.approx(sim_total / summary["wall_seconds"], rel=0.01)
     assert any(line.endswith(f"{summary['real_time_factor']}x real time") for line in lines)
-    assert json.loads((folder / "out" / "campaign.json").read_text()) == summary
+    written = json.loads((folder / "out" / "campaign.json").read_text())
+    assert {key: written[key] for key in summary} == summary
+    assert sorted(report["seed"] for report in written["reports"]) == [1, 2]
+    assert written["missions_planned"] == 2 and written["faults"] == "none" and written["backend"] == "local"
+    assert set(written["config_sha256"]) >= {"mission.yaml", "sim.yaml"} and len(written["q_matrix_sha256"]) == 64
 
 
 def test_a_seed_gives_the_same_mission_in_a_campaign_and_on_its_own(two_missions, campaign):
