@@ -30,6 +30,10 @@ class CampaignTaskError(RuntimeError):
     or the mission raised on a worker)."""
 
 
+class BackendUnavailable(RuntimeError):
+    """The backend cannot start or be reached (no Ray cluster at the address given)."""
+
+
 @dataclass(frozen=True)
 class ShippedMission:
     """Runs one in-process mission for a seed on the configuration it carries

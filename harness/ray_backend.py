@@ -17,7 +17,7 @@ from typing import Optional
 
 import ray
 
-from bt_executor.harness.campaign import Backend, CampaignTaskError, Mission
+from bt_executor.harness.campaign import Backend, BackendUnavailable, CampaignTaskError, Mission
 
 # The object store holds one mission (a Q-matrix and a few YAML files, kilobytes) and
 # small reports: a local instance needs no share of the machine's memory for it.
@@ -60,7 +60,11 @@ def ray_backend(address: Optional[str] = None, retries: int = 2, num_cpus: Optio
 
 def _connect(address: Optional[str], num_cpus: Optional[int]) -> None:
     if address:
-        ray.init(address=address, log_to_driver=False, configure_logging=False)
+        try:
+            ray.init(address=address, log_to_driver=False, configure_logging=False)
+        except ConnectionError as error:
+            raise BackendUnavailable(f"--ray-address {address}: {_last_line(error)} (is `ray start --head` running "
+                                     f"there, with the same RAY_AUTH_MODE and token as here?)") from None
         return
     # A laptop's campaign reports to no one.
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")

@@ -4,6 +4,7 @@
                 [--record [PATH]] [--namespace NS] [--hsv PATH] [--mission-config PATH] [--json]
     mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--resume] [--json]
     mission_sim --campaign K --backend ray [--ray-address HOST:PORT] [--retries N] ...
+    mission_sim --campaign K --set FILE.KEY=V1,V2 [--set ...] ...   (a campaign per combination)
     mission_sim --ros ...   (the same over DDS: world_sim and bt_executor as processes)
 
 Without a Q-matrix one is trained offline first; an untrained one is refused unless
@@ -23,7 +24,9 @@ A campaign runs its missions in this process, in ``--jobs`` worker processes, or
 ``--backend ray`` as Ray tasks (a local instance, or the cluster at ``--ray-address``);
 every mission gets the Q-matrix and the configuration files by value, and
 ``campaign.json`` records their sha256. ``campaign.json`` is rewritten (atomically) as
-each mission finishes; ``--resume`` runs only the seeds it does not hold yet.
+each mission finishes; ``--resume`` runs only the seeds it does not hold yet. With
+``--set`` the campaign runs once per combination of the values given, and
+``campaign.json`` and the page ``index.html`` beside it hold a summary per combination.
 """
 from __future__ import annotations
 
@@ -45,7 +48,7 @@ from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.output_paths import check_writable_file, check_writable_folder
 from bt_executor.common.config_bundle import ConfigBundle
-from bt_executor.harness.campaign import (Backend, CampaignTaskError, in_process_mission, local_backend, mission_line,
+from bt_executor.harness.campaign import (Backend, BackendUnavailable, CampaignTaskError, in_process_mission, local_backend, mission_line,
                                           run_campaign, summarise)
 from bt_executor.harness.campaign_progress import CampaignProgress
 from bt_executor.harness.sweep import Sweep, configured, parse_sets
@@ -178,6 +181,9 @@ def _run(argv: list[str] | None) -> int:
         if args.campaign is not None:
             return _campaign(args, q_matrix, sweep, configurations)
         return _single(args, q_matrix, faults, parameters)
+    except BackendUnavailable as error:
+        print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
+        return 2
     except BadInput as error:
         # Found only once the campaign looks at --out (a campaign.json to resume).
         print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)

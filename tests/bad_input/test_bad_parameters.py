@@ -60,6 +60,8 @@ def test_a_mission_yaml_with_a_bad_value_names_the_file_and_key(tmp_path, q_path
     (["--campaign", "2", "--backend", "ray", "--jobs", "2"], "--backend ray runs in-process missions"),
     (["--campaign", "2", "--backend", "dask"], "argument --backend: invalid choice: 'dask'"),
     (["--campaign", "2", "--resume"], "--resume needs --out"),
+    (["--set", "mission.tick_rate_hz=10"], "--backend, --ray-address, --resume and --set apply to --campaign"),
+    (["--campaign", "2", "--ros", "--set", "mission.tick_rate_hz=10"], "--ros runs the shipped one"),
     (["--campaign", "2", "--backend", "ray", "--retries", "-1"], "--retries must be at least 0, got -1"),
 ])
 def test_a_bad_option_is_refused_in_one_line(q_path, robots, capsys, argv, expected):

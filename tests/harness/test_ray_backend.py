@@ -107,8 +107,10 @@ def marked_environment():
     mark = f"BT_EXECUTOR_RAY_TEST={uuid.uuid4().hex}"
     # Ray's unix sockets live under the temp folder: a short path keeps them within limits.
     temp = tempfile.mkdtemp(prefix="rt", dir="/tmp")
+    # Token authentication (Ray's default for a local cluster) with a token of the test's
+    # own, given to the head and to mission_sim alike.
     env = {**os.environ, mark.split("=")[0]: mark.split("=")[1], "RAY_TMPDIR": temp,
-           "RAY_USAGE_STATS_ENABLED": "0"}
+           "RAY_USAGE_STATS_ENABLED": "0", "RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": uuid.uuid4().hex}
     try:
         yield env, mark
     finally:
@@ -181,6 +183,15 @@ def test_a_local_ray_instance_gives_the_same_reports_and_leaves_no_process(in_pr
         assert_same_missions(tmp_path / "out", in_process)
         # Ray's own processes end with the campaign (ray.shutdown), a little after it.
         wait_for(lambda: not marked(mark), 60.0, "the local Ray instance to stop")
+
+
+def test_a_cluster_that_cannot_be_joined_is_refused_naming_the_address(ray_head, q_path, tmp_path):
+    address, env, _mark = ray_head
+    process = mission_sim({**env, "RAY_AUTH_TOKEN": "not-the-token"}, *campaign_args(q_path, tmp_path / "out"),
+                          "--ray-address", address)
+    _out, err = process.communicate(timeout=PATIENCE_S)
+    assert process.returncode == 2 and "Traceback" not in err
+    assert err.splitlines()[-1].startswith(f"mission_sim: bad input: --ray-address {address}: ")
 
 
 def test_a_worker_killed_in_a_mission_costs_a_retry_not_the_campaign(ray_head, in_process, q_path, tmp_path):
