@@ -91,7 +91,8 @@ def print_side_by_side(local: dict, on_ray: dict, missions: int) -> None:
     print(f"  {'':26}{'local pool':>12}{'Ray':>12}")
     print(f"  {'missions per wall minute':26}{60.0 * missions / local['wall_seconds']:12.2f}"
           f"{60.0 * missions / on_ray['wall_seconds']:12.2f}")
-    print(f"  {'wall s per mission':26}{local['wall_seconds'] / missions:12.2f}{on_ray['wall_seconds'] / missions:12.2f}")
+    print(f"  {'wall s per mission':26}{local['wall_seconds'] / missions:12.2f}"
+          f"{on_ray['wall_seconds'] / missions:12.2f}")
     print(f"  Ray's overhead per mission: {(on_ray['wall_seconds'] - local['wall_seconds']) / missions:+.2f} wall s "
           f"(start-up of the instance included); every seed's report the same: {same_missions(local, on_ray)}",
           flush=True)

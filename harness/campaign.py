@@ -8,30 +8,21 @@ ships with it, by value. Reports stream back as missions finish, in any order.
 """
 from __future__ import annotations
 
-import multiprocessing
 import re
 import statistics
 from collections import Counter
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Optional
 
 import numpy as np
 
 from bt_executor.common.config_bundle import ConfigBundle
+from bt_executor.harness.local_pool import pool_results
 
 Mission = Callable[[int], dict]
 # Runs a mission for every seed and yields each report as its mission finishes.
 Backend = Callable[[Mission, list[int]], Iterator[dict]]
-
-
-class CampaignTaskError(RuntimeError):
-    """A mission could not be run to its end by the backend (a Ray task's retries spent,
-    or the mission raised on a worker)."""
-
-
-class BackendUnavailable(RuntimeError):
-    """The backend cannot start or be reached (no Ray cluster at the address given)."""
 
 
 @dataclass(frozen=True)
@@ -47,7 +38,7 @@ class ShippedMission:
 
     q_matrix: np.ndarray
     faults: str
-    config: ConfigBundle = field(default_factory=ConfigBundle.shipped)
+    config: ConfigBundle
 
     def __call__(self, seed: int) -> dict:
         from bt_executor.harness.mission_runner import run_mission
@@ -65,20 +56,17 @@ def in_process_mission(q_matrix: np.ndarray, faults: str, config: Optional[Confi
     return ShippedMission(q_matrix=np.asarray(q_matrix), faults=faults, config=config or ConfigBundle.shipped())
 
 
-def local_backend(jobs: int) -> Backend:
-    """Returns the backend that runs the missions in this process (``jobs`` 1) or in a pool
-    of ``jobs`` worker processes."""
+def local_backend(jobs: int, retries: int = 2) -> Backend:
+    """Returns the backend that runs the missions in this process (``jobs`` 1) or in
+    ``jobs`` worker processes, where a mission whose worker died runs again, up to
+    ``retries`` times."""
     if jobs < 1:
         raise ValueError(f"jobs must be at least 1, got {jobs}")
 
     def results(mission: Mission, seeds: list[int]) -> Iterator[dict]:
         if jobs == 1:
-            yield from map(mission, seeds)
-            return
-        # Workers come from a fresh server process, not forked from this one: a fork
-        # of a process that already runs DDS participants (rclpy) can crash.
-        with multiprocessing.get_context("forkserver").Pool(processes=jobs) as pool:
-            yield from pool.imap_unordered(mission, seeds)
+            return map(mission, seeds)
+        return pool_results(mission, seeds, jobs, retries)
     return results
 
 

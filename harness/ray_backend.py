@@ -17,7 +17,8 @@ from typing import Optional
 
 import ray
 
-from bt_executor.harness.campaign import Backend, BackendUnavailable, CampaignTaskError, Mission
+from bt_executor.harness.campaign import Backend, Mission
+from bt_executor.harness.campaign_errors import BackendUnavailable, CampaignTaskError
 
 # The object store holds one mission (a Q-matrix and a few YAML files, kilobytes) and
 # small reports: a local instance needs no share of the machine's memory for it.

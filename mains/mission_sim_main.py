@@ -48,8 +48,9 @@ from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.output_paths import check_writable_file, check_writable_folder
 from bt_executor.common.config_bundle import ConfigBundle
-from bt_executor.harness.campaign import (Backend, BackendUnavailable, CampaignTaskError, in_process_mission, local_backend, mission_line,
-                                          run_campaign, summarise)
+from bt_executor.harness.campaign import Backend, in_process_mission, local_backend, mission_line, run_campaign, \
+    summarise
+from bt_executor.harness.campaign_errors import BackendUnavailable, CampaignTaskError
 from bt_executor.harness.campaign_progress import CampaignProgress
 from bt_executor.harness.sweep import Sweep, configured, parse_sets
 from bt_executor.harness.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
@@ -116,7 +117,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--ray-address", metavar="HOST:PORT",
                         help="the Ray cluster to join (default: start a local Ray instance)")
     parser.add_argument("--retries", type=int, default=2, metavar="N",
-                        help="with --backend ray, runs of a mission whose worker died (default 2)")
+                        help="runs again of a mission whose worker process died (default 2)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=V1[,V2...]",
                         help="a campaign per value of a config key, e.g. mission.approach_tag.cruise_speed=0.2,0.3; "
                              "several --set run every combination")
@@ -181,11 +182,8 @@ def _run(argv: list[str] | None) -> int:
         if args.campaign is not None:
             return _campaign(args, q_matrix, sweep, configurations)
         return _single(args, q_matrix, faults, parameters)
-    except BackendUnavailable as error:
-        print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
-        return 2
-    except BadInput as error:
-        # Found only once the campaign looks at --out (a campaign.json to resume).
+    except (BadInput, BackendUnavailable) as error:
+        # Found only once the campaign starts: a campaign.json to resume, a cluster to join.
         print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
         return 2
     except DdsMissionError as error:
@@ -300,7 +298,8 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray, sweep: Sweep,
     # What every mission runs on, recorded so that a result can be traced to it (and a
     # resumed campaign is refused when it changed).
     common = {"faults": args.faults, "first_seed": args.first_seed, "missions_planned": args.campaign,
-              "backend": args.backend, "q_matrix_sha256": _sha256(np.ascontiguousarray(q_matrix, dtype=float).tobytes())}
+              "backend": args.backend,
+              "q_matrix_sha256": hashlib.sha256(np.ascontiguousarray(q_matrix, dtype=float).tobytes()).hexdigest()}
     before = _earlier_campaign(args) if args.resume else None
     finished: list[dict] = []
 
@@ -367,7 +366,7 @@ def _one_configuration(args: argparse.Namespace, q_matrix: np.ndarray, config: C
             print(f"wrote {path} ({len(reports)} of {args.campaign} missions)")
         raise
     except CampaignTaskError as error:
-        # A mission lost for good on Ray (its retries spent): what finished is in campaign.json.
+        # A mission lost for good (its retries spent): what finished is in campaign.json.
         print(f"mission_sim: {_one_line(error)}; {len(reports)} of {args.campaign} missions are done"
               f"{' (--resume runs the rest)' if args.out else ''}", file=sys.stderr)
         return None
@@ -388,7 +387,7 @@ def _backend(args: argparse.Namespace) -> Backend:
         from bt_executor.harness.ray_backend import ray_backend
 
         return ray_backend(address=args.ray_address, retries=args.retries)
-    return local_backend(args.jobs)
+    return local_backend(args.jobs, retries=args.retries)
 
 
 def _earlier_campaign(args: argparse.Namespace) -> Optional[dict]:
@@ -424,10 +423,6 @@ def _resumed(args: argparse.Namespace, before: dict, record: dict) -> list[dict]
 
 def _by_seed(reports: list[dict]) -> list[dict]:
     return sorted(reports, key=lambda report: report["seed"])
-
-
-def _sha256(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
 
 
 def _write_campaign(out: str, summary: dict) -> Path:

@@ -41,7 +41,8 @@ def test_a_combination_is_shipped_with_its_values_set():
      "--set mission.approach_tag.cruise_speed=0.5: config/mission.yaml: approach_tag.cruise_speed must be in "
      "(0, 0.306] m/s"),
     ({"sim.camera.width": "wide"}, "--set sim.camera.width=wide: config/sim.yaml"),
-    ({"mission.approach_tag.cruise_sped": 0.2}, "--set mission.approach_tag.cruise_sped: config/mission.yaml has no key"),
+    ({"mission.approach_tag.cruise_sped": 0.2},
+     "--set mission.approach_tag.cruise_sped: config/mission.yaml has no key"),
 ])
 def test_a_value_the_loaders_refuse_is_named_with_its_file_and_key(settings, words):
     with pytest.raises(SweepError) as error:
