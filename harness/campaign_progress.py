@@ -46,6 +46,12 @@ class CampaignProgress:
             self.stream.write(f"progress: {self.text()}\n")
         self.stream.flush()
 
+    def clear(self) -> None:
+        """Clears the bar from the terminal, so that a line printed next starts on a clean line."""
+        if self._terminal and self.done < self.total:
+            self.stream.write("\r\033[K")
+            self.stream.flush()
+
     def text(self) -> str:
         """Returns ``12/200 done, 1 failed, ETA 0:03:10``."""
         return f"{self.done}/{self.total} done, {self.failed} failed, ETA {self.eta()}"

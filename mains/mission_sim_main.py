@@ -351,6 +351,7 @@ def _one_configuration(args: argparse.Namespace, q_matrix: np.ndarray, config: C
 
     def on_result(report: dict) -> None:
         reports.append(report)
+        progress.clear()
         print(label + mission_line(report), flush=True)
         progress.update(report)
         write({**summarise(reports), **record, "reports": _by_seed(reports)})

@@ -46,3 +46,12 @@ def test_on_a_terminal_one_bar_is_redrawn_and_ends_the_line_at_the_end():
     text = terminal.getvalue()
     assert text.count("\r") == 2 and text.endswith("2/2 done, 0 failed, ETA 0:00:00\n") and text.count("\n") == 1
     assert "[" + "#" * 15 + "-" * 15 + "]" in text
+
+
+def test_clearing_the_bar_before_a_line_is_printed_only_on_a_terminal():
+    terminal, log = Terminal(), io.StringIO()
+    for stream in (terminal, log):
+        progress = CampaignProgress(2, stream, clock=Clock())
+        progress.update({"success": True})
+        progress.clear()
+    assert terminal.getvalue().endswith("\r\033[K") and "\033" not in log.getvalue()
