@@ -50,8 +50,9 @@ def ray_backend(address: Optional[str] = None, retries: int = 2, num_cpus: Optio
                 try:
                     yield ray.get(done)
                 except ray.exceptions.RayError as error:
-                    raise CampaignTaskError(f"the mission of seed {seed} failed on Ray after {retries} "
-                                            f"retries: {_last_line(error)}") from None
+                    # A dead worker was retried already; a mission that raised is not.
+                    raise CampaignTaskError(f"the mission of seed {seed} failed on Ray (a dead worker is retried "
+                                            f"{retries} times): {_last_line(error)}") from None
         finally:
             for reference in pending:
                 ray.cancel(reference, force=True)
