@@ -20,6 +20,8 @@ or ``PORT`` for 127.0.0.1 only; port 0 picks a free one): the address is printed
 before the mission starts; with ``--ros`` the ``bt_executor`` process serves it.
 ``--real-time-factor F`` paces an in-process mission to at most F sim seconds per
 wall second, for a person watching; without it the mission runs as fast as it can.
+With ``--ros`` it is world_sim's rate (default 3): 1 runs the robot at its own speed,
+which a loaded host keeps up with.
 Exit codes: 0 success (every mission), 1 a mission failed, 2 bad input, 130
 interrupted by SIGINT, 143 by SIGTERM. Either signal stops the robot (and with
 ``--ros`` the ``world_sim`` and ``bt_executor`` processes; with ``--jobs`` the
@@ -148,7 +150,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--serve", metavar="HOST:PORT",
                         help="serve the live view of the mission there (PORT alone: on 127.0.0.1)")
     parser.add_argument("--real-time-factor", type=float, metavar="F",
-                        help="pace a single in-process mission to at most F sim seconds per wall second")
+                        help="pace a single mission to at most F sim seconds per wall second (with --ros: "
+                             "world_sim's rate, default 3)")
     parser.add_argument("--json", action="store_true", help="print the report or summary as JSON on the last line")
     return parser
 
@@ -234,8 +237,8 @@ def _check_arguments(args: argparse.Namespace) -> None:
             raise BadInput("--serve applies to a single mission, not to --campaign")
         parse_address(args.serve, "--serve")
     if args.real_time_factor is not None:
-        if args.campaign is not None or args.ros:
-            raise BadInput("--real-time-factor paces a single in-process mission, not --campaign or --ros")
+        if args.campaign is not None:
+            raise BadInput("--real-time-factor paces a single mission, not --campaign")
         problem = REAL_TIME_FACTOR.problem(args.real_time_factor)
         if problem is not None:
             raise BadInput(f"--real-time-factor {problem}")
@@ -287,7 +290,7 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
     if args.ros:
         serve = _executor_address(args.serve) if args.serve is not None else None
         try:
-            report = _dds_mission(q_matrix, faults, args.out, serve)(args.seed)
+            report = _dds_mission(q_matrix, faults, args.out, serve, args.real_time_factor)(args.seed)
         except KeyboardInterrupt as interrupt:
             _save_interrupted(args, faults, None, interrupt)
             raise
@@ -527,13 +530,15 @@ def _bag_path(args: argparse.Namespace) -> Path:
 
 
 def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str],
-                 serve: Optional[str] = None) -> Callable[[int], dict]:
+                 serve: Optional[str] = None, real_time_factor: Optional[float] = None) -> Callable[[int], dict]:
     """Returns seed -> report of a mission over DDS (the Q-matrix goes to a temporary file);
-    with ``serve``, the executor serves its live view there."""
+    with ``serve``, the executor serves its live view there; ``real_time_factor`` is
+    world_sim's rate (``run_mission_over_dds``'s default when None)."""
+    paced = {} if real_time_factor is None else {"real_time_factor": real_time_factor}
     def mission(seed: int) -> dict:
         with tempfile.TemporaryDirectory(prefix="mission_sim_") as folder:
             q_path = save_q_matrix(Path(folder) / "q_matrix.txt", q_matrix)
-            run = run_mission_over_dds(seed, q_path, faults, serve=serve)
+            run = run_mission_over_dds(seed, q_path, faults, serve=serve, **paced)
         if out:
             save_dds_run(run, out)
         return run.report.as_dict()

@@ -14,7 +14,10 @@ pytestmark = pytest.mark.dds
 
 
 def test_the_executor_process_serves_the_live_view_of_a_mission_over_dds():
-    process = subprocess.Popen([str(BIN / "mission_sim"), "--ros", "--seed", "2", "--serve", "127.0.0.1:0"],
+    # At the robot's own speed: at 3x a loaded host's executor acted on stale frames and
+    # knocked a tube over (one fresh-clone run).
+    process = subprocess.Popen([str(BIN / "mission_sim"), "--ros", "--seed", "2", "--serve", "127.0.0.1:0",
+                                "--real-time-factor", "1"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         line = process.stdout.readline()
@@ -24,7 +27,7 @@ def test_the_executor_process_serves_the_live_view_of_a_mission_over_dds():
         first = wait_for(lambda: _state_or_none(url), "bt_executor to serve its state", timeout_s=120.0)
         assert len(first["tree"]) > 100 and [step["action"] for step in first["plan"]]
         tips = running_tips(url, process)
-        out, err = process.communicate(timeout=300)
+        out, err = process.communicate(timeout=600)
     finally:
         if process.poll() is None:
             process.kill()
