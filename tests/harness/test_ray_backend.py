@@ -30,7 +30,9 @@ SEEDS = list(range(FIRST_SEED, FIRST_SEED + MISSIONS))
 # Everything a report says about the mission (its wall time is the host's, not the mission's).
 COMPARED = ("seed", "success", "sim_seconds", "recoveries", "failure_reason", "actions", "final_state", "ticks",
             "collisions", "plan", "faults", "tree_status")
-PATIENCE_S = 600.0
+# A local Ray instance's start-up and four missions took 145 s on a quiet 2-core
+# machine, 533 s at a load of 22 and over 600 s beside two CPU-bound processes.
+PATIENCE_S = 1500.0
 
 
 def wait_for(condition, timeout_s=PATIENCE_S, what="the condition"):
