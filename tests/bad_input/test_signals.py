@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -16,20 +15,13 @@ from bt_executor.harness import mission_runner
 
 from bt_executor.mains import mission_sim_main
 from bt_executor.sim.world import SimWorld
+from polling import wait_for
 
 MISSION_SIM = Path(sys.executable).parent / "mission_sim"
 # Wall seconds: start-up of DDS processes on a loaded machine can take long.
 PATIENCE_S = 240.0
 
 
-def wait_for(condition, timeout_s=PATIENCE_S, what="the condition"):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = condition()
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def descendants(pid):
@@ -128,17 +120,17 @@ def test_sigterm_during_a_campaign_with_two_jobs_stops_the_workers_and_keeps_the
     out = tmp_path / "out"
     process = started("--campaign", "40", "--jobs", "2", "--q-matrix", str(q_path), "--out", str(out))
     # A mission line means the pool runs and the first mission is done.
-    first = wait_for(lambda: process.stdout.readline(), what="the first mission line")
+    first = wait_for(lambda: process.stdout.readline(), "the first mission line", PATIENCE_S)
     assert first.startswith(("seed 0: ", "seed 1: "))
     workers = wait_for(lambda: len(descendants(process.pid)) >= 2 and descendants(process.pid),
-                       what="the worker processes")
+                       "the worker processes", PATIENCE_S)
 
     process.send_signal(signal.SIGTERM)
 
     assert process.wait(timeout=PATIENCE_S) == 143
     _out, err = process.communicate()
     assert "mission_sim: interrupted by SIGTERM" in err and "Traceback" not in err, err
-    wait_for(lambda: not any(alive(pid) for pid in workers), 60.0, f"the workers {workers} to exit")
+    wait_for(lambda: not any(alive(pid) for pid in workers), f"the workers {workers} to exit", 60.0)
     campaign = json.loads((out / "campaign.json").read_text())
     assert campaign["interrupted"] == "SIGTERM" and campaign["missions_planned"] == 40
     assert 1 <= campaign["missions"] < 40
@@ -155,7 +147,7 @@ def test_sigterm_during_a_mission_over_dds_stops_world_sim_and_bt_executor_and_e
         named = {pid for pid, name in found.items() if name in ("world_sim", "bt_executor")}
         return found if len(named) == 2 and all(catches_sigterm(pid) for pid in named) else None
 
-    children = wait_for(children_up, what="world_sim and bt_executor")
+    children = wait_for(children_up, "world_sim and bt_executor", PATIENCE_S)
 
     process.send_signal(signal.SIGTERM)
 

@@ -19,6 +19,7 @@ import pytest
 from bt_executor.harness.campaign import in_process_mission
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
+from polling import wait_for
 
 # A Ray instance and whole missions: minutes of wall time.
 pytestmark = pytest.mark.slow
@@ -35,14 +36,6 @@ COMPARED = ("seed", "success", "sim_seconds", "recoveries", "failure_reason", "a
 PATIENCE_S = 1500.0
 
 
-def wait_for(condition, timeout_s=PATIENCE_S, what="the condition"):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = condition()
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def marked(mark):
@@ -130,7 +123,7 @@ def ray_head():
              "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats", f"--temp-dir={env['RAY_TMPDIR']}"],
             env=env, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
-            wait_for(lambda: accepts(port) or process.poll() is not None, 120.0, "the Ray head's port")
+            wait_for(lambda: accepts(port) or process.poll() is not None, "the Ray head's port", 120.0)
             assert process.poll() is None, "ray start --head exited"
             yield f"127.0.0.1:{port}", env, mark
         finally:
@@ -184,7 +177,7 @@ def test_a_local_ray_instance_gives_the_same_reports_and_leaves_no_process(in_pr
                 process.kill()
         assert_same_missions(tmp_path / "out", in_process)
         # Ray's own processes end with the campaign (ray.shutdown), a little after it.
-        wait_for(lambda: not marked(mark), 60.0, "the local Ray instance to stop")
+        wait_for(lambda: not marked(mark), "the local Ray instance to stop", 60.0)
 
 
 def test_a_cluster_that_cannot_be_joined_is_refused_naming_the_address(ray_head, q_path, tmp_path):
@@ -202,7 +195,7 @@ def test_a_worker_killed_in_a_mission_costs_a_retry_not_the_campaign(ray_head, i
     try:
         # A worker shows the task it runs in its title.
         busy = wait_for(lambda: [pid for pid, title in marked(mark).items() if "_mission_task" in title],
-                        what="a worker running a mission")
+                        "a worker running a mission", PATIENCE_S)
         os.kill(busy[0], signal.SIGKILL)
         finished(process)
     finally:

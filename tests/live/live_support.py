@@ -15,17 +15,6 @@ def state(url):
         return None
 
 
-def wait_for(condition, what, timeout_s=120.0):
-    """Returns the first true value of ``condition()``, polled until ``timeout_s``."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = condition()
-        if value:
-            return value
-        time.sleep(0.2)
-    raise AssertionError(f"timed out waiting for {what}")
-
-
 def running_tips(url, process):
     """The running node's name in each state read every 0.3 s until ``process`` ends."""
     tips = set()

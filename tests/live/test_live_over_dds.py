@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from live_support import running_tips, state, wait_for
+from live_support import running_tips, state
+from polling import wait_for
 
 BIN = Path(sys.executable).parent
 

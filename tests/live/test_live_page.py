@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 from chromium_page import CHROMIUM, INSTALL, HeadlessPage
-from live_support import running_tips, state, wait_for
+from live_support import running_tips, state
+from polling import wait_for
 
 BIN = Path(sys.executable).parent
 SEED = 1
@@ -71,12 +72,12 @@ def mission(tmp_path):
 @pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
 def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_not_matter(mission, tmp_path):
     process, url = mission
-    first = wait_for(lambda: state(url), "the first snapshot")
+    first = wait_for(lambda: state(url), "the first snapshot", 120.0)
     assert first["tree"][0]["parent"] == -1 and {"belief", "plan", "recoveries", "running"} <= first.keys()
     page = HeadlessPage(url, tmp_path / "profile")
     try:
         before = wait_for(lambda: (look := page.evaluate(LOOK)) and look["nodes"] and look["camera"]
-                           and look["robot"] and look, "the page to show the tree, the camera and the belief")
+                           and look["robot"] and look, "the page to show the tree, the camera and the belief", 120.0)
         time.sleep(1.0)
         after = page.evaluate(LOOK)
         # A closed node opens on a click and shows its children.
