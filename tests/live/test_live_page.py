@@ -5,7 +5,6 @@ node changes; killing the browser leaves the mission to succeed."""
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -16,7 +15,8 @@ from polling import wait_for
 
 BIN = Path(sys.executable).parent
 SEED = 1
-# What the page shows, as one JSON-like value per look.
+# What the page shows while the mission runs, and which of it changes.
+MOVING = ("tick", "camera", "robot")
 LOOK = """(() => {
   if (!document.getElementById("tree")) return null;  // the page is still loading
   const camera = document.getElementById("camera");
@@ -78,8 +78,9 @@ def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_no
     try:
         before = wait_for(lambda: (look := page.evaluate(LOOK)) and look["nodes"] and look["camera"]
                            and look["robot"] and look, "the page to show the tree, the camera and the belief", 120.0)
-        time.sleep(1.0)
-        after = page.evaluate(LOOK)
+        # The robot can stand still for seconds (grasping, placing): wait for each part to change.
+        wait_for(lambda: (look := page.evaluate(LOOK)) and all(look[part] != before[part] for part in MOVING)
+                 and look, "the tick, the camera and the robot to change on the page", 120.0)
         # A closed node opens on a click and shows its children.
         opened = page.evaluate(OPEN_A_CLOSED_NODE)
     finally:
@@ -88,8 +89,6 @@ def test_the_live_page_shows_the_mission_as_it_runs_and_a_killed_browser_does_no
     assert before["total"] == len(first["tree"]) > 100
     assert 0 < before["open"] < before["nodes"] < before["total"]  # collapsed to the running branch
     assert before["running"] > 0 and before["cameraWidth"] == 250 and before["plan"] == 3
-    for part in ("tick", "camera", "robot"):
-        assert before[part] != after[part], (part, before, after)
     assert opened["open"] and opened["after"] > opened["before"], opened
 
     running = running_tips(url, process)

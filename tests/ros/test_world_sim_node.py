@@ -448,7 +448,10 @@ def test_world_sim_answers_commands_as_the_ros2_controllers_do():
         assert outcome.position == pytest.approx(stall, abs=1e-6)
         assert world.held_tube() == "pink"
         # As the GripperActionController: ABORTED only after stall_timeout on the tube, not at once.
-        assert on_the_tube and ended_at - on_the_tube[0] >= world.config.gripper.stall_timeout
+        # A tick publishes only its last state and makes up at most max_lag of wall time, so the
+        # first state seen on the tube can come that much later than the fingers' arrival.
+        seen_late_by = world.config.node.max_lag
+        assert on_the_tube and ended_at - on_the_tube[0] >= world.config.gripper.stall_timeout - seen_late_by
         gripper.destroy()
     finally:
         peer.close()
