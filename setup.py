@@ -17,8 +17,8 @@ import os
 from setuptools import find_packages, setup
 
 PACKAGE = "bt_executor"
-SUBPACKAGES = ("common", "qtable", "perception", "motion", "robot", "behaviours", "trees", "sim", "report", "live",
-               "ros", "harness", "mains")
+SUBPACKAGES = ("common", "qtable", "perception", "motion", "robot", "mission", "behaviours", "trees", "sim", "report",
+               "live", "ros", "harness", "mains")
 
 EXECUTABLES = {
     "bt_executor": "bt_executor.mains.executor_main:main",

@@ -8,16 +8,16 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.behaviours.detections import (
+from bt_executor.mission.detections import (
     FrameDetections, TagTarget, Target, TubeTarget, sight_target, standing_tube, tag_by_id, tag_floor_position,
     tube_foot_position,
 )
-from bt_executor.behaviours.mission_config import ApproachConfig
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.path_check import (
+from bt_executor.mission.mission_config import ApproachConfig
+from bt_executor.mission.parameters import Parameters
+from bt_executor.mission.path_check import (
     CorridorObstacle, Surface, corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
 )
-from bt_executor.behaviours.pose_history import Pose2D, wrap_angle
+from bt_executor.robot.pose_history import Pose2D, wrap_angle
 
 
 class ApproachTarget(BaseMotionBehaviour):

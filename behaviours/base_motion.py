@@ -15,11 +15,11 @@ import py_trees
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.hazards import recent_hazard
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.pose_history import OdometryHistory, Pose2D, forward_travel, pose_of
+from bt_executor.mission.parameters import Parameters
 from bt_executor.motion.base_velocity import BaseVelocityShaper
 from bt_executor.motion.loop_latency import LoopLatency
 from bt_executor.perception.lidar_range import range_at_bearing
+from bt_executor.robot.pose_history import OdometryHistory, Pose2D, forward_travel, pose_of
 from bt_executor.robot.types import LaserScan
 
 

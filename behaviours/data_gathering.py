@@ -9,13 +9,13 @@ from __future__ import annotations
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.detections import FrameDetections
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.pose_history import OdometryHistory
-from bt_executor.behaviours.world_sightings import WorldSightings
+from bt_executor.mission.detections import FrameDetections
+from bt_executor.mission.parameters import Parameters
+from bt_executor.mission.world_sightings import WorldSightings
 from bt_executor.perception.aruco_tags import TagDetector
 from bt_executor.perception.colour_blobs import detect_tubes
+from bt_executor.robot.pose_history import OdometryHistory
 from bt_executor.robot.types import CameraFrame
 
 

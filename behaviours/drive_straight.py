@@ -8,8 +8,8 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.pose_history import Pose2D, forward_travel
+from bt_executor.mission.parameters import Parameters
+from bt_executor.robot.pose_history import Pose2D, forward_travel
 
 class DriveStraight(BaseMotionBehaviour):
     """Drives ``distance`` metres (negative: backwards) at ``speed``.

@@ -7,11 +7,11 @@ from dataclasses import replace
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.detections import FrameDetections
 from bt_executor.behaviours.gripper_command import CommandGripper, gripper_opening
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
-from bt_executor.behaviours.mission_state import MissionState
-from bt_executor.behaviours.parameters import Parameters
+from bt_executor.mission.detections import FrameDetections
+from bt_executor.mission.mission_state import MissionState
+from bt_executor.mission.parameters import Parameters
 
 
 class TubeInGripperCheck(MissionBehaviour):

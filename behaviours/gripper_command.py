@@ -5,7 +5,7 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
-from bt_executor.behaviours.parameters import Parameters
+from bt_executor.mission.parameters import Parameters
 from bt_executor.motion.gripper_motion import plan_gripper_motion
 from bt_executor.robot.types import JointStates
 

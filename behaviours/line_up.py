@@ -8,10 +8,10 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.behaviours.detections import FrameDetections, tag_by_id, tag_face_ratio, tag_floor_position
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.path_check import corridor_obstacle, scan_points, surface_normal
-from bt_executor.behaviours.pose_history import Pose2D, wrap_angle
+from bt_executor.mission.detections import FrameDetections, tag_by_id, tag_face_ratio, tag_floor_position
+from bt_executor.mission.parameters import Parameters
+from bt_executor.mission.path_check import corridor_obstacle, scan_points, surface_normal
+from bt_executor.robot.pose_history import Pose2D, wrap_angle
 from bt_executor.robot.types import LaserScan
 
 

@@ -7,10 +7,10 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.behaviours.detections import FrameDetections, Target, TubeTarget, sight_target
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.pose_history import wrap_angle
-from bt_executor.behaviours.world_sightings import WorldSightings
+from bt_executor.mission.detections import FrameDetections, Target, TubeTarget, sight_target
+from bt_executor.mission.parameters import Parameters
+from bt_executor.mission.world_sightings import WorldSightings
+from bt_executor.robot.pose_history import wrap_angle
 
 
 class LookAround(BaseMotionBehaviour):

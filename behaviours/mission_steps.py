@@ -8,8 +8,8 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
-from bt_executor.behaviours.mission_state import MissionState, RecoveryRecord, describe_action
-from bt_executor.behaviours.world_sightings import WorldSightings, observed_state
+from bt_executor.mission.mission_state import MissionState, RecoveryRecord, describe_action
+from bt_executor.mission.world_sightings import WorldSightings, observed_state
 from bt_executor.qtable.planner import PlanError
 from bt_executor.qtable.policy import Action, Policy
 from bt_executor.qtable.world_model import COLOURS, Positions

@@ -18,7 +18,7 @@ from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.behaviours.base_motion import BaseCommand
 from bt_executor.behaviours.hazards import recent_hazard
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
-from bt_executor.behaviours.parameters import Parameters
+from bt_executor.mission.parameters import Parameters
 from bt_executor.perception.lidar_range import range_at_bearing
 
 _SENSORS = ((keys.CAMERA, "camera"), (keys.SCAN, "scan"), (keys.ODOMETRY, "odometry"),

@@ -4,8 +4,8 @@ from __future__ import annotations
 import py_trees
 
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.pose_history import wrap_angle
+from bt_executor.mission.parameters import Parameters
+from bt_executor.robot.pose_history import wrap_angle
 
 class TurnInPlace(BaseMotionBehaviour):
     """Turns by ``angle`` radians (counter-clockwise positive) at the search speed.

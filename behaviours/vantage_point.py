@@ -13,9 +13,9 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.path_check import corridor_obstacle, scan_points
-from bt_executor.behaviours.pose_history import Pose2D, forward_travel, wrap_angle
+from bt_executor.mission.parameters import Parameters
+from bt_executor.mission.path_check import corridor_obstacle, scan_points
+from bt_executor.robot.pose_history import Pose2D, forward_travel, wrap_angle
 
 class MoveToVantagePoint(BaseMotionBehaviour):
     """Turns towards the most open direction not leading back to an earlier vantage

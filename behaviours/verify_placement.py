@@ -7,11 +7,11 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.behaviours.detections import FrameDetections, tag_by_id
-from bt_executor.behaviours.mission_state import MissionState
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.pose_history import wrap_angle
-from bt_executor.behaviours.world_sightings import WorldSightings
+from bt_executor.mission.detections import FrameDetections, tag_by_id
+from bt_executor.mission.mission_state import MissionState
+from bt_executor.mission.parameters import Parameters
+from bt_executor.mission.world_sightings import WorldSightings
+from bt_executor.robot.pose_history import wrap_angle
 
 
 class VerifyPlacement(BaseMotionBehaviour):

@@ -58,11 +58,11 @@ from sensor_msgs.msg import LaserScan as LaserScanMsg
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
-from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.common.paths import config_file
 from bt_executor.harness.mission_over_dds import (
     BIN, ProcessGroup, executor_command, reserved_domain, ros_environment, world_sim_command,
 )
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import JointStates, Odometry

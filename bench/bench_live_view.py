@@ -31,9 +31,9 @@ from pathlib import Path
 
 import py_trees
 
-from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.common.latest_value import LatestValue
 from bt_executor.live.server import LiveServer
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.robot_adapter import SimRobot

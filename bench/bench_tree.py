@@ -19,8 +19,8 @@ import cv2
 import py_trees
 
 from bt_executor.behaviours.data_gathering import DetectObjects
-from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.harness.mission_runner import run_mission
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
 from bt_executor.sim.robot_adapter import SimRobot

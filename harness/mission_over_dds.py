@@ -27,9 +27,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Optional
 
-from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.harness.mission_runner import MissionReport
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.judge import disagreement, tubes_at_goal
 

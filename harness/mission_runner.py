@@ -15,8 +15,8 @@ from typing import Callable, Optional
 import numpy as np
 import py_trees
 
-from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.latest_value import LatestValue
+from bt_executor.mission.parameters import Parameters, load_parameters
 from bt_executor.qtable.policy import Policy
 from bt_executor.sim.config import SimConfig
 from bt_executor.sim.faults import FaultSet

@@ -12,8 +12,8 @@ import itertools
 from dataclasses import dataclass
 from typing import Any
 
-from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.common.config_bundle import ConfigBundle, parse_value
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.sim.config import SimConfig
 
 

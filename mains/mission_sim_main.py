@@ -53,13 +53,13 @@ from typing import Callable, NoReturn, Optional
 import numpy as np
 import py_trees
 
-from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.config_bundle import ConfigBundle
 from bt_executor.common.latest_value import LatestValue
 from bt_executor.common.output_paths import check_writable_file, check_writable_folder
-from bt_executor.harness.campaign import Backend, in_process_mission, local_backend, mission_line, run_campaign, \
-    summarise
+from bt_executor.harness.campaign import (
+    Backend, in_process_mission, local_backend, mission_line, run_campaign, summarise,
+)
 from bt_executor.harness.campaign_errors import BackendUnavailable, CampaignTaskError
 from bt_executor.harness.campaign_progress import CampaignProgress
 from bt_executor.harness.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
@@ -69,6 +69,7 @@ from bt_executor.harness.mission_runner import run_mission
 from bt_executor.harness.sweep import Sweep, configured, parse_sets
 from bt_executor.live.address import parse_address
 from bt_executor.live.server import LiveServer
+from bt_executor.mission.parameters import Parameters, load_parameters
 from bt_executor.qtable.planner import PlanError, check_trained, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
 from bt_executor.qtable.training import train_offline

@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bt_executor.behaviours.parameters import load_parameters
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable.planner import PlanError, check_trained, describe
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.q_matrix_io import load_q_matrix

@@ -43,12 +43,12 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.config_fields import Bounds, bounds_of
 from bt_executor.common.latest_value import LatestValue
 from bt_executor.common.output_paths import check_writable_file
 from bt_executor.live.address import parse_address
+from bt_executor.mission.parameters import Parameters, load_parameters
 from bt_executor.qtable.course_files import load_task_model
 from bt_executor.qtable.planner import PlanError, check_trained
 from bt_executor.qtable.policy import Policy

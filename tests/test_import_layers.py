@@ -18,8 +18,9 @@ CORE = {
     "robot": {"common"},
     "perception": {"common", "robot"},
     "motion": {"common", "robot"},
-    "behaviours": {"common", "robot", "perception", "motion", "qtable"},
-    "trees": {"common", "robot", "perception", "motion", "qtable", "behaviours"},
+    "mission": {"common", "robot", "perception", "motion", "qtable"},
+    "behaviours": {"common", "robot", "perception", "motion", "qtable", "mission"},
+    "trees": {"common", "robot", "perception", "motion", "qtable", "mission", "behaviours"},
     "sim": {"common", "robot", "motion", "qtable"},
     "report": {"common"},
 }

@@ -19,7 +19,6 @@ import py_trees
 
 from bt_executor.behaviours.approach_target import ApproachTarget
 from bt_executor.behaviours.arm_motion import MoveArmToPose
-from bt_executor.behaviours.detections import Target, TagTarget, TubeTarget
 from bt_executor.behaviours.drive_straight import DriveStraight
 from bt_executor.behaviours.grasp_checks import (
     HoldGrasp, IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
@@ -27,14 +26,15 @@ from bt_executor.behaviours.grasp_checks import (
 from bt_executor.behaviours.gripper_command import CommandGripper
 from bt_executor.behaviours.line_up import LineUpWithTag
 from bt_executor.behaviours.look_around import LookAround
-from bt_executor.behaviours.mission_state import describe_action
 from bt_executor.behaviours.mission_steps import (
     AbandonAction, AnnounceAction, CheckWorldAndReplan, HasTubeFor, IsActionDone, IsCarrying, IsReleasedAt, IsSeenAtTag,
 )
-from bt_executor.behaviours.parameters import Parameters
 from bt_executor.behaviours.turn_in_place import TurnInPlace
 from bt_executor.behaviours.vantage_point import MoveToVantagePoint
 from bt_executor.behaviours.verify_placement import VerifyPlacement
+from bt_executor.mission.detections import Target, TagTarget, TubeTarget
+from bt_executor.mission.mission_state import describe_action
+from bt_executor.mission.parameters import Parameters
 from bt_executor.qtable.policy import Action, Policy
 from bt_executor.qtable.world_model import TAGS, colour_index
 from bt_executor.trees.clock_timeout import ClockTimeout

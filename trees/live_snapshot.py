@@ -22,14 +22,14 @@ import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.detections import FrameDetections
-from bt_executor.behaviours.mission_records import MissionRecords
-from bt_executor.behaviours.mission_state import Action, MissionState, describe_action
-from bt_executor.behaviours.world_sightings import WorldSightings
 from bt_executor.common.latest_value import LatestValue
+from bt_executor.mission.detections import FrameDetections
+from bt_executor.mission.mission_state import Action, MissionState, describe_action
+from bt_executor.mission.world_sightings import WorldSightings
 from bt_executor.perception.annotation import draw_detections
 from bt_executor.qtable.planner import PlannedAction
 from bt_executor.robot.types import CameraFrame, Odometry
+from bt_executor.trees.mission_records import MissionRecords
 
 # Wall seconds between snapshots: half the page's update period (live.server), so
 # each update shows a fresh one, while a snapshot on every tick of a fast

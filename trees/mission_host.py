@@ -15,13 +15,13 @@ from typing import Optional
 import py_trees
 
 from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
-from bt_executor.behaviours.mission_records import MissionRecords
-from bt_executor.behaviours.parameters import Parameters
 from bt_executor.common.latest_value import LatestValue
+from bt_executor.mission.parameters import Parameters
 from bt_executor.qtable.planner import PlannedAction, describe
 from bt_executor.qtable.policy import Policy
 from bt_executor.robot.interface import RobotInterface
 from bt_executor.trees.live_snapshot import LiveFeed, LiveSnapshot
+from bt_executor.trees.mission_records import MissionRecords
 from bt_executor.trees.mission_tree import create_mission_tree
 
 _DONE = (py_trees.common.Status.SUCCESS, py_trees.common.Status.FAILURE)

@@ -23,10 +23,10 @@ from __future__ import annotations
 import py_trees
 
 from bt_executor.behaviours.data_gathering import DetectObjects, ObserveWorld, SensorsToBlackboard
-from bt_executor.behaviours.mission_state import describe_action
 from bt_executor.behaviours.mission_steps import IsMissionComplete, IsNextAction, NoSubtreeFor, StartMission
-from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.behaviours.safety import SafeStop, SafetyHazard, SensorsAlive
+from bt_executor.mission.mission_state import describe_action
+from bt_executor.mission.parameters import Parameters, load_parameters
 from bt_executor.qtable.planner import PlannedAction
 from bt_executor.qtable.policy import Action, Policy
 from bt_executor.qtable.training import train_offline

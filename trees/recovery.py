@@ -15,7 +15,7 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_behaviour import Clock, SetupError
-from bt_executor.behaviours.mission_state import RecoveryRecord
+from bt_executor.mission.mission_state import RecoveryRecord
 
 _RUNNING = py_trees.common.Status.RUNNING
 _SUCCESS = py_trees.common.Status.SUCCESS

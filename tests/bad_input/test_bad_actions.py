@@ -4,7 +4,7 @@ records nothing for it.
 """
 import pytest
 
-from bt_executor.behaviours.parameters import load_parameters
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable.planner import PlannedAction
 from bt_executor.qtable.policy import Policy
 from bt_executor.ros.reward_simulator_node import CourseRewardWorld

@@ -14,10 +14,10 @@ from rclpy.context import Context
 
 from bt_executor.mains import executor_main, mission_sim_main, world_sim_main
 
-from bt_executor.behaviours.parameters import Parameters
 from bt_executor.common.config_fields import bounds_of
 from bt_executor.common.paths import config_file
 from bt_executor.harness.mission_over_dds import reserved_domain
+from bt_executor.mission.parameters import Parameters
 from bt_executor.ros import executor_node, world_sim_node
 from bt_executor.ros.executor_node import EXPOSED_FIELDS, NODE_BOUNDS, ExecutorNode, ExecutorStartError
 from bt_executor.ros.parameter_file import parameter_defaults

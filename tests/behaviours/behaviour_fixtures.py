@@ -5,7 +5,7 @@ from typing import Iterator
 import py_trees
 import pytest
 
-from bt_executor.behaviours.parameters import Parameters, load_parameters
+from bt_executor.mission.parameters import Parameters, load_parameters
 
 
 @pytest.fixture(autouse=True)

@@ -19,13 +19,13 @@ import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.detections import FrameDetections
-from bt_executor.behaviours.parameters import Parameters
-from bt_executor.behaviours.pose_history import Pose2D
+from bt_executor.mission.detections import FrameDetections
+from bt_executor.mission.parameters import Parameters
 from bt_executor.motion.controller_rules import trajectory_problems
 from bt_executor.perception.aruco_tags import TagDetection
 from bt_executor.perception.colour_blobs import TubeDetection
 from bt_executor.robot.geometry import load_robot_geometry
+from bt_executor.robot.pose_history import Pose2D
 from bt_executor.robot.types import (
     ARM_JOINTS, GRIPPER_JOINT, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory, LaserScan,
     Odometry,

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from bt_executor.behaviours.approach_target import ApproachTarget
-from bt_executor.behaviours.detections import TagTarget, TubeTarget
+from bt_executor.mission.detections import TagTarget, TubeTarget
 from scripted_robot import TUBE_RADIUS, Scene, SceneTag, SceneTube
 from tick_harness import Harness, Status
 

@@ -8,7 +8,7 @@ import pytest
 from bt_executor.behaviours.grasp_checks import (
     HoldGrasp, IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
 )
-from bt_executor.behaviours.mission_state import MissionState
+from bt_executor.mission.mission_state import MissionState
 from bt_executor.robot.types import GRIPPER_JOINT
 from scripted_robot import GRIPPER_AHEAD, Scene, SceneTube
 from tick_harness import Harness, Status

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from bt_executor.behaviours.line_up import LineUpWithTag
-from bt_executor.behaviours.pose_history import Pose2D
+from bt_executor.robot.pose_history import Pose2D
 from scripted_robot import Scene, SceneTag
 from tick_harness import Harness, Status
 

@@ -2,9 +2,9 @@
 was last seen, and fails after a full turn without it."""
 import pytest
 
-from bt_executor.behaviours.detections import TagTarget, TubeTarget
 from bt_executor.behaviours.look_around import LookAround
-from bt_executor.behaviours.pose_history import Pose2D
+from bt_executor.mission.detections import TagTarget, TubeTarget
+from bt_executor.robot.pose_history import Pose2D
 from scripted_robot import Scene, SceneTag, SceneTube
 from tick_harness import Harness, Status
 

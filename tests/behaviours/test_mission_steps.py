@@ -3,11 +3,11 @@ the camera saw with the plan and re-plan with the policy."""
 import pytest
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.mission_state import MissionState
 from bt_executor.behaviours.mission_steps import (
     AbandonAction, AnnounceAction, CheckWorldAndReplan, HasTubeFor, IsActionDone, IsMissionComplete, NoSubtreeFor,
     StartMission,
 )
+from bt_executor.mission.mission_state import MissionState
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
 from tick_harness import Harness, Status

@@ -9,8 +9,8 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.data_gathering import ObserveWorld, SensorsToBlackboard
-from bt_executor.behaviours.mission_state import MissionState
-from bt_executor.behaviours.parameters import Parameters
+from bt_executor.mission.mission_state import MissionState
+from bt_executor.mission.parameters import Parameters
 from scripted_robot import FakeClock, FakeEyes, Scene, ScriptedRobot
 
 Status = py_trees.common.Status

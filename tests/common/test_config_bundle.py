@@ -4,9 +4,9 @@ import hashlib
 
 import pytest
 
-from bt_executor.behaviours.mission_config import load_mission_config
 from bt_executor.common.config_bundle import ConfigBundle, ConfigSettingError, parse_value
 from bt_executor.common.paths import config_dir, config_file, config_folder
+from bt_executor.mission.mission_config import load_mission_config
 
 
 def test_the_shipped_bundle_holds_every_config_file_with_its_sha256():

@@ -9,8 +9,8 @@ import yaml
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from bt_executor.behaviours.mission_config import load_mission_config
 from bt_executor.common.paths import config_file
+from bt_executor.mission.mission_config import load_mission_config
 from bt_executor.motion.arm_config import load_arm_config
 from bt_executor.perception.perception_config import load_perception_config
 from bt_executor.robot.geometry import load_robot_geometry

@@ -18,8 +18,8 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState, LaserScan
 from trajectory_msgs.msg import JointTrajectory
 
-from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.mains import mission_sim_main
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import ARM_JOINTS, GRIPPER_JOINT

@@ -3,9 +3,9 @@ product of several options; each combination's configuration is checked by the
 mission's own loaders before anything runs, and a bad one is named."""
 import pytest
 
-from bt_executor.behaviours.mission_config import load_mission_config
 from bt_executor.common.config_bundle import ConfigBundle
 from bt_executor.harness.sweep import Sweep, SweepError, configured, parse_sets
+from bt_executor.mission.mission_config import load_mission_config
 
 
 def test_several_sets_give_the_product_of_their_values_last_fastest():

@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from bt_executor.behaviours.mission_config import load_mission_config
 from bt_executor.mains import mission_sim_main
+from bt_executor.mission.mission_config import load_mission_config
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 

@@ -57,7 +57,7 @@ def test_another_plan_gives_other_subtrees(tmp_path):
 
 
 def test_every_behaviour_is_its_own_node_in_the_graph(course_q):
-    from bt_executor.behaviours.parameters import load_parameters
+    from bt_executor.mission.parameters import load_parameters
     from bt_executor.qtable.policy import Policy
     from bt_executor.qtable.q_matrix_io import load_q_matrix
     from bt_executor.trees.mission_tree import create_mission_tree

@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.common.paths import config_file
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.robot.geometry import GeometryError, load_robot_geometry
 from bt_executor.sim.arm import gripper_pose
 from bt_executor.sim.config import SimConfig, SimConfigError

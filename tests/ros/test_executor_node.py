@@ -21,10 +21,10 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
-from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.common.paths import matrices_dir
 from bt_executor.harness.mission_over_dds import reserved_domain
 from bt_executor.mains.executor_main import main
+from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable import world_model as wm
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline

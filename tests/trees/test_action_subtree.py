@@ -7,8 +7,8 @@ kept once, so a row is one change in what the subtree is doing.
 import py_trees
 import pytest
 
-from bt_executor.behaviours.detections import TubeTarget
-from bt_executor.behaviours.mission_state import MissionState
+from bt_executor.mission.detections import TubeTarget
+from bt_executor.mission.mission_state import MissionState
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import GRIPPER_JOINT

@@ -5,8 +5,8 @@ import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.mission_state import MissionState
 from bt_executor.common.latest_value import LatestValue
+from bt_executor.mission.mission_state import MissionState
 from bt_executor.qtable.planner import PlannedAction
 from bt_executor.robot.types import CameraFrame, Odometry
 from bt_executor.trees.live_snapshot import LiveFeed, camera_picture, current_target, plan_steps

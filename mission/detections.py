@@ -12,11 +12,11 @@ from typing import Union
 
 import numpy as np
 
-from bt_executor.behaviours.mission_config import TubeConfig
-from bt_executor.behaviours.pose_history import Pose2D
+from bt_executor.mission.mission_config import TubeConfig
 from bt_executor.perception.aruco_tags import TagDetection
 from bt_executor.perception.colour_blobs import TubeDetection
 from bt_executor.robot.geometry import CameraMount
+from bt_executor.robot.pose_history import Pose2D
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bt_executor.behaviours.mission_config import AvoidanceConfig
+from bt_executor.mission.mission_config import AvoidanceConfig
 from bt_executor.robot.types import LaserScan
 
 

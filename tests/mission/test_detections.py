@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from bt_executor.behaviours.detections import (
+from bt_executor.mission.detections import (
     FrameDetections, TagTarget, TubeTarget, is_standing, sight_target, tag_floor_position, tube_foot_position,
 )
 from scripted_robot import CAMERA_AHEAD, CAMERA_MATRIX, tag_detection, tube_detection

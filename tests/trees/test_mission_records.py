@@ -3,9 +3,9 @@ import py_trees
 import pytest
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.mission_records import MissionRecords
-from bt_executor.behaviours.mission_state import RecoveryRecord
 from bt_executor.behaviours.safety import SafetyTrip
+from bt_executor.mission.mission_state import RecoveryRecord
+from bt_executor.trees.mission_records import MissionRecords
 
 
 @pytest.fixture

@@ -1,9 +1,9 @@
 """The camera's memory: tubes standing at tags, tags seen without their tube, and the
 belief corrected from it."""
-from bt_executor.behaviours.detections import FrameDetections
-from bt_executor.behaviours.mission_state import MissionState
-from bt_executor.behaviours.pose_history import Pose2D
-from bt_executor.behaviours.world_sightings import WorldSightings, observed_state
+from bt_executor.mission.detections import FrameDetections
+from bt_executor.mission.mission_state import MissionState
+from bt_executor.mission.world_sightings import WorldSightings, observed_state
+from bt_executor.robot.pose_history import Pose2D
 from scripted_robot import CAMERA_MATRIX, tag_detection, tube_detection
 
 

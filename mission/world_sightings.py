@@ -10,16 +10,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from bt_executor.behaviours.detections import (
+from bt_executor.mission.detections import (
     FrameDetections, is_standing, tag_floor_position, tube_foot_position,
 )
-from bt_executor.behaviours.mission_config import TubeConfig
-from bt_executor.behaviours.mission_state import MissionState
-from bt_executor.behaviours.pose_history import Pose2D
+from bt_executor.mission.mission_config import TubeConfig
+from bt_executor.mission.mission_state import MissionState
 from bt_executor.perception.aruco_tags import TagDetection
 from bt_executor.perception.colour_blobs import TubeDetection
 from bt_executor.qtable.world_model import COLOURS
 from bt_executor.robot.geometry import CameraMount
+from bt_executor.robot.pose_history import Pose2D
 
 Landmark = tuple[str, int | str]  # ("tag", 3) or ("tube", "pink")
 

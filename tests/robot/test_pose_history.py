@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from bt_executor.behaviours.pose_history import OdometryHistory, Pose2D, forward_travel, wrap_angle
+from bt_executor.robot.pose_history import OdometryHistory, Pose2D, forward_travel, wrap_angle
 from bt_executor.robot.types import Odometry
 
 

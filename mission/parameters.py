@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from bt_executor.behaviours.mission_config import MissionConfig, MissionConfigError, load_mission_config
 from bt_executor.common.paths import config_file
+from bt_executor.mission.mission_config import MissionConfig, MissionConfigError, load_mission_config
 from bt_executor.motion.arm_config import ArmConfig, load_arm_config
 from bt_executor.motion.base_velocity import BaseLimits, load_base_limits
 from bt_executor.perception.perception_config import PerceptionConfig, load_perception_config

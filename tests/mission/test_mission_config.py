@@ -1,8 +1,8 @@
 """mission.yaml: the shipped file loads; bad files are refused naming the file and key."""
 import pytest
 
-from bt_executor.behaviours.mission_config import MissionConfigError, load_mission_config
 from bt_executor.common.paths import config_file
+from bt_executor.mission.mission_config import MissionConfigError, load_mission_config
 
 
 def _write(tmp_path, text):
@@ -50,7 +50,7 @@ def test_invalid_yaml_is_reported(tmp_path):
 
 
 def test_a_carry_pose_the_arm_does_not_know_is_refused(tmp_path):
-    from bt_executor.behaviours.parameters import load_parameters
+    from bt_executor.mission.parameters import load_parameters
 
     text = config_file("mission.yaml").read_text().replace("  carry_pose: stow\n", "  carry_pose: juggle\n")
     with pytest.raises(MissionConfigError, match="arm.carry_pose 'juggle' is not a pose of the arm config"):
@@ -61,7 +61,7 @@ def test_every_number_is_declared_with_a_range_that_holds_the_shipped_value():
     import dataclasses
     from typing import get_type_hints
 
-    from bt_executor.behaviours.mission_config import MissionConfig
+    from bt_executor.mission.mission_config import MissionConfig
     from bt_executor.common.config_fields import bounds_of
 
     def check(record, record_type):

@@ -9,8 +9,8 @@ from __future__ import annotations
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.mission_state import RecoveryRecord
 from bt_executor.behaviours.safety import SafetyTrip
+from bt_executor.mission.mission_state import RecoveryRecord
 
 
 class MissionRecords:

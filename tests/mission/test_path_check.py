@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from bt_executor.behaviours.path_check import (
+from bt_executor.mission.path_check import (
     Surface, corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
 )
 from bt_executor.robot.types import LaserScan
