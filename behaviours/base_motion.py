@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.hazards import recent_hazard
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
+from bt_executor.mission.hazards import recent_hazard
 from bt_executor.mission.parameters import Parameters
 from bt_executor.motion.base_velocity import BaseVelocityShaper
 from bt_executor.motion.loop_latency import LoopLatency

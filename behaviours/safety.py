@@ -16,8 +16,8 @@ import py_trees
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.behaviours.base_motion import BaseCommand
-from bt_executor.behaviours.hazards import recent_hazard
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
+from bt_executor.mission.hazards import recent_hazard
 from bt_executor.mission.parameters import Parameters
 from bt_executor.perception.lidar_range import range_at_bearing
 

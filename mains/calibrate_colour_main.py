@@ -19,6 +19,7 @@ from pathlib import Path
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.input_files import MAX_IMAGE_BYTES, read_input_bytes
 from bt_executor.common.paths import config_file
+from bt_executor.mains.exit_status import EXIT_FAILED, exit_with
 from bt_executor.perception.camera_model import camera_matrix_from_fov
 from bt_executor.perception.colour_blobs import TUBE_COLOURS, detect_tubes
 from bt_executor.perception.config_fields import PerceptionConfigError
@@ -66,17 +67,14 @@ def main(argv: list[str] | None = None) -> int:
         config = load_perception_config(source, fallback=config_file("perception.yaml"))
         image = decode_compressed(_read(args.image), source=str(args.image))
     except (PerceptionConfigError, ImageDecodeError) as error:
-        print(f"{PROGRAM}: error: {error}", file=sys.stderr)
-        return 2
+        return exit_with(f"{PROGRAM}: error: {error}")
     try:
         hsv_range, sample = suggest_hsv_range(image, args.colour, config.calibration, roi)
         overlaps = check_suggestion(hsv_range, sample, config.hsv.ranges)
     except RegionError as error:
-        print(f"{PROGRAM}: error: {args.image}: --roi: {error}", file=sys.stderr)
-        return 2
+        return exit_with(f"{PROGRAM}: error: {args.image}: --roi: {error}")
     except CalibrationError as error:
-        print(f"{PROGRAM}: error: {args.image}: {error}", file=sys.stderr)
-        return 1
+        return exit_with(f"{PROGRAM}: error: {args.image}: {error}", EXIT_FAILED)
     x, y, w, h = sample.bbox
     print(f"{args.colour}: {format_range(hsv_range)} from {sample.pixel_count} px in {w}x{h} at ({x}, {y})")
     share = sample.pixel_count / (image.shape[0] * image.shape[1])
@@ -99,11 +97,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"created {args.config} from the shipped defaults")
         kept = write_colour_range(args.config, hsv_range)
     except PerceptionConfigError as error:
-        print(f"{PROGRAM}: error: {error}", file=sys.stderr)
-        return 2
+        return exit_with(f"{PROGRAM}: error: {error}")
     except OSError as error:
-        print(f"{PROGRAM}: error: {args.config}: cannot write ({error.strerror or error})", file=sys.stderr)
-        return 2
+        return exit_with(f"{PROGRAM}: error: {args.config}: cannot write ({error.strerror or error})")
     print(f"wrote {args.config}" + ("" if kept else " (laid out anew: its comments were not kept)"))
     return 0
 

@@ -24,6 +24,7 @@ import cv2
 from bt_executor.common.atomic_files import atomic_write_bytes
 from bt_executor.common.input_files import MAX_IMAGE_BYTES, read_input_bytes
 from bt_executor.common.paths import config_file
+from bt_executor.mains.exit_status import exit_with
 from bt_executor.perception.annotation import draw_detections
 from bt_executor.perception.aruco_tags import TagDetection, TagDetector
 from bt_executor.perception.camera_model import camera_matrix_from_fov
@@ -131,21 +132,18 @@ def main(argv: list[str] | None = None) -> int:
     try:
         config = load_perception_config(args.config, fallback=config_file("perception.yaml"))
     except PerceptionConfigError as error:
-        print(f"{PROGRAM}: error: {error}", file=sys.stderr)
-        return 2
+        return exit_with(f"{PROGRAM}: error: {error}")
     fov_rad = config.horizontal_fov_rad if args.hfov_deg is None else math.radians(args.hfov_deg)
     if not 0.0 < fov_rad < math.pi:
         parser.error(f"--hfov-deg must be between 0 and 180, got {args.hfov_deg}")
     if args.annotate is not None:
         clash = shared_annotation(args.annotate, args.files)
         if clash:
-            print(f"{PROGRAM}: error: {clash}", file=sys.stderr)
-            return 2
+            return exit_with(f"{PROGRAM}: error: {clash}")
         try:
             args.annotate.mkdir(parents=True, exist_ok=True)
         except OSError as error:
-            print(f"{PROGRAM}: error: {args.annotate}: cannot create ({error.strerror})", file=sys.stderr)
-            return 2
+            return exit_with(f"{PROGRAM}: error: {args.annotate}: cannot create ({error.strerror})")
     detector = TagDetector(config.tags.accepted_ids, tuning=config.tags.detector)
     failures = 0
     for name in args.files:

@@ -69,6 +69,7 @@ from bt_executor.harness.mission_runner import run_mission
 from bt_executor.harness.sweep import Sweep, configured, parse_sets
 from bt_executor.live.address import parse_address
 from bt_executor.live.server import LiveServer
+from bt_executor.mains.exit_status import EXIT_FAILED, exit_with
 from bt_executor.mission.parameters import Parameters, load_parameters
 from bt_executor.qtable.planner import PlanError, check_trained, plan
 from bt_executor.qtable.q_matrix_io import load_q_matrix, save_q_matrix
@@ -192,28 +193,20 @@ def _run(argv: list[str] | None) -> int:
         configurations = [(settings, configured(shipped, settings)) for settings in sweep.combinations()] \
             if shipped is not None else []
     except PlanError as error:
-        print(f"mission_sim: no plan: {_source(args)}{_one_line(error)}", file=sys.stderr)
-        return 2
+        return exit_with(f"mission_sim: no plan: {_source(args)}{_one_line(error)}")
     except (ValueError, OSError) as error:
-        print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
-        return 2
+        return exit_with(f"mission_sim: bad input: {_one_line(error)}")
     try:
         if args.campaign is not None:
             return _campaign(args, q_matrix, sweep, configurations)
         return _single(args, q_matrix, faults, parameters)
     except (BadInput, BackendUnavailable) as error:
         # Found only once the campaign starts: a campaign.json to resume, a cluster to join.
-        print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
-        return 2
+        return exit_with(f"mission_sim: bad input: {_one_line(error)}")
     except DdsMissionError as error:
-        print(f"mission_sim: the mission over DDS could not run: {error}", file=sys.stderr)
-        return 1
-    except BadInput as error:
-        print(f"mission_sim: bad input: {_one_line(error)}", file=sys.stderr)
-        return 2
+        return exit_with(f"mission_sim: the mission over DDS could not run: {error}", EXIT_FAILED)
     except OSError as error:
-        print(f"mission_sim: cannot write the results: {error}", file=sys.stderr)
-        return 2
+        return exit_with(f"mission_sim: cannot write the results: {error}")
 
 
 def _check_arguments(args: argparse.Namespace) -> None:

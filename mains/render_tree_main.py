@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from bt_executor.mains.exit_status import exit_with
 from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable.planner import PlanError, check_trained, describe
 from bt_executor.qtable.policy import Policy
@@ -47,8 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     formats = tuple(part.strip() for part in args.format.split(",") if part.strip())
     unknown = [fmt for fmt in formats if fmt not in FORMATS]
     if unknown or not formats:
-        print(f"render_tree: --format {args.format!r}: choose from {', '.join(FORMATS)}", file=sys.stderr)
-        return 2
+        return exit_with(f"render_tree: --format {args.format!r}: choose from {', '.join(FORMATS)}")
     try:
         policy = Policy(load_q_matrix(args.q_matrix))
         steps = policy.plan()
@@ -58,19 +58,16 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as error:
         # A loader's message names the file; the planner's does not.
         kind = f"no plan: {args.q_matrix}" if isinstance(error, PlanError) else "bad input"
-        print(f"render_tree: {kind}: {error}", file=sys.stderr)
-        return 2
+        return exit_with(f"render_tree: {kind}: {error}")
     print(f"plan: {describe(steps)}")
     try:
         written = render_tree(root, args.out, formats, level=args.level)
     except GraphvizMissing as missing:
         for path in missing.written:
             print(f"wrote {path}")
-        print(f"render_tree: {missing}", file=sys.stderr)
-        return 2
+        return exit_with(f"render_tree: {missing}")
     except OSError as error:
-        print(f"render_tree: cannot write to {args.out}: {error.strerror}", file=sys.stderr)
-        return 2
+        return exit_with(f"render_tree: cannot write to {args.out}: {error.strerror}")
     for path in written:
         print(f"wrote {path}")
     return 0
