@@ -68,7 +68,7 @@ def bench_world(seed: int, sim_seconds: float, faults: str) -> tuple[float, int]
     """Real-time factor of whole world steps while the robot drives about and the arm moves,
     stepped in 0.05 s ticks as a behaviour tree at 20 Hz would."""
     world = SimWorld(seed=seed, faults=FaultSet.parse(faults))
-    poses = world.config.arm.poses
+    poses = world.config.arm.limits.poses
     tick = 0.05
     ticks = int(round(sim_seconds / tick))
     start = time.perf_counter()

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bt_executor.motion.controller_rules import jtc_rejection
+from bt_executor.robot.geometry import ArmMount
 from bt_executor.robot.types import ARM_JOINTS, JointTrajectory
 from bt_executor.sim.config import ArmConfig
 
@@ -27,12 +28,12 @@ class GripperPose:
     heading: float
 
 
-def gripper_pose(positions: np.ndarray | tuple[float, ...], arm: ArmConfig) -> GripperPose:
+def gripper_pose(positions: np.ndarray | tuple[float, ...], arm: ArmMount) -> GripperPose:
     """Forward kinematics of joint1..joint4 to the gripper centre.
 
     Args:
         positions: joint1..joint4 in rad; positive joint2..4 pitch the arm forward/down.
-        arm: arm geometry.
+        arm: where the arm sits on the robot, and its links.
 
     Returns:
         The gripper centre in the robot frame.
@@ -58,9 +59,9 @@ class ArmModel:
 
     def __init__(self, config: ArmConfig):
         self._config = config
-        self._low = np.array(config.position_min, dtype=float)
-        self._high = np.array(config.position_max, dtype=float)
-        self._max_velocity = np.array(config.max_velocity, dtype=float)
+        self._low = np.array(config.limits.position_min, dtype=float)
+        self._high = np.array(config.limits.position_max, dtype=float)
+        self._max_velocity = np.array(config.limits.max_velocity, dtype=float)
         self.positions = np.clip(np.array(config.start_positions, dtype=float), self._low, self._high)
         self.velocities = np.zeros(len(ARM_JOINTS))
         self._times: list[float] = []
@@ -141,7 +142,7 @@ class ArmModel:
     def gripper(self) -> GripperPose:
         """The gripper centre for the current joint positions."""
         if self._gripper_at is None or not np.array_equal(self._gripper_at[0], self.positions):
-            self._gripper_at = (self.positions.copy(), gripper_pose(self.positions, self._config))
+            self._gripper_at = (self.positions.copy(), gripper_pose(self.positions, self._config.mount))
         return self._gripper_at[1]
 
     def _at_rest(self, then: float) -> bool:

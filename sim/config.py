@@ -14,6 +14,9 @@ from pathlib import Path
 
 from bt_executor.common.config_fields import Bounds, Wording, YamlFields, bounded
 from bt_executor.common.paths import config_file
+from bt_executor.motion.arm_config import ArmConfig as ArmLimits
+from bt_executor.motion.arm_config import GripperConfig as GripperLimits
+from bt_executor.motion.arm_config import load_arm_config
 from bt_executor.robot.geometry import ArmMount, CameraMount, GeometryError, load_robot_geometry
 
 Colour = tuple[int, int, int]
@@ -171,28 +174,22 @@ class OdometryConfig:
 
 @dataclass(frozen=True)
 class ArmConfig:
-    """Arm geometry (robot_geometry.yaml) with the joint limits and named poses of arm.yaml."""
+    """The simulated arm: where it sits (robot_geometry.yaml), its joint limits and named
+    poses (arm.yaml, the records the tree reads), the pose it starts in and how often it
+    reports its joints."""
 
-    base_forward: float
-    base_height: float
-    joint2_height: float
-    link2_forward: float
-    link2_up: float
-    link3: float
-    link4: float
+    mount: ArmMount
+    limits: ArmLimits
     start_positions: tuple[float, ...]
     joint_state_rate_hz: float
-    position_min: tuple[float, ...]
-    position_max: tuple[float, ...]
-    max_velocity: tuple[float, ...]
-    poses: dict[str, tuple[float, ...]]
 
 
 @dataclass(frozen=True)
 class GripperConfig:
-    position_min: float
-    position_max: float
-    max_velocity: float
+    """The simulated gripper: its travel and speed (arm.yaml's gripper, as the tree reads
+    it), where it starts, and how it grasps, stalls and knocks tubes over."""
+
+    limits: GripperLimits
     start_position: float
     stall_opening: float
     grasp_radius: float
@@ -298,10 +295,10 @@ class SimConfig:
             SimConfigError: a file is missing or unreadable, or a value is missing or bad.
         """
         sim = _Reader.load(path if path is not None else config_file("sim.yaml"))
-        arm = _Reader.load(arm_path if arm_path is not None else config_file("arm.yaml"))
         try:
+            arm = load_arm_config(arm_path)
             geometry = load_robot_geometry(geometry_path)
-        except GeometryError as error:
+        except (ValueError, GeometryError) as error:
             raise SimConfigError(str(error)) from None
         return cls(
             physics_dt=sim.number("physics_dt", positive=True),
@@ -314,7 +311,7 @@ class SimConfig:
             lidar=_lidar(sim.section("lidar"), geometry.lidar_height),
             odometry=_odometry(sim.section("odometry")),
             arm=_arm(sim.section("arm"), arm, geometry.arm),
-            gripper=_gripper(sim.section("gripper"), arm.section("gripper")),
+            gripper=_gripper(sim.section("gripper"), arm.gripper),
             faults=_faults(sim.section("faults")),
             node=_node(sim.section("world_sim")),
             topdown=_topdown(sim.section("topdown")),
@@ -489,36 +486,24 @@ def _odometry(r: _Reader) -> OdometryConfig:
                           child_frame_id=r.string("child_frame_id"))
 
 
-def _arm(r: _Reader, arm_file: _Reader, mount: ArmMount) -> ArmConfig:
-    limits = arm_file.section("arm")
-    joints = len(limits.numbers("position_min"))
-    poses_section = limits.section("poses")
-    poses = {name: poses_section.numbers(name, joints) for name in poses_section.keys()}
+def _arm(r: _Reader, limits: ArmLimits, mount: ArmMount) -> ArmConfig:
     start = r.string("start_pose")
-    if start not in poses:
-        raise r.error("start_pose", f"names no pose of the arm configuration; known: {', '.join(poses)}")
-    return ArmConfig(
-        base_forward=mount.base_forward, base_height=mount.base_height, joint2_height=mount.joint2_height,
-        link2_forward=mount.link2_forward, link2_up=mount.link2_up, link3=mount.link3, link4=mount.link4,
-        start_positions=poses[start],
-        joint_state_rate_hz=r.number("joint_state_rate_hz", positive=True),
-        position_min=limits.numbers("position_min", joints), position_max=limits.numbers("position_max", joints),
-        max_velocity=limits.numbers("max_velocity", joints, positive=True), poses=poses,
-    )
+    if start not in limits.poses:
+        raise r.error("start_pose", f"names no pose of the arm configuration; known: {', '.join(limits.poses)}")
+    return ArmConfig(mount=mount, limits=limits, start_positions=limits.poses[start],
+                     joint_state_rate_hz=r.number("joint_state_rate_hz", positive=True))
 
 
-def _gripper(r: _Reader, limits: _Reader) -> GripperConfig:
+def _gripper(r: _Reader, limits: GripperLimits) -> GripperConfig:
     gripper = GripperConfig(
-        position_min=limits.number("position_min"), position_max=limits.number("position_max"),
-        max_velocity=limits.number("max_velocity", positive=True),
-        start_position=r.number("start_position"), stall_opening=r.number("stall_opening"),
+        limits=limits, start_position=r.number("start_position"), stall_opening=r.number("stall_opening"),
         grasp_radius=r.number("grasp_radius", positive=True), contact_radius=r.number("contact_radius", positive=True),
         knock_probability=r.probability("knock_probability"),
         standing_release_height=r.number("standing_release_height", positive=True),
         stall_timeout=r.number("stall_timeout", minimum=0.0),
         stall_velocity_threshold=r.number("stall_velocity_threshold", positive=True),
     )
-    if not gripper.position_min < gripper.stall_opening < gripper.position_max:
+    if not limits.position_min < gripper.stall_opening < limits.position_max:
         raise r.error("stall_opening", "must lie inside the gripper's position limits")
     if gripper.contact_radius <= gripper.grasp_radius:
         raise r.error("contact_radius", "must be larger than grasp_radius")

@@ -87,7 +87,7 @@ class GripperModel:
         if self.goal is not None and not self.goal.done:
             self.goal.preempted = True
             self.goal.result = GripperResult(self.position, 0.0, stalled=False, reached_goal=False)
-        self.target = max(self._config.position_min, min(self._config.position_max, float(position)))
+        self.target = max(self._config.limits.position_min, min(self._config.limits.position_max, float(position)))
         self.goal = GripperGoal(float(position), float(max_effort))
         self._still_s = 0.0
         return self.goal
@@ -97,7 +97,7 @@ class GripperModel:
         target = self.target
         if self.blocked_at is not None and target < self.blocked_at:
             target = self.blocked_at
-        limit = self._config.max_velocity * dt
+        limit = self._config.limits.max_velocity * dt
         move = max(-limit, min(limit, target - self.position))
         self.position += move
         self.velocity = move / dt

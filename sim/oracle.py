@@ -265,8 +265,8 @@ class _Oracle:
         self.limits = limits
         self.body_radius = config.base.body_radius
         self.tube_radius = config.tubes.radius
-        self.grasp_reach = gripper_pose(config.arm.poses["grasp"], config.arm).x
-        self.place_reach = gripper_pose(config.arm.poses["place"], config.arm).x
+        self.grasp_reach = gripper_pose(config.arm.limits.poses["grasp"], config.arm.mount).x
+        self.place_reach = gripper_pose(config.arm.limits.poses["place"], config.arm.mount).x
         # Backing away from a released tube until the open fingers clear it.
         self.back_away = config.gripper.contact_radius + self.tube_radius
         self.stall = config.gripper.stall_opening

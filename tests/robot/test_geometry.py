@@ -43,12 +43,12 @@ def test_the_tree_and_the_simulator_take_the_same_measured_file(tmp_path):
     assert (tree.camera.forward, tree.camera.height) == (sim.camera.mount_forward, sim.camera.mount_height) \
         == (0.05, 0.21)
     assert sim.lidar.height == tree.lidar_height == 0.17
-    assert (sim.arm.base_forward, sim.arm.base_height) == (tree.arm.base_forward, tree.arm.base_height) == (0.04, 0.12)
+    assert (sim.arm.mount.base_forward, sim.arm.mount.base_height) == (tree.arm.base_forward, tree.arm.base_height) == (0.04, 0.12)
     # The arm base's place moves the simulated gripper with it.
     shipped = SimConfig.load()
-    grasp = sim.arm.poses["grasp"]
-    assert gripper_pose(grasp, sim.arm).x - gripper_pose(grasp, shipped.arm).x == pytest.approx(0.04)
-    assert gripper_pose(grasp, sim.arm).z - gripper_pose(grasp, shipped.arm).z == pytest.approx(0.02)
+    grasp = sim.arm.limits.poses["grasp"]
+    assert gripper_pose(grasp, sim.arm.mount).x - gripper_pose(grasp, shipped.arm.mount).x == pytest.approx(0.04)
+    assert gripper_pose(grasp, sim.arm.mount).z - gripper_pose(grasp, shipped.arm.mount).z == pytest.approx(0.02)
 
 
 @pytest.mark.parametrize("change, message", [

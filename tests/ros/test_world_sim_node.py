@@ -418,10 +418,10 @@ def test_world_sim_answers_commands_as_the_ros2_controllers_do():
         world.set_robot_pose(0.0, 0.0, 0.0)
         for index, name in enumerate(n for n in world.config.tubes.names if n != "pink"):
             world.set_tube(name, -0.3, -0.1 + 0.1 * index)
-        reach = gripper_pose(world.config.arm.poses["grasp"], world.config.arm).x
+        reach = gripper_pose(world.config.arm.limits.poses["grasp"], world.config.arm.mount).x
         world.set_tube("pink", reach, 0.0)
         for pose in ("pre_grasp", "grasp"):
-            positions = list(world.config.arm.poses[pose])
+            positions = list(world.config.arm.limits.poses[pose])
             arm.publish(_trajectory([(1.5, positions)]))
             assert spin_until(lambda: abs(joint("joint2") - positions[1]) < 1e-3, 10)
         gripper = ActionClient(peer.node, GripperCommand, "/gripper_controller/gripper_cmd")

@@ -54,7 +54,7 @@ def _park_tubes_behind(world: SimWorld, keep: tuple[str, ...] = ()) -> None:
 
 def _move_arm(world: SimWorld, pose: str | tuple[float, ...], duration: float = 2.0, settle: float = 0.3) -> None:
     """Sends a one-point trajectory to a named pose (or joint positions) and waits for it."""
-    positions = world.config.arm.poses[pose] if isinstance(pose, str) else pose
+    positions = world.config.arm.limits.poses[pose] if isinstance(pose, str) else pose
     world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(duration, tuple(positions), (), ()),)))
     world.step(duration + settle)
 

@@ -24,7 +24,7 @@ def _world_at_a_tube(sim_config, tools, seed: int = 0, lateral: float = 0.0, for
     lane = tools.clear_lane(world)
     world.set_robot_pose(-0.6, lane, 0.0)
     tools.park_tubes_behind(world, keep=("pink",))
-    reach = gripper_pose(sim_config.arm.poses["grasp"], sim_config.arm).x
+    reach = gripper_pose(sim_config.arm.limits.poses["grasp"], sim_config.arm.mount).x
     world.set_tube("pink", *tools.ahead(world, reach + forward, lateral))
     return world
 
@@ -38,17 +38,17 @@ def _grasp_sequence(world: SimWorld, tools):
 
 
 def test_grasp_pose_puts_the_gripper_centre_where_the_contract_says(sim_config):
-    pose = gripper_pose(sim_config.arm.poses["grasp"], sim_config.arm)
+    pose = gripper_pose(sim_config.arm.limits.poses["grasp"], sim_config.arm.mount)
     assert pose.x == pytest.approx(0.339, abs=0.002) and pose.y == pytest.approx(0.0)
     assert pose.z == pytest.approx(0.13, abs=0.002)
-    side = gripper_pose((1.3, 0.6, -0.35, 0.05), sim_config.arm)
+    side = gripper_pose((1.3, 0.6, -0.35, 0.05), sim_config.arm.mount)
     assert math.atan2(side.y, side.x) == pytest.approx(1.3)
 
 
 def test_joints_follow_the_trajectory_in_time(sim_config):
     world = SimWorld(sim_config, seed=0)
     start = np.array(world.arm_positions())
-    goal = np.array(sim_config.arm.poses["pre_grasp"])
+    goal = np.array(sim_config.arm.limits.poses["pre_grasp"])
     middle = (start + goal) / 2
     world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(2.0, tuple(middle), (), ()),
                                                    TrajectoryPoint(4.0, tuple(goal), (), ()))))
@@ -66,8 +66,8 @@ def test_a_sampled_ruckig_trajectory_is_tracked_closely(sim_config):
     otg = ruckig.Ruckig(4)
     request = ruckig.InputParameter(4)
     request.current_position = list(world.arm_positions())
-    request.target_position = list(sim_config.arm.poses["grasp"])
-    request.max_velocity = list(sim_config.arm.max_velocity)
+    request.target_position = list(sim_config.arm.limits.poses["grasp"])
+    request.max_velocity = list(sim_config.arm.limits.max_velocity)
     request.max_acceleration = [3.7] * 4
     request.max_jerk = [20.0] * 4
     trajectory = ruckig.Trajectory(4)
@@ -84,7 +84,7 @@ def test_a_sampled_ruckig_trajectory_is_tracked_closely(sim_config):
         elapsed = check * trajectory.duration
         np.testing.assert_allclose(world.arm_positions(), trajectory.at_time(world.time)[0], atol=0.01)
     world.step(trajectory.duration - elapsed + 0.1)
-    np.testing.assert_allclose(world.arm_positions(), sim_config.arm.poses["grasp"], atol=1e-6)
+    np.testing.assert_allclose(world.arm_positions(), sim_config.arm.limits.poses["grasp"], atol=1e-6)
 
 
 def test_a_too_fast_trajectory_is_followed_at_the_velocity_limit(sim_config):
@@ -92,7 +92,7 @@ def test_a_too_fast_trajectory_is_followed_at_the_velocity_limit(sim_config):
     before = world.arm_positions()[0]
     world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(0.1, (1.0,) + world.arm_positions()[1:], (), ()),)))
     world.step(0.5)
-    limit = sim_config.arm.max_velocity[0]
+    limit = sim_config.arm.limits.max_velocity[0]
     assert world.arm_positions()[0] - before == pytest.approx(limit * 0.5, abs=0.02)
 
 
@@ -101,13 +101,13 @@ def test_positions_beyond_the_limits_are_clamped(sim_config):
     world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(1.0, (0.0, 3.0, -3.0, 0.0), (), ()),)))
     world.step(8.0)
     q = world.arm_positions()
-    assert q[1] == pytest.approx(sim_config.arm.position_max[1])
-    assert q[2] == pytest.approx(sim_config.arm.position_min[2])
+    assert q[1] == pytest.approx(sim_config.arm.limits.position_max[1])
+    assert q[2] == pytest.approx(sim_config.arm.limits.position_min[2])
 
 
 def test_an_empty_trajectory_is_rejected_and_the_arm_keeps_going_one_point_holds_it(sim_config):
     world = SimWorld(sim_config, seed=0)
-    grasp = tuple(sim_config.arm.poses["grasp"])
+    grasp = tuple(sim_config.arm.limits.poses["grasp"])
     world.command_arm(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(3.0, grasp, (), ()),)))
     world.step(1.0)
     with pytest.raises(ValueError, match="Empty trajectory received"):
@@ -158,12 +158,12 @@ def test_an_empty_close_succeeds_within_the_goal_tolerance_and_goes_on_to_the_cl
 def test_a_close_beyond_the_joint_limit_stalls_empty_at_the_limit_after_the_stall_timeout(sim_config):
     world = SimWorld(sim_config, seed=0)
     goal = world.command_gripper(-0.03, 1.0)
-    travel = (OPEN - sim_config.gripper.position_min) / sim_config.gripper.max_velocity
+    travel = (OPEN - sim_config.gripper.limits.position_min) / sim_config.gripper.limits.max_velocity
     world.step(travel + sim_config.gripper.stall_timeout - 0.05)
     assert goal.result is None, "stalled at the limit for less than stall_timeout"
     world.step(0.1)
     assert goal.status == ABORTED and goal.result.stalled and not goal.result.reached_goal
-    assert goal.result.position == pytest.approx(sim_config.gripper.position_min)
+    assert goal.result.position == pytest.approx(sim_config.gripper.limits.position_min)
     assert world.held_tube() is None
 
 
@@ -252,7 +252,7 @@ def test_a_tube_let_go_high_falls_over(sim_config, tools):
     world = _world_at_a_tube(sim_config, tools)
     _grasp_sequence(world, tools)
     high = (0.0, 0.2, -0.35, -0.3)
-    assert gripper_pose(high, sim_config.arm).z > sim_config.gripper.standing_release_height
+    assert gripper_pose(high, sim_config.arm.mount).z > sim_config.gripper.standing_release_height
     tools.move_arm(world, high)
     tools.gripper(world, OPEN)
     assert not world.tube_states()["pink"].standing

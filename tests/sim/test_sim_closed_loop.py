@@ -49,7 +49,7 @@ def _approach(robot: SimRobot, world: SimWorld, colour: str, timeout: float = 60
 
 
 def _arm(robot: SimRobot, world: SimWorld, pose: str) -> None:
-    positions = world.config.arm.poses[pose]
+    positions = world.config.arm.limits.poses[pose]
     robot.send_arm_trajectory(JointTrajectory(ARM_JOINTS, (TrajectoryPoint(2.0, positions, (), ()),)))
     world.step(2.3)
 

@@ -41,7 +41,7 @@ def _hold_pink(world: SimWorld, tools, pose: str = "lift") -> None:
     lane = tools.clear_lane(world)
     world.set_robot_pose(-0.6, lane, 0.0)
     tools.park_tubes_behind(world, keep=("pink",))
-    world.set_tube("pink", *tools.ahead(world, gripper_pose(world.config.arm.poses["grasp"], world.config.arm).x))
+    world.set_tube("pink", *tools.ahead(world, gripper_pose(world.config.arm.limits.poses["grasp"], world.config.arm.mount).x))
     tools.gripper(world, 0.019)
     tools.move_arm(world, "pre_grasp")
     tools.move_arm(world, "grasp")
@@ -65,7 +65,7 @@ def test_grasp_slip_held_just_off_the_floor_sets_the_tube_down_standing_ahead(si
     config = _with_faults(sim_config, grasp_slip_probability=1.0, grasp_slip_after_s=(2.5, 2.5))
     world = SimWorld(config, seed=0, faults=FaultSet.parse("grasp_slip"))
     _hold_pink(world, tools, pose="low_lift")
-    gripper = gripper_pose(world.config.arm.poses["low_lift"], world.config.arm)
+    gripper = gripper_pose(world.config.arm.limits.poses["low_lift"], world.config.arm.mount)
     assert gripper.z < config.gripper.standing_release_height
     world.step(2.0)
 
