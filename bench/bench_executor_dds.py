@@ -66,7 +66,7 @@ from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import JointStates, Odometry
-from bt_executor.ros.namespace import RobotTopics
+from bt_executor.ros.namespace import shipped_topics
 from bt_executor.ros.namespace import topic as resolve
 from bt_executor.ros.ros_conversions import (
     camera_info_msg, compressed_image_msg, joint_state_msg, laser_scan_msg, odometry_msg, trajectory_from_msg,
@@ -186,17 +186,16 @@ class StandInRobot:
         self.pose = (x, y, facing)
         self.side = -1.0
         self.node = node
-        topic = f"/{namespace}/"
-        names = RobotTopics()
+        names = shipped_topics()
         node.create_subscription(JointTrajectoryMsg, resolve(namespace, names.arm_trajectory), self._on_trajectory,
                                  RELIABLE)
         self._gripper = ActionServer(node, GripperCommand, resolve(namespace, names.gripper_action), self._on_gripper)
         self._stepped_at = time.monotonic()
-        self.camera_pub = node.create_publisher(CompressedImage, topic + "oakd/rgb/preview/image_raw/compressed",
+        self.camera_pub = node.create_publisher(CompressedImage, resolve(namespace, names.camera),
                                                 qos_profile_sensor_data)
-        self.info_pub = node.create_publisher(CameraInfo, topic + "oakd/rgb/preview/camera_info", RELIABLE)
-        self.scan_pub = node.create_publisher(LaserScanMsg, topic + "scan", qos_profile_sensor_data)
-        self.odom_pub = node.create_publisher(OdometryMsg, topic + "odom", RELIABLE)
+        self.info_pub = node.create_publisher(CameraInfo, resolve(namespace, names.camera_info), RELIABLE)
+        self.scan_pub = node.create_publisher(LaserScanMsg, resolve(namespace, names.scan), qos_profile_sensor_data)
+        self.odom_pub = node.create_publisher(OdometryMsg, resolve(namespace, names.odom), RELIABLE)
         self.joint_pub = node.create_publisher(JointState, resolve(namespace, names.joint_states), RELIABLE)
         self.frame_published_at = 0.0
         self._next = {"camera": 0.0, "scan": 0.0, "odom": 0.0, "joints": 0.0}

@@ -17,14 +17,14 @@ import py_trees
 from bt_executor.robot.types import JointTrajectory
 from bt_executor.ros.bag_recorder import BagRecorder
 from bt_executor.ros.message_records import joint_trajectory_msg, robot_action_msg, velocity_msg
-from bt_executor.ros.namespace import RobotTopics, topic
+from bt_executor.ros.namespace import shipped_topics, topic
 from bt_executor.ros.ros_conversions import (camera_info_msg, compressed_image_msg, joint_state_msg, laser_scan_msg,
                                          odometry_msg, sim_time_msg)
 from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.world import SimWorld
 
 # Recorded under the real robot's names, so a bag replays onto the same graph.
-_NAMES = RobotTopics()
+_NAMES = shipped_topics()
 CAMERA_TOPIC = _NAMES.camera
 CAMERA_INFO_TOPIC = _NAMES.camera_info
 SCAN_TOPIC = _NAMES.scan

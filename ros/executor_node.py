@@ -54,7 +54,9 @@ from bt_executor.qtable.planner import PlanError, check_trained
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
-from bt_executor.ros.namespace import RobotTopics, default_robot_namespace, topic
+from bt_executor.ros.namespace import (
+    EXECUTOR_PARAMETER_FILE, TOPIC_PARAMETERS, RobotTopics, default_robot_namespace, topic,
+)
 from bt_executor.ros.parameter_file import declare_defaults, parameter_defaults, rclpy_type_problem
 from bt_executor.ros.ros_robot import RosRobot
 from bt_executor.ros.ros_startup import destroyed_if_refused, init_ros, stop_signals_to
@@ -66,7 +68,6 @@ from bt_executor.trees.rendering import GraphvizMissing, render_tree
 if TYPE_CHECKING:
     from bt_executor.live.server import LiveServer
 
-PARAMETER_FILE = "bt_executor.yaml"
 EXIT_SUCCESS, EXIT_MISSION_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 # Wall seconds between checks that the sensors still arrive.
 # Wall seconds spent spinning after a failure or an interruption so the zero
@@ -77,12 +78,6 @@ _SPIN_SLICE_S = 0.05
 _WATCHDOG_PERIOD_S = 0.25
 # Wall seconds after the start before a mission still waiting for its sensors says so.
 _WAIT_NOTICE_S = 1.0
-# Each topic parameter and the RobotTopics field it sets.
-TOPIC_PARAMETERS = {"camera_topic": "camera", "camera_raw_topic": "camera_raw", "camera_info_topic": "camera_info", "scan_topic": "scan",
-                    "odom_topic": "odom", "hazard_topic": "hazard_detection", "joint_states_topic": "joint_states",
-                    "cmd_vel_topic": "cmd_vel",
-                    "arm_trajectory_topic": "arm_trajectory", "gripper_action": "gripper_action",
-                    "robot_action_topic": "robot_action"}
 
 
 # The values of the tree's files the node exposes as parameters: parameter name -> the
@@ -193,8 +188,7 @@ class ExecutorNode(Node):
             self.namespace = robot_namespace(values["robot_namespace"], self.get_namespace(),
                                              os.environ if environ is None else environ)
             self._check_topic_names(values)
-            self.robot = RosRobot(self, self.namespace, RobotTopics(
-                **{field: str(values[parameter]) for parameter, field in TOPIC_PARAMETERS.items()}),
+            self.robot = RosRobot(self, self.namespace, RobotTopics.from_parameters(values),
                 cmd_vel_stamped=bool(values["cmd_vel_stamped"]), cmd_vel_rate_hz=float(values["cmd_vel_rate_hz"]),
                 command_hold_s=float(values["command_hold_s"]), zero_after_stop_s=float(values["zero_after_stop_s"]),
                 clock_skew_warning_s=float(values["clock_skew_warning_s"]),
@@ -245,7 +239,7 @@ class ExecutorNode(Node):
             ExecutorStartError: naming the file or parameter at fault.
         """
         try:
-            values = declare_defaults(self, parameter_defaults("bt_executor", PARAMETER_FILE), NODE_BOUNDS)
+            values = declare_defaults(self, parameter_defaults("bt_executor", EXECUTOR_PARAMETER_FILE), NODE_BOUNDS)
             self._serve_at = (parse_address(str(values["serve"]), f"parameter {self.get_name()}.serve")
                               if values["serve"] else None)
             if values["report_path"]:

@@ -7,12 +7,16 @@ controller manager in the root namespace, so the arm's names are absolute.
 """
 from __future__ import annotations
 
+import functools
 import os
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from bt_executor.ros.parameter_file import parameter_defaults
+
 FALLBACK_NAMESPACE = "tb10"
+EXECUTOR_PARAMETER_FILE = "bt_executor.yaml"
 
 _SEGMENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -32,24 +36,45 @@ def default_robot_namespace(environ: Mapping[str, str] = os.environ) -> str:
     return FALLBACK_NAMESPACE
 
 
+# Each name parameter of the executor node and the RobotTopics field it sets. The
+# names' one home is that node's parameter file, config/bt_executor.yaml.
+TOPIC_PARAMETERS = {"camera_topic": "camera", "camera_raw_topic": "camera_raw", "camera_info_topic": "camera_info",
+                    "scan_topic": "scan", "odom_topic": "odom", "hazard_topic": "hazard_detection",
+                    "joint_states_topic": "joint_states", "cmd_vel_topic": "cmd_vel",
+                    "arm_trajectory_topic": "arm_trajectory", "gripper_action": "gripper_action",
+                    "robot_action_topic": "robot_action"}
+
+
 @dataclass(frozen=True)
 class RobotTopics:
-    """The names of a TurtleBot 4 + OpenMANIPULATOR-X's topics and actions, as the
-    real robot has them: relative ones resolve under the robot namespace, absolute
-    ones (leading ``/``) are the arm's, in the root namespace. Two robots sharing one
-    domain need their arm names namespaced, e.g. ``arm_controller/joint_trajectory``."""
+    """The names of a TurtleBot 4 + OpenMANIPULATOR-X's topics and actions: relative
+    ones resolve under the robot namespace, absolute ones (leading ``/``) are the arm's,
+    in the root namespace. Two robots sharing one domain need their arm names
+    namespaced, e.g. ``arm_controller/joint_trajectory``. :func:`shipped_topics` gives
+    the real robot's."""
 
-    camera: str = "oakd/rgb/preview/image_raw/compressed"
-    camera_raw: str = "oakd/rgb/preview/image_raw"
-    camera_info: str = "oakd/rgb/preview/camera_info"
-    scan: str = "scan"
-    odom: str = "odom"
-    hazard_detection: str = "hazard_detection"
-    joint_states: str = "/joint_states"
-    cmd_vel: str = "cmd_vel"
-    arm_trajectory: str = "/arm_controller/joint_trajectory"
-    gripper_action: str = "/gripper_controller/gripper_cmd"
-    robot_action: str = "q_learning/robot_action"
+    camera: str
+    camera_raw: str
+    camera_info: str
+    scan: str
+    odom: str
+    hazard_detection: str
+    joint_states: str
+    cmd_vel: str
+    arm_trajectory: str
+    gripper_action: str
+    robot_action: str
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, object]) -> RobotTopics:
+        """Returns the names that the executor's name parameters (``TOPIC_PARAMETERS``) hold in ``values``."""
+        return cls(**{field: str(values[parameter]) for parameter, field in TOPIC_PARAMETERS.items()})
+
+
+@functools.cache
+def shipped_topics() -> RobotTopics:
+    """Returns the real robot's names, as the executor's shipped parameter file gives them."""
+    return RobotTopics.from_parameters(parameter_defaults("bt_executor", EXECUTOR_PARAMETER_FILE))
 
 
 def topic(namespace: str, name: str) -> str:

@@ -61,7 +61,7 @@ from bt_executor.robot.types import (
 )
 from bt_executor.ros import message_records as records
 from bt_executor.ros.clock_skew import ClockSkewMonitor, StampCorrector, describe_skew
-from bt_executor.ros.namespace import RobotTopics, controller_logger, topic
+from bt_executor.ros.namespace import RobotTopics, controller_logger, shipped_topics, topic
 
 # A joint_states message naming none of these is not the arm's.
 _ARM_STATE_JOINTS = frozenset((*ARM_JOINTS, GRIPPER_JOINT))
@@ -101,7 +101,8 @@ class RosRobot:
     Args:
         node: the node that owns the subscriptions, publishers and timers.
         namespace: robot namespace such as ``tb09`` (relative names become ``/tb09/...``).
-        topics: topic and action names, absolute or relative to the namespace.
+        topics: topic and action names, absolute or relative to the namespace; ``None``:
+            the real robot's (``shipped_topics``).
         cmd_vel_stamped: publish ``TwistStamped`` (Jazzy) or ``Twist``.
         cmd_vel_rate_hz: wall-clock rate at which the latest velocity command is repeated.
         command_hold_s: wall seconds a command stays in force without a fresh one.
@@ -113,11 +114,12 @@ class RosRobot:
             it closed empty; ``None``: the shipped arm.yaml's ``position_min``.
     """
 
-    def __init__(self, node: Node, namespace: str, topics: RobotTopics = RobotTopics(),
+    def __init__(self, node: Node, namespace: str, topics: Optional[RobotTopics] = None,
                  cmd_vel_stamped: bool = True, cmd_vel_rate_hz: float = 20.0,
                  command_hold_s: float = 0.3, zero_after_stop_s: float = 1.0,
                  clock_skew_warning_s: float = 1.0, clock_skew_messages: int = 10,
                  gripper_closed_limit: Optional[float] = None) -> None:
+        topics = topics or shipped_topics()
         self._node = node
         self._gripper_closed_limit = (load_arm_config().gripper.position_min if gripper_closed_limit is None
                                       else gripper_closed_limit)

@@ -56,7 +56,7 @@ from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.config_fields import Bounds
-from bt_executor.ros.namespace import RobotTopics, controller_logger, default_robot_namespace, topic
+from bt_executor.ros.namespace import controller_logger, default_robot_namespace, shipped_topics, topic
 from bt_executor.ros.parameter_file import declare_defaults, rclpy_type_problem
 from bt_executor.ros.ros_conversions import (
     camera_info_msg, clock_msg, compressed_image_msg, hazards_msg, image_msg, joint_state_msg, laser_scan_msg,
@@ -117,13 +117,13 @@ class WorldSimNode(Node):
                 if path and not Path(path).is_file():
                     raise ValueError(f"parameter {NODE_NAME}.{name}: {path}: no such file")
             config = SimConfig.load(files["sim_config"] or None, geometry_path=files["geometry_config"] or None)
-            defaults = config.node
+            defaults, names = config.node, shipped_topics()
             values = declare_defaults(self, {
                 "robot_namespace": "", "seed": defaults.seed, "faults": defaults.faults,
                 "real_time_factor": defaults.real_time_factor, "cmd_vel_stamped": defaults.cmd_vel_stamped,
                 "safety_override": defaults.safety_override,
-                "truth_path": "", "truth_period_s": TRUTH_PERIOD_S, "joint_states_topic": RobotTopics.joint_states,
-                "arm_trajectory_topic": RobotTopics.arm_trajectory, "gripper_action": RobotTopics.gripper_action,
+                "truth_path": "", "truth_period_s": TRUTH_PERIOD_S, "joint_states_topic": names.joint_states,
+                "arm_trajectory_topic": names.arm_trajectory, "gripper_action": names.gripper_action,
                 "stamp_offset_s": 0.0, "camera_raw": False,
             }, {"seed": SEED, "real_time_factor": REAL_TIME_FACTOR, "truth_period_s": TRUTH_PERIOD,
                 "stamp_offset_s": STAMP_OFFSET})
@@ -158,7 +158,6 @@ class WorldSimNode(Node):
             self._config = config
             self._rewards = PlacementRewards(config.tubes.names, config.reward)
             self._rewards.update(self.world.placement())
-            names = RobotTopics()
             self.topics = {name: topic(namespace, name) for name in (
                 names.camera, names.camera_raw, names.camera_info, names.scan, names.odom, names.hazard_detection,
                 names.cmd_vel, WHEEL_STATES_TOPIC,
@@ -175,9 +174,9 @@ class WorldSimNode(Node):
             self._image_pub = (self.create_publisher(Image, t[names.camera_raw], qos_profile_sensor_data)
                                if self._camera_raw else
                                self.create_publisher(CompressedImage, t[names.camera], qos_profile_sensor_data))
-            self._info_pub = self.create_publisher(CameraInfo, t["oakd/rgb/preview/camera_info"], RELIABLE)
-            self._scan_pub = self.create_publisher(LaserScanMsg, t["scan"], qos_profile_sensor_data)
-            self._odom_pub = self.create_publisher(OdometryMsg, t["odom"], RELIABLE)
+            self._info_pub = self.create_publisher(CameraInfo, t[names.camera_info], RELIABLE)
+            self._scan_pub = self.create_publisher(LaserScanMsg, t[names.scan], qos_profile_sensor_data)
+            self._odom_pub = self.create_publisher(OdometryMsg, t[names.odom], RELIABLE)
             # As the Create 3's hazards_vector_publisher: sensor-data (best effort) QoS.
             self._hazard_pub = self.create_publisher(HazardDetectionVector, t[names.hazard_detection],
                                                      qos_profile_sensor_data)
@@ -186,7 +185,8 @@ class WorldSimNode(Node):
             self._wheel_pub = self.create_publisher(JointState, t[WHEEL_STATES_TOPIC], RELIABLE)
             self._reward_pub = self.create_publisher(QLearningReward, t["q_learning/reward"], RELIABLE)
             self._clock_pub = self.create_publisher(ClockMsg, "/clock", RELIABLE)
-            self.create_subscription(TwistStamped if stamped else Twist, t["cmd_vel"], self._on_cmd_vel, RELIABLE)
+            self._cmd_vel_topic = t[names.cmd_vel]
+            self.create_subscription(TwistStamped if stamped else Twist, self._cmd_vel_topic, self._on_cmd_vel, RELIABLE)
             self.create_subscription(JointTrajectoryMsg, t["arm_trajectory_topic"], self._on_trajectory, RELIABLE)
             self._gripper_waits: list[tuple[GripperGoal, ServerGoalHandle, Future]] = []
             self._gripper_server = ActionServer(
@@ -236,7 +236,7 @@ class WorldSimNode(Node):
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
         self.commands["cmd_vel"] += 1
         try:
-            self.world.command_velocity(*velocity_from_msg(msg, self.topics["cmd_vel"]))
+            self.world.command_velocity(*velocity_from_msg(msg, self._cmd_vel_topic))
         except ValueError as error:
             self.get_logger().warning(str(error))
 

@@ -1,12 +1,9 @@
 """The robot namespace comes from ROS_DOMAIN_ID, padded to two digits, else tb10; a
 relative name resolves under it, an absolute one (the arm's, by default) stays."""
-import dataclasses
 
 import pytest
 
-from bt_executor.ros.executor_node import PARAMETER_FILE, TOPIC_PARAMETERS
-from bt_executor.ros.namespace import RobotTopics, controller_logger, default_robot_namespace, topic
-from bt_executor.ros.parameter_file import parameter_defaults
+from bt_executor.ros.namespace import controller_logger, default_robot_namespace, shipped_topics, topic
 
 
 @pytest.mark.parametrize("domain, expected", [("9", "tb09"), ("0", "tb00"), ("42", "tb42"), ("123", "tb123"),
@@ -55,18 +52,12 @@ def test_a_name_that_is_not_a_ros_name_is_refused_with_the_part_named(namespace,
 
 
 def test_the_default_names_are_the_real_robots_the_arm_in_the_root_namespace():
-    names = RobotTopics()
+    names = shipped_topics()
     resolved = {field: topic("tb09", getattr(names, field)) for field in ("joint_states", "arm_trajectory",
                                                                           "gripper_action", "cmd_vel", "scan")}
     assert resolved == {"joint_states": "/joint_states", "arm_trajectory": "/arm_controller/joint_trajectory",
                         "gripper_action": "/gripper_controller/gripper_cmd", "cmd_vel": "/tb09/cmd_vel",
                         "scan": "/tb09/scan"}
-
-
-def test_the_executors_parameter_file_names_the_same_topics_as_the_defaults():
-    defaults = parameter_defaults("bt_executor", PARAMETER_FILE)
-    assert {field: defaults[parameter] for parameter, field in TOPIC_PARAMETERS.items()} == \
-        dataclasses.asdict(RobotTopics())
 
 
 @pytest.mark.parametrize("arm_topic, logger", [

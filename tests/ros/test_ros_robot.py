@@ -3,6 +3,7 @@ become plain records once, garbled ones are logged once per topic and skipped, a
 commands go out as the Create 3, the arm controller and the gripper action expect."""
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import cv2
@@ -21,7 +22,7 @@ from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.harness.mission_over_dds import reserved_domain
 from bt_executor.robot.types import ARM_JOINTS, WHEEL_JOINTS, JointTrajectory, TrajectoryPoint
-from bt_executor.ros.namespace import RobotTopics
+from bt_executor.ros.namespace import shipped_topics
 from bt_executor.ros.ros_robot import RosRobot
 from dds_test_peer import ACTION_HISTORY, RELIABLE, Peer
 
@@ -31,8 +32,9 @@ pytestmark = pytest.mark.dds
 NS = "tbrobot"
 # The arm's names under the robot namespace, as for two robots in one domain: tests
 # sharing a domain must not meet on the root namespace's arm names.
-ARM_UNDER_NS = RobotTopics(joint_states="joint_states", arm_trajectory="arm_controller/joint_trajectory",
-                           gripper_action="gripper_controller/gripper_cmd")
+ARM_UNDER_NS = dataclasses.replace(shipped_topics(), joint_states="joint_states",
+                                   arm_trajectory="arm_controller/joint_trajectory",
+                                   gripper_action="gripper_controller/gripper_cmd")
 K = [180.0, 0.0, 125.0, 0.0, 180.0, 125.0, 0.0, 0.0, 1.0]
 
 
