@@ -1,11 +1,11 @@
 """Typed, checked access to the keys of a YAML configuration file.
 
-One reader serves the motion, perception and simulator configurations. Each package
-subclasses :class:`YamlFields` with its own exception type and :class:`Wording`, so its
-callers keep catching the error they know and its messages keep the words its tests and
-users match (``config/arm.yaml: arm.max_velocity: ...``). Every message names the file
-and the dotted key, so a typo is reported where it is, not as a traceback deep inside a
-planner, OpenCV or the simulator.
+One reader, with one set of words, serves every configuration file: the tree's, the
+arm's, perception's, the robot geometry's and the simulator's. Each package subclasses
+:class:`YamlFields` only to raise its own subclass of :class:`ConfigFileError`, so its
+callers keep catching the error they know. Every message names the file and the dotted
+key (``config/arm.yaml: arm.max_velocity: ...``), so a typo is reported where it is, not
+as a traceback deep inside a planner, OpenCV or the simulator.
 
 A number's allowed range is a :class:`Bounds`, declared beside the record field it fills
 (:func:`bounded`): the file's reader and a node's ROS parameter of the same value check
@@ -57,42 +57,9 @@ def text_number_hint(value: object) -> str:
 _EXPONENT_FORM = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
-@dataclass(frozen=True, kw_only=True)
-class Wording:
-    """The phrases of one package's messages, as ``str.format`` templates.
-
-    The defaults are the phrases the motion and perception readers share or that only
-    one of them uses; the two readers word a section that is no mapping and a value that
-    is no number (``not_number`` may use {value}) differently, so those have no default.
-    """
-
-    not_mapping: str
-    not_number: str
-    # Stands between the dotted key and the problem: "arm.x: missing" or "arm.x is missing".
-    after_key: str = ": "
-    # The file as a whole; may use {reason} (why it cannot be read), {at_line}
-    # (" at line 4" or "") and {error} (the YAML error).
-    file_not_found: str = "file not found"
-    unreadable: str = "cannot be read ({reason})"
-    # May use {reason} (the decoder's) and {start} (the first bad byte).
-    not_text: str = "not UTF-8 text ({reason} at byte {start})"
-    not_yaml: str = "not valid YAML{at_line}"
-    top_not_mapping: str = "expected a mapping of keys at the top level"
-    # One key; may use {value}, the value read.
-    missing: str = "missing"
-    not_string: str = "expected a non-empty name, got {value!r}"
-    not_boolean: str = "expected true or false, got {value!r}"
-    not_positive: str = "must be positive, got {value!r}"
-    not_integer: str = "expected an integer, got {value!r}"
-    # A bound; may use {value}, {minimum} and {maximum}.
-    number_too_low: str = "{value} is outside {minimum:g}..{maximum:g}"
-    number_too_high: str = "{value} is outside {minimum:g}..{maximum:g}"
-    integer_too_low: str = "{value} is outside {minimum}..{maximum}"
-    integer_too_high: str = "{value} is outside {minimum}..{maximum}"
-    # A list of numbers; may use {value}, {numbers} ("3 numbers" or "numbers"),
-    # {length} (wanted) and {count} (found).
-    not_list: str = "expected a list of {numbers}, got {value!r}"
-    wrong_length: str = "expected {length} numbers, got {count}"
+class ConfigFileError(ValueError):
+    """A configuration file is missing, unreadable or malformed; the message names the
+    file and the dotted key. Each package's own error type derives from it."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -162,7 +129,8 @@ def bounds_of(record_type: type, *path: str) -> Bounds:
 class YamlFields:
     """One mapping of a YAML file, read key by key with type and range checks.
 
-    A subclass sets ``error_type`` (the exception every check raises) and ``wording``.
+    A subclass may set ``error_type``, the exception every check raises (a subclass of
+    :class:`ConfigFileError`).
 
     Args:
         path: the file the mapping came from (for messages).
@@ -170,8 +138,7 @@ class YamlFields:
         prefix: the dotted key of this mapping inside the file, ``""`` at the top.
     """
 
-    error_type: ClassVar[type[ValueError]]
-    wording: ClassVar[Wording]
+    error_type: ClassVar[type[ConfigFileError]] = ConfigFileError
 
     def __init__(self, path: Path | str, data: Mapping[str, Any], prefix: str = "") -> None:
         self.path = Path(path)
@@ -192,23 +159,22 @@ class YamlFields:
             error_type: the file is missing, unreadable, not YAML or not a mapping.
         """
         path = Path(path)
-        words = cls.wording
         try:
             text = read_input_text(path)
-        except FileNotFoundError as error:
-            raise cls.error_type(f"{path}: {words.file_not_found.format(reason=error.strerror)}") from None
+        except FileNotFoundError:
+            raise cls.error_type(f"{path}: file not found") from None
         except UnicodeDecodeError as error:
-            raise cls.error_type(f"{path}: {words.not_text.format(reason=error.reason, start=error.start)}") from None
+            raise cls.error_type(f"{path}: not UTF-8 text ({error.reason} at byte {error.start})") from None
         except OSError as error:
-            raise cls.error_type(f"{path}: {words.unreadable.format(reason=error.strerror)}") from None
+            raise cls.error_type(f"{path}: cannot be read ({error.strerror})") from None
         try:
             data = load_yaml(text)
         except yaml.YAMLError as error:
             mark = getattr(error, "problem_mark", None)
             at_line = f" at line {mark.line + 1}" if mark is not None else ""
-            raise cls.error_type(f"{path}: {words.not_yaml.format(at_line=at_line, error=error)}") from None
+            raise cls.error_type(f"{path}: not valid YAML{at_line}") from None
         if not isinstance(data, Mapping):
-            raise cls.error_type(f"{path}: {words.top_not_mapping}")
+            raise cls.error_type(f"{path}: expected a mapping of keys at the top level")
         return dict(data)
 
     @classmethod
@@ -236,7 +202,7 @@ class YamlFields:
 
     def error(self, key: str, problem: str) -> ValueError:
         """Returns an ``error_type`` naming the file and ``key``, for the caller to raise."""
-        return self.error_type(f"{self.path}: {self.key_name(key)}{self.wording.after_key}{problem}")
+        return self.error_type(f"{self.path}: {self.key_name(key)}: {problem}")
 
     def keys(self) -> tuple[str, ...]:
         """Returns this mapping's keys in file order."""
@@ -267,7 +233,7 @@ class YamlFields:
             error_type: ``key`` is missing.
         """
         if key not in self._data:
-            raise self.error(key, self.wording.missing)
+            raise self.error(key, "missing")
         return self._data[key]
 
     def section(self, key: str) -> Self:
@@ -278,7 +244,7 @@ class YamlFields:
         """
         value = self.value(key)
         if not isinstance(value, Mapping):
-            raise self.error(key, self.wording.not_mapping)
+            raise self.error(key, "expected a mapping of keys")
         return type(self)(self.path, value, self.key_name(key))
 
     def string(self, key: str) -> str:
@@ -289,7 +255,7 @@ class YamlFields:
         """
         value = self.value(key)
         if not isinstance(value, str) or not value:
-            raise self.error(key, self.wording.not_string.format(value=value))
+            raise self.error(key, f"expected a non-empty name, got {value!r}")
         return value
 
     def boolean(self, key: str) -> bool:
@@ -300,7 +266,7 @@ class YamlFields:
         """
         value = self.value(key)
         if not isinstance(value, bool):
-            raise self.error(key, self.wording.not_boolean.format(value=value))
+            raise self.error(key, f"expected true or false, got {value!r}")
         return value
 
     def number(self, key: str, minimum: float = -math.inf, maximum: float = math.inf, *,
@@ -319,11 +285,10 @@ class YamlFields:
             error_type: ``key`` is missing, of the wrong type or outside ``bounds``.
         """
         value = self.value(key)
-        words = self.wording
         # YAML's true/false load as bool, a subclass of int: never a number here.
         if isinstance(value, bool) or not isinstance(value, int if bounds.whole else (int, float)):
-            raise self.error(key, (words.not_integer if bounds.whole else words.not_number).format(value=value)
-                             + text_number_hint(value))
+            expected = "an integer" if bounds.whole else "a finite number"
+            raise self.error(key, f"expected {expected}, got {value!r}{text_number_hint(value)}")
         problem = bounds.problem(value)
         if problem is not None:
             raise self.error(key, problem)
@@ -344,14 +309,11 @@ class YamlFields:
             error_type: ``key`` is missing, not a list, of the wrong length or holds a bad number.
         """
         value = self.value(key)
-        words = self.wording
         wanted = f"{length} numbers" if length is not None else "numbers"
         if not isinstance(value, list):
-            raise self.error(key, words.not_list.format(value=value, numbers=wanted))
+            raise self.error(key, f"expected a list of {wanted}, got {value!r}")
         if length is not None and len(value) != length:
-            raise self.error(
-                key, words.wrong_length.format(value=value, numbers=wanted, length=length, count=len(value))
-            )
+            raise self.error(key, f"expected {length} numbers, got {len(value)}")
         return tuple(
             self._checked_number(self.item_key(key, index), item, -math.inf, math.inf, positive)
             for index, item in enumerate(value)
@@ -364,25 +326,95 @@ class YamlFields:
             error_type: ``key`` is missing, not an integer or out of bounds.
         """
         value = self.value(key)
-        words = self.wording
         # YAML's true/false load as bool, a subclass of int: never an integer here.
         if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(key, words.not_integer.format(value=value))
-        if value < minimum:
-            raise self.error(key, words.integer_too_low.format(value=value, minimum=minimum, maximum=maximum))
-        if value > maximum:
-            raise self.error(key, words.integer_too_high.format(value=value, minimum=minimum, maximum=maximum))
+            raise self.error(key, f"expected an integer, got {value!r}")
+        if not minimum <= value <= maximum:
+            raise self.error(key, f"{value} is outside {minimum}..{maximum}")
         return value
 
     def _checked_number(self, key: str, value: Any, minimum: float, maximum: float, positive: bool) -> float:
-        words = self.wording
         # YAML's true/false load as bool, a subclass of int: never a number here.
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise self.error(key, words.not_number.format(value=value) + text_number_hint(value))
+            raise self.error(key, f"expected a finite number, got {value!r}{text_number_hint(value)}")
         if positive and value <= 0:
-            raise self.error(key, words.not_positive.format(value=value))
-        if value < minimum:
-            raise self.error(key, words.number_too_low.format(value=value, minimum=minimum, maximum=maximum))
-        if value > maximum:
-            raise self.error(key, words.number_too_high.format(value=value, minimum=minimum, maximum=maximum))
+            raise self.error(key, f"must be positive, got {value!r}")
+        if not minimum <= value <= maximum:
+            raise self.error(key, f"{value} is outside {minimum:g}..{maximum:g}")
         return float(value)
+
+    def strings(self, key: str) -> tuple[str, ...]:
+        """Returns a non-empty list of distinct non-empty strings.
+
+        Raises:
+            error_type: ``key`` is missing, not such a list or holds a name twice.
+        """
+        value = self.value(key)
+        if not isinstance(value, list) or not value or not all(isinstance(v, str) and v for v in value):
+            raise self.error(key, f"expected a list of names, got {value!r}")
+        if len(set(value)) != len(value):
+            raise self.error(key, f"names must be distinct, got {value!r}")
+        return tuple(value)
+
+    def integer_pair(self, key: str, low: int, high: int) -> tuple[int, int]:
+        """Returns ``[a, b]`` as a tuple of two integers, each in ``[low, high]``.
+
+        Raises:
+            error_type: ``key`` is missing, not a pair or holds a bad integer.
+        """
+        value = self.value(key)
+        if not isinstance(value, (list, tuple)) or len(value) != 2:
+            raise self.error(key, f"expected a pair [low, high], got {value!r}")
+        first, second = self._integers(key, value, low, high)
+        return first, second
+
+    def integer_list(self, key: str, low: int, high: int) -> tuple[int, ...]:
+        """Returns a non-empty list of integers, each in ``[low, high]``.
+
+        Raises:
+            error_type: ``key`` is missing, not a non-empty list or holds a bad integer.
+        """
+        value = self.value(key)
+        if not isinstance(value, (list, tuple)) or not value:
+            raise self.error(key, f"expected a non-empty list, got {value!r}")
+        return self._integers(key, value, low, high)
+
+    def probability(self, key: str) -> float:
+        """Returns a number in ``[0, 1]``.
+
+        Raises:
+            error_type: ``key`` is missing, not a number or outside ``[0, 1]``.
+        """
+        return self.number(key, minimum=0.0, maximum=1.0)
+
+    def range(self, key: str, *, minimum: float | None = None) -> tuple[float, float]:
+        """Returns ``[low, high]`` with ``low <= high`` (and ``low >= minimum`` when given).
+
+        Raises:
+            error_type: ``key`` is missing or not such a pair.
+        """
+        low, high = self.numbers(key, 2)
+        if low > high or (minimum is not None and low < minimum):
+            bound = f" and at least {minimum}" if minimum is not None else ""
+            raise self.error(key, f"must be [low, high] with low <= high{bound}, got {[low, high]!r}")
+        return (low, high)
+
+    def colour(self, key: str) -> tuple[int, int, int]:
+        """Returns a BGR triple of integers 0..255.
+
+        Raises:
+            error_type: ``key`` is missing or not such a triple.
+        """
+        value = self.value(key)
+        if (not isinstance(value, list) or len(value) != 3
+                or not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in value)):
+            raise self.error(key, f"expected a BGR triple of integers 0..255, got {value!r}")
+        return (value[0], value[1], value[2])
+
+    def _integers(self, key: str, items: list | tuple, low: int, high: int) -> tuple[int, ...]:
+        for item in items:
+            if isinstance(item, bool) or not isinstance(item, int):
+                raise self.error(key, f"expected integers, got {item!r}")
+            if not low <= item <= high:
+                raise self.error(key, f"{item} is outside {low}..{high}")
+        return tuple(items)

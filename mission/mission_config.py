@@ -12,7 +12,7 @@ import math
 from pathlib import Path
 from typing import Any, get_type_hints
 
-from bt_executor.common.config_fields import Bounds, Wording, YamlFields, bounded, bounds_of
+from bt_executor.common.config_fields import Bounds, ConfigFileError, YamlFields, bounded, bounds_of
 from bt_executor.common.paths import config_file
 from bt_executor.motion.base_velocity import ANGULAR_SPEED, LINEAR_SPEED
 
@@ -69,7 +69,7 @@ _ACTION_TIMEOUT = Bounds(low=0.0, high=3600.0, low_open=True, unit="s")
 _MISSION_TIMEOUT = Bounds(low=0.0, high=7200.0, low_open=True, unit="s")
 
 
-class MissionConfigError(ValueError):
+class MissionConfigError(ConfigFileError):
     """The mission YAML is missing, unreadable or holds a bad value (the message names the key)."""
 
 
@@ -265,19 +265,6 @@ class _MissionFields(YamlFields):
     """One mapping of the mission YAML, read key by key; see ``YamlFields``."""
 
     error_type = MissionConfigError
-    wording = Wording(
-        after_key=" ",
-        file_not_found="cannot read the mission config ({reason})",
-        unreadable="cannot read the mission config ({reason})",
-        not_text="the mission config is not UTF-8 text ({reason} at byte {start})",
-        not_yaml="not valid YAML ({error})",
-        top_not_mapping="the top level must be a mapping of keys to values",
-        missing="is missing",
-        not_mapping="must be a mapping of keys to values",
-        not_string="must be a name, got {value!r}",
-        not_number="must be a number, got {value!r}",
-        not_integer="must be a whole number, got {value!r}",
-    )
 
 
 def load_mission_config(path: str | Path | None = None) -> MissionConfig:

@@ -10,19 +10,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from bt_executor.common.config_fields import Wording, YamlFields
+from bt_executor.common.config_fields import ConfigFileError, YamlFields
 from bt_executor.common.paths import config_file
 
 ROBOT_GEOMETRY_FILE = "robot_geometry.yaml"
 
 
-class GeometryError(ValueError):
+class GeometryError(ConfigFileError):
     """The geometry file is missing, unreadable or malformed; the message names file and key."""
 
 
 class _Fields(YamlFields):
     error_type = GeometryError
-    wording = Wording(not_mapping="expected a mapping of keys", not_number="expected a finite number, got {value!r}")
 
 
 @dataclass(frozen=True)

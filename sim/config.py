@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from bt_executor.common.config_fields import Bounds, Wording, YamlFields, bounded
+from bt_executor.common.config_fields import Bounds, ConfigFileError, YamlFields, bounded
 from bt_executor.common.paths import config_file
 from bt_executor.motion.arm_config import ArmConfig as ArmLimits
 from bt_executor.motion.arm_config import GripperConfig as GripperLimits
@@ -23,7 +23,7 @@ Colour = tuple[int, int, int]
 Range = tuple[float, float]
 
 
-class SimConfigError(ValueError):
+class SimConfigError(ConfigFileError):
     """A simulator configuration file is missing, unreadable or holds a bad value."""
 
 
@@ -320,65 +320,9 @@ class SimConfig:
 
 
 class _Reader(YamlFields):
-    """One mapping of a simulator or arm YAML file, read key by key; see ``YamlFields``."""
+    """One mapping of the simulator YAML file, read key by key; see ``YamlFields``."""
 
     error_type = SimConfigError
-    wording = Wording(
-        after_key=" ",
-        file_not_found="cannot read the simulator configuration ({reason})",
-        unreadable="cannot read the simulator configuration ({reason})",
-        not_yaml="not valid YAML ({error})",
-        top_not_mapping="expected a mapping at the top level",
-        missing="is missing",
-        not_mapping="must be a mapping",
-        not_string="must be a non-empty string, got {value!r}",
-        not_boolean="must be true or false, got {value!r}",
-        not_number="must be a number, got {value!r}",
-        not_positive="must be positive, got {value!r}",
-        number_too_low="must be at least {minimum}, got {value!r}",
-        number_too_high="must be at most {maximum}, got {value!r}",
-        not_integer="must be an integer, got {value!r}",
-        integer_too_low="must be at least {minimum}, got {value!r}",
-        integer_too_high="must be at most {maximum}, got {value!r}",
-        not_list="must be a list of {numbers}, got {value!r}",
-        wrong_length="must be a list of {numbers}, got {value!r}",
-    )
-
-    def item_key(self, key: str, index: int) -> str:
-        """Returns ``key``: the simulator's messages name a bad list item by its list."""
-        return key
-
-    def probability(self, key: str) -> float:
-        """Returns a number in ``[0, 1]``.
-
-        Raises:
-            SimConfigError: ``key`` is missing, not a number or outside ``[0, 1]``.
-        """
-        return self.number(key, minimum=0.0, maximum=1.0)
-
-    def range(self, key: str, *, minimum: float | None = None) -> Range:
-        """Returns ``[low, high]`` with ``low <= high`` (and ``low >= minimum`` when given).
-
-        Raises:
-            SimConfigError: ``key`` is missing or not such a pair.
-        """
-        low, high = self.numbers(key, 2)
-        if low > high or (minimum is not None and low < minimum):
-            bound = f" and at least {minimum}" if minimum is not None else ""
-            raise self.error(key, f"must be [low, high] with low <= high{bound}, got {[low, high]!r}")
-        return (low, high)
-
-    def colour(self, key: str) -> Colour:
-        """Returns a BGR triple of integers 0..255.
-
-        Raises:
-            SimConfigError: ``key`` is missing or not such a triple.
-        """
-        value = self.value(key)
-        if (not isinstance(value, list) or len(value) != 3
-                or not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in value)):
-            raise self.error(key, f"must be a BGR triple of integers 0..255, got {value!r}")
-        return (value[0], value[1], value[2])
 
 
 def _arena(r: _Reader) -> ArenaConfig:
@@ -567,5 +511,5 @@ def _reward(r: _Reader, tubes: _Reader, tags: _Reader) -> RewardConfig:
         raise r.error("goal", f"must give a tag for each tube ({', '.join(sorted(tube_names))})")
     for name, tag in goal.items():
         if tag not in tag_ids:
-            raise goal_section.error(name, f"is {tag}, not one of the tag ids {sorted(tag_ids)}")
+            raise goal_section.error(name, f"{tag} is not one of the tag ids {sorted(tag_ids)}")
     return RewardConfig(goal=goal, value=r.integer("value"))

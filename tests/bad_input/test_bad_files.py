@@ -61,7 +61,7 @@ def test_a_binary_mission_config_is_named(tmp_path, q_path, robots, capsys):
 
     error = refused(mission_sim_main.main, ["--q-matrix", str(q_path), "--mission-config", str(binary)], capsys)
 
-    assert f"{binary}: the mission config is not UTF-8 text" in error
+    assert f"{binary}: not UTF-8 text" in error
     assert robots == []
 
 

@@ -58,7 +58,7 @@ def test_a_number_yaml_reads_as_text_is_explained(tmp_path, q_path, robots, caps
 
     error = refused(mission_sim_main.main, ["--q-matrix", str(q_path), "--mission-config", str(mission)], capsys)
 
-    assert f"{mission}: tick_rate_hz must be a number, got '{written}' (YAML 1.1 reads {written} as text: " \
+    assert f"{mission}: tick_rate_hz: expected a finite number, got '{written}' (YAML 1.1 reads {written} as text: " \
            "write 1.0e+6 or 1000000.0)" in error
     assert robots == []
 

@@ -10,19 +10,19 @@ from bad_input_support import refused
 
 
 @pytest.mark.parametrize("old, new, expected", [
-    ("tick_rate_hz: 20.0", "tick_rate_hz: fast", "tick_rate_hz must be a number, got 'fast'"),
-    ("tick_rate_hz: 20.0", "tick_rate_hz: -3", "tick_rate_hz must be in [2, 100] Hz, got -3"),
+    ("tick_rate_hz: 20.0", "tick_rate_hz: fast", "tick_rate_hz: expected a finite number, got 'fast'"),
+    ("tick_rate_hz: 20.0", "tick_rate_hz: -3", "tick_rate_hz: must be in [2, 100] Hz, got -3"),
     # A rate the simulator would step for ever, one that wastes the mission between ticks.
-    ("tick_rate_hz: 20.0", "tick_rate_hz: 1000000.0", "tick_rate_hz must be in [2, 100] Hz, got 1000000.0"),
-    ("tick_rate_hz: 20.0", "tick_rate_hz: 0.01", "tick_rate_hz must be in [2, 100] Hz, got 0.01"),
-    ("tick_rate_hz: 20.0", "tick_rate_hz: .nan", "tick_rate_hz must be in [2, 100] Hz, got nan"),
+    ("tick_rate_hz: 20.0", "tick_rate_hz: 1000000.0", "tick_rate_hz: must be in [2, 100] Hz, got 1000000.0"),
+    ("tick_rate_hz: 20.0", "tick_rate_hz: 0.01", "tick_rate_hz: must be in [2, 100] Hz, got 0.01"),
+    ("tick_rate_hz: 20.0", "tick_rate_hz: .nan", "tick_rate_hz: must be in [2, 100] Hz, got nan"),
     ("glimpse_turn_fraction: 0.4", "glimpse_turn_fraction: 7.0",
-     "search.glimpse_turn_fraction must be in (0, 1], got 7.0"),
+     "search.glimpse_turn_fraction: must be in (0, 1], got 7.0"),
     ("cruise_speed: 0.25", "cruise_speed: 0.5",
-     "approach_tube.cruise_speed must be in (0, 0.306] m/s (the Create 3's limit with safety on), got 0.5"),
-    ("turn_speed: 0.9", "turn_speed: 3.0", "search.turn_speed must be in (0, 1.9] rad/s (the Create 3's limit)"),
-    ("mission_s: 1500.0", "mission_s: -10.0", "timeouts.mission_s must be in (0, 7200] s, got -10.0"),
-    ("confirm_frames: 2", "confirm_frames: 2.5", "search.confirm_frames must be a whole number, got 2.5"),
+     "approach_tube.cruise_speed: must be in (0, 0.306] m/s (the Create 3's limit with safety on), got 0.5"),
+    ("turn_speed: 0.9", "turn_speed: 3.0", "search.turn_speed: must be in (0, 1.9] rad/s (the Create 3's limit)"),
+    ("mission_s: 1500.0", "mission_s: -10.0", "timeouts.mission_s: must be in (0, 7200] s, got -10.0"),
+    ("confirm_frames: 2", "confirm_frames: 2.5", "search.confirm_frames: expected an integer, got 2.5"),
     ("tick_rate_hz: 20.0", "tick_rate_hz: [20", "not valid YAML"),
 ])
 def test_a_mission_yaml_with_a_bad_value_names_the_file_and_key(tmp_path, q_path, robots, capsys, old, new,

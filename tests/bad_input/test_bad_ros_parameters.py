@@ -100,7 +100,7 @@ def test_a_file_value_and_a_parameter_value_get_the_same_check(tmp_path, built, 
     from_parameter = refused(executor_main.main, ["--ros-args", "-p", f"q_matrix_path:={q_path}",
                                                   "-p", "tick_rate_hz:=1000.0"], capsys)
 
-    assert f"{mission}: tick_rate_hz must be in [2, 100] Hz, got 1000.0" in from_file
+    assert f"{mission}: tick_rate_hz: must be in [2, 100] Hz, got 1000.0" in from_file
     assert "parameter bt_executor.tick_rate_hz must be in [2, 100] Hz, got 1000.0" in from_parameter
     assert built == []
 

@@ -38,7 +38,7 @@ def test_a_combination_is_shipped_with_its_values_set():
 
 @pytest.mark.parametrize("settings, words", [
     ({"mission.approach_tag.cruise_speed": 0.5},
-     "--set mission.approach_tag.cruise_speed=0.5: config/mission.yaml: approach_tag.cruise_speed must be in "
+     "--set mission.approach_tag.cruise_speed=0.5: config/mission.yaml: approach_tag.cruise_speed: must be in "
      "(0, 0.306] m/s"),
     ({"sim.camera.width": "wide"}, "--set sim.camera.width=wide: config/sim.yaml"),
     ({"mission.approach_tag.cruise_sped": 0.2},

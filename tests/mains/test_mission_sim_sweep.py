@@ -80,4 +80,4 @@ def test_a_bad_value_is_refused_before_any_mission(ran, q_path, capsys):
     assert code == 2 and ran == []
     err = capsys.readouterr().err
     assert err.startswith(f"mission_sim: bad input: --set {SPEED}=0.5: config/mission.yaml: "
-                          f"approach_tag.cruise_speed must be in (0, 0.306] m/s") and err.count("\n") == 1
+                          f"approach_tag.cruise_speed: must be in (0, 0.306] m/s") and err.count("\n") == 1

@@ -19,13 +19,13 @@ def test_the_shipped_file_loads():
 
 
 def test_a_missing_file_is_named(tmp_path):
-    with pytest.raises(MissionConfigError, match="nope.yaml: cannot read"):
+    with pytest.raises(MissionConfigError, match="nope.yaml: file not found"):
         load_mission_config(tmp_path / "nope.yaml")
 
 
 def test_a_missing_key_is_named(tmp_path):
     text = config_file("mission.yaml").read_text().replace("  stop_range: 0.46\n", "")
-    with pytest.raises(MissionConfigError, match=r"mission.yaml: approach_tag.stop_range is missing"):
+    with pytest.raises(MissionConfigError, match=r"mission.yaml: approach_tag.stop_range: missing"):
         load_mission_config(_write(tmp_path, text))
 
 
@@ -36,11 +36,11 @@ def test_an_unknown_key_is_named(tmp_path):
 
 
 @pytest.mark.parametrize("value, problem", [("-1", r"must be in \[1, 100\] frames, got -1"),
-                                            ("fast", "must be a whole number, got 'fast'"),
-                                            ("2.5", "must be a whole number")])
+                                            ("fast", "expected an integer, got 'fast'"),
+                                            ("2.5", "expected an integer, got 2.5")])
 def test_a_bad_value_is_named(tmp_path, value, problem):
     text = config_file("mission.yaml").read_text().replace("  confirm_frames: 2\n", f"  confirm_frames: {value}\n")
-    with pytest.raises(MissionConfigError, match=f"search.confirm_frames {problem}"):
+    with pytest.raises(MissionConfigError, match=f"search.confirm_frames: {problem}"):
         load_mission_config(_write(tmp_path, text))
 
 

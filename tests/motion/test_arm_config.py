@@ -94,7 +94,7 @@ def _mutated(tmp_path: Path, change) -> Path:
         (lambda d: d["arm"].__setitem__("position_min", [-3.0, 1.5, -1.5, -1.7]), r"arm\.position_min: joint2: lower limit 1\.5 is not below upper limit 1\.5"),
         (lambda d: d["arm"].__setitem__("joints", ["joint1", "joint1", "joint3", "joint4"]), r"arm\.joints: names must be distinct"),
         (lambda d: d["arm"].__setitem__("poses", {}), r"arm\.poses: no poses defined"),
-        (lambda d: d["arm"].__setitem__("max_jerks", [1, 1, 1, 1]), r"unknown key\(s\) max_jerks in arm"),
+        (lambda d: d["arm"].__setitem__("max_jerks", [1, 1, 1, 1]), r"unknown key max_jerks in arm"),
         (lambda d: d["gripper"].__setitem__("open", 0.03), r"gripper\.open: 0\.03 is outside the gripper limits"),
     ],
     ids=[

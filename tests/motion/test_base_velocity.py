@@ -128,7 +128,7 @@ def test_a_non_finite_velocity_is_rejected():
         (lambda b: b.__setitem__("max_angular", 2.5), r"base\.max_angular: must be in \(0, 1\.9\] rad/s"),
         (lambda b: b.__setitem__("max_linear_acceleration", "quick"), r"base\.max_linear_acceleration: expected a finite number"),
         (lambda b: b.__setitem__("allow_reverse", "yes please"), r"base\.allow_reverse: expected true or false"),
-        (lambda b: b.__setitem__("max_speed", 1.0), r"unknown key\(s\) max_speed in base"),
+        (lambda b: b.__setitem__("max_speed", 1.0), r"unknown key max_speed in base"),
     ],
     ids=["missing key", "negative speed", "above the Create 3's limit", "text for a number", "text for a flag", "misspelt key"],
 )

@@ -35,7 +35,7 @@ def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_a_second_look_an
     [
         ("lidar:", "lidra:", r"unknown section lidra in the top level; expected colours, blobs, tags, camera, lidar"),
         ("  side_m: 0.20", "  side_m: -0.20", r"tags\.side_m: must be in \[0\.001, 10\] m, got -0\.2"),
-        ("  accepted_ids: [1, 2, 3]", "  accepted_ids: [1, 99]", r"tags\.accepted_ids: expected integers in 0\.\.49"),
+        ("  accepted_ids: [1, 2, 3]", "  accepted_ids: [1, 99]", r"tags\.accepted_ids: 99 is outside 0\.\.49"),
         ("  accepted_ids: [1, 2, 3]", "  accepted_ids: []", r"tags\.accepted_ids: expected a non-empty list"),
         ("    min_marker_perimeter_rate:", "    min_marker_perimeter_ratio:",
          r"unknown key min_marker_perimeter_ratio in tags\.detector; expected adaptive_threshold_window_px, "),
@@ -54,7 +54,7 @@ def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_a_second_look_an
         ("    min_marker_perimeter_rate: 0.1", "    min_marker_perimeter_rate: 5",
          r"tags\.detector\.min_marker_perimeter_rate: 5 is outside 0\.\.4"),
         ("  horizontal_fov_deg: 42.0", "  horizontal_fov_deg: 250", r"camera\.horizontal_fov_deg: 250 is outside"),
-        ("  window_rad: 0.0873", "  window_rad: fast", r"lidar\.window_rad: expected a number, got 'fast'"),
+        ("  window_rad: 0.0873", "  window_rad: fast", r"lidar\.window_rad: expected a finite number, got 'fast'"),
         ("  trim_percent: 2.0", "  trim_percent: 40", r"calibration\.trim_percent: 40 is outside"),
     ],
 )

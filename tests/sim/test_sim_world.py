@@ -172,11 +172,11 @@ def test_a_missing_config_file_is_named(tmp_path):
 
 def test_a_bad_value_is_named_with_its_file_and_key(tmp_path):
     path = _write_config(tmp_path, lambda data: data["camera"].__setitem__("rate_hz", "fast"))
-    with pytest.raises(SimConfigError, match=r"sim.yaml: camera.rate_hz must be a number"):
+    with pytest.raises(SimConfigError, match=r"sim.yaml: camera.rate_hz: expected a finite number"):
         SimConfig.load(path)
     path = _write_config(tmp_path, lambda data: data["lidar"].pop("beams"))
-    with pytest.raises(SimConfigError, match=r"lidar.beams is missing"):
+    with pytest.raises(SimConfigError, match=r"lidar.beams: missing"):
         SimConfig.load(path)
     path = _write_config(tmp_path, lambda data: data["reward"]["goal"].__setitem__("pink", 7))
-    with pytest.raises(SimConfigError, match=r"reward.goal.pink is 7, not one of the tag ids"):
+    with pytest.raises(SimConfigError, match=r"reward.goal.pink: 7 is not one of the tag ids"):
         SimConfig.load(path)
