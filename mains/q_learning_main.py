@@ -26,7 +26,7 @@ from bt_executor.ros.reward_simulator_node import NODE_NAME as SIMULATOR_NODE_NA
 from bt_executor.ros.ros_startup import non_ros_arguments
 
 PROGRAM = "q_learning"
-EXIT_CONVERGED, EXIT_FAILED, EXIT_BAD_ARGUMENTS, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_CONVERGED, EXIT_FAILED, EXIT_BAD_ARGUMENTS = 0, 1, 2
 OFFLINE_OPTIONS = ("gamma", "alpha", "seed", "mode", "out", "goal", "max_episodes", "matrices")
 
 

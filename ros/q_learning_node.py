@@ -88,11 +88,6 @@ class RewardExchange:
         self._last_reward: Optional[tuple[int, int, int]] = None
         self._learning = False
 
-    @property
-    def learning(self) -> bool:
-        """True once the simulator's world is known to match the learner's state."""
-        return self._learning
-
     def next_action(self) -> int:
         """Returns the action to publish now and marks it outstanding.
 
