@@ -13,6 +13,7 @@ from types import MappingProxyType
 
 from bt_executor.common.paths import config_file
 from bt_executor.motion.config_fields import ConfigFields
+from bt_executor.motion.jerk_limited_profile import JointLimits
 
 ARM_CONFIG_FILE = "arm.yaml"
 
@@ -55,18 +56,13 @@ class GripperConfig:
 
 
 @dataclass(frozen=True)
-class ArmConfig:
-    """Arm joint limits (rad, rad/s, rad/s^2, rad/s^3), sample period (s) and named poses.
+class ArmConfig(JointLimits):
+    """Arm joint limits (rad, rad/s, rad/s^2, rad/s^3), as the ruckig planner takes them,
+    with the trajectory's sample period (s), the named poses and the gripper.
 
     All per-joint tuples are ordered as ``joints``; ``poses`` is read-only.
     """
 
-    joints: tuple[str, ...]
-    position_min: tuple[float, ...]
-    position_max: tuple[float, ...]
-    max_velocity: tuple[float, ...]
-    max_acceleration: tuple[float, ...]
-    max_jerk: tuple[float, ...]
     sample_period: float
     poses: Mapping[str, tuple[float, ...]]
     gripper: GripperConfig

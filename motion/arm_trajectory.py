@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import ruckig
 
 from bt_executor.motion.arm_config import ArmConfig
-from bt_executor.motion.jerk_limited_profile import JointLimits, MotionPlanningError, plan_profile
+from bt_executor.motion.jerk_limited_profile import MotionPlanningError, plan_profile
 from bt_executor.robot.types import JointStates, JointTrajectory, TrajectoryPoint
 
 
@@ -128,18 +128,6 @@ class ArmMotion:
         )
 
 
-def arm_joint_limits(config: ArmConfig) -> JointLimits:
-    """Returns the arm's limits in the form the ruckig planner takes."""
-    return JointLimits(
-        joints=config.joints,
-        position_min=config.position_min,
-        position_max=config.position_max,
-        max_velocity=config.max_velocity,
-        max_acceleration=config.max_acceleration,
-        max_jerk=config.max_jerk,
-    )
-
-
 def plan_arm_motion(config: ArmConfig, start: JointKinematicState, target_positions: Sequence[float]) -> ArmMotion:
     """Plans the time-optimal jerk-limited motion from ``start`` to rest at ``target_positions``.
 
@@ -157,7 +145,7 @@ def plan_arm_motion(config: ArmConfig, start: JointKinematicState, target_positi
     """
     target = tuple(float(v) for v in target_positions)
     trajectory = plan_profile(
-        arm_joint_limits(config), start.positions, start.velocities, start.accelerations, target
+        config, start.positions, start.velocities, start.accelerations, target
     )
     return ArmMotion(config=config, start=start, target_positions=target, profile=trajectory)
 
@@ -186,7 +174,6 @@ __all__ = [
     "ArmMotion",
     "JointKinematicState",
     "MotionPlanningError",
-    "arm_joint_limits",
     "plan_arm_motion",
     "replan_arm_motion",
 ]
