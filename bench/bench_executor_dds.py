@@ -30,6 +30,12 @@ cmd_vel whose angular speed moves towards the new side. It covers DDS both ways,
 JPEG decoding, waiting for the next tick (up to one tick period), perception, the
 tree and the base shaping; the bench prints the median and 95th percentile.
 
+A bare DDS round trip, measured in the same run to put that latency in proportion:
+the bench publishes the same camera frame (same JPEG, same QoS) to a second process
+that does nothing but answer each frame with a TwistStamped on a reliable topic, as
+the executor's cmd_vel is, and times publish to answer. The ratio of the two medians
+says how much of the latency is the executor's own work and its tick, not the wire.
+
 Usage: .venv/bin/python bench/bench_executor_dds.py [--window-s 20] [--rates 1,3] [--samples 40] [--flip-s 0.6]
 """
 from __future__ import annotations
@@ -51,17 +57,19 @@ from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
 from rclpy.action import ActionServer
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, CompressedImage, JointState
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
+from bt_executor.common.config_fields import bounds_of
 from bt_executor.common.paths import config_file
 from bt_executor.harness.mission_over_dds import (
     BIN, ProcessGroup, executor_command, reserved_domain, ros_environment, world_sim_command,
 )
+from bt_executor.mission.mission_config import AvoidanceConfig, TimeoutConfig
 from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
@@ -251,8 +259,10 @@ class StandInRobot:
 def bench_latency(samples: int, flip_s: float, q_file: Path, folder: Path) -> dict:
     """Measures camera frame to cmd_vel latency with the bench playing the robot."""
     mission = yaml.safe_load(config_file("mission.yaml").read_text())
-    mission["avoidance"]["progress_window_s"] = 1e6
-    mission["timeouts"]["approach_s"] = 1e6
+    # As long as mission.yaml allows: the robot stands still, which would otherwise
+    # count as no progress, and the approach never arrives.
+    mission["avoidance"]["progress_window_s"] = bounds_of(AvoidanceConfig, "progress_window_s").high
+    mission["timeouts"]["approach_s"] = bounds_of(TimeoutConfig, "approach_s").high
     mission_copy = folder / "mission_never_give_up.yaml"
     mission_copy.write_text(yaml.safe_dump(mission))
     with reserved_domain() as domain:
@@ -311,10 +321,64 @@ def bench_latency(samples: int, flip_s: float, q_file: Path, folder: Path) -> di
     return {"samples": len(values), "median_ms": float(np.median(values)), "p95_ms": float(np.percentile(values, 95)),
             "min_ms": float(values.min()), "max_ms": float(values.max()),
             "flips": int(round((finished - started) / flip_s)),
+            # The frame the executor saw, for the bare round trip to send.
+            "frame_jpeg": robot.views[robot.side], "frame_id": robot.config.camera.frame_id,
             "ticks_per_wall_s": (window[-1] - window[0]) / (finished - started) if len(window) > 1 else 0.0}
 
 
+def run_echo(namespace: str) -> int:
+    """The far end of the bare round trip: answers each frame with a cmd_vel at once."""
+    rclpy.init()
+    node = rclpy.create_node("bench_dds_echo")
+    answers = node.create_publisher(TwistStamped, f"/{namespace}/echo/cmd_vel", RELIABLE)
+
+    def answer(frame: CompressedImage) -> None:
+        reply = TwistStamped()
+        reply.header.stamp = frame.header.stamp
+        answers.publish(reply)
+
+    node.create_subscription(CompressedImage, f"/{namespace}/echo/image", answer, qos_profile_sensor_data)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    return 0
+
+
+def bench_round_trip(samples: int, jpeg: bytes, frame_id: str, folder: Path) -> dict:
+    """Times a camera frame out to a process that only answers it, and the answer back."""
+    with reserved_domain() as domain:
+        namespace = f"tb{domain:02d}"
+        processes, listener = ProcessGroup(folder), Listener(domain)
+        frames = listener.node.create_publisher(CompressedImage, f"/{namespace}/echo/image", qos_profile_sensor_data)
+        answered: dict[tuple[int, int], float] = {}
+        listener.node.create_subscription(
+            TwistStamped, f"/{namespace}/echo/cmd_vel",
+            lambda m: answered.setdefault((m.header.stamp.sec, m.header.stamp.nanosec), time.monotonic()), RELIABLE)
+        trips = []
+        try:
+            processes.start("echo", [sys.executable, str(Path(__file__).resolve()), "--echo", namespace],
+                            ros_environment(domain))
+            if not listener.spin_until(lambda: frames.get_subscription_count() > 0, STARTUP_S):
+                raise RuntimeError(f"the echo process never subscribed: {processes.log('echo')}")
+            for index in range(samples + 5):  # the first few only warm the route up
+                message = compressed_image_msg(1000.0 + index, jpeg, frame_id)
+                key = (message.header.stamp.sec, message.header.stamp.nanosec)
+                sent = time.monotonic()
+                frames.publish(message)
+                if listener.spin_until(lambda: key in answered, 2.0) and index >= 5:
+                    trips.append(answered[key] - sent)
+                listener.spin_for(0.05)
+        finally:
+            processes.stop_all()
+            listener.close()
+    values = np.array(trips) * 1000
+    return {"samples": len(values), "median_ms": float(np.median(values)), "p95_ms": float(np.percentile(values, 95))}
+
+
 def main(argv: list[str] | None = None) -> int:
+    if argv is None and sys.argv[1:2] == ["--echo"]:
+        return run_echo(sys.argv[2])
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--window-s", type=float, default=20.0, help="wall seconds of ticks measured per rate")
     parser.add_argument("--rates", default="1,3", help="real-time factors for the tick-rate runs")
@@ -342,6 +406,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  median {r['median_ms']:.1f} ms, p95 {r['p95_ms']:.1f} ms (min {r['min_ms']:.1f}, "
               f"max {r['max_ms']:.1f}) over {r['samples']} of {r['flips']} view flips; executor ticking at "
               f"{r['ticks_per_wall_s']:.2f} per wall s meanwhile")
+        bare = bench_round_trip(args.samples, r["frame_jpeg"], r["frame_id"], folder)
+        print("bare DDS round trip, same frame out and a TwistStamped back, between two processes:")
+        print(f"  median {bare['median_ms']:.2f} ms, p95 {bare['p95_ms']:.2f} ms over {bare['samples']} frames")
+        print(f"  frame-to-cmd_vel latency / bare round trip: {r['median_ms'] / bare['median_ms']:.1f} "
+              f"(medians), {r['p95_ms'] / bare['p95_ms']:.1f} (p95)")
     return 0
 
 
