@@ -78,6 +78,7 @@ build_interface() {
 }
 
 build_interface "$root/interfaces/q_learning_interfaces"
+build_interface "$root/interfaces/bt_executor_interfaces"
 # A wire-compatible subset stands in only where no real package is importable, so a
 # real ROS installation's package is never shadowed; the marker tells our own earlier
 # build from a real install.
