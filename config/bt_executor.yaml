@@ -12,7 +12,15 @@
 
 bt_executor:
   ros__parameters:
-    # The trained Q-matrix (64 rows x 9 columns), e.g. from `q_learning`.
+    # true: run the mission from q_matrix_path at once and exit when it ends (0 success,
+    # 1 failed or interrupted, 2 bad input). false: wait for ExecuteMission goals on
+    # ~/execute_mission, one mission after another, until Ctrl-C.
+    autostart: true
+    # A goal that arrives while a mission runs: reject it, or preempt the running
+    # mission (base stopped, arm held, the old goal aborted PREEMPTED) and run the new one.
+    second_goal: reject
+    # The trained Q-matrix (64 rows x 9 columns), e.g. from `q_learning`; with
+    # autostart false, the one a goal without a q_matrix_path or plan runs.
     q_matrix_path: q_matrix.txt
     # A Q-matrix with no positive value along its plan looks untrained and is
     # refused; true drives its (meaningless) plan anyway.

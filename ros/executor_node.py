@@ -15,12 +15,20 @@ into ``render_tree_dir`` at start and whenever that parameter is set, and with
 Whatever ends the mission (success, failure, lost sensors, a signal, an exception),
 ``finish`` stops the tree and the robot (zero velocity, arm to stow) and, with
 ``report_path`` set, writes what the executor saw as JSON.
+
+Missions come from one of two places. With ``autostart`` (the default) the node runs
+the mission of ``q_matrix_path`` at once and the process exits when it ends. Without,
+it serves the ``ExecuteMission`` action on ``~/execute_mission`` (``mission_goals``):
+each accepted goal gets a fresh ``MissionHost`` on the same robot, feedback twice a
+second, and a result with an error code; a cancel, a preemption (``second_goal``) or
+Ctrl-C stops the base and holds the arm where it is.
 """
 from __future__ import annotations
 
 import dataclasses
 import functools
 import json
+import math
 import os
 import signal
 import sys
@@ -35,12 +43,16 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
 from rclpy.exceptions import InvalidParameterTypeException
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.action.server import ServerGoalHandle
+from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
+
+from bt_executor_interfaces.action import ExecuteMission
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.parameters import Parameters, load_parameters
@@ -50,10 +62,14 @@ from bt_executor.common.latest_value import LatestValue
 from bt_executor.common.output_paths import check_writable_file
 from bt_executor.live.address import parse_address
 from bt_executor.qtable.course_files import load_task_model
-from bt_executor.qtable.planner import PlanError, check_trained
+from bt_executor.qtable.plan_policy import policy_following
+from bt_executor.qtable.planner import PlanError, PlannedAction, check_trained
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
+from bt_executor.ros.mission_goals import (
+    SECOND_GOAL_POLICIES, GoalError, GoalRun, MissionEnd, feedback_of, goal_actions, result_of,
+)
 from bt_executor.ros.namespace import RobotTopics, default_robot_namespace, topic
 from bt_executor.ros.parameter_file import declare_defaults, parameter_defaults, rclpy_type_problem
 from bt_executor.ros.ros_robot import RosRobot
@@ -77,6 +93,11 @@ _SPIN_SLICE_S = 0.05
 _WATCHDOG_PERIOD_S = 0.25
 # Wall seconds after the start before a mission still waiting for its sensors says so.
 _WAIT_NOTICE_S = 1.0
+# Threads serving goals: the node's callbacks (one group, one at a time), and an
+# execute callback waiting for its mission's end, for the running goal and a preempted one.
+_GOAL_THREADS = 3
+# Seconds of the node's clock between two feedback messages of the running goal.
+_FEEDBACK_PERIOD_S = 0.5
 # Each topic parameter and the RobotTopics field it sets.
 TOPIC_PARAMETERS = {"camera_topic": "camera", "camera_raw_topic": "camera_raw", "camera_info_topic": "camera_info", "scan_topic": "scan",
                     "odom_topic": "odom", "hazard_topic": "hazard_detection", "joint_states_topic": "joint_states",
@@ -113,9 +134,9 @@ NODE_BOUNDS: dict[str, Bounds] = {
 }
 
 
-# Parameters naming a file the node reads at start (empty: the shipped one, or none).
-_FILE_PARAMETERS = ("mission_config", "arm_config", "base_config", "perception_config", "geometry_config",
-                    "q_matrix_path")
+# Parameters naming a file the node reads at start (empty: the shipped one, or none);
+# q_matrix_path only with autostart: otherwise each goal's is read when it comes.
+_FILE_PARAMETERS = ("mission_config", "arm_config", "base_config", "perception_config", "geometry_config")
 
 
 class ExecutorStartError(RuntimeError):
@@ -172,7 +193,8 @@ def lost_sensors(arrivals: Mapping[str, Optional[float]], now: float, started: f
 
 
 class ExecutorNode(Node):
-    """Runs one mission on the robot named by ``robot_namespace``.
+    """Runs missions on the robot named by ``robot_namespace``: its own at once
+    (``autostart``), or one per ``ExecuteMission`` goal.
 
     Args:
         context: the rclpy context to create the node in.
@@ -184,6 +206,7 @@ class ExecutorNode(Node):
 
     def __init__(self, *, context: Optional[Context] = None, environ: Optional[Mapping[str, str]] = None) -> None:
         self._live_server: Optional[LiveServer] = None
+        self._goal_runs: dict[bytes, GoalRun] = {}
         try:
             super().__init__("bt_executor", context=context)
         except InvalidParameterTypeException as error:
@@ -204,54 +227,67 @@ class ExecutorNode(Node):
             self._report_path = Path(values["report_path"]) if values["report_path"] else None
             self._silent_after_s = float(values["sensor_watchdog_s"])
             self._first_within_s = float(values["sensor_wait_s"])
-            live: Optional[LatestValue[LiveSnapshot]] = LatestValue() if self._serve_at is not None else None
-            self.host = MissionHost(name="bt_executor node", parameters=self.parameters, policy=self.policy,
-                                    steps=self.steps, robot=self.robot, clock=self.now_seconds, live=live)
+            self._live: Optional[LatestValue[LiveSnapshot]] = LatestValue() if self._serve_at is not None else None
             self.live_view_url: Optional[str] = None
             latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self._tree_pub = self.create_publisher(String, "~/tree", latched)
             self._tick_pub = self.create_publisher(String, "~/tick_log", 10)
-            self._last_tree_text = ""
-            self._last_step = ""
-            self._logged = {keys.RECOVERIES: 0, keys.SAFETY_TRIPS: 0}
-            self._pacer = TickPacer(period_s=self.parameters.mission.tick_period)
-            self.finished = False
+            # No mission yet: ``finished`` until the first one starts.
+            self.host: Optional[MissionHost] = None
+            self.finished = True
             self.exit_code = EXIT_SUCCESS
             self.reason: Optional[str] = None
             self.stop_request: Optional[str] = None
-            self._first_tick: Optional[tuple[float, float]] = None
-            self._waiting_logged = False
-            self._end: Optional[tuple[float, float]] = None
-            self._started_wall = time.monotonic()
-            if values["render_tree_dir"]:
-                self.render(Path(values["render_tree_dir"]))
+            self.stopped = False
+            self.interrupted_mission = False
+            self._goal: Optional[GoalRun] = None
+            self._mission_parameters = self.parameters
             self.add_post_set_parameters_callback(self._on_parameters_set)
             self.add_on_set_parameters_callback(self._accept_only_render_requests)
-            self.get_logger().info(f"robot /{self.namespace}: plan {self.host.plan_text}; ticking at "
-                                   f"{self.parameters.mission.tick_rate_hz:g} Hz on the "
-                                   f"{'sim' if self._uses_sim_time() else 'system'} clock")
+            if self.autostart:
+                self._begin_mission(self.policy, self.steps, self.parameters)
+            self.get_logger().info(
+                (f"robot /{self.namespace}: plan {self.host.plan_text}" if self.host is not None
+                 else f"robot /{self.namespace}: waiting for ExecuteMission goals on "
+                      f"{self.resolve_topic_name('~/execute_mission')} (second goal: {self.second_goal})")
+                + f"; ticking at {self.parameters.mission.tick_rate_hz:g} Hz on the "
+                  f"{'sim' if self._uses_sim_time() else 'system'} clock")
+            # Nav2's bt_navigator serves NavigateToPose the same way: one goal at a time,
+            # a newer one preempting the running one when allowed (nav2_util's SimpleActionServer).
+            self._action_server = ActionServer(
+                self, ExecuteMission, "~/execute_mission", execute_callback=self._execute_goal,
+                goal_callback=self._on_goal, handle_accepted_callback=self._on_goal_accepted,
+                cancel_callback=self._on_cancel)
+            # Signals are only recorded by their handler; this wakes the node's own
+            # callbacks to act on one, so a running tick is never interrupted.
+            self._stop_guard = self.create_guard_condition(self._on_stop_request)
             self._timer = self.create_timer(self.parameters.mission.tick_period, self.tick)
             self._watchdog = self.create_timer(_WATCHDOG_PERIOD_S, self.check_sensors,
                                                clock=Clock(clock_type=ClockType.STEADY_TIME))
             # Last: nothing after it can refuse the start and leave the server running.
-            if live is not None:
-                self._live_server = self._start_live_view(live)
+            if self._live is not None:
+                self._live_server = self._start_live_view(self._live)
 
     def _declare_parameters(self) -> dict[str, object]:
-        """Declares the parameters, loads the tree's files and the Q-matrix, and plans.
+        """Declares the parameters, loads the tree's files and, with ``autostart``, the Q-matrix and its plan.
 
         Raises:
             ExecutorStartError: naming the file or parameter at fault.
         """
         try:
             values = declare_defaults(self, parameter_defaults("bt_executor", PARAMETER_FILE), NODE_BOUNDS)
+            self.autostart = bool(values["autostart"])
+            if values["second_goal"] not in SECOND_GOAL_POLICIES:
+                raise ValueError(f"parameter {self.get_name()}.second_goal must be one of "
+                                 f"{', '.join(SECOND_GOAL_POLICIES)}, got {values['second_goal']!r}")
+            self.second_goal = str(values["second_goal"])
             self._serve_at = (parse_address(str(values["serve"]), f"parameter {self.get_name()}.serve")
                               if values["serve"] else None)
             if values["report_path"]:
                 # Found now, not when the mission ends and its report would be lost.
                 check_writable_file(values["report_path"], f"parameter {self.get_name()}.report_path")
-            for name in _FILE_PARAMETERS:
+            for name in _FILE_PARAMETERS + (("q_matrix_path",) if self.autostart else ()):
                 if values[name] and not Path(str(values[name])).is_file():
                     raise ValueError(f"parameter {self.get_name()}.{name}: {values[name]}: no such file")
             files = load_parameters(_optional_path(values["mission_config"]), _optional_path(values["arm_config"]),
@@ -261,16 +297,72 @@ class ExecutorNode(Node):
                 self, {name: functools.reduce(getattr, path, files) for name, path in EXPOSED_FIELDS.items()},
                 {name: bounds_of(Parameters, *path) for name, path in EXPOSED_FIELDS.items()}))
             self.parameters = apply_overrides(files, values)
-            task = load_task_model(Path(values["matrices_dir"])) if values["matrices_dir"] else None
-            self.policy = Policy(load_q_matrix(values["q_matrix_path"]), task)
-            self.steps = self.policy.plan()
-            if not values["allow_untrained_q_matrix"]:
-                check_trained(self.steps, opt_in="-p allow_untrained_q_matrix:=true")
+            self._task = load_task_model(Path(values["matrices_dir"])) if values["matrices_dir"] else None
+            self._default_q_matrix = str(values["q_matrix_path"])
+            self._allow_untrained = bool(values["allow_untrained_q_matrix"])
+            self.policy: Optional[Policy] = None
+            self.steps: list[PlannedAction] = []
+            if self.autostart:
+                self.policy = Policy(load_q_matrix(values["q_matrix_path"]), self._task)
+                self.steps = self.policy.plan()
+                if not self._allow_untrained:
+                    check_trained(self.steps, opt_in="-p allow_untrained_q_matrix:=true")
         except PlanError as error:
             raise ExecutorStartError(f"{values['q_matrix_path']}: {error}") from None
         except (ValueError, OSError) as error:
             raise ExecutorStartError(str(error)) from None
         return values
+
+    def _goal_mission(self, goal: ExecuteMission.Goal) -> tuple[Policy, list[PlannedAction], Parameters]:
+        """The policy, plan and parameters a goal asks for.
+
+        Raises:
+            GoalError: naming the file, plan action or option at fault.
+        """
+        actions = goal_actions(goal)
+        path = goal.q_matrix_path or self._default_q_matrix
+        try:
+            policy = (policy_following(actions, self._task) if actions is not None
+                      else Policy(load_q_matrix(path), self._task))
+            steps = policy.plan()
+            if actions is None and not (goal.allow_untrained or self._allow_untrained):
+                check_trained(steps, opt_in="the goal's allow_untrained")
+        except PlanError as error:
+            raise GoalError(str(error) if actions is not None else f"{path}: {error}") from None
+        except (ValueError, OSError) as error:
+            raise GoalError(str(error)) from None
+        parameters = self.parameters
+        if goal.mission_timeout_s:
+            timeout_path = EXPOSED_FIELDS["mission_timeout_s"]
+            problem = bounds_of(Parameters, *timeout_path).problem(goal.mission_timeout_s)
+            if problem:
+                raise GoalError(f"goal mission_timeout_s {problem}")
+            parameters = _replaced(parameters, timeout_path, goal.mission_timeout_s)
+        return policy, steps, parameters
+
+    def _begin_mission(self, policy: Policy, steps: list[PlannedAction], parameters: Parameters) -> None:
+        """Builds a fresh tree for ``steps`` on the robot and starts ticking it once the sensors are heard."""
+        self.policy, self.steps, self._mission_parameters = policy, steps, parameters
+        self.host = MissionHost(name="bt_executor node", parameters=parameters, policy=policy, steps=steps,
+                                robot=self.robot, clock=self.now_seconds, live=self._live)
+        self.finished = False
+        self.exit_code = EXIT_SUCCESS
+        self.reason = None
+        self._error_code = ExecuteMission.Result.NONE
+        self._last_tree_text = ""
+        self._last_step = ""
+        self._logged = {keys.RECOVERIES: 0, keys.SAFETY_TRIPS: 0}
+        self._pacer = TickPacer(period_s=parameters.mission.tick_period)
+        self._first_tick: Optional[tuple[float, float]] = None
+        self._waiting_logged = False
+        self._end: Optional[tuple[float, float]] = None
+        self._started_wall = time.monotonic()
+        self._started_clock = self.now_seconds()
+        self._next_feedback = -math.inf
+        self._announced_before = len(self.robot.announced)
+        render_dir = str(self.get_parameter("render_tree_dir").value)
+        if render_dir:
+            self.render(Path(render_dir))
 
     def _start_live_view(self, live: LatestValue[LiveSnapshot]) -> LiveServer:
         """Starts serving the live view at ``serve``.
@@ -291,7 +383,9 @@ class ExecutorNode(Node):
         return server
 
     def destroy_node(self) -> None:
-        """Stops the live view's server, if one runs, and destroys the node."""
+        """Ends any goal still waiting, stops the live view's server, if one runs, and destroys the node."""
+        for run in list(self._goal_runs.values()):
+            run.end(MissionEnd(ExecuteMission.Result.INTERRUPTED, "the executor node shut down"))
         if self._live_server is not None:
             self._live_server.stop()
             self._live_server = None
@@ -313,7 +407,7 @@ class ExecutorNode(Node):
         """Ticks the tree once and reports what changed; the first tick waits until
         every sensor topic has delivered a message, so the mission does not start
         blind (the watchdog ends the wait after ``sensor_wait_s``)."""
-        if self.finished:
+        if self.finished or self._cancelled():
             return
         if self._first_tick is None:
             if self._waiting_for():
@@ -329,11 +423,12 @@ class ExecutorNode(Node):
                                            f"{behind}"))
         if skipped:
             self.get_logger().warning(
-                f"the host fell behind the {self.parameters.mission.tick_rate_hz:g} Hz tick rate: skipped "
+                f"the host fell behind the {self._mission_parameters.mission.tick_rate_hz:g} Hz tick rate: skipped "
                 f"{self._pacer.skipped} ticks so far (each tick acts on the newest sensor messages)",
                 throttle_duration_sec=10.0)
         self._publish_tree()
         self._log_progress(chain)
+        self._publish_feedback(now, chain)
         if status == py_trees.common.Status.SUCCESS:
             self.finish(EXIT_SUCCESS, None)
         elif status == py_trees.common.Status.FAILURE:
@@ -342,7 +437,7 @@ class ExecutorNode(Node):
     def check_sensors(self) -> None:
         """Ends the mission when a sensor topic went quiet, measured in wall time: with
         sim time, a dead simulator stops the clock and so the tree's own check."""
-        if self.finished:
+        if self.finished or self._cancelled():
             return
         now = time.monotonic()
         if self._first_tick is None and not self._waiting_logged and now - self._started_wall > _WAIT_NOTICE_S:
@@ -357,7 +452,8 @@ class ExecutorNode(Node):
         lost = lost_sensors(self.robot.arrivals, now, self._started_wall, self._silent_after_s,
                             self._first_within_s)
         if lost:
-            self.finish(EXIT_MISSION_FAILED, "sensors lost: " + "; ".join(lost))
+            self.finish(EXIT_MISSION_FAILED, "sensors lost: " + "; ".join(lost),
+                        error_code=ExecuteMission.Result.SENSORS_LOST)
 
     def _waiting_for(self) -> list[str]:
         """The sensor topics not heard from yet."""
@@ -369,29 +465,49 @@ class ExecutorNode(Node):
         if self.stop_request is None:
             self.stop_request = reason
 
-    def finish(self, exit_code: int, reason: Optional[str]) -> None:
-        """Ends the mission: stops the tree and the robot, records why and writes the report."""
+    def finish(self, exit_code: int, reason: Optional[str], error_code: Optional[int] = None,
+               stow: bool = True) -> None:
+        """Ends the mission: stops the tree and the robot, records why and writes the report.
+
+        Args:
+            exit_code: the process's exit code for this end.
+            reason: why the mission failed; ``None`` for a success.
+            error_code: the goal's error code (default: ``NONE`` for exit code 0, else ``MISSION_FAILED``).
+            stow: after stopping, send the arm to stow; else only hold it where it is
+                (a cancel or preemption: a carried tube is not swung about).
+        """
         if self.finished:
             return
         self.finished = True
         self.exit_code = exit_code
         self.reason = reason
+        if error_code is None:
+            error_code = ExecuteMission.Result.NONE if exit_code == EXIT_SUCCESS else ExecuteMission.Result.MISSION_FAILED
+        failing_node = self.host.failing_node() if error_code == ExecuteMission.Result.MISSION_FAILED else ""
         self._end = (self.now_seconds(), time.monotonic())
         self.robot.send_velocity(0.0, 0.0)
         try:
             self.host.stop_tree()
         except Exception as error:  # a broken behaviour must not keep the robot from stopping
             self.get_logger().error(f"stopping the tree failed: {type(error).__name__}: {error}")
-        self.stop_robot()
+        if stow:
+            self.stop_robot()
+        else:
+            self.host.hold_robot()
         if reason:
             self.get_logger().error(f"mission failed: {reason}")
         else:
             self.get_logger().info("mission complete: every tube is at its tag")
+        written = ""
         if self._report_path is not None:
             try:
                 atomic_write_text(self._report_path, json.dumps(self.report(), indent=2) + "\n")
+                written = str(self._report_path)
             except OSError as error:
                 self.get_logger().error(f"report not written to {self._report_path}: {error}")
+        if self._goal is not None:
+            self._goal.end(MissionEnd(error_code, reason or "", failing_node, written))
+            self._goal = None
 
     def stop_robot(self) -> None:
         """Zero velocity now, arm stopped and sent to stow when its joint states allow."""
@@ -417,11 +533,11 @@ class ExecutorNode(Node):
             "failure_reason": self.reason,
             "ticks": self.host.ticks,
             "ticks_skipped": self._pacer.skipped,
-            "tick_rate_hz": self.parameters.mission.tick_rate_hz,
+            "tick_rate_hz": self._mission_parameters.mission.tick_rate_hz,
             "clock_start": round(start_clock, 3),
             "clock_seconds": round(end_clock - start_clock, 3),
             "wall_seconds": round(end_wall - start_wall, 3),
-            "actions": [[colour, tag] for colour, tag in self.robot.announced],
+            "actions": [[colour, tag] for colour, tag in self.robot.announced[self._announced_before:]],
             "recoveries": recoveries,
             "message_problems": dict(self.robot.problems),
             "gripper_failures": list(self.robot.gripper_failures),
@@ -431,6 +547,9 @@ class ExecutorNode(Node):
 
     def render(self, folder: Path) -> list[Path]:
         """Renders the running tree into ``folder`` (dot always, svg and png with Graphviz)."""
+        if self.host is None:
+            self.get_logger().warning(f"no mission tree to render into {folder} yet: it is rendered when a goal starts")
+            return []
         try:
             written = render_tree(self.host.root, folder, name="bt_executor_tree")
         except GraphvizMissing as missing:
@@ -479,9 +598,94 @@ class ExecutorNode(Node):
                 self.get_logger().warning(describe_record(record))
             self._logged[key] = len(records)
 
+    # The ExecuteMission action. Its goal, accept and cancel callbacks run in the
+    # node's one callback group, as the ticks do; only the execute callback, which
+    # waits for its mission's end, runs on a thread of its own (rclpy's ActionServer
+    # runs it as a task of the node's executor: rclpy/action/server.py).
+
+    def _publish_feedback(self, now: float, chain: tuple[str, ...]) -> None:
+        """Sends the running goal its feedback, twice a second of the node's clock."""
+        if self._goal is None or now < self._next_feedback:
+            return
+        self._next_feedback = now + _FEEDBACK_PERIOD_S
+        started = self._first_tick[0] if self._first_tick is not None else self._started_clock
+        self._goal.handle.publish_feedback(feedback_of(
+            self.host.plan_progress(), chain, self.host.records.as_report(), now - started,
+            self._mission_parameters.mission.timeouts.mission_s))
+
+    def _on_goal(self, goal: ExecuteMission.Goal) -> GoalResponse:
+        """Accepts a goal unless the node runs its own mission or ``second_goal`` is ``reject`` and one runs."""
+        if self.autostart:
+            self.get_logger().warning("goal rejected: this node runs its own mission (autostart is true)")
+            return GoalResponse.REJECT
+        if not self.finished and self.second_goal == "reject":
+            self.get_logger().warning("goal rejected: a mission is running (second_goal is reject)")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _on_goal_accepted(self, handle: ServerGoalHandle) -> None:
+        """Starts the goal's mission, preempting a running one; a goal that cannot run ends BAD_GOAL at once."""
+        run = GoalRun(handle)
+        self._goal_runs[bytes(handle.goal_id.uuid)] = run
+        try:
+            mission = self._goal_mission(handle.request)
+        except GoalError as error:
+            self.get_logger().error(f"goal refused: {error}")
+            run.end(MissionEnd(ExecuteMission.Result.BAD_GOAL, str(error)))
+            handle.execute()
+            return
+        if not self.finished:
+            self.finish(EXIT_MISSION_FAILED, "preempted by a newer goal", error_code=ExecuteMission.Result.PREEMPTED,
+                        stow=False)
+        self._goal = run
+        self._begin_mission(*mission)
+        self.get_logger().info(f"goal accepted: plan {self.host.plan_text}")
+        handle.execute()
+
+    def _on_cancel(self, handle: ServerGoalHandle) -> CancelResponse:
+        """Accepts cancelling the running goal; the next tick or watchdog check stops its mission."""
+        run = self._goal
+        if run is None or bytes(run.handle.goal_id.uuid) != bytes(handle.goal_id.uuid):
+            return CancelResponse.REJECT
+        run.cancel_requested = True
+        return CancelResponse.ACCEPT
+
+    def _cancelled(self) -> bool:
+        """Ends the running goal's mission if a cancel was accepted for it; returns whether it did."""
+        if self._goal is None or not self._goal.cancel_requested:
+            return False
+        self.finish(EXIT_MISSION_FAILED, "cancelled", error_code=ExecuteMission.Result.CANCELED, stow=False)
+        return True
+
+    def _execute_goal(self, handle: ServerGoalHandle) -> ExecuteMission.Result:
+        """Waits for the goal's mission to end, then ends the goal as it did."""
+        run = self._goal_runs[bytes(handle.goal_id.uuid)]
+        end = run.wait()
+        del self._goal_runs[bytes(handle.goal_id.uuid)]
+        if end.error_code == ExecuteMission.Result.NONE:
+            handle.succeed()
+        elif end.error_code == ExecuteMission.Result.CANCELED and handle.is_cancel_requested:
+            handle.canceled()
+        else:
+            handle.abort()
+        return result_of(end)
+
+    def trigger_stop(self) -> None:
+        """Has the node's own callbacks act on ``stop_request`` (``_on_stop_request``)."""
+        self._stop_guard.trigger()
+
+    def _on_stop_request(self) -> None:
+        """Acts on a signal: the running goal's mission ends INTERRUPTED, base stopped and arm held."""
+        if not self.finished:
+            self.interrupted_mission = True
+            self.finish(EXIT_MISSION_FAILED, self.stop_request, error_code=ExecuteMission.Result.INTERRUPTED,
+                        stow=False)
+        self.stopped = True
+
 
 def run(program: str, argv: list[str]) -> int:
-    """Runs one mission on the robot as the ``bt_executor`` process; stops the robot on every way out.
+    """Runs the ``bt_executor`` process: one mission (``autostart``), or goals until a
+    signal; stops the robot on every way out.
 
     Args:
         program: the executable's name, for rclpy and the error lines.
@@ -506,29 +710,67 @@ def run(program: str, argv: list[str]) -> int:
         node.request_stop(f"interrupted by {signal.Signals(signum).name}")
 
     with stop_signals_to(on_signal):
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        try:
-            while not node.finished:
-                executor.spin_once(timeout_sec=_SPIN_SLICE_S)
-                if node.stop_request is not None:
-                    node.finish(EXIT_MISSION_FAILED, node.stop_request)
-            _settle(executor, node.stow_settle_s if node.exit_code == 0 else _FLUSH_S)
-        except Exception as error:  # the robot must stop whatever went wrong
-            node.finish(EXIT_MISSION_FAILED, f"{type(error).__name__}: {error}")
-            _settle(executor, _FLUSH_S)
-        finally:
-            code, reason = node.exit_code, node.reason
-            executor.shutdown()
-            node.destroy_node()
-            context.try_shutdown()
+        if node.autostart:
+            return _run_own_mission(program, context, node)
+        return _serve_goals(program, context, node)
+
+
+def _run_own_mission(program: str, context: Context, node: ExecutorNode) -> int:
+    """Runs the mission of ``q_matrix_path`` to its end; returns the exit code."""
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        while not node.finished:
+            executor.spin_once(timeout_sec=_SPIN_SLICE_S)
+            if node.stop_request is not None:
+                node.finish(EXIT_MISSION_FAILED, node.stop_request)
+        _settle(executor, node.stow_settle_s if node.exit_code == 0 else _FLUSH_S)
+    except Exception as error:  # the robot must stop whatever went wrong
+        node.finish(EXIT_MISSION_FAILED, f"{type(error).__name__}: {error}")
+        _settle(executor, _FLUSH_S)
+    finally:
+        code, reason = node.exit_code, node.reason
+        executor.shutdown()
+        node.destroy_node()
+        context.try_shutdown()
     if reason:
         print(f"{program}: mission failed: {reason}", file=sys.stderr)
     return code
 
 
+def _serve_goals(program: str, context: Context, node: ExecutorNode) -> int:
+    """Serves ExecuteMission goals until a signal; returns 1 if it interrupted a mission, else 0."""
+    # The execute callbacks wait for their missions' ends on threads of their own.
+    executor = MultiThreadedExecutor(num_threads=_GOAL_THREADS, context=context)
+    executor.add_node(node)
+    code = EXIT_SUCCESS
+    try:
+        signalled = False
+        while not node.stopped:
+            executor.spin_once(timeout_sec=_SPIN_SLICE_S)
+            if node.stop_request is not None and not signalled:
+                signalled = True
+                node.trigger_stop()
+        # The interrupted goal's result still has to reach its client.
+        _settle(executor, _FLUSH_S)
+        code = EXIT_MISSION_FAILED if node.interrupted_mission else EXIT_SUCCESS
+    except Exception as error:  # the robot must stop whatever went wrong
+        if node.host is not None:
+            node.finish(EXIT_MISSION_FAILED, f"{type(error).__name__}: {error}",
+                        error_code=ExecuteMission.Result.INTERNAL_ERROR)
+        print(f"{program}: error: {type(error).__name__}: {error}", file=sys.stderr)
+        _settle(executor, _FLUSH_S)
+        code = EXIT_MISSION_FAILED
+    finally:
+        node.destroy_node()
+        executor.shutdown()
+        context.try_shutdown()
+    if node.reason and node.interrupted_mission:
+        print(f"{program}: mission failed: {node.reason}", file=sys.stderr)
+    return code
 
-def _settle(executor: SingleThreadedExecutor, seconds: float) -> None:
+
+def _settle(executor, seconds: float) -> None:
     """Spins for ``seconds`` of wall time so outgoing messages are delivered."""
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:

@@ -35,7 +35,8 @@ ALLOWED = {
 # What the ROS side is built of: only ros/ may import these.
 ROS_PACKAGES = {"rclpy", "rcl_interfaces", "builtin_interfaces", "action_msgs", "rosgraph_msgs", "std_msgs",
                 "geometry_msgs", "sensor_msgs", "nav_msgs", "trajectory_msgs", "control_msgs",
-                "irobot_create_msgs", "q_learning_interfaces", "rosidl_runtime_py", "rosbag2_py"}
+                "irobot_create_msgs", "q_learning_interfaces", "bt_executor_interfaces", "diagnostic_msgs",
+                "lifecycle_msgs", "rosidl_runtime_py", "rosbag2_py"}
 
 
 def imports_of(path: Path) -> set[str]:

@@ -14,6 +14,7 @@ from typing import Optional
 
 import py_trees
 
+from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.behaviours.mission_records import MissionRecords
 from bt_executor.behaviours.parameters import Parameters
@@ -21,10 +22,16 @@ from bt_executor.common.latest_value import LatestValue
 from bt_executor.qtable.planner import PlannedAction, describe
 from bt_executor.qtable.policy import Policy
 from bt_executor.robot.interface import RobotInterface
-from bt_executor.trees.live_snapshot import LiveFeed, LiveSnapshot
+from bt_executor.trees.live_snapshot import LiveFeed, LiveSnapshot, PlanStep, plan_steps
 from bt_executor.trees.mission_tree import create_mission_tree
 
 _DONE = (py_trees.common.Status.SUCCESS, py_trees.common.Status.FAILURE)
+
+
+def hold_robot(robot: RobotInterface, parameters: Parameters) -> None:
+    """Zero velocity, and the arm held where its joint states say it is (a carried tube stays put)."""
+    robot.send_velocity(0.0, 0.0)
+    hold_arm(robot, parameters, robot.latest_joint_states())
 
 
 def stop_robot(robot: RobotInterface, parameters: Parameters) -> None:
@@ -33,9 +40,8 @@ def stop_robot(robot: RobotInterface, parameters: Parameters) -> None:
     Raises:
         ValueError: the stow cannot be planned from the measured joint states.
     """
-    robot.send_velocity(0.0, 0.0)
+    hold_robot(robot, parameters)
     joint_states = robot.latest_joint_states()
-    hold_arm(robot, parameters, joint_states)
     if joint_states is not None:
         robot.send_arm_trajectory(plan_to_pose(parameters, joint_states, "stow").to_joint_trajectory())
 
@@ -64,6 +70,8 @@ class MissionHost:
         self.tree = py_trees.trees.BehaviourTree(self.root)
         self.tree.setup(robot=robot, clock=clock)
         self.records = MissionRecords(name=name)
+        self._state_client = py_trees.blackboard.Client(name=f"{name} plan progress")
+        self._state_client.register_key(key=keys.MISSION_STATE, access=py_trees.common.Access.READ)
         self.ticks = 0
         self._clock = clock
         self.live = None if live is None else LiveFeed(name=f"{name} live view", root=self.root, slot=live,
@@ -104,3 +112,16 @@ class MissionHost:
     def stop_robot(self) -> None:
         """Zero velocity, arm held and sent to stow; see ``stop_robot``."""
         stop_robot(self.robot, self.parameters)
+
+    def hold_robot(self) -> None:
+        """Zero velocity, arm held where it is; see ``hold_robot``."""
+        hold_robot(self.robot, self.parameters)
+
+    def plan_progress(self) -> tuple[PlanStep, ...]:
+        """Each planned action's state (pending, running, done, abandoned), as the live view shows it."""
+        return plan_steps(self.steps, keys.read_or_none(self._state_client, keys.MISSION_STATE))
+
+    def failing_node(self) -> str:
+        """The name of the behaviour the tree failed at (the deepest one of the failed branch)."""
+        tip = self.root.tip()
+        return "" if tip is None else tip.name

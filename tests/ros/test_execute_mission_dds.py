@@ -1,0 +1,249 @@
+"""Missions through the ExecuteMission action: ``bt_executor -p autostart:=false`` serves
+goals to an rclpy action client in the test process, over real DDS, against
+``world_sim`` where a robot is needed.
+
+Whole missions run at the robot's own speed (real-time factor 1), as in
+``test_executor_dds``; the tests assert what happened, never how fast.
+"""
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+from pathlib import Path
+from typing import Optional
+
+import pytest
+from action_msgs.msg import GoalStatus
+from geometry_msgs.msg import TwistStamped
+from rclpy.action import ActionClient
+from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
+
+from bt_executor.harness.mission_over_dds import (
+    ProcessGroup, executor_command, reserved_domain, ros_environment, world_sim_command,
+)
+from bt_executor.qtable.q_matrix_io import save_q_matrix
+from bt_executor.qtable.training import train_offline
+from bt_executor.sim.faults import FaultSet
+from bt_executor_interfaces.action import ExecuteMission
+from dds_test_peer import Peer
+
+pytestmark = pytest.mark.dds
+
+Result = ExecuteMission.Result
+MISSION_RATE = 1.0
+
+
+@pytest.fixture(scope="module")
+def q_matrix_file(tmp_path_factory) -> Path:
+    return save_q_matrix(tmp_path_factory.mktemp("q") / "q_matrix.txt", train_offline().q)
+
+
+@pytest.fixture
+def domain():
+    with reserved_domain() as reserved:
+        yield reserved
+
+
+def is_moving(msg: TwistStamped) -> bool:
+    return msg.twist.linear.x != 0.0 or msg.twist.angular.z != 0.0
+
+
+def is_zero(msg: TwistStamped) -> bool:
+    return not is_moving(msg)
+
+
+class MissionClient:
+    """An action client of one executor's ``~/execute_mission``, on the test's peer.
+
+    Args:
+        peer: the test's rclpy peer, spun by the test.
+        namespace: the robot namespace the executor runs under.
+    """
+
+    def __init__(self, peer: Peer, namespace: str) -> None:
+        self.peer = peer
+        self.client = ActionClient(peer.node, ExecuteMission, f"/{namespace}/bt_executor/execute_mission")
+        self.feedback: list[ExecuteMission.Feedback] = []
+
+    def wait_for_server(self, timeout_s: float, log: str = "") -> None:
+        assert self.peer.spin_until(self.client.server_is_ready, timeout_s), f"no execute_mission server\n{log}"
+
+    def send(self, goal: ExecuteMission.Goal, feedback: Optional[list] = None):
+        """Sends ``goal``; returns its goal handle once the server answered."""
+        sink = self.feedback if feedback is None else feedback
+        future = self.client.send_goal_async(goal, feedback_callback=lambda msg: sink.append(msg.feedback))
+        assert self.peer.spin_until(future.done, 30), "the goal was never answered"
+        return future.result()
+
+    def result(self, handle, timeout_s: float, log: str = ""):
+        """Waits for the goal's result; returns ``(status, result)``."""
+        future = handle.get_result_async()
+        assert self.peer.spin_until(future.done, timeout_s), f"no result in {timeout_s} s\n{log}"
+        return future.result().status, future.result().result
+
+    def cancel(self, handle) -> None:
+        future = handle.cancel_goal_async()
+        assert self.peer.spin_until(future.done, 30), "the cancel was never answered"
+        assert len(future.result().goals_canceling) == 1, "the cancel was refused"
+
+
+def start_executor(processes: ProcessGroup, env: dict, namespace: str, q_matrix: Path, folder: Path,
+                   *arguments: str) -> subprocess.Popen:
+    return processes.start(f"bt_executor {namespace}", executor_command(
+        namespace, q_matrix, folder / f"report_{namespace}.json", ("-p", "autostart:=false", *arguments)), env)
+
+
+def start_world(processes: ProcessGroup, env: dict, namespace: str, folder: Path, seed: int = 1) -> subprocess.Popen:
+    return processes.start(f"world_sim {namespace}", world_sim_command(
+        namespace, seed, FaultSet(), MISSION_RATE, folder / f"truth_{namespace}.json"), env)
+
+
+def test_a_mission_started_through_the_action_succeeds_with_feedback_and_the_node_waits_for_the_next(
+        tmp_path, domain, q_matrix_file):
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
+    client = MissionClient(peer, namespace)
+    env = ros_environment(domain)
+    try:
+        world = start_world(processes, env, namespace, tmp_path)
+        executor = start_executor(processes, env, namespace, q_matrix_file, tmp_path)
+        client.wait_for_server(60, processes.log(f"bt_executor {namespace}"))
+        handle = client.send(ExecuteMission.Goal(q_matrix_path=str(q_matrix_file)))
+        assert handle.accepted
+        status, result = client.result(handle, 480, processes.log(f"bt_executor {namespace}"))
+        peer.drain()
+        # Still serving: a mission's end is not the node's.
+        assert executor.poll() is None, processes.log(f"bt_executor {namespace}")
+        executor.send_signal(signal.SIGINT)
+        assert peer.spin_until(lambda: executor.poll() is not None, 20)
+        world.send_signal(signal.SIGINT)
+        assert peer.spin_until(lambda: world.poll() is not None, 20)
+    finally:
+        processes.stop_all()
+        peer.close()
+    assert status == GoalStatus.STATUS_SUCCEEDED, result
+    assert (result.success, result.error_code, result.error_msg) == (True, Result.NONE, "")
+    assert result.report_path == str(tmp_path / f"report_{namespace}.json")
+    # Idle when interrupted: a clean exit.
+    assert executor.returncode == 0, processes.log(f"bt_executor {namespace}")
+    truth = json.loads((tmp_path / f"truth_{namespace}.json").read_text())
+    assert truth["placement"] == [3, 1, 2] and all(tube["standing"] for tube in truth["tubes"].values())
+    report = json.loads(Path(result.report_path).read_text())
+    assert report["exit_code"] == 0 and report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]]
+    feedback = client.feedback
+    assert len(feedback) > 10, "hardly any feedback"
+    assert all(list(f.plan) == ["pink->3", "green->1", "blue->2"] for f in feedback)
+    # Each action goes pending, running, done, in plan order, and the feedback says so as it goes.
+    done = [list(f.action_states).count(ExecuteMission.Feedback.ACTION_DONE) for f in feedback]
+    assert done == sorted(done) and done[0] == 0 and done[-1] >= 2
+    assert any(ExecuteMission.Feedback.ACTION_RUNNING in f.action_states for f in feedback)
+    assert all(f.running_path.startswith(feedback[0].running_path.split(" > ")[0]) for f in feedback)
+    elapsed = [f.elapsed.sec + f.elapsed.nanosec * 1e-9 for f in feedback]
+    assert elapsed == sorted(elapsed) and elapsed[-1] > 30
+    assert all(f.number_of_recoveries == len(f.recoveries) for f in feedback)
+    # Once an action is done the estimate comes from the time the done ones took.
+    after_first = [f for f, count in zip(feedback, done) if count == 1]
+    assert after_first and all(f.estimated_time_remaining.sec > 0 for f in after_first)
+    assert cmd_vel and is_zero(cmd_vel[-1][1]), "the last velocity command must be a stop"
+
+
+def test_a_cancelled_mission_stops_the_base_and_holds_the_arm_where_it_is(tmp_path, domain, q_matrix_file):
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
+    trajectories = peer.record(JointTrajectoryMsg, "/arm_controller/joint_trajectory")
+    client = MissionClient(peer, namespace)
+    env = ros_environment(domain)
+    try:
+        start_world(processes, env, namespace, tmp_path)
+        executor = start_executor(processes, env, namespace, q_matrix_file, tmp_path)
+        client.wait_for_server(60, processes.log(f"bt_executor {namespace}"))
+        handle = client.send(ExecuteMission.Goal())  # the node's own q_matrix_path
+        assert handle.accepted
+        assert peer.spin_until(lambda: sum(is_moving(msg) for _, msg in cmd_vel) > 20 and is_moving(cmd_vel[-1][1]),
+                               120), processes.log(f"bt_executor {namespace}")
+        trajectories_before = len(trajectories)
+        client.cancel(handle)
+        status, result = client.result(handle, 30, processes.log(f"bt_executor {namespace}"))
+        peer.drain()
+        assert executor.poll() is None, "a cancel ends the mission, not the node"
+    finally:
+        processes.stop_all()
+        peer.close()
+    assert status == GoalStatus.STATUS_CANCELED
+    assert (result.success, result.error_code, result.error_msg) == (False, Result.CANCELED, "cancelled")
+    assert is_zero(cmd_vel[-1][1]), "the last velocity command after a cancel must be a stop"
+    # Held, not stowed: what came after the cancel is one point, at rest.
+    after = [msg for _, msg in trajectories[trajectories_before:]]
+    assert after, "the arm was not held"
+    assert all(len(msg.points) == 1 and not any(msg.points[0].velocities) for msg in after)
+
+
+@pytest.mark.parametrize("policy", ["reject", "preempt"])
+def test_a_second_goal_while_one_runs_gets_the_declared_policy(tmp_path, domain, q_matrix_file, policy):
+    # No robot answers: the first mission waits for its sensors, which is running enough.
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    client = MissionClient(peer, namespace)
+    try:
+        executor = start_executor(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path,
+                                  "-p", "sensor_wait_s:=300.0", "-p", f"second_goal:={policy}")
+        log = lambda: processes.log(f"bt_executor {namespace}")  # noqa: E731
+        client.wait_for_server(60, log())
+        first = client.send(ExecuteMission.Goal())
+        assert first.accepted
+        second = client.send(ExecuteMission.Goal(plan_colours=["blue", "pink", "green"], plan_tags=[1, 2, 3]))
+        if policy == "reject":
+            assert not second.accepted
+            client.cancel(first)
+            first_status, first_result = client.result(first, 30, log())
+            assert (first_status, first_result.error_code) == (GoalStatus.STATUS_CANCELED, Result.CANCELED)
+        else:
+            assert second.accepted
+            first_status, first_result = client.result(first, 30, log())
+            assert first_status == GoalStatus.STATUS_ABORTED
+            assert (first_result.error_code, first_result.error_msg) == (Result.PREEMPTED, "preempted by a newer goal")
+            client.cancel(second)
+            second_status, second_result = client.result(second, 30, log())
+            assert (second_status, second_result.error_code) == (GoalStatus.STATUS_CANCELED, Result.CANCELED)
+        executor.send_signal(signal.SIGINT)
+        assert peer.spin_until(lambda: executor.poll() is not None, 20)
+    finally:
+        processes.stop_all()
+        peer.close()
+    assert executor.returncode == 0, processes.log(f"bt_executor {namespace}")
+    if policy == "preempt":
+        assert "goal accepted: plan blue->1, pink->2, green->3" in processes.log(f"bt_executor {namespace}")
+
+
+def test_a_goal_that_cannot_run_ends_bad_goal_and_ctrl_c_interrupts_a_running_one(tmp_path, domain, q_matrix_file):
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    client = MissionClient(peer, namespace)
+    try:
+        executor = start_executor(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path,
+                                  "-p", "sensor_wait_s:=300.0")
+        log = lambda: processes.log(f"bt_executor {namespace}")  # noqa: E731
+        client.wait_for_server(60, log())
+        bad = [client.send(ExecuteMission.Goal(q_matrix_path=str(tmp_path / "missing.txt"))),
+               client.send(ExecuteMission.Goal(plan_colours=["pink", "pink"], plan_tags=[1, 2])),
+               client.send(ExecuteMission.Goal(mission_timeout_s=-5.0))]
+        ends = [client.result(handle, 30, log()) for handle in bad]
+        running = client.send(ExecuteMission.Goal())
+        assert running.accepted
+        executor.send_signal(signal.SIGINT)
+        status, result = client.result(running, 30, log())
+        assert peer.spin_until(lambda: executor.poll() is not None, 20)
+    finally:
+        processes.stop_all()
+        peer.close()
+    assert [(status, result.error_code) for status, result in ends] == [(GoalStatus.STATUS_ABORTED, Result.BAD_GOAL)] * 3
+    messages = [result.error_msg for _, result in ends]
+    assert str(tmp_path / "missing.txt") in messages[0]
+    assert "plan action 2 (pink->2)" in messages[1]
+    assert messages[2].startswith("goal mission_timeout_s must be in")
+    assert (status, result.error_code, result.error_msg) == (GoalStatus.STATUS_ABORTED, Result.INTERRUPTED,
+                                                             "interrupted by SIGINT")
+    assert executor.returncode == 1 and "mission failed: interrupted by SIGINT" in processes.log(f"bt_executor {namespace}")
