@@ -92,6 +92,9 @@ bt_executor:
     # clock_skews_s in the report): the robot's clock and this computer's disagree.
     clock_skew_warning_s: 1.0
     clock_skew_messages: 10
+    # Wall seconds between two health reports on /diagnostics (tick rate, sensor ages,
+    # arm controllers, last error), as diagnostic_updater's default period.
+    diagnostics_period_s: 1.0
     # When set, what the executor saw (exit code, reason, actions, recoveries,
     # ticks, times) is written here as JSON when the mission ends.
     report_path: ""

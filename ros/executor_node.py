@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Optional
 
 import py_trees
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
@@ -67,6 +68,7 @@ from bt_executor.qtable.planner import PlanError, PlannedAction, check_trained
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.q_matrix_io import load_q_matrix
 from bt_executor.report.timeline import running_chain
+from bt_executor.ros.executor_diagnostics import ExecutorHealth, diagnostic_statuses
 from bt_executor.ros.mission_goals import (
     SECOND_GOAL_POLICIES, GoalError, GoalRun, MissionEnd, feedback_of, goal_actions, result_of,
 )
@@ -131,6 +133,7 @@ NODE_BOUNDS: dict[str, Bounds] = {
     "sensor_wait_s": Bounds(low=0.0, high=600.0, low_open=True, unit="s"),
     "clock_skew_warning_s": Bounds(low=0.0, high=3600.0, low_open=True, unit="s"),
     "clock_skew_messages": Bounds(low=1, high=10000, whole=True, unit="messages"),
+    "diagnostics_period_s": Bounds(low=0.1, high=60.0, unit="s"),
 }
 
 
@@ -242,6 +245,11 @@ class ExecutorNode(Node):
             self.stopped = False
             self.interrupted_mission = False
             self._goal: Optional[GoalRun] = None
+            self._last_error = ""
+            self._period_start: Optional[tuple[Optional[MissionHost], int, float, int]] = None
+            # An absolute name, as diagnostic_updater's: rqt_robot_monitor and the
+            # aggregator listen there whatever the node's namespace.
+            self._diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
             self._mission_parameters = self.parameters
             self.add_post_set_parameters_callback(self._on_parameters_set)
             self.add_on_set_parameters_callback(self._accept_only_render_requests)
@@ -265,6 +273,10 @@ class ExecutorNode(Node):
             self._timer = self.create_timer(self.parameters.mission.tick_period, self.tick)
             self._watchdog = self.create_timer(_WATCHDOG_PERIOD_S, self.check_sensors,
                                                clock=Clock(clock_type=ClockType.STEADY_TIME))
+            # On the steady clock, so silent sensors are reported even when /clock stops.
+            self._diagnostics_timer = self.create_timer(float(values["diagnostics_period_s"]),
+                                                        self.publish_diagnostics,
+                                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
             # Last: nothing after it can refuse the start and leave the server running.
             if self._live is not None:
                 self._live_server = self._start_live_view(self._live)
@@ -505,9 +517,49 @@ class ExecutorNode(Node):
                 written = str(self._report_path)
             except OSError as error:
                 self.get_logger().error(f"report not written to {self._report_path}: {error}")
+        if error_code in (ExecuteMission.Result.MISSION_FAILED, ExecuteMission.Result.SENSORS_LOST,
+                          ExecuteMission.Result.INTERNAL_ERROR):
+            self._last_error = reason or ""
+        elif error_code == ExecuteMission.Result.NONE:
+            self._last_error = ""
         if self._goal is not None:
             self._goal.end(MissionEnd(error_code, reason or "", failing_node, written))
             self._goal = None
+
+    def health(self) -> ExecutorHealth:
+        """What the node measured since the last call: tick rate, overruns, sensor ages, controllers, last error."""
+        clock, wall = self.now_seconds(), time.monotonic()
+        ticks = self.host.ticks if self.host is not None else 0
+        skipped = self._pacer.skipped if self.host is not None else 0
+        previous = self._period_start
+        if previous is None or previous[0] is not self.host:
+            previous = (self.host, 0, self._started_clock if self.host is not None else clock, 0)
+        self._period_start = (self.host, ticks, clock, skipped)
+        made = ticks - previous[1]
+        elapsed = clock - previous[2]
+        if self.host is None:
+            mission = "idle: waiting for ExecuteMission goals"
+        elif self.finished:
+            mission = f"idle: the last mission {'succeeded' if self.exit_code == EXIT_SUCCESS else 'ended'}"
+        elif self._first_tick is None:
+            mission = "waiting for the first message of every sensor"
+        else:
+            mission = f"running {self.host.plan_text}"
+        return ExecutorHealth(
+            mission=mission, ticking=not self.finished and self._first_tick is not None and made > 0,
+            configured_rate_hz=self._mission_parameters.mission.tick_rate_hz,
+            achieved_rate_hz=made / elapsed if elapsed > 0 else 0.0,
+            overruns=skipped, overruns_in_period=skipped - previous[3],
+            sensor_ages_s={name: None if arrival is None else wall - arrival
+                           for name, arrival in self.robot.arrivals.items()},
+            silent_after_s=self._silent_after_s, stale_after_s=self._mission_parameters.mission.sensors.lost_after_s,
+            controllers=self.robot.controllers_seen(), last_error=self._last_error)
+
+    def publish_diagnostics(self) -> None:
+        """Publishes the node's health on ``/diagnostics`` (``executor_diagnostics``)."""
+        message = DiagnosticArray(status=diagnostic_statuses(self.health(), self.get_name(), f"/{self.namespace}"))
+        message.header.stamp = self.get_clock().now().to_msg()
+        self._diagnostics_pub.publish(message)
 
     def stop_robot(self) -> None:
         """Zero velocity now, arm stopped and sent to stow when its joint states allow."""

@@ -184,6 +184,11 @@ class RosRobot:
         self._camera_timer = node.create_timer(_CAMERA_CHECK_S, self._choose_camera,
                                                clock=Clock(clock_type=ClockType.STEADY_TIME))
 
+    def controllers_seen(self) -> dict[str, bool]:
+        """Whether the arm's trajectory topic has a subscriber and the gripper's action server answers, by name."""
+        return {self.arm_topic: self._arm.get_subscription_count() > 0,
+                self.gripper_action: self._gripper.server_is_ready()}
+
     def topic(self, name: str) -> str:
         """Returns the absolute name of a topic: as given when absolute, else under the robot namespace."""
         return topic(self._namespace, name)

@@ -15,6 +15,7 @@ from typing import Optional
 
 import pytest
 from action_msgs.msg import GoalStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
 from rclpy.action import ActionClient
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
@@ -104,6 +105,7 @@ def test_a_mission_started_through_the_action_succeeds_with_feedback_and_the_nod
     processes, peer = ProcessGroup(tmp_path), Peer(domain)
     namespace = f"tb{domain:02d}"
     cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
+    diagnostics = peer.record(DiagnosticArray, "/diagnostics")
     client = MissionClient(peer, namespace)
     env = ros_environment(domain)
     try:
@@ -147,6 +149,9 @@ def test_a_mission_started_through_the_action_succeeds_with_feedback_and_the_nod
     after_first = [f for f, count in zip(feedback, done) if count == 1]
     assert after_first and all(f.estimated_time_remaining.sec > 0 for f in after_first)
     assert cmd_vel and is_zero(cmd_vel[-1][1]), "the last velocity command must be a stop"
+    # While it ran, /diagnostics said so; after, the node is idle again.
+    missions = [s.message for _, array in diagnostics for s in array.status if s.name == "bt_executor: mission"]
+    assert "running pink->3, green->1, blue->2" in missions and missions[-1] == "idle: the last mission succeeded"
 
 
 def test_a_cancelled_mission_stops_the_base_and_holds_the_arm_where_it_is(tmp_path, domain, q_matrix_file):
