@@ -12,9 +12,10 @@
 
 bt_executor:
   ros__parameters:
-    # true: run the mission from q_matrix_path at once and exit when it ends (0 success,
-    # 1 failed or interrupted, 2 bad input). false: wait for ExecuteMission goals on
-    # ~/execute_mission, one mission after another, until Ctrl-C.
+    # true: configure and activate at once, run the mission from q_matrix_path and exit
+    # when it ends (0 success, 1 failed or interrupted, 2 bad input). false: wait
+    # unconfigured for the lifecycle's configure and activate, then for ExecuteMission
+    # goals on ~/execute_mission, one mission after another, until Ctrl-C or shutdown.
     autostart: true
     # A goal that arrives while a mission runs: reject it, or preempt the running
     # mission (base stopped, arm held, the old goal aborted PREEMPTED) and run the new one.

@@ -47,7 +47,8 @@ from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import ServerGoalHandle
 from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
-from rclpy.node import Node
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -195,9 +196,18 @@ def lost_sensors(arrivals: Mapping[str, Optional[float]], now: float, started: f
     return lost
 
 
-class ExecutorNode(Node):
+class ExecutorNode(LifecycleNode):
     """Runs missions on the robot named by ``robot_namespace``: its own at once
     (``autostart``), or one per ``ExecuteMission`` goal.
+
+    A managed node (rclpy.lifecycle): its parameters, files and topics are read and
+    checked when it is created (bad input: ``ExecutorStartError``, exit 2, before any
+    transition); it ticks, watches its sensors and accepts goals only while active.
+    Deactivating pauses a running mission (base stopped, arm held, tree stopped; the
+    mission state stays, so activating resumes at the action it was on); cleanup ends
+    a paused mission; shutdown ends any mission and the process. With ``autostart``
+    the node configures and activates itself, as Nav2's lifecycle manager does with its
+    own ``autostart``.
 
     Args:
         context: the rclpy context to create the node in.
@@ -277,9 +287,13 @@ class ExecutorNode(Node):
             self._diagnostics_timer = self.create_timer(float(values["diagnostics_period_s"]),
                                                         self.publish_diagnostics,
                                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
+            self._refuse_invalid_transitions()
             # Last: nothing after it can refuse the start and leave the server running.
             if self._live is not None:
                 self._live_server = self._start_live_view(self._live)
+        if self.autostart:
+            self.trigger_configure()
+            self.trigger_activate()
 
     def _declare_parameters(self) -> dict[str, object]:
         """Declares the parameters, loads the tree's files and, with ``autostart``, the Q-matrix and its plan.
@@ -419,7 +433,7 @@ class ExecutorNode(Node):
         """Ticks the tree once and reports what changed; the first tick waits until
         every sensor topic has delivered a message, so the mission does not start
         blind (the watchdog ends the wait after ``sensor_wait_s``)."""
-        if self.finished or self._cancelled():
+        if self.finished or self._cancelled() or not self.active:
             return
         if self._first_tick is None:
             if self._waiting_for():
@@ -449,7 +463,7 @@ class ExecutorNode(Node):
     def check_sensors(self) -> None:
         """Ends the mission when a sensor topic went quiet, measured in wall time: with
         sim time, a dead simulator stops the clock and so the tree's own check."""
-        if self.finished or self._cancelled():
+        if self.finished or self._cancelled() or not self.active:
             return
         now = time.monotonic()
         if self._first_tick is None and not self._waiting_logged and now - self._started_wall > _WAIT_NOTICE_S:
@@ -537,7 +551,9 @@ class ExecutorNode(Node):
         self._period_start = (self.host, ticks, clock, skipped)
         made = ticks - previous[1]
         elapsed = clock - previous[2]
-        if self.host is None:
+        if not self.active:
+            mission = f"{self.lifecycle_state}: {'mission paused' if self.host is not None and not self.finished else 'idle'}"
+        elif self.host is None:
             mission = "idle: waiting for ExecuteMission goals"
         elif self.finished:
             mission = f"idle: the last mission {'succeeded' if self.exit_code == EXIT_SUCCESS else 'ended'}"
@@ -670,6 +686,9 @@ class ExecutorNode(Node):
         if self.autostart:
             self.get_logger().warning("goal rejected: this node runs its own mission (autostart is true)")
             return GoalResponse.REJECT
+        if not self.active:
+            self.get_logger().warning(f"goal rejected: the node is {self.lifecycle_state}, not active")
+            return GoalResponse.REJECT
         if not self.finished and self.second_goal == "reject":
             self.get_logger().warning("goal rejected: a mission is running (second_goal is reject)")
             return GoalResponse.REJECT
@@ -725,6 +744,73 @@ class ExecutorNode(Node):
     def trigger_stop(self) -> None:
         """Has the node's own callbacks act on ``stop_request`` (``_on_stop_request``)."""
         self._stop_guard.trigger()
+
+    # Lifecycle. The transitions run in the node's callback group, as the ticks do.
+
+    @property
+    def lifecycle_state(self) -> str:
+        """The lifecycle state's label: ``unconfigured``, ``inactive``, ``active``, ``finalized``, ..."""
+        return self._state_machine.current_state[1]
+
+    @property
+    def active(self) -> bool:
+        """Whether the node is active: ticking, watching its sensors, taking goals."""
+        return self.lifecycle_state == "active"
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Everything was read and checked at creation: nothing is left to load."""
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Ticks again, resuming a paused mission where its state says it is."""
+        if self.host is not None and not self.finished:
+            # The pause is not the host falling behind, and the sensors are judged from now on.
+            self._pacer = TickPacer(period_s=self._mission_parameters.mission.tick_period)
+            self._started_wall = time.monotonic()
+            self.get_logger().info(f"activated: the mission resumes ({self.host.plan_text})")
+        return super().on_activate(state)
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Pauses a running mission: base stopped, tree stopped, arm held where it is."""
+        if self.host is not None and not self.finished:
+            self.robot.send_velocity(0.0, 0.0)
+            self.host.stop_tree()
+            self.host.hold_robot()
+            self.get_logger().info("deactivated: the mission is paused (base stopped, arm held)")
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Ends a paused mission (its goal ends INTERRUPTED) and lets go of its tree."""
+        self.finish(EXIT_MISSION_FAILED, "ended by the lifecycle's cleanup", error_code=ExecuteMission.Result.INTERRUPTED,
+                    stow=False)
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Ends any mission (its goal ends INTERRUPTED) and has ``run`` end the process."""
+        if not self.finished:
+            self.interrupted_mission = True
+        self.finish(EXIT_MISSION_FAILED, "shut down through the lifecycle", error_code=ExecuteMission.Result.INTERRUPTED,
+                    stow=False)
+        self.stopped = True
+        return TransitionCallbackReturn.SUCCESS
+
+    def _refuse_invalid_transitions(self) -> None:
+        """Answers a ``change_state`` request for a transition the current state lacks
+        with ``success: false`` and an error line, as rclcpp's lifecycle node does
+        (rclpy's, given a transition id, raises inside the executor instead)."""
+        service = self._service_change_state
+        serve = service.callback
+
+        def refusing(request, response):
+            try:
+                return serve(request, response)
+            except _rclpy.RCLError:
+                self.get_logger().error(f"transition {request.transition.label or request.transition.id} refused: "
+                                        f"not available in state {self.lifecycle_state}")
+                response.success = False
+                return response
+
+        service.callback = refusing
 
     def _on_stop_request(self) -> None:
         """Acts on a signal: the running goal's mission ends INTERRUPTED, base stopped and arm held."""

@@ -1,6 +1,6 @@
-"""Missions through the ExecuteMission action: ``bt_executor -p autostart:=false`` serves
-goals to an rclpy action client in the test process, over real DDS, against
-``world_sim`` where a robot is needed.
+"""Missions through the ExecuteMission action: ``bt_executor -p autostart:=false``,
+brought up through its lifecycle services, serves goals to an rclpy action client in
+the test process, over real DDS, against ``world_sim`` where a robot is needed.
 
 Whole missions run at the robot's own speed (real-time factor 1), as in
 ``test_executor_dds``; the tests assert what happened, never how fast.
@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import signal
+import time
 import subprocess
 from pathlib import Path
 from typing import Optional
@@ -17,6 +18,8 @@ import pytest
 from action_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.action import ActionClient
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
@@ -65,10 +68,28 @@ class MissionClient:
     def __init__(self, peer: Peer, namespace: str) -> None:
         self.peer = peer
         self.client = ActionClient(peer.node, ExecuteMission, f"/{namespace}/bt_executor/execute_mission")
+        self.change_state = peer.node.create_client(ChangeState, f"/{namespace}/bt_executor/change_state")
+        self.get_state = peer.node.create_client(GetState, f"/{namespace}/bt_executor/get_state")
         self.feedback: list[ExecuteMission.Feedback] = []
 
-    def wait_for_server(self, timeout_s: float, log: str = "") -> None:
-        assert self.peer.spin_until(self.client.server_is_ready, timeout_s), f"no execute_mission server\n{log}"
+    def wait_for_server(self, timeout_s: float, log: str = "", activate: bool = True) -> None:
+        """Waits for the action server and, unless told not to, configures and activates the node."""
+        assert self.peer.spin_until(lambda: self.client.server_is_ready() and self.change_state.service_is_ready(),
+                                    timeout_s), f"no execute_mission server\n{log}"
+        if activate:
+            assert self.transition(Transition.TRANSITION_CONFIGURE) and self.transition(Transition.TRANSITION_ACTIVATE)
+
+    def transition(self, transition_id: int = 0, label: str = "") -> bool:
+        """Asks the node's lifecycle for a transition; returns whether it succeeded."""
+        future = self.change_state.call_async(ChangeState.Request(transition=Transition(id=transition_id,
+                                                                                        label=label)))
+        assert self.peer.spin_until(future.done, 30), "change_state was never answered"
+        return future.result().success
+
+    def state(self) -> str:
+        future = self.get_state.call_async(GetState.Request())
+        assert self.peer.spin_until(future.done, 30), "get_state was never answered"
+        return future.result().current_state.label
 
     def send(self, goal: ExecuteMission.Goal, feedback: Optional[list] = None):
         """Sends ``goal``; returns its goal handle once the server answered."""
@@ -136,12 +157,15 @@ def test_a_mission_started_through_the_action_succeeds_with_feedback_and_the_nod
     assert report["exit_code"] == 0 and report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]]
     feedback = client.feedback
     assert len(feedback) > 10, "hardly any feedback"
-    assert all(list(f.plan) == ["pink->3", "green->1", "blue->2"] for f in feedback)
+    assert all(list(f.plan)[:3] == ["pink to tag 3", "green to tag 1", "blue to tag 2"] for f in feedback)
     # Each action goes pending, running, done, in plan order, and the feedback says so as it goes.
     done = [list(f.action_states).count(ExecuteMission.Feedback.ACTION_DONE) for f in feedback]
     assert done == sorted(done) and done[0] == 0 and done[-1] >= 2
     assert any(ExecuteMission.Feedback.ACTION_RUNNING in f.action_states for f in feedback)
-    assert all(f.running_path.startswith(feedback[0].running_path.split(" > ")[0]) for f in feedback)
+    # The running chain from the root down; empty only on the tick the tree ended.
+    paths = [f.running_path for f in feedback if f.running_path]
+    assert len(paths) >= len(feedback) - 1 and all(path.startswith("Mission (at most ") for path in paths)
+    assert any(" > " in path for path in paths)
     elapsed = [f.elapsed.sec + f.elapsed.nanosec * 1e-9 for f in feedback]
     assert elapsed == sorted(elapsed) and elapsed[-1] > 30
     assert all(f.number_of_recoveries == len(f.recoveries) for f in feedback)
@@ -252,3 +276,83 @@ def test_a_goal_that_cannot_run_ends_bad_goal_and_ctrl_c_interrupts_a_running_on
     assert (status, result.error_code, result.error_msg) == (GoalStatus.STATUS_ABORTED, Result.INTERRUPTED,
                                                              "interrupted by SIGINT")
     assert executor.returncode == 1 and "mission failed: interrupted by SIGINT" in processes.log(f"bt_executor {namespace}")
+
+
+def test_lifecycle_transitions_in_the_wrong_order_are_refused_and_goals_wait_for_active(tmp_path, domain,
+                                                                                         q_matrix_file):
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    client = MissionClient(peer, namespace)
+    try:
+        executor = start_executor(processes, ros_environment(domain), namespace, q_matrix_file, tmp_path,
+                                  "-p", "sensor_wait_s:=300.0")
+        log = lambda: processes.log(f"bt_executor {namespace}")  # noqa: E731
+        client.wait_for_server(60, log(), activate=False)
+        states = [client.state()]
+        # From unconfigured neither activate (by id, as `ros2 lifecycle set` sends it) nor
+        # deactivate (by label) is a transition: refused, and the node carries on.
+        refused = [client.transition(Transition.TRANSITION_ACTIVATE), client.transition(label="deactivate")]
+        early = client.send(ExecuteMission.Goal())
+        configured = client.transition(Transition.TRANSITION_CONFIGURE)
+        states.append(client.state())
+        inactive_goal = client.send(ExecuteMission.Goal())
+        refused.append(client.transition(Transition.TRANSITION_CONFIGURE))  # configured already
+        activated = client.transition(Transition.TRANSITION_ACTIVATE)
+        states.append(client.state())
+        accepted = client.send(ExecuteMission.Goal())
+        refused.append(client.transition(Transition.TRANSITION_CLEANUP))  # cleanup is from inactive only
+        # Deactivate pauses the mission (the goal stays), cleanup ends it.
+        deactivated = client.transition(Transition.TRANSITION_DEACTIVATE)
+        states.append(client.state())
+        cleaned = client.transition(Transition.TRANSITION_CLEANUP)
+        status, result = client.result(accepted, 30, log())
+        states.append(client.state())
+        shut_down = client.transition(Transition.TRANSITION_UNCONFIGURED_SHUTDOWN)
+        assert peer.spin_until(lambda: executor.poll() is not None, 20), "shutdown did not end the process"
+    finally:
+        processes.stop_all()
+        peer.close()
+    assert refused == [False] * 4 and executor.returncode == 0
+    assert (configured, activated, deactivated, cleaned, shut_down) == (True,) * 5
+    assert states == ["unconfigured", "inactive", "active", "inactive", "unconfigured"]
+    assert not early.accepted and not inactive_goal.accepted and accepted.accepted
+    assert (status, result.error_code, result.error_msg) == (GoalStatus.STATUS_ABORTED, Result.INTERRUPTED,
+                                                             "ended by the lifecycle's cleanup")
+    assert "transition 3 refused: not available in state unconfigured" in processes.log(f"bt_executor {namespace}")
+
+
+def test_deactivating_mid_mission_pauses_it_and_activating_again_finishes_it(tmp_path, domain, q_matrix_file):
+    processes, peer = ProcessGroup(tmp_path), Peer(domain)
+    namespace = f"tb{domain:02d}"
+    cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
+    client = MissionClient(peer, namespace)
+    env = ros_environment(domain)
+    try:
+        start_world(processes, env, namespace, tmp_path, seed=2)
+        start_executor(processes, env, namespace, q_matrix_file, tmp_path)
+        log = lambda: processes.log(f"bt_executor {namespace}")  # noqa: E731
+        client.wait_for_server(60, log())
+        handle = client.send(ExecuteMission.Goal())
+        assert handle.accepted
+        assert peer.spin_until(lambda: sum(is_moving(msg) for _, msg in cmd_vel) > 40 and is_moving(cmd_vel[-1][1]),
+                               180), log()
+        assert client.transition(Transition.TRANSITION_DEACTIVATE)
+        paused_at = time.monotonic()
+        # Paused for a while: nothing but stops goes out (after what was in flight), and the goal is still on.
+        peer.spin_until(lambda: False, 5.0)
+        during_pause = [msg for at, msg in cmd_vel if at > paused_at + 0.5]
+        feedback_before = len(client.feedback)
+        assert client.transition(Transition.TRANSITION_ACTIVATE)
+        status, result = client.result(handle, 480, log())
+        peer.drain()
+    finally:
+        processes.stop_all()
+        peer.close()
+    assert all(is_zero(msg) for msg in during_pause), "the base moved while the node was inactive"
+    assert status == GoalStatus.STATUS_SUCCEEDED and result.success, result
+    truth = json.loads((tmp_path / f"truth_{namespace}.json").read_text())
+    assert truth["placement"] == [3, 1, 2] and all(tube["standing"] for tube in truth["tubes"].values())
+    assert len(client.feedback) > feedback_before
+    report = json.loads(Path(result.report_path).read_text())
+    assert report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]], "the resumed mission redid an action"
+    assert "deactivated: the mission is paused" in processes.log(f"bt_executor {namespace}")
