@@ -46,7 +46,7 @@ from rclpy.context import Context
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import ServerGoalHandle
-from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
@@ -96,9 +96,6 @@ _SPIN_SLICE_S = 0.05
 _WATCHDOG_PERIOD_S = 0.25
 # Wall seconds after the start before a mission still waiting for its sensors says so.
 _WAIT_NOTICE_S = 1.0
-# Threads serving goals: the node's callbacks (one group, one at a time), and an
-# execute callback waiting for its mission's end, for the running goal and a preempted one.
-_GOAL_THREADS = 3
 # Seconds of the node's clock between two feedback messages of the running goal.
 _FEEDBACK_PERIOD_S = 0.5
 # Each topic parameter and the RobotTopics field it sets.
@@ -277,9 +274,6 @@ class ExecutorNode(LifecycleNode):
                 self, ExecuteMission, "~/execute_mission", execute_callback=self._execute_goal,
                 goal_callback=self._on_goal, handle_accepted_callback=self._on_goal_accepted,
                 cancel_callback=self._on_cancel)
-            # Signals are only recorded by their handler; this wakes the node's own
-            # callbacks to act on one, so a running tick is never interrupted.
-            self._stop_guard = self.create_guard_condition(self._on_stop_request)
             self._timer = self.create_timer(self.parameters.mission.tick_period, self.tick)
             self._watchdog = self.create_timer(_WATCHDOG_PERIOD_S, self.check_sensors,
                                                clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -666,10 +660,9 @@ class ExecutorNode(LifecycleNode):
                 self.get_logger().warning(describe_record(record))
             self._logged[key] = len(records)
 
-    # The ExecuteMission action. Its goal, accept and cancel callbacks run in the
-    # node's one callback group, as the ticks do; only the execute callback, which
-    # waits for its mission's end, runs on a thread of its own (rclpy's ActionServer
-    # runs it as a task of the node's executor: rclpy/action/server.py).
+    # The ExecuteMission action. Its callbacks run on the node's one thread, between
+    # ticks; the execute callback is a coroutine that awaits its mission's end (rclpy's
+    # ActionServer runs it as a task of the node's executor: rclpy/action/server.py).
 
     def _publish_feedback(self, now: float, chain: tuple[str, ...]) -> None:
         """Sends the running goal its feedback, twice a second of the node's clock."""
@@ -728,10 +721,10 @@ class ExecutorNode(LifecycleNode):
         self.finish(EXIT_MISSION_FAILED, "cancelled", error_code=ExecuteMission.Result.CANCELED, stow=False)
         return True
 
-    def _execute_goal(self, handle: ServerGoalHandle) -> ExecuteMission.Result:
+    async def _execute_goal(self, handle: ServerGoalHandle) -> ExecuteMission.Result:
         """Waits for the goal's mission to end, then ends the goal as it did."""
         run = self._goal_runs[bytes(handle.goal_id.uuid)]
-        end = run.wait()
+        end = await run.wait()
         del self._goal_runs[bytes(handle.goal_id.uuid)]
         if end.error_code == ExecuteMission.Result.NONE:
             handle.succeed()
@@ -740,10 +733,6 @@ class ExecutorNode(LifecycleNode):
         else:
             handle.abort()
         return result_of(end)
-
-    def trigger_stop(self) -> None:
-        """Has the node's own callbacks act on ``stop_request`` (``_on_stop_request``)."""
-        self._stop_guard.trigger()
 
     # Lifecycle. The transitions run in the node's callback group, as the ticks do.
 
@@ -812,7 +801,7 @@ class ExecutorNode(LifecycleNode):
 
         service.callback = refusing
 
-    def _on_stop_request(self) -> None:
+    def on_stop_request(self) -> None:
         """Acts on a signal: the running goal's mission ends INTERRUPTED, base stopped and arm held."""
         if not self.finished:
             self.interrupted_mission = True
@@ -877,18 +866,16 @@ def _run_own_mission(program: str, context: Context, node: ExecutorNode) -> int:
 
 
 def _serve_goals(program: str, context: Context, node: ExecutorNode) -> int:
-    """Serves ExecuteMission goals until a signal; returns 1 if it interrupted a mission, else 0."""
-    # The execute callbacks wait for their missions' ends on threads of their own.
-    executor = MultiThreadedExecutor(num_threads=_GOAL_THREADS, context=context)
+    """Serves ExecuteMission goals until a signal or the lifecycle's shutdown; returns 1
+    if it interrupted a mission, else 0."""
+    executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     code = EXIT_SUCCESS
     try:
-        signalled = False
         while not node.stopped:
             executor.spin_once(timeout_sec=_SPIN_SLICE_S)
-            if node.stop_request is not None and not signalled:
-                signalled = True
-                node.trigger_stop()
+            if node.stop_request is not None:
+                node.on_stop_request()
         # The interrupted goal's result still has to reach its client.
         _settle(executor, _FLUSH_S)
         code = EXIT_MISSION_FAILED if node.interrupted_mission else EXIT_SUCCESS

@@ -9,12 +9,12 @@ goals, progress and ends into messages and back.
 from __future__ import annotations
 
 import math
-import threading
 from dataclasses import dataclass
 from typing import Optional
 
 from builtin_interfaces.msg import Duration
 from rclpy.action.server import ServerGoalHandle
+from rclpy.task import Future
 
 from bt_executor.qtable.policy import Action
 from bt_executor.trees.live_snapshot import PlanStep
@@ -52,8 +52,9 @@ class MissionEnd:
 class GoalRun:
     """One accepted goal: its handle, and its mission's end once the node records it.
 
-    The node's callbacks set it; the goal's execute callback, on a thread of its own,
-    waits for it.
+    The node's callbacks end it; the goal's execute callback awaits the end. rclpy's
+    executor resumes a waiting coroutine once per pass over its wait set, so the
+    waiting costs nothing while the node's one thread ticks the tree.
 
     Args:
         handle: the goal's handle.
@@ -62,25 +63,21 @@ class GoalRun:
     def __init__(self, handle: ServerGoalHandle) -> None:
         self.handle = handle
         self.cancel_requested = False
-        self._ended = threading.Event()
-        self._end: Optional[MissionEnd] = None
+        self._end: Future = Future()
 
     def end(self, end: MissionEnd) -> None:
-        """Records how the goal's mission ended (the first end counts) and wakes the waiting execute callback."""
-        if self._end is None:
-            self._end = end
-            self._ended.set()
+        """Records how the goal's mission ended (the first end counts)."""
+        if not self._end.done():
+            self._end.set_result(end)
 
     @property
     def ended(self) -> bool:
         """Whether the goal's mission has ended."""
-        return self._end is not None
+        return self._end.done()
 
-    def wait(self) -> MissionEnd:
-        """Blocks until the mission has ended; returns how."""
-        self._ended.wait()
-        assert self._end is not None
-        return self._end
+    async def wait(self) -> MissionEnd:
+        """Returns how the mission ended, once it has."""
+        return await self._end
 
 
 def goal_actions(goal: ExecuteMission.Goal) -> Optional[list[Action]]:
