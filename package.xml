@@ -22,6 +22,10 @@
   <exec_depend>control_msgs</exec_depend>
   <exec_depend>irobot_create_msgs</exec_depend>
   <exec_depend>q_learning_interfaces</exec_depend>
+  <!-- In this repository (interfaces/bt_executor_interfaces): README, "Running on a real TurtleBot 4". -->
+  <exec_depend>bt_executor_interfaces</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>py_trees</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>

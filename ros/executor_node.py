@@ -268,8 +268,9 @@ class ExecutorNode(LifecycleNode):
                       f"{self.resolve_topic_name('~/execute_mission')} (second goal: {self.second_goal})")
                 + f"; ticking at {self.parameters.mission.tick_rate_hz:g} Hz on the "
                   f"{'sim' if self._uses_sim_time() else 'system'} clock")
-            # Nav2's bt_navigator serves NavigateToPose the same way: one goal at a time,
-            # a newer one preempting the running one when allowed (nav2_util's SimpleActionServer).
+            # As Nav2's SimpleActionServer (nav2_util/simple_action_server.hpp), which serves
+            # bt_navigator's NavigateToPose: goals are rejected while the node is not active,
+            # and a preempted goal is aborted; Nav2 always preempts, second_goal may reject.
             self._action_server = ActionServer(
                 self, ExecuteMission, "~/execute_mission", execute_callback=self._execute_goal,
                 goal_callback=self._on_goal, handle_accepted_callback=self._on_goal_accepted,
