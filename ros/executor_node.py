@@ -773,6 +773,7 @@ class ExecutorNode(LifecycleNode):
         """Ends a paused mission (its goal ends INTERRUPTED) and lets go of its tree."""
         self.finish(EXIT_MISSION_FAILED, "ended by the lifecycle's cleanup", error_code=ExecuteMission.Result.INTERRUPTED,
                     stow=False)
+        self.host = None
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
