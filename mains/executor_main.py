@@ -5,7 +5,9 @@ Usage: bt_executor [--ros-args -p q_matrix_path:=q_matrix.txt -p robot_namespace
 Exit codes: 0 the mission succeeded, 1 it failed or was interrupted (the reason is
 logged and printed), 2 it could not start (bad ROS arguments, Q-matrix or parameter
 file). On every way out the robot is stopped first: zero velocity published, arm
-sent to stow.
+sent to stow. With ``-p autostart:=false`` the node serves ExecuteMission goals until
+Ctrl-C or its lifecycle's shutdown: 0 when it was idle then, 1 when that interrupted
+a mission (base stopped, arm held).
 """
 from __future__ import annotations
 
