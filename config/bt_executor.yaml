@@ -12,7 +12,16 @@
 
 bt_executor:
   ros__parameters:
-    # The trained Q-matrix (64 rows x 9 columns), e.g. from `q_learning`.
+    # true: configure and activate at once, run the mission from q_matrix_path and exit
+    # when it ends (0 success, 1 failed or interrupted, 2 bad input). false: wait
+    # unconfigured for the lifecycle's configure and activate, then for ExecuteMission
+    # goals on ~/execute_mission, one mission after another, until Ctrl-C or shutdown.
+    autostart: true
+    # A goal that arrives while a mission runs: reject it, or preempt the running
+    # mission (base stopped, arm held, the old goal aborted PREEMPTED) and run the new one.
+    second_goal: reject
+    # The trained Q-matrix (64 rows x 9 columns), e.g. from `q_learning`; with
+    # autostart false, the one a goal without a q_matrix_path or plan runs.
     q_matrix_path: q_matrix.txt
     # A Q-matrix with no positive value along its plan looks untrained and is
     # refused; true drives its (meaningless) plan anyway.
@@ -84,6 +93,9 @@ bt_executor:
     # clock_skews_s in the report): the robot's clock and this computer's disagree.
     clock_skew_warning_s: 1.0
     clock_skew_messages: 10
+    # Wall seconds between two health reports on /diagnostics (tick rate, sensor ages,
+    # arm controllers, last error), as diagnostic_updater's default period.
+    diagnostics_period_s: 1.0
     # When set, what the executor saw (exit code, reason, actions, recoveries,
     # ticks, times) is written here as JSON when the mission ends.
     report_path: ""
