@@ -87,3 +87,9 @@ bt_executor:
     # When set, what the executor saw (exit code, reason, actions, recoveries,
     # ticks, times) is written here as JSON when the mission ends.
     report_path: ""
+    # When set, the mission report a person reads is written into this folder when the
+    # mission ends (success, failure or signal): index.html with the summary, the path
+    # from odometry, the tubes and tags where the tree last saw them (belief), camera
+    # frames at each grasp, place and recovery, the timeline and the tree's overview.
+    # Files no report wrote there are never removed or replaced. Empty: none.
+    report_dir: ""

@@ -29,6 +29,7 @@ from typing import IO, Optional
 
 from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
+from bt_executor.harness.mission_report_writer import write_over_dds
 from bt_executor.harness.mission_runner import MissionReport
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.judge import disagreement, tubes_at_goal
@@ -61,6 +62,8 @@ class DdsMissionRun:
         domain_id: the ROS domain the run used.
         namespace: the robot namespace.
         logs: each process's name to the text it printed.
+        report_index: the mission report's ``index.html``, when one was asked for and written.
+        report_problem: why the asked-for report was not written (the executor left none).
     """
 
     report: MissionReport
@@ -70,6 +73,8 @@ class DdsMissionRun:
     domain_id: int
     namespace: str
     logs: dict[str, str]
+    report_index: Optional[Path] = None
+    report_problem: Optional[str] = None
 
 
 @contextlib.contextmanager
@@ -197,7 +202,8 @@ def stop_process(process: subprocess.Popen, grace_s: float = _EXIT_GRACE_S) -> i
 def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[FaultSet] = None, *,
                          real_time_factor: float = 3.0, discovery_server: bool = False,
                          work_dir: str | Path | None = None, render_tree_dir: str | Path | None = None,
-                         timeout_s: Optional[float] = None, serve: Optional[str] = None) -> DdsMissionRun:
+                         timeout_s: Optional[float] = None, serve: Optional[str] = None,
+                         report_dir: str | Path | None = None) -> DdsMissionRun:
     """Runs one mission with ``world_sim`` and ``bt_executor`` as processes over DDS.
 
     Args:
@@ -213,6 +219,8 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
         timeout_s: wall seconds before the executor is interrupted (default: the
             mission timeout over the real-time factor, plus a margin).
         serve: when given (``HOST:PORT``), the executor serves its live view there.
+        report_dir: when given, the mission report (``index.html`` ...) goes there: the
+            executor's own, redrawn with the simulator's truth (``write_over_dds``).
 
     Returns:
         The judged run.
@@ -248,6 +256,9 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
         extra = () if render_tree_dir is None else ("-p", f"render_tree_dir:={Path(render_tree_dir).resolve()}")
         if serve is not None:
             extra += ("-p", f"serve:={serve}")
+        executor_report_dir = folder / "executor_report"
+        if report_dir is not None:
+            extra += ("-p", f"report_dir:={executor_report_dir}")
         world = processes.start("world_sim", world_sim_command(namespace, seed, faults, real_time_factor,
                                                                truth_path), env)
         executor = processes.start("bt_executor", executor_command(namespace, q_matrix_path, report_path, extra),
@@ -265,8 +276,15 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
             raise DdsMissionError(f"world_sim left no ground truth in {truth_path}; its log:\n{logs['world_sim']}")
         executor_report = _read_json(report_path)
         report = judge(truth, executor_report, code, seed, faults, logs["bt_executor"])
+        index, problem = None, None
+        if report_dir is not None:
+            try:
+                index = write_over_dds(executor_report_dir, truth, report.as_dict(), report_dir)
+            except (OSError, ValueError, KeyError) as error:
+                problem = f"bt_executor left no mission report in {executor_report_dir} ({error})"
         return DdsMissionRun(report=report, truth=truth, executor=executor_report, executor_exit_code=code,
-                             domain_id=domain, namespace=namespace, logs=logs)
+                             domain_id=domain, namespace=namespace, logs=logs, report_index=index,
+                             report_problem=problem)
 
 
 def judge(truth: dict, executor: Optional[dict], executor_exit_code: int, seed: int, faults: FaultSet,

@@ -7,10 +7,15 @@ grasped, released, slips or is knocked over, a recovery or a safety stop begins,
 the mission ends), and where the tubes stood at the start. ``write`` then hands
 everything to ``report.html_report``, with the world as a path scene and the tree's
 overview picture.
+
+Over DDS the executor writes its own report (``ros.belief_report``, from what the tree
+knew); ``write_over_dds`` redraws it with ``world_sim``'s truth: the executor's odometry
+placed at the simulator's start pose, the arena, the boards and the tubes' true start
+and end, and the summary judged from the truth.
 """
 from __future__ import annotations
 
-import re
+import math
 from pathlib import Path
 from typing import Any, Optional
 
@@ -18,23 +23,14 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.harness.mission_runner import MissionRun
-from bt_executor.qtable.world_model import COLOURS
-from bt_executor.report.html_report import KeyFrame, TreePicture, write_report
+from bt_executor.report.html_report import KeyFrame, TreePicture, read_report, write_report
 from bt_executor.report.path_plot import Board, PathScene, TubeTrack
 from bt_executor.report.timeline import Span, TimelineRecorder, running_chain
 from bt_executor.sim.world import SimWorld
 from bt_executor.trees.live_snapshot import camera_picture
 from bt_executor.trees.rendering import graphviz_available, tree_pictures
+from bt_executor.trees.timeline_levels import timeline_depths
 
-_COLOUR = "(" + "|".join(COLOURS) + ")"
-# The timeline's rows, found in the tree by the names the tree factories give:
-# the action subtrees, their fetch/deliver phases, and the steps within those.
-TIMELINE_LEVELS: tuple[re.Pattern[str], ...] = (
-    re.compile(rf"^{_COLOUR} to tag \d+$"),
-    re.compile(rf"^Fetch the {_COLOUR} tube$"),
-    re.compile(r"^Find tag \d+$"),
-    re.compile(rf"^Find the {_COLOUR} tube$"),
-)
 # World events worth a camera frame (the rest, e.g. pushes, show in the path).
 KEY_EVENTS = frozenset({"grasp", "release", "grasp_slip", "tube_knocked", "tube_nudge", "collision"})
 
@@ -158,21 +154,41 @@ class ReportCapture:
         return True
 
 
-def timeline_depths(root: py_trees.behaviour.Behaviour) -> list[int]:
-    """Returns the depth (root = 0) of each timeline level found in the tree, shallowest first."""
-    found: dict[int, int] = {}
-    for node in root.iterate():
-        for level, pattern in enumerate(TIMELINE_LEVELS):
-            if level not in found and pattern.match(node.name):
-                found[level] = _depth(node)
-    return sorted(set(found.values()))
+def write_over_dds(executor_report: str | Path, truth: dict, summary: dict[str, Any], out_dir: str | Path) -> Path:
+    """Writes the report of a mission over DDS: the executor's, with the simulator's truth.
 
+    Args:
+        executor_report: the folder the executor wrote its report into (``report_dir``).
+        truth: ``world_sim``'s last ground truth.
+        summary: the judged mission (``MissionReport.as_dict()``), as in-process.
+        out_dir: the report folder, as for ``ReportCapture.write``.
 
-def _depth(node: py_trees.behaviour.Behaviour) -> int:
-    depth = 0
-    while node.parent is not None:
-        node, depth = node.parent, depth + 1
-    return depth
+    Returns:
+        The path of ``index.html``.
+
+    Raises:
+        OSError, ValueError: the executor's report is missing or not one.
+    """
+    parts = read_report(executor_report)
+    x0, y0, yaw0 = truth["odometry_origin"]
+    cos, sin = math.cos(yaw0), math.sin(yaw0)
+
+    def in_world(x: float, y: float) -> tuple[float, float]:
+        return (x0 + cos * x - sin * y, y0 + sin * x + cos * y)
+
+    robot = parts.scene.robot
+    starts = truth["tube_starts"]
+    scene = PathScene(
+        half_x=truth["arena"][0], half_y=truth["arena"][1], path=[in_world(x, y) for x, y in parts.scene.path],
+        robot=None if robot is None else (*in_world(robot[0], robot[1]), robot[2] + yaw0),
+        boards=[Board(tag_id=board["tag_id"], corners=tuple(tuple(corner) for corner in board["corners"]))
+                for board in truth["boards"]],
+        tubes=[TubeTrack(name=name, start=tuple(starts[name]) if name in starts else None, end=(tube["x"], tube["y"]),
+                         standing=tube["standing"], held=tube["held"], placed_tag=tube["placed_tag"])
+               for name, tube in truth["tubes"].items()],
+        caption="The path: the odometry the executor received, placed at the simulator's start pose; the boards "
+                "and the tubes' start and end: the simulator's truth.")
+    return write_report(out_dir, summary, scene, parts.spans, parts.recoveries, parts.frames, parts.tree)
 
 
 def _reader() -> py_trees.blackboard.Client:

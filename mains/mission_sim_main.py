@@ -263,7 +263,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
     lost at its end for want of a folder."""
     if args.out:
         check_writable_folder(args.out, "--out")
-        foreign = foreign_frames(args.out) if args.campaign is None and not args.ros else []
+        foreign = foreign_frames(args.out) if args.campaign is None else []
         if foreign:
             raise BadInput(f"--out {args.out}: {foreign[0]} was not written by a mission report and a new report "
                            f"could replace it ({len(foreign)} such file(s) in {foreign[0].parent}); choose a new "
@@ -538,9 +538,13 @@ def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str],
     def mission(seed: int) -> dict:
         with tempfile.TemporaryDirectory(prefix="mission_sim_") as folder:
             q_path = save_q_matrix(Path(folder) / "q_matrix.txt", q_matrix)
-            run = run_mission_over_dds(seed, q_path, faults, serve=serve, **paced)
+            run = run_mission_over_dds(seed, q_path, faults, serve=serve, report_dir=out, **paced)
         if out:
             save_dds_run(run, out)
+            if run.report_index is not None:
+                print(f"wrote {run.report_index}")
+            else:
+                print(f"mission_sim: warning: no mission report: {run.report_problem}", file=sys.stderr)
         return run.report.as_dict()
     return mission
 

@@ -4,8 +4,11 @@
 the summary and tables of the tubes and the recoveries, the top-down path
 (``topdown.png``) and the timeline (``timeline.svg``), both drawn with matplotlib, the
 overview picture of the tree (``tree.svg``, ``tree.dot``), the camera frames at key
-moments with perception drawn on them (``frames/``), and the mission JSON
-(``mission.json``). Every file is written atomically, the page last.
+moments with perception drawn on them (``frames/``), the mission JSON
+(``mission.json``) and what the pictures were drawn from (``report.json``: the scene,
+the spans, the recoveries, the frames' labels), from which ``read_report`` gives the
+report back, e.g. to redraw it with the simulator's truth. Every file is written
+atomically, the page last.
 ``.report_files`` lists what the report wrote: a later report in the same folder
 removes the frames of this one that it does not write again, and never touches a
 file no report wrote.
@@ -13,7 +16,7 @@ file no report wrote.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
@@ -22,13 +25,15 @@ import jinja2
 import numpy as np
 
 from bt_executor.common.atomic_files import atomic_write_bytes
-from bt_executor.report.path_plot import PathScene, draw_path
+from bt_executor.report.path_plot import Board, PathScene, TubeTrack, draw_path
 from bt_executor.report.timeline import Span
 from bt_executor.report.timeline_plot import draw_timeline
 
 
 # The list of the files a report wrote, relative to its folder, one a line.
 WRITTEN_LIST = ".report_files"
+# What the pictures were drawn from, as JSON.
+REPORT_DATA = "report.json"
 # Summary entries the page shows as tables of their own.
 TABLED = frozenset({"recoveries", "tubes"})
 
@@ -51,6 +56,18 @@ class TreePicture:
 
     dot: str
     svg: Optional[bytes] = None
+
+
+@dataclass(frozen=True)
+class ReportParts:
+    """A report's parts, as ``write_report`` takes them."""
+
+    summary: dict[str, Any]
+    scene: PathScene
+    spans: list[Span]
+    recoveries: list[dict[str, Any]]
+    frames: list[KeyFrame]
+    tree: Optional[TreePicture]
 
 
 def write_report(out_dir: str | Path, summary: dict[str, Any], scene: PathScene,
@@ -76,10 +93,14 @@ def write_report(out_dir: str | Path, summary: dict[str, Any], scene: PathScene,
     earlier = written_before(out)
     frame_names = [f"frames/{index:02d}_{_slug(frame.label)}.png" for index, frame in enumerate(frames)]
     tree_names = [] if tree is None else ["tree.dot"] + (["tree.svg"] if tree.svg is not None else [])
-    names = {"mission.json", "topdown.png", "timeline.svg", "index.html", *tree_names, *frame_names}
+    names = {"mission.json", REPORT_DATA, "topdown.png", "timeline.svg", "index.html", *tree_names, *frame_names}
     # Listed before they exist: whatever happens next, no file of ours is taken for the user's.
     _write_list(out, earlier | names)
     atomic_write_bytes(out / "mission.json", (json.dumps(summary, indent=2, sort_keys=True) + "\n").encode())
+    data = {"scene": asdict(scene), "spans": [asdict(span) for span in spans], "recoveries": list(recoveries),
+            "frames": [{"src": name, "label": frame.label, "time_s": frame.time_s}
+                       for name, frame in zip(frame_names, frames)]}
+    atomic_write_bytes(out / REPORT_DATA, (json.dumps(data, indent=1) + "\n").encode())
     atomic_write_bytes(out / "topdown.png", draw_path(scene))
     atomic_write_bytes(out / "timeline.svg", draw_timeline(spans, recoveries))
     if tree is not None:
@@ -94,7 +115,7 @@ def write_report(out_dir: str | Path, summary: dict[str, Any], scene: PathScene,
         tubes=[{"name": tube.name, "start": _point(tube.start), "end": _point(tube.end),
                 "standing": plain(tube.standing), "held": plain(tube.held), "placed_tag": tube.placed_tag or "none"}
                for tube in scene.tubes],
-        path_picture="topdown.png", timeline_picture="timeline.svg", spans=spans,
+        belief=scene.belief, path_caption=scene.caption, path_picture="topdown.png", timeline_picture="timeline.svg", spans=spans,
         recoveries=[{"time": float(r.get("time", 0.0)), "kind": r.get("kind"), "step": r.get("step", ""),
                      "cause": r.get("cause", "")} for r in recoveries],
         tree_picture="tree.svg" if "tree.svg" in tree_names else None,
@@ -107,6 +128,41 @@ def write_report(out_dir: str | Path, summary: dict[str, Any], scene: PathScene,
             (out / name).unlink(missing_ok=True)
     _write_list(out, names)
     return out / "index.html"
+
+
+def read_report(folder: str | Path) -> ReportParts:
+    """Returns the parts of the report ``write_report`` wrote in ``folder``.
+
+    Raises:
+        OSError: a file of the report is missing.
+        ValueError: a file of the report is not what ``write_report`` writes.
+    """
+    folder = Path(folder)
+    data = json.loads((folder / REPORT_DATA).read_text())
+    scene = data["scene"]
+    frames = []
+    for frame in data["frames"]:
+        image = cv2.imread(str(folder / frame["src"]))
+        if image is None:
+            raise ValueError(f"{folder / frame['src']}: not an image")
+        frames.append(KeyFrame(time_s=float(frame["time_s"]), label=frame["label"], image=image))
+    svg = folder / "tree.svg"
+    dot = folder / "tree.dot"
+    return ReportParts(
+        summary=json.loads((folder / "mission.json").read_text()),
+        scene=PathScene(**{**scene, "path": [tuple(point) for point in scene["path"]],
+                           "boards": [Board(tag_id=board["tag_id"], corners=tuple(tuple(c) for c in board["corners"]))
+                                      for board in scene["boards"]],
+                           "tubes": [TubeTrack(**{**tube, "start": _pair(tube["start"]), "end": _pair(tube["end"])})
+                                     for tube in scene["tubes"]],
+                           "robot": None if scene["robot"] is None else tuple(scene["robot"])}),
+        spans=[Span(**span) for span in data["spans"]], recoveries=list(data["recoveries"]), frames=frames,
+        tree=TreePicture(dot=dot.read_text(), svg=svg.read_bytes() if svg.is_file() else None)
+        if dot.is_file() else None)
+
+
+def _pair(value: Optional[Sequence[float]]) -> Optional[tuple[float, float]]:
+    return None if value is None else (float(value[0]), float(value[1]))
 
 
 def plain(value: Any) -> str:

@@ -53,6 +53,10 @@ class PathScene:
     boards: Sequence[Board] = ()
     tubes: Sequence[TubeTrack] = ()
     robot: Optional[tuple[float, float, float]] = None
+    # True on the robot: the boards and tubes are where the tree last saw them, not truth.
+    belief: bool = False
+    # Where the picture's positions come from, in words, shown under it.
+    caption: str = ""
 
 
 def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
@@ -67,8 +71,9 @@ def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
     axes.set_ylim(-scene.half_y - margin, scene.half_y + margin)
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
-    axes.add_patch(Rectangle((-scene.half_x, -scene.half_y), 2 * scene.half_x, 2 * scene.half_y, fill=False,
-                             edgecolor="dimgray", linewidth=2))
+    if not scene.belief:  # on the robot the walls are not known: the picture only spans what was seen
+        axes.add_patch(Rectangle((-scene.half_x, -scene.half_y), 2 * scene.half_x, 2 * scene.half_y, fill=False,
+                                 edgecolor="dimgray", linewidth=2))
     for board in scene.boards:
         axes.add_patch(Polygon(board.corners, closed=True, facecolor="black"))
         x = sum(c[0] for c in board.corners) / len(board.corners)
@@ -106,14 +111,15 @@ def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
 
 def _legend(scene: PathScene) -> list[Line2D]:
     handles = [
-        Line2D([], [], color="darkorange", marker="s", markevery=[0], label="robot path (from start)"),
+        Line2D([], [], color="darkorange", marker="s", markevery=[0], label="robot path (odometry, from start)" if scene.belief else "robot path (from start)"),
         Line2D([], [], linestyle="none", marker=r"$\rightarrow$", color="dimgray", markersize=12,
                label="robot at the end, heading"),
-        Line2D([], [], linestyle="none", marker="s", color="black", label="tag board"),
+        Line2D([], [], linestyle="none", marker="s", color="black",
+               label="tag, where last seen (belief)" if scene.belief else "tag board"),
         Line2D([], [], linestyle="none", marker="o", markerfacecolor="none", markeredgecolor="black",
-               markersize=10, label="tube at the start"),
+               markersize=10, label="tube first seen (belief)" if scene.belief else "tube at the start"),
         Line2D([], [], linestyle="none", marker="o", color="gray", markeredgecolor="black", markersize=10,
-               label="tube at the end"),
+               label="tube last seen (belief)" if scene.belief else "tube at the end"),
     ]
     if any(not tube.standing for tube in scene.tubes):
         handles.append(Line2D([], [], linestyle="none", marker="X", color="gray", markeredgecolor="black",

@@ -14,7 +14,9 @@ into ``render_tree_dir`` at start and whenever that parameter is set, and with
 
 Whatever ends the mission (success, failure, lost sensors, a signal, an exception),
 ``finish`` stops the tree and the robot (zero velocity, arm to stow) and, with
-``report_path`` set, writes what the executor saw as JSON.
+``report_path`` set, writes what the executor saw as JSON; with ``report_dir`` set,
+the mission report a person reads (``belief_report``: path from odometry, key camera
+frames, timeline, the tubes where the tree last saw them).
 """
 from __future__ import annotations
 
@@ -47,13 +49,15 @@ from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.config_fields import Bounds, bounds_of
 from bt_executor.common.latest_value import LatestValue
-from bt_executor.common.output_paths import check_writable_file
+from bt_executor.common.output_paths import check_writable_file, check_writable_folder
 from bt_executor.live.address import parse_address
 from bt_executor.qtable.course_files import load_task_model
 from bt_executor.qtable.planner import PlanError, check_trained
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.q_matrix_io import load_q_matrix
+from bt_executor.report.html_report import foreign_frames
 from bt_executor.report.timeline import running_chain
+from bt_executor.ros.belief_report import BeliefCapture
 from bt_executor.ros.namespace import RobotTopics, default_robot_namespace, topic
 from bt_executor.ros.parameter_file import declare_defaults, parameter_defaults, rclpy_type_problem
 from bt_executor.ros.ros_robot import RosRobot
@@ -207,6 +211,9 @@ class ExecutorNode(Node):
             live: Optional[LatestValue[LiveSnapshot]] = LatestValue() if self._serve_at is not None else None
             self.host = MissionHost(name="bt_executor node", parameters=self.parameters, policy=self.policy,
                                     steps=self.steps, robot=self.robot, clock=self.now_seconds, live=live)
+            self._report_dir = Path(values["report_dir"]) if values["report_dir"] else None
+            self._capture = (BeliefCapture(name="bt_executor report", root=self.host.root)
+                             if self._report_dir is not None else None)
             self.live_view_url: Optional[str] = None
             latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -251,6 +258,13 @@ class ExecutorNode(Node):
             if values["report_path"]:
                 # Found now, not when the mission ends and its report would be lost.
                 check_writable_file(values["report_path"], f"parameter {self.get_name()}.report_path")
+            if values["report_dir"]:
+                option = f"parameter {self.get_name()}.report_dir"
+                check_writable_folder(values["report_dir"], option)
+                foreign = foreign_frames(values["report_dir"])
+                if foreign:
+                    raise ValueError(f"{option} {values['report_dir']}: {foreign[0]} was not written by a "
+                                     f"mission report and a new report could replace it; choose another folder")
             for name in _FILE_PARAMETERS:
                 if values[name] and not Path(str(values[name])).is_file():
                     raise ValueError(f"parameter {self.get_name()}.{name}: {values[name]}: no such file")
@@ -323,6 +337,8 @@ class ExecutorNode(Node):
         now = self.now_seconds()
         skipped = self._pacer.tick(now)
         status = self.host.tick()
+        if self._capture is not None:
+            self._capture.after_tick(now)
         chain = running_chain(self.host.root)
         behind = f" [fell behind: skipped {skipped} tick{'s' if skipped > 1 else ''}]" if skipped else ""
         self._tick_pub.publish(String(data=f"{self.host.ticks} t={now:.2f} {status.name}: {' > '.join(chain)}"
@@ -392,6 +408,12 @@ class ExecutorNode(Node):
                 atomic_write_text(self._report_path, json.dumps(self.report(), indent=2) + "\n")
             except OSError as error:
                 self.get_logger().error(f"report not written to {self._report_path}: {error}")
+        if self._capture is not None:
+            try:
+                written = self._capture.write(self._report_dir, {**self.report(), "success": exit_code == EXIT_SUCCESS})
+                self.get_logger().info(f"mission report: {written}")
+            except (OSError, ValueError) as error:
+                self.get_logger().error(f"mission report not written to {self._report_dir}: {error}")
 
     def stop_robot(self) -> None:
         """Zero velocity now, arm stopped and sent to stow when its joint states allow."""

@@ -224,6 +224,13 @@ class WorldSimNode(Node):
             "robot_pose": [round(x, 3), round(y, 3), round(yaw, 3)],
             "commands_received": dict(self.commands),
             "path": [[round(px, 3), round(py, 3)] for px, py in world.path],
+            # For the report's picture: the arena, the boards, where the tubes started,
+            # and where the odometry frame lies, to draw the executor's odometry in.
+            "arena": [world.layout.half_x, world.layout.half_y],
+            "boards": [{"tag_id": board.tag_id, "corners": [[round(x, 3), round(y, 3)] for x, y in board.corners()]}
+                       for board in world.layout.boards],
+            "tube_starts": {name: [round(x, 3), round(y, 3)] for name, (x, y) in world.layout.tube_starts.items()},
+            "odometry_origin": [round(value, 6) for value in world.odometry_origin],
         }
 
     def write_truth(self) -> Optional[Path]:

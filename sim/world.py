@@ -192,6 +192,11 @@ class SimWorld:
 
     # --- sensors -------------------------------------------------------------------
     @property
+    def odometry_origin(self) -> tuple[float, float, float]:
+        """Where the odometry frame is in the world frame: the robot's start pose ``(x, y, yaw)``."""
+        return self._odom_origin
+
+    @property
     def camera_matrix(self) -> np.ndarray:
         """The camera's intrinsic matrix K."""
         return self._renderer.camera_matrix.copy()

@@ -4,6 +4,7 @@ person's browser would."""
 import asyncio
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -73,3 +74,25 @@ class HeadlessPage:
         except ProcessLookupError:
             pass  # it had ended, helpers and all
         self.process.wait()
+
+
+# What every mission report page shows (report/templates/report.html.j2).
+REPORT_PARTS = ('id="verdict"', 'id="summary"', 'id="tubes-table"', 'id="topdown"', 'id="timeline-svg"',
+                'id="recoveries"', 'id="tree-overview"', 'class="keyframe"')
+
+
+def dump_dom(page: Path, profile: Path) -> str:
+    """The file ``page`` as headless Chromium renders it, once its pictures loaded."""
+    result = subprocess.run(
+        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         f"--user-data-dir={profile}", "--virtual-time-budget=3000", "--dump-dom", page.as_uri()],
+        capture_output=True, text=True, timeout=90)
+    assert result.returncode == 0, result.stderr[-2000:]
+    return result.stdout
+
+
+def summary_text(dom: str) -> str:
+    """The text of a report's summary section, tags stripped."""
+    section = re.search(r'<section id="summary">(.*?)</section>', dom, flags=re.S).group(1)
+    return re.sub(r"<[^>]+>", " ", section)

@@ -91,6 +91,24 @@ def test_a_live_view_address_in_use_exits_2_naming_the_parameter(built, q_path, 
                             f"127.0.0.1:{port}: "), error
 
 
+def test_a_report_dir_that_is_a_file_or_holds_frames_of_the_users_exits_2_naming_it(tmp_path, built, q_path, capsys):
+    a_file = tmp_path / "report"
+    a_file.write_text("not a folder\n")
+    theirs = tmp_path / "theirs"
+    (theirs / "frames").mkdir(parents=True)
+    (theirs / "frames" / "00_holiday.png").write_bytes(b"the user's")
+
+    as_file = refused(executor_main.main, ["--ros-args", "-p", f"q_matrix_path:={q_path}",
+                                           "-p", f"report_dir:={a_file}"], capsys)
+    over_theirs = refused(executor_main.main, ["--ros-args", "-p", f"q_matrix_path:={q_path}",
+                                               "-p", f"report_dir:={theirs}"], capsys)
+
+    assert as_file.startswith(f"bt_executor: error: parameter bt_executor.report_dir {a_file} is a file"), as_file
+    assert over_theirs.startswith(f"bt_executor: error: parameter bt_executor.report_dir {theirs}: "
+                                  f"{theirs / 'frames' / '00_holiday.png'} was not written by a mission report")
+    assert (theirs / "frames" / "00_holiday.png").read_bytes() == b"the user's" and built == []
+
+
 def test_a_file_value_and_a_parameter_value_get_the_same_check(tmp_path, built, q_path, capsys):
     mission = tmp_path / "mission.yaml"
     mission.write_text(config_file("mission.yaml").read_text().replace("tick_rate_hz: 20.0", "tick_rate_hz: 1000.0"))

@@ -8,7 +8,6 @@ import html
 import io
 import json
 import re
-import subprocess
 
 import cv2
 import numpy as np
@@ -22,7 +21,7 @@ from bt_executor.report.html_report import KeyFrame, write_report
 from bt_executor.report.path_plot import PathScene
 from bt_executor.trees.rendering import graphviz_available
 
-from chromium_page import CHROMIUM, INSTALL
+from chromium_page import CHROMIUM, INSTALL, REPORT_PARTS, dump_dom, summary_text
 
 # Its module fixture runs a whole mission with faults and writes its report.
 pytestmark = pytest.mark.slow
@@ -121,18 +120,11 @@ def test_headless_chromium_renders_every_part_and_every_picture(written, tmp_pat
     out, _code, report, _lines = written
     frames = len(list((out / "frames").iterdir()))
     pictures = frames + 2 + graphviz_available()  # the frames, path, timeline, and the tree with Graphviz
-    result = subprocess.run(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=3000", "--dump-dom",
-         (out / "index.html").as_uri()], capture_output=True, text=True, timeout=90)
-    dom = result.stdout
-    assert result.returncode == 0, result.stderr[-2000:]
-    for part in ('id="verdict"', 'id="summary"', 'id="tubes-table"', 'id="topdown"', 'id="timeline-svg"',
-                 'id="recoveries"', 'id="tree-overview"', 'class="keyframe"'):
+    dom = dump_dom(out / "index.html", tmp_path / "profile")
+    for part in REPORT_PARTS:
         assert part in dom, part
     assert f'data-images-total="{pictures}"' in dom
     assert f'data-images-loaded="{pictures}"' in dom
     assert ("succeeded" if report["success"] else "failed") in dom
-    summary = re.sub(r"<[^>]+>", " ", re.search(r'<section id="summary">(.*?)</section>', dom, flags=re.S).group(1))
+    summary = summary_text(dom)
     assert "final_state" in summary and not re.search(r'[\[\]{}"]', summary), summary  # no raw JSON

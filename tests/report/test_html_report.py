@@ -3,17 +3,16 @@ summary without raw JSON, tables of the tubes and the recoveries, the path with 
 tubes' start and end, the timeline, the tree's overview and the key frames."""
 import json
 import re
-import subprocess
 
 import numpy as np
 import pytest
 import py_trees
 
-from bt_executor.report.html_report import KeyFrame, TreePicture, plain, write_report
+from bt_executor.report.html_report import KeyFrame, TreePicture, plain, read_report, write_report
 from bt_executor.report.path_plot import Board, PathScene, TubeTrack
 from bt_executor.report.timeline import Span, TimelineRecorder, running_chain
 
-from chromium_page import CHROMIUM, INSTALL
+from chromium_page import CHROMIUM, INSTALL, REPORT_PARTS, dump_dom, summary_text
 
 TREE_SVG = b'<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect width="40" height="20"/></svg>'
 SUMMARY = {"success": True, "final_state": [3, 1, 2], "sim_seconds": 30.0, "actions": [["pink", 3], ["green", 1]],
@@ -55,6 +54,37 @@ def test_the_tubes_table_gives_each_tubes_start_and_end(tmp_path):
                      ["green", "-0.50, 0.50", "-0.40, 0.45", "no", "no", "none"]]
 
 
+def test_a_report_reads_back_as_the_parts_it_was_written_from(tmp_path):
+    folder = sample_report(tmp_path).parent
+
+    parts = read_report(folder)
+
+    assert parts.summary == SUMMARY and parts.recoveries == SUMMARY["recoveries"]
+    assert parts.scene.path == [(0.0, 0.0), (1.0, 0.5)] and parts.scene.robot == (1.0, 0.5, 0.3)
+    assert parts.scene.tubes[1] == TubeTrack("green", start=(-0.5, 0.5), end=(-0.4, 0.45), standing=False)
+    assert parts.scene.boards[0].tag_id == 3 and len(parts.scene.boards[0].corners) == 4
+    assert [span.name for span in parts.spans] == ["pink->3", "green->1", "search pink"]
+    assert [(frame.time_s, frame.label, frame.image.shape) for frame in parts.frames] == [
+        (3.0, "pink found", (250, 250, 3)), (11.0, "placed at tag 3", (250, 250, 3))]
+    assert parts.tree == TreePicture(dot="digraph tree {}", svg=TREE_SVG)
+    # Written again from its parts, the page is the same.
+    again = write_report(tmp_path / "again", parts.summary, parts.scene, parts.spans, parts.recoveries, parts.frames,
+                         parts.tree)
+    assert again.read_text() == (folder / "index.html").read_text()
+
+
+def test_a_belief_scene_says_so_over_the_tubes_and_under_the_path(tmp_path):
+    scene = PathScene(half_x=1.0, half_y=1.0, path=[(0.0, 0.0), (0.5, 0.0)], belief=True, caption="odometry frame",
+                      tubes=[TubeTrack("pink", start=(0.3, 0.1), end=None)])
+    page = write_report(tmp_path / "belief", {"success": False}, scene, [], [], []).read_text()
+
+    assert 'id="tubes-belief"' in page and "<th>first seen (x, y) m</th>" in page
+    assert '<p id="path-caption">odometry frame</p>' in page
+    assert re.findall(r"<td>(.*?)</td>", re.search(r'<tr class="tube">(.*?)</tr>', page).group(1))[1:3] == [
+        "0.30, 0.10", "unknown"]
+    assert 'id="tubes-belief"' not in sample_report(tmp_path).read_text()
+
+
 def test_summary_values_read_as_words_and_numbers_not_json():
     assert plain([3, 1, 2]) == "3, 1, 2"
     assert plain([["pink", 3], ["green", 1]]) == "(pink, 3), (green, 1)"
@@ -69,29 +99,11 @@ def test_without_graphviz_the_page_says_what_to_install_for_the_tree(tmp_path):
     assert not (tmp_path / "report" / "tree.svg").exists()
 
 
-def chromium_dom(index, profile):
-    """The page as headless Chromium renders it, once its pictures loaded."""
-    result = subprocess.run(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         f"--user-data-dir={profile}", "--virtual-time-budget=3000", "--dump-dom",
-         index.as_uri()], capture_output=True, text=True, timeout=90)
-    assert result.returncode == 0, result.stderr[-2000:]
-    return result.stdout
-
-
-def summary_text(dom):
-    """The text of the summary section, tags stripped."""
-    section = re.search(r'<section id="summary">(.*?)</section>', dom, flags=re.S).group(1)
-    return re.sub(r"<[^>]+>", " ", section)
-
-
 @pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
 def test_headless_chromium_renders_every_part(tmp_path):
-    dom = chromium_dom(sample_report(tmp_path), tmp_path / "profile")
+    dom = dump_dom(sample_report(tmp_path), tmp_path / "profile")
 
-    for part in ('id="verdict"', 'id="summary"', 'id="tubes-table"', 'id="topdown"', 'id="timeline-svg"',
-                 'id="recoveries"', 'id="tree-overview"', 'class="keyframe"'):
+    for part in REPORT_PARTS:
         assert part in dom, part
     assert 'data-images-total="5"' in dom  # path, timeline, tree, two frames
     assert 'data-images-loaded="5"' in dom  # every picture decoded from its relative path

@@ -1,0 +1,108 @@
+"""``mission_sim --ros --out`` writes the same report as an in-process run: the
+executor's own report (its odometry, key frames, timeline, tree), redrawn with
+world_sim's truth (the arena, the boards, where the tubes started and ended) and the
+mission judged from it; checked in headless Chromium like the in-process report."""
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import re
+
+import numpy as np
+import py_trees
+import pytest
+
+from bt_executor.harness.mission_report_writer import write_over_dds
+from bt_executor.mains import mission_sim_main
+from bt_executor.qtable.q_matrix_io import save_q_matrix
+from bt_executor.qtable.training import train_offline
+from bt_executor.report.html_report import KeyFrame, read_report, write_report
+from bt_executor.report.path_plot import Board, PathScene, TubeTrack
+from bt_executor.report.timeline import Span
+from bt_executor.trees.rendering import graphviz_available
+
+from chromium_page import CHROMIUM, INSTALL, REPORT_PARTS, dump_dom, summary_text
+
+TRUTH = {"odometry_origin": [1.0, -0.5, math.pi / 2], "arena": [2.0, 1.5],
+         "boards": [{"tag_id": 3, "corners": [[1.8, 1.0], [1.9, 1.0], [1.9, 1.2], [1.8, 1.2]]}],
+         "tube_starts": {"pink": [0.4, 0.2]},
+         "tubes": {"pink": {"x": 1.85, "y": 0.9, "standing": True, "held": False, "placed_tag": 3}}}
+
+
+def test_the_executors_odometry_is_placed_at_the_simulators_start_and_the_tubes_are_truth(tmp_path):
+    belief = PathScene(half_x=1.0, half_y=1.0, path=[(0.0, 0.0), (1.0, 0.0)], robot=(1.0, 0.0, 0.0), belief=True,
+                       caption="belief", tubes=[TubeTrack("pink", start=(0.1, 0.1), end=(0.2, 0.2))])
+    frame = np.zeros((250, 250, 3), np.uint8)
+    write_report(tmp_path / "executor", {"success": True, "plan": "pink->3"}, belief, [Span(0.0, 5.0, "pink to tag 3", 1)],
+                 [], [KeyFrame(2.0, "grasped the pink tube", frame)])
+
+    index = write_over_dds(tmp_path / "executor", TRUTH, {"success": True, "seed": 2}, tmp_path / "out")
+
+    parts = read_report(index.parent)
+    assert parts.summary == {"success": True, "seed": 2}
+    assert not parts.scene.belief and "simulator's truth" in parts.scene.caption
+    assert parts.scene.path == [pytest.approx((1.0, -0.5)), pytest.approx((1.0, 0.5))]  # x of odometry is y here
+    assert parts.scene.robot == pytest.approx((1.0, 0.5, math.pi / 2))
+    assert (parts.scene.half_x, parts.scene.half_y) == (2.0, 1.5) and parts.scene.boards[0] == Board(
+        3, ((1.8, 1.0), (1.9, 1.0), (1.9, 1.2), (1.8, 1.2)))
+    assert parts.scene.tubes == [TubeTrack("pink", start=(0.4, 0.2), end=(1.85, 0.9), placed_tag=3)]
+    assert [frame.label for frame in parts.frames] == ["grasped the pink tube"]
+    assert [span.name for span in parts.spans] == ["pink to tag 3"]
+
+
+@pytest.fixture(scope="module")
+def over_dds(tmp_path_factory):
+    """mission_sim --ros on seed 2 at the robot's own speed, its report written over an earlier one's."""
+    folder = tmp_path_factory.mktemp("ros_report")
+    q_path = save_q_matrix(folder / "q.txt", train_offline().q)
+    out = folder / "out"
+    write_report(out, {"success": False}, PathScene(half_x=1.0, half_y=1.0), [], [],
+                 [KeyFrame(99.0, "from an earlier run", np.zeros((8, 8, 3), np.uint8))] * 30)
+    (out / "notes.txt").write_text("the user's own\n")
+    py_trees.blackboard.Blackboard.clear()
+    stdout = io.StringIO()
+    with contextlib.redirect_stdout(stdout):
+        code = mission_sim_main.main(["--ros", "--seed", "2", "--q-matrix", str(q_path), "--real-time-factor", "1",
+                                      "--out", str(out), "--json"])
+    lines = stdout.getvalue().strip().splitlines()
+    return out, code, json.loads(lines[-1]), lines
+
+
+@pytest.mark.dds
+def test_mission_sim_ros_writes_the_report_with_the_truths_tubes_and_the_executors_frames(over_dds):
+    out, code, report, lines = over_dds
+    assert code == 0 and report["success"], report
+    assert f"wrote {out / 'index.html'}" in lines
+    assert json.loads((out / "mission.json").read_text()) == report
+    assert (out / "notes.txt").read_text() == "the user's own\n"
+    truth = json.loads((out / "world_truth.json").read_text())
+    page = (out / "index.html").read_text()
+    rows = {cells[0]: cells for cells in (re.findall(r"<td>(.*?)</td>", row)
+                                          for row in re.findall(r'<tr class="tube">(.*?)</tr>', page))}
+    for name, tube in truth["tubes"].items():
+        assert rows[name][1] == "{:.2f}, {:.2f}".format(*truth["tube_starts"][name])
+        assert rows[name][2] == f"{tube['x']:.2f}, {tube['y']:.2f}" and rows[name][5] == str(tube["placed_tag"])
+    captions = [label for _t, label in re.findall(r"<figcaption>([\d.]+) s: (.*?)</figcaption>", page)]
+    text = " | ".join(captions)
+    for colour, tag in report["actions"]:
+        assert f"grasped the {colour} tube" in text and f"the {colour} tube at tag {tag}" in text
+    assert captions[-1].endswith("end: success") and len(list((out / "frames").iterdir())) == len(captions)
+    # The executor's odometry, placed at the start, ends where the simulator's robot ended.
+    scene = json.loads((out / "report.json").read_text())["scene"]
+    assert scene["robot"][:2] == pytest.approx(truth["robot_pose"][:2], abs=0.15)
+
+
+@pytest.mark.dds
+@pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
+def test_headless_chromium_finds_every_part_of_the_ros_report_and_no_raw_json(over_dds, tmp_path):
+    out, *_ = over_dds
+    pictures = len(list((out / "frames").iterdir())) + 2 + graphviz_available()
+    dom = dump_dom(out / "index.html", tmp_path / "profile")
+    for part in REPORT_PARTS:
+        assert part in dom, part
+    assert f'data-images-total="{pictures}"' in dom and f'data-images-loaded="{pictures}"' in dom
+    assert "succeeded" in dom
+    text = summary_text(dom)
+    assert "final_state" in text and not re.search(r'[\[\]{}"]', text), text
