@@ -10,7 +10,9 @@ the snapshot it publishes; and the whole loop step: the world's step too, which
 the server thread's share of the interpreter would slow as well), side by side,
 and their ratio (target: within 10 %); and the loop step's CPU time on the tree's
 thread, which tells the tree's own work from the share of the cores the page and
-the server take on a busy machine.
+the server take on a busy machine. To say where a page's cost comes from, it also
+prints, for each kind of run, the CPU seconds per wall second the server's thread
+and the page's processes (the browser and its helpers, or the reader) used.
 
 Usage: .venv/bin/python bench/bench_live_view.py [--seed S] [--ticks N] [--rounds R] [--client chromium|reader]
 """
@@ -64,6 +66,22 @@ def tick_costs(seed: int, ticks: int, q_matrix, parameters, live) -> tuple[list[
         cpu.append(time.thread_time() - started_cpu)
     host.stop_tree()
     return tree, loop, cpu
+
+
+def session_cpu_s(session: int) -> float:
+    """CPU seconds (user and system) used so far by the live processes of ``session``."""
+    total = 0
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as stat:
+                fields = stat.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue  # it ended meanwhile
+        if int(fields[3]) == session:  # fields from the state on: ppid, pgrp, session, ... utime 11, stime 12
+            total += int(fields[11]) + int(fields[12])
+    return total / os.sysconf("SC_CLK_TCK")
 
 
 def connect_page(url: str, profile: Path, client: str) -> subprocess.Popen:
@@ -127,10 +145,16 @@ def main() -> None:
             while server.open_streams == 0 and time.monotonic() < deadline:
                 time.sleep(0.1)
             watching = []
+            server_clock = time.pthread_getcpuclockid(server.thread_id)
+            shares = {kind: [0.0, 0.0, 0.0] for kind in costs}  # wall, server CPU, page CPU
             for _round in range(args.rounds):
                 for kind, live in (("off", None), ("page", slot)):
+                    started = (time.perf_counter(), time.clock_gettime(server_clock), session_cpu_s(page.pid))
                     for index, values in enumerate(tick_costs(args.seed, args.ticks, q_matrix, parameters, live)):
                         costs[kind][index].extend(values)
+                    ended = (time.perf_counter(), time.clock_gettime(server_clock), session_cpu_s(page.pid))
+                    for index in range(3):
+                        shares[kind][index] += ended[index] - started[index]
                     watching.append(server.open_streams)
         finally:
             os.killpg(page.pid, signal.SIGKILL)
@@ -145,6 +169,9 @@ def main() -> None:
         print(f"{label}: without the live view mean {_ms(off):.3f} ms (p95 {_ms(off, 0.95):.3f}), "
               f"served with a page connected mean {_ms(on):.3f} ms (p95 {_ms(on, 0.95):.3f}); "
               f"ratio {_ms(on) / _ms(off):.3f}")
+    for kind, (wall, server_cpu, page_cpu) in shares.items():
+        print(f"CPU per wall second, runs {'without the live view' if kind == 'off' else 'with a page connected'}: "
+              f"server thread {server_cpu / wall:.4f}, page processes {page_cpu / wall:.4f}")
 
 
 if __name__ == "__main__":
