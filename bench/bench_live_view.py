@@ -14,11 +14,17 @@ the server take on a busy machine. To say where a page's cost comes from, it als
 prints, for each kind of run, the CPU seconds per wall second the server's thread
 and the page's processes (the browser and its helpers, or the reader) used.
 
+With ``--before REV`` the live view (server and page) of a git revision is served as
+well, with a page of its own, and its runs alternate with the others: the cost before
+and after a change to the live view, side by side in one run.
+
 Usage: .venv/bin/python bench/bench_live_view.py [--seed S] [--ticks N] [--rounds R] [--client chromium|reader]
+       [--before REV]
 """
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import shutil
@@ -27,6 +33,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import urllib.request
 from pathlib import Path
@@ -43,6 +50,7 @@ from bt_executor.sim.world import SimWorld
 from bt_executor.trees.mission_host import MissionHost
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def tick_costs(seed: int, ticks: int, q_matrix, parameters, live) -> tuple[list[float], list[float], list[float]]:
@@ -116,6 +124,44 @@ def _ms(values: list[float], fraction: float | None = None) -> float:
     return ordered[min(len(ordered) - 1, int(fraction * len(ordered)))] * 1e3
 
 
+def server_class_at(revision: str, folder: Path) -> type:
+    """``LiveServer`` as it was at the git ``revision``: its module and page, copied into
+    ``folder`` (the rest of the package is today's, so only the live view differs)."""
+    for name in ("live/server.py", "live/static/index.html", "live/static/live.js"):
+        shown = subprocess.run(["git", "-C", str(ROOT), "show", f"{revision}:{name}"], capture_output=True)
+        if shown.returncode != 0:
+            raise SystemExit(f"bench_live_view: --before {revision}: {shown.stderr.decode().strip()}")
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
+        (folder / name).write_bytes(shown.stdout)
+    spec = importlib.util.spec_from_file_location("live_server_before", folder / "live" / "server.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.LiveServer
+
+
+class Served:
+    """A live view server with its own slot and its own page connected."""
+
+    def __init__(self, server_class: type, profile: Path, client: str) -> None:
+        self.slot = LatestValue()
+        self.server = server_class(slot=self.slot, host="127.0.0.1", port=0)
+        running = set(threading.enumerate())
+        self.url = self.server.start()
+        # The server's thread is the one its start added (a revision's server may name no other way to it).
+        (thread,) = set(threading.enumerate()) - running
+        self.clock = time.pthread_getcpuclockid(thread.ident)
+        self.page = connect_page(self.url, profile, client)
+
+    def cpu(self) -> tuple[float, float]:
+        """CPU seconds so far of the server's thread and of the page's processes."""
+        return time.clock_gettime(self.clock), session_cpu_s(self.page.pid)
+
+    def close(self) -> None:
+        os.killpg(self.page.pid, signal.SIGKILL)
+        self.page.wait()
+        self.server.stop()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seed", type=int, default=1, help="the mission's seed")
@@ -123,6 +169,9 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3, help="runs of each kind, alternating")
     parser.add_argument("--client", choices=("chromium", "reader"), default="chromium" if CHROMIUM else "reader",
                         help="what connects: headless Chromium (the default when installed) or a reader process")
+    parser.add_argument("--before", metavar="REV",
+                        help="also run with the live view (server and page) of this git revision, with a page "
+                             "of its own, alternating with the others: before and after side by side")
     parser.add_argument("--read", metavar="URL", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.read:
@@ -132,46 +181,63 @@ def main() -> None:
         parser.error("--client chromium: Chromium is not installed (apt install chromium)")
     parameters = load_parameters()
     q_matrix = train_offline().q
-    slot = LatestValue()
-    server = LiveServer(slot=slot, host="127.0.0.1", port=0)
-    url = server.start()
-    costs = {"off": ([], [], []), "page": ([], [], [])}
-    with tempfile.TemporaryDirectory(prefix="bench_live_view_") as profile:
-        page = connect_page(url, Path(profile), args.client)
+    with tempfile.TemporaryDirectory(prefix="bench_live_view_") as folder:
+        classes = {"page": LiveServer}
+        if args.before:
+            classes = {"before": server_class_at(args.before, Path(folder) / "before"), **classes}
+        served: dict[str, Served] = {}
         try:
-            # A snapshot to load, then time for the page to connect to the events.
-            tick_costs(args.seed, 20, q_matrix, parameters, slot)
-            deadline = time.monotonic() + 60.0
-            while server.open_streams == 0 and time.monotonic() < deadline:
-                time.sleep(0.1)
+            for kind, server_class in classes.items():
+                served[kind] = Served(server_class, Path(folder) / f"profile_{kind}", args.client)
+            for kind, view in served.items():
+                # A snapshot to load, then time for the page to connect to the events.
+                tick_costs(args.seed, 20, q_matrix, parameters, view.slot)
+                deadline = time.monotonic() + 60.0
+                while view.server.open_streams == 0 and time.monotonic() < deadline:
+                    time.sleep(0.1)
+            kinds = ["off", *served]
+            costs = {kind: ([], [], []) for kind in kinds}
+            # Per kind: wall seconds, then each view's server thread and page CPU seconds.
+            shares = {kind: [0.0] + [0.0] * 2 * len(served) for kind in kinds}
+            per_round = {kind: [] for kind in kinds}
             watching = []
-            server_clock = time.pthread_getcpuclockid(server.thread_id)
-            shares = {kind: [0.0, 0.0, 0.0] for kind in costs}  # wall, server CPU, page CPU
             for _round in range(args.rounds):
-                for kind, live in (("off", None), ("page", slot)):
-                    started = (time.perf_counter(), time.clock_gettime(server_clock), session_cpu_s(page.pid))
-                    for index, values in enumerate(tick_costs(args.seed, args.ticks, q_matrix, parameters, live)):
+                for kind in kinds:
+                    live = served[kind].slot if kind in served else None
+                    started = (time.perf_counter(), *(value for view in served.values() for value in view.cpu()))
+                    measured = tick_costs(args.seed, args.ticks, q_matrix, parameters, live)
+                    ended = (time.perf_counter(), *(value for view in served.values() for value in view.cpu()))
+                    for index, values in enumerate(measured):
                         costs[kind][index].extend(values)
-                    ended = (time.perf_counter(), time.clock_gettime(server_clock), session_cpu_s(page.pid))
-                    for index in range(3):
-                        shares[kind][index] += ended[index] - started[index]
-                    watching.append(server.open_streams)
+                    per_round[kind].append(statistics.fmean(measured[1]))
+                    for index, (start, end) in enumerate(zip(started, ended)):
+                        shares[kind][index] += end - start
+                    watching.append(tuple(view.server.open_streams for view in served.values()))
         finally:
-            os.killpg(page.pid, signal.SIGKILL)
-            page.wait()
-            server.stop()
+            for view in served.values():
+                view.close()
     client = "headless Chromium" if args.client == "chromium" else "an event reader process"
-    print(f"seed {args.seed}, {args.rounds} rounds of {args.ticks} ticks each way; page: {client} at {url}; "
-          f"event streams open after each run: {watching}")
+    names = {"off": "without the live view", "page": "with a page connected",
+             "before": f"with a page connected to {args.before}'s live view"}
+    print(f"seed {args.seed}, {args.rounds} rounds of {args.ticks} ticks each way, alternating "
+          f"{', '.join(kinds)}; page: {client}; event streams open after each run: {watching}")
     for label, index in (("MissionHost.tick, wall", 0), ("loop step (world + tick), wall", 1),
                          ("loop step, CPU of the tree's thread", 2)):
-        off, on = costs["off"][index], costs["page"][index]
-        print(f"{label}: without the live view mean {_ms(off):.3f} ms (p95 {_ms(off, 0.95):.3f}), "
-              f"served with a page connected mean {_ms(on):.3f} ms (p95 {_ms(on, 0.95):.3f}); "
-              f"ratio {_ms(on) / _ms(off):.3f}")
-    for kind, (wall, server_cpu, page_cpu) in shares.items():
-        print(f"CPU per wall second, runs {'without the live view' if kind == 'off' else 'with a page connected'}: "
-              f"server thread {server_cpu / wall:.4f}, page processes {page_cpu / wall:.4f}")
+        off = costs["off"][index]
+        for kind in served:
+            on = costs[kind][index]
+            print(f"{label}: without the live view mean {_ms(off):.3f} ms (p95 {_ms(off, 0.95):.3f}), "
+                  f"{names[kind]} mean {_ms(on):.3f} ms (p95 {_ms(on, 0.95):.3f}); ratio {_ms(on) / _ms(off):.3f}")
+    for kind in served:
+        # Each round against the run without the live view just before it: a busy stretch weighs on both.
+        ratios = [on / off for on, off in zip(per_round[kind], per_round["off"])]
+        print(f"loop step, wall, {names[kind]}: median of the {len(ratios)} rounds' ratios "
+              f"{statistics.median(ratios):.3f} (each: {', '.join(f'{r:.3f}' for r in ratios)})")
+    for kind in kinds:
+        wall, *cpu = shares[kind]
+        used = ", ".join(f"{view} server thread {cpu[2 * i] / wall:.4f}, {view} page {cpu[2 * i + 1] / wall:.4f}"
+                         for i, view in enumerate(served))
+        print(f"CPU per wall second, runs {names[kind]}: {used}")
 
 
 if __name__ == "__main__":

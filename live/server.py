@@ -79,11 +79,6 @@ class LiveServer:
         """How many pages are reading the events now."""
         return self._streams
 
-    @property
-    def thread_id(self) -> Optional[int]:
-        """The server thread's ``threading`` ident once started (``bench/`` measures its CPU time by it)."""
-        return None if self._thread is None else self._thread.ident
-
     def stop(self) -> None:
         """Closes every page's stream and stops the server."""
         if self._loop is not None and self._closing is not None and self._thread is not None:

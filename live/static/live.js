@@ -15,43 +15,83 @@ function element(tag, attributes = {}, text = "") {
   return node;
 }
 
-// Only open nodes have their children drawn: the whole tree is over 300 nodes.
+// Only open nodes have their children drawn: the whole tree is over 300 nodes. The
+// drawn nodes are rebuilt only when which of them are open changes (the running branch
+// moved, or a click); otherwise an update sets only the statuses and feedback that
+// changed, so the browser redoes little layout (it shares the robot's laptop's cores).
+const drawn = { key: null, labels: new Map() };
+let latest = null;
+
+function isOpen(state, running, index) {
+  return chosen.has(index) ? chosen.get(index) : running.has(index);
+}
+
 function showTree(state) {
   const children = state.tree.map(() => []);
   state.tree.forEach((node, index) => { if (node.parent >= 0) children[node.parent].push(index); });
   const running = new Set(state.running);
-  function item(index) {
-    const node = state.tree[index];
-    const label = element("span", { "data-node": index });
-    label.append(element("span", { class: `status ${node.status}` }, node.status), node.name);
-    if (node.feedback) label.append(" ", element("span", { class: "feedback" }, node.feedback));
-    const li = element("li");
-    if (!children[index].length) { li.append(label); return li; }
-    const open = chosen.has(index) ? chosen.get(index) : running.has(index);
-    const details = element("details");
-    details.open = open;
-    const summary = element("summary");
-    summary.append(label);
-    summary.addEventListener("click", (event) => {
-      event.preventDefault();
-      chosen.set(index, !open);
-      showTree(state);
-    });
-    details.append(summary);
-    if (open) {
-      const list = element("ul");
-      list.append(...children[index].map(item));
-      details.append(list);
-    }
-    li.append(details);
-    return li;
+  const opened = [];
+  (function walk(index) {
+    if (!children[index].length || !isOpen(state, running, index)) return;
+    opened.push(index);
+    children[index].forEach(walk);
+  })(0);
+  const key = `${state.tree.length}:${opened.join(",")}`;
+  if (key === drawn.key) {
+    for (const [index, label] of drawn.labels) setLabel(label, state.tree[index]);
+  } else {
+    drawn.key = key;
+    drawn.labels = new Map();
+    const list = element("ul");
+    if (state.tree.length) list.append(item(state, children, new Set(opened), 0));
+    document.getElementById("tree").replaceChildren(list);
   }
   const tree = document.getElementById("tree");
-  const list = element("ul");
-  if (state.tree.length) list.append(item(0));
-  tree.replaceChildren(list);
   tree.dataset.tick = state.tick;
   tree.dataset.nodes = state.tree.length;
+}
+
+function item(state, children, opened, index) {
+  const node = state.tree[index];
+  const label = element("span", { "data-node": index });
+  const parts = { root: label, status: element("span"), feedback: element("span", { class: "feedback" }),
+                  shown: {} };
+  label.append(parts.status, node.name, " ", parts.feedback);
+  setLabel(parts, node);
+  drawn.labels.set(index, parts);
+  const li = element("li");
+  if (!children[index].length) { li.append(label); return li; }
+  const details = element("details");
+  details.open = opened.has(index);
+  const summary = element("summary");
+  summary.append(label);
+  summary.addEventListener("click", (event) => {
+    event.preventDefault();
+    chosen.set(index, !opened.has(index));
+    drawn.key = null;
+    showTree(latest);
+  });
+  details.append(summary);
+  if (details.open) {
+    const list = element("ul");
+    list.append(...children[index].map(child => item(state, children, opened, child)));
+    details.append(list);
+  }
+  li.append(details);
+  return li;
+}
+
+// Writes a node's status and feedback into its label, touching only what changed.
+function setLabel(parts, node) {
+  if (parts.shown.status !== node.status) {
+    parts.status.className = `status ${node.status}`;
+    parts.status.textContent = node.status;
+    parts.shown.status = node.status;
+  }
+  if (parts.shown.feedback !== node.feedback) {
+    parts.feedback.textContent = node.feedback;
+    parts.shown.feedback = node.feedback;
+  }
 }
 
 function showCamera(state) {
@@ -62,7 +102,18 @@ function showCamera(state) {
   camera.dataset.stamp = cameraStamp;
 }
 
+const shownAs = new Map();  // part of the page -> the JSON it was last drawn from
+
+// Whether ``value`` differs from what the part ``id`` last showed (and remembers it).
+function changed(id, value) {
+  const text = JSON.stringify(value);
+  if (shownAs.get(id) === text) return false;
+  shownAs.set(id, text);
+  return true;
+}
+
 function showBelief(belief) {
+  if (!changed("belief", belief)) return;
   const svg = document.getElementById("belief");
   const points = belief.seen.map(s => [s.x, s.y]);
   if (belief.robot) points.push([belief.robot.x, belief.robot.y]);
@@ -112,6 +163,7 @@ function showBelief(belief) {
 }
 
 function showTable(id, rows, rowClass = () => "") {
+  if (!changed(id, rows)) return;
   const body = document.querySelector(`#${id} tbody`);
   body.replaceChildren(...rows.map((cells, index) => {
     const tr = element("tr", { class: rowClass(index) });
@@ -121,6 +173,7 @@ function showTable(id, rows, rowClass = () => "") {
 }
 
 function show(state) {
+  latest = state;
   const tip = state.running.length ? state.tree[state.running[state.running.length - 1]].name : "nothing running";
   document.getElementById("status").textContent =
     `tick ${state.tick}, t = ${state.time.toFixed(1)} s, ${state.status}: ${tip}`;
