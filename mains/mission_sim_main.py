@@ -13,7 +13,8 @@ Without a Q-matrix one is trained offline first; an untrained one is refused unl
 the simulated world (every tube standing in front of its goal tag). With ``--json``
 the last line printed is one JSON object: the mission's report, or the campaign's
 summary. ``--out`` gets the mission report (``index.html`` with the path, the
-timeline, key camera frames and ``mission.json``), or a campaign's ``campaign.json``.
+timeline, key camera frames and ``mission.json``; with ``--ros`` the executor's own
+report redrawn with world_sim's truth), or a campaign's ``campaign.json``.
 ``--record`` writes the run's topics to an MCAP file (default ``<out>/mission.mcap``).
 ``--serve`` serves the live view of a single mission while it runs (``HOST:PORT``,
 or ``PORT`` for 127.0.0.1 only; port 0 picks a free one): the address is printed
