@@ -15,7 +15,6 @@ the number of pages open.
 from __future__ import annotations
 
 import asyncio
-import json
 import threading
 from pathlib import Path
 from typing import Optional
@@ -122,7 +121,7 @@ class LiveServer:
         if snapshot is None:
             return version, None
         if self._state[0] != version:
-            self._state = (version, json.dumps(snapshot.as_dict()).encode())
+            self._state = (version, snapshot.to_json())
         return self._state
 
     async def _page(self, _request: web.Request) -> web.FileResponse:

@@ -1,6 +1,8 @@
 """The live view's snapshot of a mission: the tree in pre-order with each node's
 status and feedback and the running branch, the plan's states, the current target,
 the sightings, and at most one snapshot per period of wall time."""
+import json
+
 import numpy as np
 import py_trees
 
@@ -21,6 +23,19 @@ def _tree():
     mission = py_trees.composites.Sequence(name="mission", memory=True, children=[work, later])
     return py_trees.composites.Parallel(name="root", policy=py_trees.common.ParallelPolicy.SuccessOnAll(),
                                         children=[done, mission])
+
+
+def test_the_json_the_server_sends_is_the_snapshot_as_a_dict(fresh_blackboard):
+    root = _tree()
+    root.name = 'root "quoted" \\ t\u00e9st\n'
+    feed = LiveFeed(name="test", root=root, slot=LatestValue(), steps=[_action("pink", 3)])
+    root.tick_once()
+    root.children[1].children[0].feedback_message = 'tag "3" at 0.4 m \u2192 line up'
+
+    snapshot = feed.snapshot(7, 1.25)
+
+    assert json.loads(snapshot.to_json()) == snapshot.as_dict()
+    assert snapshot.shape.json_heads is snapshot.shape.json_heads  # encoded once per shape
 
 
 def test_the_tree_in_preorder_with_statuses_feedback_and_the_running_branch(fresh_blackboard):
