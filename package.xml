@@ -29,6 +29,11 @@
   <!-- The live view's web server (`serve` parameter); rosdep's key installs Ubuntu's
        python3-aiohttp. Only a node started with `serve` set imports it. -->
   <exec_depend>python3-aiohttp</exec_depend>
+  <!-- The mission report (`report_dir` parameter): its page from a Jinja2 template, its
+       path and timeline drawn with matplotlib. Only a node started with `report_dir` set
+       imports them. -->
+  <exec_depend>python3-jinja2</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
   <!-- ruckig's Python module comes from PyPI: rosdep has no key for it on Jazzy (rosdistro's
        `ruckig` key is the ROS release of the C++ library, ros-jazzy-ruckig 0.9, which is not the
        Python package imported here). The name follows rosdep's convention for pip keys; until a

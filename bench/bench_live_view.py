@@ -4,8 +4,8 @@ Ticks the same in-process mission (same seed, so the same ticks) with the live v
 off (no snapshots; the server idle), and served with a page connected: headless
 Chromium when it is installed, else (or with ``--client reader``) a reader process
 that takes every server-sent event and the camera JPEG of each new frame, as the
-page does. The rounds alternate, so a machine busy in one stretch
-weighs on both. Prints the wall time per tick (``MissionHost.tick``: the tree and
+page does. The kinds take turns, in a shuffled order each round, so a machine busy in one stretch
+weighs on all. Prints the wall time per tick (``MissionHost.tick``: the tree and
 the snapshot it publishes; and the whole loop step: the world's step too, which
 the server thread's share of the interpreter would slow as well), side by side,
 and their ratio (target: within 10 %); and the loop step's CPU time on the tree's
@@ -27,6 +27,7 @@ import argparse
 import importlib.util
 import json
 import os
+import random
 import shutil
 import signal
 import statistics
@@ -201,8 +202,12 @@ def main() -> None:
             shares = {kind: [0.0] + [0.0] * 2 * len(served) for kind in kinds}
             per_round = {kind: [] for kind in kinds}
             watching = []
-            for _round in range(args.rounds):
-                for kind in kinds:
+            for round_index in range(args.rounds):
+                # A fresh order each round: a page's work that spills into the next run
+                # (the browser finishing a redraw) then lands on every kind alike.
+                order = list(kinds)
+                random.Random(round_index).shuffle(order)
+                for kind in order:
                     live = served[kind].slot if kind in served else None
                     started = (time.perf_counter(), *(value for view in served.values() for value in view.cpu()))
                     measured = tick_costs(args.seed, args.ticks, q_matrix, parameters, live)
@@ -219,8 +224,8 @@ def main() -> None:
     client = "headless Chromium" if args.client == "chromium" else "an event reader process"
     names = {"off": "without the live view", "page": "with a page connected",
              "before": f"with a page connected to {args.before}'s live view"}
-    print(f"seed {args.seed}, {args.rounds} rounds of {args.ticks} ticks each way, alternating "
-          f"{', '.join(kinds)}; page: {client}; event streams open after each run: {watching}")
+    print(f"seed {args.seed}, {args.rounds} rounds of {args.ticks} ticks each way, "
+          f"{', '.join(kinds)} in a shuffled order each round; page: {client}; event streams open after each run: {watching}")
     for label, index in (("MissionHost.tick, wall", 0), ("loop step (world + tick), wall", 1),
                          ("loop step, CPU of the tree's thread", 2)):
         off = costs["off"][index]
@@ -229,7 +234,7 @@ def main() -> None:
             print(f"{label}: without the live view mean {_ms(off):.3f} ms (p95 {_ms(off, 0.95):.3f}), "
                   f"{names[kind]} mean {_ms(on):.3f} ms (p95 {_ms(on, 0.95):.3f}); ratio {_ms(on) / _ms(off):.3f}")
     for kind in served:
-        # Each round against the run without the live view just before it: a busy stretch weighs on both.
+        # Each round against the same round's run without the live view: a busy stretch weighs on both.
         ratios = [on / off for on, off in zip(per_round[kind], per_round["off"])]
         print(f"loop step, wall, {names[kind]}: median of the {len(ratios)} rounds' ratios "
               f"{statistics.median(ratios):.3f} (each: {', '.join(f'{r:.3f}' for r in ratios)})")

@@ -106,11 +106,11 @@ class BeliefCapture:
         boards = [Board(tag_id=int(name), corners=_square(x, y, _TAG_MARK_M))
                   for (kind, name), (x, y) in sorted(seen.items()) if kind == "tag"]
         tubes = []
+        lying = self._lying()
         for colour in COLOURS:
             start, end = self.first_seen.get(("tube", colour)), seen.get(("tube", colour))
             if start is None and end is None:
                 continue
-            lying = self._lying()
             tubes.append(TubeTrack(name=colour, start=start, end=end, standing=colour not in lying,
                                    held=state is not None and colour in (state.gripped, state.carrying),
                                    placed_tag=0 if state is None else state.position_of(colour)))

@@ -55,9 +55,7 @@ from bt_executor.qtable.course_files import load_task_model
 from bt_executor.qtable.planner import PlanError, check_trained
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.q_matrix_io import load_q_matrix
-from bt_executor.report.html_report import foreign_frames
 from bt_executor.report.timeline import running_chain
-from bt_executor.ros.belief_report import BeliefCapture
 from bt_executor.ros.namespace import RobotTopics, default_robot_namespace, topic
 from bt_executor.ros.parameter_file import declare_defaults, parameter_defaults, rclpy_type_problem
 from bt_executor.ros.ros_robot import RosRobot
@@ -69,6 +67,7 @@ from bt_executor.trees.rendering import GraphvizMissing, render_tree
 
 if TYPE_CHECKING:
     from bt_executor.live.server import LiveServer
+    from bt_executor.ros.belief_report import BeliefCapture
 
 PARAMETER_FILE = "bt_executor.yaml"
 EXIT_SUCCESS, EXIT_MISSION_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -212,8 +211,11 @@ class ExecutorNode(Node):
             self.host = MissionHost(name="bt_executor node", parameters=self.parameters, policy=self.policy,
                                     steps=self.steps, robot=self.robot, clock=self.now_seconds, live=live)
             self._report_dir = Path(values["report_dir"]) if values["report_dir"] else None
-            self._capture = (BeliefCapture(name="bt_executor report", root=self.host.root)
-                             if self._report_dir is not None else None)
+            self._capture: Optional[BeliefCapture] = None
+            if self._report_dir is not None:
+                from bt_executor.ros.belief_report import BeliefCapture
+
+                self._capture = BeliefCapture(name="bt_executor report", root=self.host.root)
             self.live_view_url: Optional[str] = None
             latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -259,6 +261,9 @@ class ExecutorNode(Node):
                 # Found now, not when the mission ends and its report would be lost.
                 check_writable_file(values["report_path"], f"parameter {self.get_name()}.report_path")
             if values["report_dir"]:
+                # Imported only for a report: a robot's laptop without Jinja2 and matplotlib runs the rest.
+                from bt_executor.report.html_report import foreign_frames
+
                 option = f"parameter {self.get_name()}.report_dir"
                 check_writable_folder(values["report_dir"], option)
                 foreign = foreign_frames(values["report_dir"])

@@ -109,3 +109,11 @@ def test_only_the_ray_backend_imports_ray_and_mission_sim_starts_without_it():
                              "print(sorted(m for m in sys.modules if m.split('.')[0] == 'ray'))"],
                             capture_output=True, text=True, check=True).stdout
     assert loaded.strip() == "[]"
+
+
+def test_the_executor_starts_without_the_live_views_and_the_reports_libraries():
+    # A robot's laptop may lack them: only `serve` and `report_dir` import them.
+    loaded = subprocess.run([sys.executable, "-c", "import sys, bt_executor.mains.executor_main; "
+                             "print(sorted({m.split('.')[0] for m in sys.modules} & {'aiohttp', 'jinja2', 'matplotlib'}))"],
+                            capture_output=True, text=True, check=True).stdout
+    assert loaded.strip() == "[]"
