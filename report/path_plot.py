@@ -78,8 +78,9 @@ def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
         axes.add_patch(Polygon(board.corners, closed=True, facecolor="black"))
         x = sum(c[0] for c in board.corners) / len(board.corners)
         y = sum(c[1] for c in board.corners) / len(board.corners)
-        axes.annotate(f"tag {board.tag_id}", (x, y), xytext=(0, 10), textcoords="offset points", ha="center",
-                      fontsize=10, fontweight="bold", bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.8})
+        # Beside the board on the side away from the middle: a tube placed there stands on the other.
+        axes.annotate(f"tag {board.tag_id}", (x, y), xytext=(0, 10 if y >= 0 else -10), textcoords="offset points",
+                      ha="center", va="bottom" if y >= 0 else "top", fontsize=10, fontweight="bold", bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.8})
     if len(scene.path) >= 2:
         xs, ys = zip(*scene.path)
         axes.plot(xs, ys, color="darkorange", linewidth=1.5)

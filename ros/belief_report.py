@@ -46,6 +46,8 @@ class BeliefCapture:
     """Collects a mission's report from the tree's blackboard; call ``after_tick`` after each tick.
 
     Create it once the mission tree is built (it reads the blackboard through clients of its own).
+    Its times are seconds since the first tick, as an in-process report's: the node's
+    clock on the robot is the epoch's.
 
     Args:
         name: the blackboard clients' name.
@@ -57,6 +59,7 @@ class BeliefCapture:
     def __init__(self, *, name: str, root: py_trees.behaviour.Behaviour) -> None:
         self.root = root
         self._now = 0.0
+        self._start: Optional[float] = None
         self._timeline = TimelineRecorder(clock=lambda: self._now)
         self._depths = timeline_depths(root)
         self._client = py_trees.blackboard.Client(name=name)
@@ -77,7 +80,9 @@ class BeliefCapture:
     def after_tick(self, time_s: float) -> None:
         """Notes the tick at ``time_s`` (the tree's clock): the running chain, the odometry,
         the sightings, and a frame if something that matters happened."""
-        self._now = time_s
+        if self._start is None:
+            self._start = time_s
+        self._now = time_s - self._start
         self._timeline.record(self.root)
         odometry = keys.read_or_none(self._client, keys.ODOMETRY)
         if odometry is not None:
@@ -88,7 +93,7 @@ class BeliefCapture:
         for landmark, place in self._sightings().items():
             self.first_seen.setdefault(landmark, place)
         self._pending += self._new_moments()
-        if self._pending and len(self.frames) < MAX_FRAMES - 1 and self._keep_frame(time_s, "; ".join(self._pending)):
+        if self._pending and len(self.frames) < MAX_FRAMES - 1 and self._keep_frame(self._now, "; ".join(self._pending)):
             self._pending = []
 
     def spans(self) -> list[Span]:
@@ -96,8 +101,9 @@ class BeliefCapture:
         return [span for depth in self._depths for span in self._timeline.intervals(depth)]
 
     def recoveries(self) -> list[dict[str, Any]]:
-        """Returns the recoveries and safety stops so far, by time."""
-        return self._records.as_report()
+        """Returns the recoveries and safety stops so far, by time since the first tick."""
+        start = self._start or 0.0
+        return [{**record, "time": round(record["time"] - start, 3)} for record in self._records.as_report()]
 
     def scene(self) -> PathScene:
         """What the tree believed, drawn as the path picture: odometry path, tags and tubes as last seen."""

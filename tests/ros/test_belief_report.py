@@ -73,9 +73,13 @@ def test_the_path_is_the_odometry_and_the_tubes_are_belief_saying_so(interrupted
 def test_key_frames_show_the_start_the_grasp_and_the_end(interrupted):
     out, *_ = interrupted
     page = (out / "index.html").read_text()
-    captions = [label for _time, label in re.findall(r"<figcaption>([\d.]+) s: (.*?)</figcaption>", page)]
+    found = re.findall(r"<figcaption>([\d.]+) s: (.*?)</figcaption>", page)
+    captions = [label for _time, label in found]
     text = " | ".join(captions)
     assert "start pink to tag 3" in text and "grasped the pink tube" in text
+    # Seconds since the first tick, as in-process (the node's clock on the robot is the epoch's).
+    summary = json.loads((out / "mission.json").read_text())
+    assert float(found[0][0]) < 1.0 and float(found[-1][0]) == pytest.approx(summary["clock_seconds"], abs=0.2)
     assert captions[-1].endswith("end: interrupted by SIGINT")
     assert len(list((out / "frames").iterdir())) == len(captions)
     spans = [re.findall(r"<td>(.*?)</td>", row)[0] for row in re.findall(r'<tr class="span">(.*?)</tr>', page)]
