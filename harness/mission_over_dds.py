@@ -227,7 +227,9 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
 
     Raises:
         DdsMissionError: a process could not be started or the simulator left no truth.
-        KeyboardInterrupt: passed on after the executor stopped the robot.
+        KeyboardInterrupt: passed on after the executor stopped the robot; with ``report_dir``,
+            the report of the mission so far is written first, and the interrupt's
+            ``report_index`` names its ``index.html`` (``None`` when it could not be written).
     """
     faults = faults or FaultSet()
     if not real_time_factor > 0.0:
@@ -267,6 +269,14 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
             code = executor.wait(timeout=timeout_s)
         except subprocess.TimeoutExpired:
             code = stop_process(executor)
+        except KeyboardInterrupt as interrupt:
+            if report_dir is not None:
+                # Stopped first: the executor writes its report, world_sim its last truth.
+                stop_process(executor)
+                stop_process(world)
+                interrupt.report_index = _report_so_far(interrupt, truth_path, report_path, executor_report_dir,
+                                                        seed, faults, executor.returncode, report_dir)
+            raise
         finally:
             stop_process(executor)
             stop_process(world)
@@ -285,6 +295,22 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
         return DdsMissionRun(report=report, truth=truth, executor=executor_report, executor_exit_code=code,
                              domain_id=domain, namespace=namespace, logs=logs, report_index=index,
                              report_problem=problem)
+
+
+def _report_so_far(interrupt: KeyboardInterrupt, truth_path: Path, report_path: Path, executor_report_dir: Path,
+                   seed: int, faults: FaultSet, executor_exit_code: int, report_dir: str | Path) -> Optional[Path]:
+    """Writes the report of a mission cut short into ``report_dir``; returns its ``index.html``,
+    or ``None`` when a process left too little to write it from."""
+    truth, executor = _read_json(truth_path), _read_json(report_path)
+    if truth is None or executor is None:
+        return None
+    name = signal.Signals(getattr(interrupt, "signum", signal.SIGINT)).name
+    summary = {**judge(truth, executor, executor_exit_code, seed, faults).as_dict(), "success": False,
+               "interrupted": name, "failure_reason": f"interrupted by {name}"}
+    try:
+        return write_over_dds(executor_report_dir, truth, summary, report_dir)
+    except (OSError, ValueError, KeyError):
+        return None
 
 
 def judge(truth: dict, executor: Optional[dict], executor_exit_code: int, seed: int, faults: FaultSet,

@@ -512,6 +512,8 @@ def _save_interrupted(args: argparse.Namespace, faults: FaultSet, capture: Optio
     summary = {"seed": args.seed, "faults": sorted(faults.enabled), "success": False, "interrupted": name,
                "failure_reason": f"interrupted by {name}"}
     path = capture.write_interrupted(summary, args.out) if capture is not None else None
+    if args.ros:  # the executor's report, redrawn with the truth, by run_mission_over_dds
+        path = getattr(interrupt, "report_index", None)
     if path is None:
         path = atomic_write_text(Path(args.out) / "mission.json", json.dumps(summary, indent=2) + "\n")
     print(f"wrote {path}")

@@ -155,7 +155,8 @@ def read_report(folder: str | Path) -> ReportParts:
                                       for board in scene["boards"]],
                            "tubes": [TubeTrack(**{**tube, "start": _pair(tube["start"]), "end": _pair(tube["end"])})
                                      for tube in scene["tubes"]],
-                           "robot": None if scene["robot"] is None else tuple(scene["robot"])}),
+                           "robot": None if scene["robot"] is None else tuple(scene["robot"]),
+                           "centre": tuple(scene["centre"])}),
         spans=[Span(**span) for span in data["spans"]], recoveries=list(data["recoveries"]), frames=frames,
         tree=TreePicture(dot=dot.read_text(), svg=svg.read_bytes() if svg.is_file() else None)
         if dot.is_file() else None)

@@ -57,6 +57,8 @@ class PathScene:
     belief: bool = False
     # Where the picture's positions come from, in words, shown under it.
     caption: str = ""
+    # The middle of the picture: the arena's centre, or on the robot the middle of what was seen.
+    centre: Point = (0.0, 0.0)
 
 
 def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
@@ -67,8 +69,9 @@ def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
     figure = Figure(figsize=(6.5, 6.0 * aspect + 0.5), dpi=dpi)
     axes = figure.add_subplot()
     axes.set_aspect("equal")
-    axes.set_xlim(-scene.half_x - margin, scene.half_x + margin)
-    axes.set_ylim(-scene.half_y - margin, scene.half_y + margin)
+    cx, cy = scene.centre
+    axes.set_xlim(cx - scene.half_x - margin, cx + scene.half_x + margin)
+    axes.set_ylim(cy - scene.half_y - margin, cy + scene.half_y + margin)
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
     if not scene.belief:  # on the robot the walls are not known: the picture only spans what was seen
@@ -79,8 +82,9 @@ def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
         x = sum(c[0] for c in board.corners) / len(board.corners)
         y = sum(c[1] for c in board.corners) / len(board.corners)
         # Beside the board on the side away from the middle: a tube placed there stands on the other.
-        axes.annotate(f"tag {board.tag_id}", (x, y), xytext=(0, 10 if y >= 0 else -10), textcoords="offset points",
-                      ha="center", va="bottom" if y >= 0 else "top", fontsize=10, fontweight="bold", bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.8})
+        above = y >= cy
+        axes.annotate(f"tag {board.tag_id}", (x, y), xytext=(0, 10 if above else -10), textcoords="offset points",
+                      ha="center", va="bottom" if above else "top", fontsize=10, fontweight="bold", bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.8})
     if len(scene.path) >= 2:
         xs, ys = zip(*scene.path)
         axes.plot(xs, ys, color="darkorange", linewidth=1.5)

@@ -38,8 +38,9 @@ MAX_FRAMES = 40
 _TAG_MARK_M = 0.06
 # Room (m) around what was seen, so the outermost marks are not on the picture's edge.
 _MARGIN_M = 0.3
-CAPTION = ("Belief: the path is the odometry the executor received, the tags and tubes are where its "
-           "camera last saw them, in the odometry frame (origin and x axis: the robot's start).")
+CAPTION = ("Belief: the path is the odometry the executor received (the square: where this mission started), "
+           "the tags and tubes are where its camera first and last saw them, in the odometry frame "
+           "(the Create 3's dead reckoning, whose origin is where its odometry began).")
 
 
 class BeliefCapture:
@@ -120,9 +121,10 @@ class BeliefCapture:
             tubes.append(TubeTrack(name=colour, start=start, end=end, standing=colour not in lying,
                                    held=state is not None and colour in (state.gripped, state.carrying),
                                    placed_tag=0 if state is None else state.position_of(colour)))
-        points = list(self.path) + list(seen.values()) + list(self.first_seen.values()) + [(0.0, 0.0)]
-        return PathScene(half_x=max(abs(x) for x, _ in points) + _MARGIN_M,
-                         half_y=max(abs(y) for _, y in points) + _MARGIN_M,
+        points = list(self.path) + list(seen.values()) + list(self.first_seen.values()) or [(0.0, 0.0)]
+        xs, ys = [x for x, _ in points], [y for _, y in points]
+        return PathScene(half_x=(max(xs) - min(xs)) / 2 + _MARGIN_M, half_y=(max(ys) - min(ys)) / 2 + _MARGIN_M,
+                         centre=((max(xs) + min(xs)) / 2, (max(ys) + min(ys)) / 2),
                          path=list(self.path), boards=boards, tubes=tubes, robot=self.pose, belief=True,
                          caption=CAPTION)
 

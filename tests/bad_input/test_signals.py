@@ -156,5 +156,9 @@ def test_sigterm_during_a_mission_over_dds_stops_world_sim_and_bt_executor_and_e
     assert "mission_sim: interrupted by SIGTERM" in err and "Traceback" not in err, err
     assert not any(alive(pid) for pid in children), {pid: name for pid, name in children.items() if alive(pid)}
     report = json.loads((out / "mission.json").read_text())
-    assert report == {"seed": 3, "faults": [], "success": False, "interrupted": "SIGTERM",
-                      "failure_reason": "interrupted by SIGTERM"}
+    assert {name: report[name] for name in ("seed", "faults", "success", "interrupted", "failure_reason")} == {
+        "seed": 3, "faults": [], "success": False, "interrupted": "SIGTERM", "failure_reason": "interrupted by SIGTERM"}
+    # The executor, once started, writes its report when stopped: the page of the mission so far.
+    if (out / "index.html").exists():
+        assert f"wrote {out / 'index.html'}" in _out and "interrupted by SIGTERM" in (out / "index.html").read_text()
+        assert report["final_state"] == [0, 0, 0] and "tubes" in report

@@ -4,16 +4,19 @@ world_sim's truth (the arena, the boards, where the tubes started and ended) and
 mission judged from it; checked in headless Chromium like the in-process report."""
 from __future__ import annotations
 
+import _thread
 import contextlib
 import io
 import json
 import math
 import re
+import threading
 
 import numpy as np
 import py_trees
 import pytest
 
+from bt_executor.harness.mission_over_dds import run_mission_over_dds
 from bt_executor.harness.mission_report_writer import write_over_dds
 from bt_executor.mains import mission_sim_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
@@ -24,6 +27,7 @@ from bt_executor.report.timeline import Span
 from bt_executor.trees.rendering import graphviz_available
 
 from chromium_page import CHROMIUM, INSTALL, REPORT_PARTS, dump_dom, summary_text
+from polling import wait_for
 
 TRUTH = {"odometry_origin": [1.0, -0.5, math.pi / 2], "arena": [2.0, 1.5],
          "boards": [{"tag_id": 3, "corners": [[1.8, 1.0], [1.9, 1.0], [1.9, 1.2], [1.8, 1.2]]}],
@@ -106,3 +110,25 @@ def test_headless_chromium_finds_every_part_of_the_ros_report_and_no_raw_json(ov
     assert "succeeded" in dom
     text = summary_text(dom)
     assert "final_state" in text and not re.search(r'[\[\]{}"]', text), text
+
+
+@pytest.mark.dds
+def test_a_mission_over_dds_interrupted_leaves_the_report_of_the_mission_so_far(tmp_path):
+    q_path = save_q_matrix(tmp_path / "q.txt", train_offline().q)
+    work, out = tmp_path / "run", tmp_path / "out"
+    log = work / "bt_executor.log"
+
+    def interrupt_once_started() -> None:
+        wait_for(lambda: log.is_file() and "now: " in log.read_text(), "the executor's first step", 300)
+        _thread.interrupt_main()  # as Ctrl-C in mission_sim would
+
+    threading.Thread(target=interrupt_once_started, daemon=True).start()
+    with pytest.raises(KeyboardInterrupt) as raised:
+        run_mission_over_dds(2, q_path, real_time_factor=1.0, work_dir=work, report_dir=out)
+
+    assert raised.value.report_index == out / "index.html"
+    summary = json.loads((out / "mission.json").read_text())
+    assert summary["interrupted"] == "SIGINT" and summary["failure_reason"] == "interrupted by SIGINT"
+    assert summary["success"] is False and summary["seed"] == 2 and set(summary["tubes"]) == {"pink", "green", "blue"}
+    captions = re.findall(r"<figcaption>[\d.]+ s: (.*?)</figcaption>", raised.value.report_index.read_text())
+    assert captions and captions[-1].endswith("end: interrupted by SIGINT")

@@ -74,9 +74,11 @@ def test_a_report_reads_back_as_the_parts_it_was_written_from(tmp_path):
 
 
 def test_a_belief_scene_says_so_over_the_tubes_and_under_the_path(tmp_path):
-    scene = PathScene(half_x=1.0, half_y=1.0, path=[(0.0, 0.0), (0.5, 0.0)], belief=True, caption="odometry frame",
-                      tubes=[TubeTrack("pink", start=(0.3, 0.1), end=None)])
+    scene = PathScene(half_x=1.0, half_y=1.0, path=[(5.0, 4.0), (5.5, 4.0)], belief=True, caption="odometry frame",
+                      boards=[], tubes=[TubeTrack("pink", start=(0.3, 0.1), end=None)], centre=(5.2, 4.0))
     page = write_report(tmp_path / "belief", {"success": False}, scene, [], [], []).read_text()
+
+    assert read_report(tmp_path / "belief").scene == scene
 
     assert 'id="tubes-belief"' in page and "<th>first seen (x, y) m</th>" in page
     assert '<p id="path-caption">odometry frame</p>' in page
