@@ -11,18 +11,47 @@ import signal
 
 import pytest
 
+from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.harness.mission_over_dds import (
     ProcessGroup, executor_command, reserved_domain, ros_environment, world_sim_command,
 )
+from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
+from bt_executor.ros.belief_report import BeliefCapture
 from bt_executor.sim.faults import FaultSet
+from bt_executor.sim.robot_adapter import SimRobot
+from bt_executor.sim.world import SimWorld
+from bt_executor.trees.mission_host import MissionHost
 from bt_executor.trees.rendering import graphviz_available
 
 from chromium_page import CHROMIUM, INSTALL, REPORT_PARTS, dump_dom, summary_text
 from polling import wait_for
 
-pytestmark = pytest.mark.dds
+
+
+def test_the_capture_follows_the_tree_alone_and_keeps_a_frame_at_each_moment(tmp_path):
+    # In-process, the capture sees the same blackboard the node's tree writes: no DDS needed.
+    parameters = load_parameters()
+    world = SimWorld(seed=2)
+    policy = Policy(train_offline().q)
+    host = MissionHost(name="capture test", parameters=parameters, policy=policy, steps=policy.plan(),
+                       robot=SimRobot(world), clock=lambda: world.time)
+    capture = BeliefCapture(name="capture test report", root=host.root)
+    while not any("grasped" in frame.label for frame in capture.frames) and host.ticks < 4000:
+        world.step(parameters.mission.tick_period)
+        host.tick()
+        capture.after_tick(1000.0 + world.time)  # a clock far from 0, as the robot's epoch clock is
+    host.stop_tree()
+
+    labels = [frame.label for frame in capture.frames]
+    assert labels[:2] == ["start pink to tag 3", "grasped the pink tube"], labels
+    assert capture.frames[0].time_s < 1.0 and capture.frames[0].image.shape == (250, 250, 3)
+    scene = capture.scene()
+    assert scene.belief and len(scene.path) > 5 and scene.robot is not None
+    assert "pink" in [tube.name for tube in scene.tubes] and next(t for t in scene.tubes if t.name == "pink").held
+    index = capture.write(tmp_path / "report", {"success": False, "failure_reason": "stopped by the test"})
+    assert "end: stopped by the test" in index.read_text() and 'id="tubes-belief"' in index.read_text()
 
 
 @pytest.fixture(scope="module")
@@ -48,6 +77,7 @@ def interrupted(tmp_path_factory):
     return out, code, processes.log("bt_executor")
 
 
+@pytest.mark.dds
 def test_on_sigint_the_node_writes_its_report_saying_how_the_mission_ended(interrupted):
     out, code, log = interrupted
     assert code == 1, log
@@ -57,6 +87,7 @@ def test_on_sigint_the_node_writes_its_report_saying_how_the_mission_ended(inter
     assert f"mission report: {out / 'index.html'}" in log
 
 
+@pytest.mark.dds
 def test_the_path_is_the_odometry_and_the_tubes_are_belief_saying_so(interrupted):
     out, *_ = interrupted
     page = (out / "index.html").read_text()
@@ -70,6 +101,7 @@ def test_the_path_is_the_odometry_and_the_tubes_are_belief_saying_so(interrupted
     assert {board["tag_id"] for board in scene["boards"]} <= {1, 2, 3}
 
 
+@pytest.mark.dds
 def test_key_frames_show_the_start_the_grasp_and_the_end(interrupted):
     out, *_ = interrupted
     page = (out / "index.html").read_text()
@@ -86,6 +118,7 @@ def test_key_frames_show_the_start_the_grasp_and_the_end(interrupted):
     assert "pink to tag 3" in spans and "Fetch the pink tube" in spans
 
 
+@pytest.mark.dds
 @pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
 def test_headless_chromium_finds_every_part_and_no_raw_json_in_the_summary(interrupted, tmp_path):
     out, *_ = interrupted
