@@ -13,7 +13,8 @@ Without a Q-matrix one is trained offline first; an untrained one is refused unl
 the simulated world (every tube standing in front of its goal tag). With ``--json``
 the last line printed is one JSON object: the mission's report, or the campaign's
 summary. ``--out`` gets the mission report (``index.html`` with the path, the
-timeline, key camera frames and ``mission.json``), or a campaign's ``campaign.json``.
+timeline, key camera frames and ``mission.json``; with ``--ros`` the executor's own
+report redrawn with world_sim's truth), or a campaign's ``campaign.json``.
 ``--record`` writes the run's topics to an MCAP file (default ``<out>/mission.mcap``).
 ``--serve`` serves the live view of a single mission while it runs (``HOST:PORT``,
 or ``PORT`` for 127.0.0.1 only; port 0 picks a free one): the address is printed
@@ -257,7 +258,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
     lost at its end for want of a folder."""
     if args.out:
         check_writable_folder(args.out, "--out")
-        foreign = foreign_frames(args.out) if args.campaign is None and not args.ros else []
+        foreign = foreign_frames(args.out) if args.campaign is None else []
         if foreign:
             raise BadInput(f"--out {args.out}: {foreign[0]} was not written by a mission report and a new report "
                            f"could replace it ({len(foreign)} such file(s) in {foreign[0].parent}); choose a new "
@@ -505,6 +506,8 @@ def _save_interrupted(args: argparse.Namespace, faults: FaultSet, capture: Optio
     summary = {"seed": args.seed, "faults": sorted(faults.enabled), "success": False, "interrupted": name,
                "failure_reason": f"interrupted by {name}"}
     path = capture.write_interrupted(summary, args.out) if capture is not None else None
+    if args.ros:  # the executor's report, redrawn with the truth, by run_mission_over_dds
+        path = getattr(interrupt, "report_index", None)
     if path is None:
         path = atomic_write_text(Path(args.out) / "mission.json", json.dumps(summary, indent=2) + "\n")
     print(f"wrote {path}")
@@ -532,9 +535,13 @@ def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str],
     def mission(seed: int) -> dict:
         with tempfile.TemporaryDirectory(prefix="mission_sim_") as folder:
             q_path = save_q_matrix(Path(folder) / "q_matrix.txt", q_matrix)
-            run = run_mission_over_dds(seed, q_path, faults, serve=serve, **paced)
+            run = run_mission_over_dds(seed, q_path, faults, serve=serve, report_dir=out, **paced)
         if out:
             save_dds_run(run, out)
+            if run.report_index is not None:
+                print(f"wrote {run.report_index}")
+            else:
+                print(f"mission_sim: warning: no mission report: {run.report_problem}", file=sys.stderr)
         return run.report.as_dict()
     return mission
 

@@ -14,7 +14,9 @@ into ``render_tree_dir`` at start and whenever that parameter is set, and with
 
 Whatever ends the mission (success, failure, lost sensors, a signal, an exception),
 ``finish`` stops the tree and the robot (zero velocity, arm to stow) and, with
-``report_path`` set, writes what the executor saw as JSON.
+``report_path`` set, writes what the executor saw as JSON; with ``report_dir`` set,
+the mission report a person reads (``belief_report``: path from odometry, key camera
+frames, timeline, the tubes where the tree last saw them).
 
 Missions come from one of two places. With ``autostart`` (the default) the node runs
 the mission of ``q_matrix_path`` at once and the process exits when it ends. Without,
@@ -60,7 +62,7 @@ from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.common.atomic_files import atomic_write_text
 from bt_executor.common.config_fields import Bounds, bounds_of
 from bt_executor.common.latest_value import LatestValue
-from bt_executor.common.output_paths import check_writable_file
+from bt_executor.common.output_paths import check_writable_file, check_writable_folder
 from bt_executor.live.address import parse_address
 from bt_executor.mission.parameters import Parameters, load_parameters
 from bt_executor.qtable.course_files import load_task_model
@@ -86,6 +88,7 @@ from bt_executor.trees.rendering import GraphvizMissing, render_tree
 
 if TYPE_CHECKING:
     from bt_executor.live.server import LiveServer
+    from bt_executor.ros.belief_report import BeliefCapture
 
 EXIT_SUCCESS, EXIT_MISSION_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 # Wall seconds between checks that the sensors still arrive.
@@ -232,6 +235,8 @@ class ExecutorNode(LifecycleNode):
             self._silent_after_s = float(values["sensor_watchdog_s"])
             self._first_within_s = float(values["sensor_wait_s"])
             self._live: Optional[LatestValue[LiveSnapshot]] = LatestValue() if self._serve_at is not None else None
+            self._report_dir = Path(values["report_dir"]) if values["report_dir"] else None
+            self._capture: Optional[BeliefCapture] = None
             self.live_view_url: Optional[str] = None
             latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -302,6 +307,16 @@ class ExecutorNode(LifecycleNode):
             if values["report_path"]:
                 # Found now, not when the mission ends and its report would be lost.
                 check_writable_file(values["report_path"], f"parameter {self.get_name()}.report_path")
+            if values["report_dir"]:
+                # Imported only for a report: a robot's laptop without Jinja2 and matplotlib runs the rest.
+                from bt_executor.report.html_report import foreign_frames
+
+                option = f"parameter {self.get_name()}.report_dir"
+                check_writable_folder(values["report_dir"], option)
+                foreign = foreign_frames(values["report_dir"])
+                if foreign:
+                    raise ValueError(f"{option} {values['report_dir']}: {foreign[0]} was not written by a "
+                                     f"mission report and a new report could replace it; choose another folder")
             for name in _FILE_PARAMETERS + (("q_matrix_path",) if self.autostart else ()):
                 if values[name] and not Path(str(values[name])).is_file():
                     raise ValueError(f"parameter {self.get_name()}.{name}: {values[name]}: no such file")
@@ -360,6 +375,11 @@ class ExecutorNode(LifecycleNode):
         self.policy, self.steps, self._mission_parameters = policy, steps, parameters
         self.host = MissionHost(name="bt_executor node", parameters=parameters, policy=policy, steps=steps,
                                 robot=self.robot, clock=self.now_seconds, live=self._live)
+        if self._report_dir is not None:
+            # Imported only for a report, as above.
+            from bt_executor.ros.belief_report import BeliefCapture
+
+            self._capture = BeliefCapture(name="bt_executor report", root=self.host.root)
         self.finished = False
         self.exit_code = EXIT_SUCCESS
         self.reason = None
@@ -432,6 +452,8 @@ class ExecutorNode(LifecycleNode):
         now = self.now_seconds()
         skipped = self._pacer.tick(now)
         status = self.host.tick()
+        if self._capture is not None:
+            self._capture.after_tick(now)
         chain = running_chain(self.host.root)
         behind = f" [fell behind: skipped {skipped} tick{'s' if skipped > 1 else ''}]" if skipped else ""
         self._tick_pub.publish(String(data=f"{self.host.ticks} t={now:.2f} {status.name}: {' > '.join(chain)}"
@@ -520,6 +542,13 @@ class ExecutorNode(LifecycleNode):
                 written = str(self._report_path)
             except OSError as error:
                 self.get_logger().error(f"report not written to {self._report_path}: {error}")
+        if self._capture is not None:
+            try:
+                index = self._capture.write(self._report_dir, {**self.report(), "success": exit_code == EXIT_SUCCESS})
+                self.get_logger().info(f"mission report: {index}")
+                written = written or str(index)
+            except (OSError, ValueError) as error:
+                self.get_logger().error(f"mission report not written to {self._report_dir}: {error}")
         if error_code in (ExecuteMission.Result.MISSION_FAILED, ExecuteMission.Result.SENSORS_LOST,
                           ExecuteMission.Result.INTERNAL_ERROR):
             self._last_error = reason or ""
