@@ -24,10 +24,8 @@ from rclpy.action import ActionClient
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.harness.mission_over_dds import (
-    ProcessGroup, executor_command, reserved_domain, ros_environment, world_sim_command,
+    ProcessGroup, executor_command, ros_environment, world_sim_command,
 )
-from bt_executor.qtable.q_matrix_io import save_q_matrix
-from bt_executor.qtable.training import train_offline
 from bt_executor.sim.faults import FaultSet
 from bt_executor_interfaces.action import ExecuteMission
 from dds_test_peer import Peer
@@ -36,17 +34,6 @@ pytestmark = pytest.mark.dds
 
 Result = ExecuteMission.Result
 MISSION_RATE = 1.0
-
-
-@pytest.fixture(scope="module")
-def q_matrix_file(tmp_path_factory) -> Path:
-    return save_q_matrix(tmp_path_factory.mktemp("q") / "q_matrix.txt", train_offline().q)
-
-
-@pytest.fixture
-def domain():
-    with reserved_domain() as reserved:
-        yield reserved
 
 
 def is_moving(msg: TwistStamped) -> bool:

@@ -24,12 +24,10 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 
 from bt_executor.harness.mission_over_dds import (
-    BIN, ProcessGroup, executor_command, reserved_domain, ros_environment, stop_process, world_sim_command,
+    BIN, ProcessGroup, executor_command, ros_environment, stop_process, world_sim_command,
 )
 from bt_executor.motion.arm_config import load_arm_config
 from bt_executor.motion.controller_rules import trajectory_problems
-from bt_executor.qtable.q_matrix_io import save_q_matrix
-from bt_executor.qtable.training import train_offline
 from bt_executor.ros.ros_conversions import trajectory_from_msg
 from bt_executor.sim.faults import FaultSet
 from dds_test_peer import ACTION_HISTORY, Peer
@@ -70,17 +68,6 @@ def is_moving(msg: TwistStamped) -> bool:
 
 def is_zero(msg: TwistStamped) -> bool:
     return msg.twist.linear.x == 0.0 and msg.twist.angular.z == 0.0
-
-
-@pytest.fixture(scope="module")
-def q_matrix_file(tmp_path_factory) -> Path:
-    return save_q_matrix(tmp_path_factory.mktemp("q") / "q_matrix.txt", train_offline().q)
-
-
-@pytest.fixture
-def domain():
-    with reserved_domain() as reserved:
-        yield reserved
 
 
 def start_robot(processes: ProcessGroup, env: dict, namespace: str, q_matrix: Path, folder: Path,

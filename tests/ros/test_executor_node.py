@@ -27,7 +27,6 @@ from bt_executor.mains.executor_main import main
 from bt_executor.mission.parameters import load_parameters
 from bt_executor.qtable import world_model as wm
 from bt_executor.qtable.q_matrix_io import save_q_matrix
-from bt_executor.qtable.training import train_offline
 from bt_executor.ros.executor_node import ExecutorNode, apply_overrides, lost_sensors, robot_namespace
 from bt_executor.ros.ros_robot import RosRobot
 from bt_executor.trees.rendering import graphviz_available
@@ -35,11 +34,6 @@ from dds_test_peer import RELIABLE
 
 # Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
 pytestmark = pytest.mark.dds
-
-
-@pytest.fixture(scope="session")
-def q_matrix_file(tmp_path_factory):
-    return save_q_matrix(tmp_path_factory.mktemp("q") / "q_matrix.txt", train_offline().q)
 
 
 @pytest.fixture
