@@ -22,7 +22,7 @@ from bt_executor.behaviours.pose_history import Pose2D, wrap_angle
 
 class ApproachTarget(BaseMotionBehaviour):
     """Drives towards ``target`` until the lidar reads ``stop_range`` to it with the
-    target centred in the image, on two scans in a row.
+    target centred in the image, on two scans in a row with the base at rest.
 
     The bearing seen in a frame is corrected by the turn made since the frame was
     taken, and the lidar range by the distance driven since the scan, so camera and
@@ -104,7 +104,14 @@ class ApproachTarget(BaseMotionBehaviour):
             return self.fail(f"no progress towards {what} in {self.avoidance.progress_window_s:.0f} s")
         if abs(remaining) <= self.approach.range_tolerance and abs(bearing) <= self.approach.bearing_tolerance:
             self.stop_base()
-            # Stopped, the next scan confirms the range: a lone scan whose window holds
+            # Over a slow link the base goes on with the commands in flight after the
+            # stop, and odometry shows it late: the approach ends only once odometry
+            # reports the base at rest, with the bearing and range still in tolerance.
+            if not self.at_rest():
+                self._stop_scan = None
+                self.feedback_message = f"at {what}? waiting for the base to come to rest"
+                return py_trees.common.Status.RUNNING
+            # At rest, the next scan confirms the range: a lone scan whose window holds
             # spurious short echoes must not end the approach short of the target.
             scan_stamp = self.read(keys.SCAN).stamp
             if self._stop_scan is not None and scan_stamp != self._stop_scan:

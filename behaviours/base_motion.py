@@ -136,6 +136,15 @@ class BaseMotionBehaviour(MissionBehaviour):
         latest = history.latest() if history is not None else None
         return None if latest is None else pose_of(latest)
 
+    def at_rest(self) -> bool:
+        """Whether the newest odometry shows the base still: slower than the speeds
+        that count as travel (``mission.safety``); ``False`` before any odometry."""
+        history = self.odometry_history()
+        latest = history.latest() if history is not None else None
+        safety = self.parameters.mission.safety
+        return (latest is not None and abs(latest.linear) <= safety.moving_speed
+                and abs(latest.angular) <= safety.turning_speed)
+
     def backup_limit_reported(self) -> bool:
         """Whether the base reports its backup limit (the Create 3 reverses no further
         until it has driven forward); the behaviour must read ``keys.HAZARDS``."""

@@ -236,7 +236,8 @@ safety:
   # is 0.17 m) within the window around the direction of travel trips the guard.
   obstacle_range: 0.22
   obstacle_window: 0.6
-  # Commands slower than these do not count as travel.
+  # Commands slower than these do not count as travel; odometry slower than these
+  # is a base at rest (an approach ends only then).
   moving_speed: 0.005
   turning_speed: 0.05
   # After a trip the robot stays stopped at least this long.

@@ -112,7 +112,7 @@ def _approach(parameters: Parameters, target: Target, name: str) -> Behaviour:
 
 def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
     """Opens, reaches down, closes, lifts the tube just off the floor, checks the grasp
-    and holds it there until it is sure; re-grasps once (open, back to pre-grasp,
+    and holds it there until it is sure; re-grasps once (open, stow the arm,
     re-centre) before giving up.
 
     ::
@@ -124,7 +124,7 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
         │       ├── Close the gripper, Lift just off the floor
         │       ├── Check the pink tube is held
         │       └── Hold the pink tube low until the grasp is sure
-        └── Re-grasp                            Sequence: open, pre-grasp, re-centre
+        └── Re-grasp                            Sequence: open, stow, re-centre
     """
     timeout = parameters.mission.timeouts.grasp_s
     grasp = _sequence("Open, reach, close and lift", [
@@ -136,9 +136,12 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
         VerifyGrasp(name=f"Check the {colour} tube is held", parameters=parameters, colour=colour),
         HoldGrasp(name=f"Hold the {colour} tube low until the grasp is sure", parameters=parameters, colour=colour),
     ])
+    # A tube that slipped out stands just beyond the open fingertips, level with them:
+    # re-centring with the arm down would sweep the fingers into it as the base turns,
+    # so the arm goes up to stow first (the grasp comes down to pre-grasp again).
     regrasp = _sequence("Re-grasp", [
         CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
-        MoveArmToPose(name="Arm to pre-grasp", parameters=parameters, pose="pre_grasp"),
+        MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
         ApproachTarget(name=f"Re-centre on the {colour} tube", parameters=parameters,
                        target=TubeTarget(colour), approach=parameters.mission.approach_tube),
     ])

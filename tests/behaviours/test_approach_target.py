@@ -1,6 +1,7 @@
 """ApproachTarget: visual servoing on the bearing, stopping at the lidar range with the
 target centred; fails with the reason when the target stays out of view."""
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -141,9 +142,9 @@ def test_a_single_scan_reading_the_stop_range_does_not_end_the_approach(paramete
     harness.tick(3)
     stop_range = parameters.mission.approach_tag.stop_range
 
-    harness.robot.range_overrides[0.0] = stop_range  # spurious echoes in the window, one scan long
-    assert harness.tick() == Status.RUNNING
-    assert harness.subject.feedback_message == "at tag 2? confirming on the next scan"
+    harness.robot.range_overrides[0.0] = stop_range  # spurious echoes in the window, until the base rests
+    harness.tick_until(lambda: harness.subject.feedback_message == "at tag 2? confirming on the next scan")
+    assert harness.subject.status == Status.RUNNING
     del harness.robot.range_overrides[0.0]
     assert harness.tick() == Status.RUNNING
     harness.tick_until(lambda: False)
@@ -170,3 +171,23 @@ def test_too_close_to_pass_it_backs_away_first_unless_the_backup_limit_is_reache
     assert harness.subject.status == Status.SUCCESS
     reversed_ = any(linear < 0.0 for _time, linear, _angular in harness.robot.velocity_commands)
     assert reversed_ == backs_away
+
+
+def test_does_not_end_while_odometry_shows_the_base_still_turning(parameters):
+    # Over a slow link the base goes on turning with the commands in flight after the
+    # stop: the approach waits until odometry shows it at rest, then confirms.
+    approach = parameters.mission.approach_tube
+    scene = Scene(tubes=[SceneTube("pink", approach.stop_range + TUBE_RADIUS, 0.0)])
+    harness = _tube_approach(parameters, scene)
+    odometry = harness.robot.latest_odometry
+    still_turning = replace(odometry(), angular=-0.27)
+    harness.robot.latest_odometry = lambda: replace(odometry(), angular=still_turning.angular)
+
+    harness.tick(20)
+
+    assert harness.subject.status == Status.RUNNING
+    assert harness.subject.feedback_message == "at the pink tube? waiting for the base to come to rest"
+    assert harness.robot.last_velocity() == (0.0, 0.0)
+    harness.robot.latest_odometry = odometry
+    harness.tick_until(lambda: False)
+    assert harness.subject.status == Status.SUCCESS

@@ -107,7 +107,11 @@ def test_grasp_retry_path_re_grasps_after_a_slip_during_the_hold(parameters):
     harness = _in_front_of_pink(parameters, create_grasp_subtree(parameters, "pink"))
     slipped = []
 
+    recentring_arm = []
+
     def slips_once_while_held_low():
+        if harness.status("Re-centre on the pink tube") == R:
+            recentring_arm.append(harness.robot.joints["joint2"])
         if harness.status("Hold the pink tube low until the grasp is sure") == R and not slipped:
             slipped.append(harness.clock())
             harness.robot.holding = None
@@ -117,11 +121,16 @@ def test_grasp_retry_path_re_grasps_after_a_slip_during_the_hold(parameters):
         (R, S, R, I, I, I, I, I, I), (R, S, S, R, I, I, I, I, I), (R, S, S, S, R, I, I, I, I),
         (R, S, S, S, S, R, I, I, I), (R, S, S, S, S, S, S, R, I), (R, S, S, S, S, S, S, F, I),
         (R, S, S, S, S, S, S, F, R), (R, S, S, S, S, S, S, F, S),
-        (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S), (R, S, S, S, S, R, I, I, S),
-        (R, S, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S, S)]
+        # Re-grasped with the arm stowed: it comes down to pre-grasp again.
+        (R, S, R, I, I, I, I, I, S), (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S),
+        (R, S, S, S, S, R, I, I, S), (R, S, S, S, S, S, R, I, S), (R, S, S, S, S, S, S, R, S),
+        (S, S, S, S, S, S, S, S, S)]
     (record,) = harness.recoveries
     assert record.kind == "Re-grasp"
     assert record.cause == "Hold the pink tube low until the grasp is sure: the pink tube slipped from the gripper"
+    # The slipped tube stands level with the open fingertips: the re-centre turns with the arm stowed.
+    assert recentring_arm and all(joint2 == pytest.approx(parameters.arm.pose("stow")[1], abs=0.03)
+                                  for joint2 in recentring_arm)
     assert harness.state.gripped == "pink"
 
 
@@ -137,8 +146,10 @@ def test_grasp_retry_path_re_grasps_after_closing_empty(parameters):
         (R, S, R, I, I, I, I, I, I), (R, S, S, R, I, I, I, I, I), (R, S, S, S, R, I, I, I, I),
         (R, S, S, S, S, R, I, I, I), (R, S, S, S, S, S, F, I, I),
         (R, S, S, S, S, S, F, I, R), (R, S, S, S, S, S, F, I, S),
-        (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S), (R, S, S, S, S, R, I, I, S),
-        (R, S, S, S, S, S, S, R, S), (S, S, S, S, S, S, S, S, S)]
+        # Re-grasped with the arm stowed: it comes down to pre-grasp again.
+        (R, S, R, I, I, I, I, I, S), (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S),
+        (R, S, S, S, S, R, I, I, S), (R, S, S, S, S, S, R, I, S), (R, S, S, S, S, S, S, R, S),
+        (S, S, S, S, S, S, S, S, S)]
     (record,) = harness.recoveries
     assert record.kind == "Re-grasp"
     assert record.cause == "Check the pink tube is held: the gripper closed empty (opening -0.0100 m)"
