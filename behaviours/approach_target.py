@@ -196,7 +196,7 @@ class ApproachTarget(BaseMotionBehaviour):
         # Once passing, the corridor must stay clear a while (and narrower) before the
         # detour ends, so an obstacle at its edge does not switch it on and off.
         half_width = avoidance.corridor_half_width - (avoidance.exit_narrowing if self._side else 0.0)
-        points = scan_points(scan, self.parameters.perception.lidar.front_angle_rad, avoidance.spike_gap)
+        points = scan_points(scan, self.parameters.geometry.scan_front_angle, avoidance.spike_gap)
         self._obstacle = corridor_obstacle(points, distance - avoidance.target_margin, avoidance, half_width,
                                            surface=self._target_surface(points, pose))
         now = self.now()

@@ -158,7 +158,7 @@ class BaseMotionBehaviour(MissionBehaviour):
         if scan is None:
             return math.inf
         measured = range_at_bearing(scan, bearing_rad, window_rad,
-                                    self.parameters.perception.lidar.front_angle_rad)
+                                    self.parameters.geometry.scan_front_angle)
         history = self.odometry_history()
         if history is None or not math.isfinite(measured):
             return measured

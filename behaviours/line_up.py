@@ -74,7 +74,7 @@ class LineUpWithTag(BaseMotionBehaviour):
         spot = frame_pose.to_odometry(tag_floor_position(tag, detections, self.parameters.geometry.camera))
         # The scan is taken where the robot is now: put the spot in that frame.
         spot_here = pose.to_robot(spot)
-        points = scan_points(scan, self.parameters.perception.lidar.front_angle_rad,
+        points = scan_points(scan, self.parameters.geometry.scan_front_angle,
                              self.parameters.mission.avoidance.spike_gap)
         normal = surface_normal(points, spot_here, self.line_up.fit_radius, self.line_up.min_points)
         if normal is None:
@@ -110,7 +110,7 @@ class LineUpWithTag(BaseMotionBehaviour):
         scan = self.read(keys.SCAN)
         avoidance = self.parameters.mission.avoidance
         blocked = scan is not None and corridor_obstacle(
-            scan_points(scan, self.parameters.perception.lidar.front_angle_rad, avoidance.spike_gap),
+            scan_points(scan, self.parameters.geometry.scan_front_angle, avoidance.spike_gap),
             distance + avoidance.pass_clearance, avoidance) is not None
         if blocked:
             self._arrived = True

@@ -103,7 +103,7 @@ class SafetyHazard(MissionBehaviour):
         scan = self.read(keys.SCAN)
         direction = 0.0 if command.linear > 0 else math.pi
         nearest = range_at_bearing(scan, direction, safety.obstacle_window,
-                                   self.parameters.perception.lidar.front_angle_rad)
+                                   self.parameters.geometry.scan_front_angle)
         # An obstacle must show in two scans in a row: lidar spikes come and go.
         if nearest >= safety.obstacle_range:
             self._obstacle_scans.clear()

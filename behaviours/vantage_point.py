@@ -102,7 +102,7 @@ class MoveToVantagePoint(BaseMotionBehaviour):
         if scan is None:
             return math.inf
         avoidance = self.parameters.mission.avoidance
-        points = scan_points(scan, self.parameters.perception.lidar.front_angle_rad, avoidance.spike_gap)
+        points = scan_points(scan, self.parameters.geometry.scan_front_angle, avoidance.spike_gap)
         c, s = math.cos(bearing), math.sin(bearing)
         along = np.column_stack((points[:, 0] * c + points[:, 1] * s, points[:, 1] * c - points[:, 0] * s))
         obstacle = corridor_obstacle(along, self.search.vantage_distance + self.search.vantage_clearance, avoidance)

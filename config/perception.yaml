@@ -60,7 +60,6 @@ camera:
   horizontal_fov_deg: 42.0
 
 lidar:
-  front_angle_rad: -1.5707963267948966   # RPLIDAR turned +pi/2: robot front at -pi/2
   window_rad: 0.0873                     # +-5 degrees around the bearing
 
 calibration:

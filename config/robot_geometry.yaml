@@ -29,6 +29,9 @@ lidar:
   # the shell, which is 0.0942 above base_link). Its x (-0.04 on a stock robot) is taken
   # as the robot centre: the tree measures ranges from the lidar.
   height: 0.193
+  # rplidar_link's yaw on base_link (turtlebot4.urdf.xacro: rpy 0 0 pi/2): its scan's
+  # angle 0 points to the robot's left, the robot's front is at -yaw in the scan.
+  yaw: 1.5707963267948966
 
 arm:
   # The OpenMANIPULATOR-X's base (joint1's axis) on the robot: no public TurtleBot 4

@@ -94,7 +94,6 @@ lidar:
   rate_hz: 7.5
   noise_sigma: 0.004
   frame_id: rplidar_link
-  mount_yaw: 1.5707963267948966   # scan frame rotated +pi/2: robot front is -pi/2
 
 odometry:
   rate_hz: 20.0

@@ -2,7 +2,8 @@
 
 Bearings are in the robot frame (0 straight ahead, positive to the left). The
 TurtleBot 4's RPLIDAR is mounted turned by +pi/2, so the robot's front is at
--pi/2 in the scan frame; that offset is a parameter. Beam angles are computed
+-pi/2 in the scan frame; the caller passes it from the robot's geometry
+(``RobotGeometry.scan_front_angle``). Beam angles are computed
 from ``angle_min`` and ``angle_increment``, never from an assumed beam count.
 """
 from __future__ import annotations
@@ -18,7 +19,7 @@ def range_at_bearing(
     scan: LaserScan,
     bearing_rad: float,
     window_rad: float,
-    front_angle_rad: float = -math.pi / 2,
+    front_angle_rad: float,
 ) -> float:
     """Returns the near range of the valid readings around a bearing.
 

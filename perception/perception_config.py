@@ -42,14 +42,13 @@ class TagConfig:
 
 @dataclass(frozen=True)
 class LidarConfig:
-    """Lidar mounting and the window ``range_at_bearing`` looks in.
+    """The window ``range_at_bearing`` looks in (the lidar's mounting is the robot's
+    geometry, ``robot.geometry``).
 
     Args:
-        front_angle_rad: scan-frame angle of the robot's front.
         window_rad: half-width of the window around a bearing.
     """
 
-    front_angle_rad: float
     window_rad: float
 
 
@@ -115,7 +114,7 @@ def load_perception_config(path: Path | str, fallback: Path | str | None = None)
     camera = top.section("camera")
     camera.reject_unknown(("horizontal_fov_deg",))
     lidar = top.section("lidar")
-    lidar.reject_unknown(("front_angle_rad", "window_rad"))
+    lidar.reject_unknown(("window_rad",))
     calibration = top.section("calibration")
     calibration.reject_unknown(
         ("min_saturation", "min_value", "trim_percent", "hue_margin", "saturation_margin", "value_margin")
@@ -131,7 +130,6 @@ def load_perception_config(path: Path | str, fallback: Path | str | None = None)
         ),
         horizontal_fov_rad=math.radians(camera.number("horizontal_fov_deg", 1.0, 179.0)),
         lidar=LidarConfig(
-            front_angle_rad=lidar.number("front_angle_rad", -2 * math.pi, 2 * math.pi),
             window_rad=lidar.number("window_rad", 0.0, math.pi),
         ),
         calibration=CalibrationConfig(

@@ -7,6 +7,7 @@ measured robot is set once. Every length is in metres in the robot frame
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -67,14 +68,21 @@ class RobotGeometry:
     """The camera, the lidar, the arm and the base's cliff sensors on the robot.
 
     Attributes:
+        lidar_yaw: the lidar's scan frame turned counter-clockwise from the robot's (rad).
         cliff_sensors: each cliff sensor's ``(x, y)`` by the frame its hazards name
             (``cliff_front_left``, ...).
     """
 
     camera: CameraMount
     lidar_height: float
+    lidar_yaw: float
     arm: ArmMount
     cliff_sensors: dict[str, tuple[float, float]]
+
+    @property
+    def scan_front_angle(self) -> float:
+        """The scan-frame angle of the robot's front (the lidar turned by ``lidar_yaw``)."""
+        return -self.lidar_yaw
 
 
 def load_robot_geometry(path: Path | str | None = None) -> RobotGeometry:
@@ -93,7 +101,7 @@ def load_robot_geometry(path: Path | str | None = None) -> RobotGeometry:
         raise top.error("cliff_sensors", "must name at least one sensor")
     camera, lidar, arm = top.section("camera"), top.section("lidar"), top.section("arm")
     camera.reject_unknown(("forward", "height", "tilt"))
-    lidar.reject_unknown(("height",))
+    lidar.reject_unknown(("height", "yaw"))
     arm.reject_unknown(("base_forward", "base_height", "joint2_height", "link2", "link3", "link4"))
     tilt = camera.number("tilt")
     if tilt != 0.0:
@@ -106,6 +114,7 @@ def load_robot_geometry(path: Path | str | None = None) -> RobotGeometry:
                                                                                              positive=True),
                            tilt=tilt),
         lidar_height=lidar.number("height", 0.0, 1.0, positive=True),
+        lidar_yaw=lidar.number("yaw", -math.pi, math.pi),
         arm=ArmMount(base_forward=arm.number("base_forward", -0.5, 0.5),
                      base_height=arm.number("base_height", 0.0, 1.0),
                      joint2_height=arm.number("joint2_height", 0.0, 1.0),

@@ -311,7 +311,7 @@ class SimConfig:
             tags=_tags(sim.section("tags")),
             camera=_camera(sim.section("camera"), geometry.camera),
             lighting=_lighting(sim.section("lighting")),
-            lidar=_lidar(sim.section("lidar"), geometry.lidar_height),
+            lidar=_lidar(sim.section("lidar"), geometry.lidar_height, geometry.lidar_yaw),
             odometry=_odometry(sim.section("odometry")),
             arm=_arm(sim.section("arm"), arm, geometry.arm),
             gripper=_gripper(sim.section("gripper"), arm.section("gripper")),
@@ -471,13 +471,13 @@ def _lighting(r: _Reader) -> LightingConfig:
                           azimuth=r.number("azimuth"), gain_range=r.range("gain_range", minimum=0.0))
 
 
-def _lidar(r: _Reader, height: float) -> LidarConfig:
+def _lidar(r: _Reader, height: float, mount_yaw: float) -> LidarConfig:
     lidar = LidarConfig(
         height=height, angle_min=r.number("angle_min"),
         angle_increment=r.number("angle_increment", positive=True), beams=r.integer("beams", minimum=2),
         range_min=r.number("range_min", minimum=0.0), range_max=r.number("range_max", positive=True),
         rate_hz=r.number("rate_hz", positive=True), noise_sigma=r.number("noise_sigma", minimum=0.0),
-        frame_id=r.string("frame_id"), mount_yaw=r.number("mount_yaw"),
+        frame_id=r.string("frame_id"), mount_yaw=mount_yaw,
     )
     if lidar.range_max <= lidar.range_min:
         raise r.error("range_max", "must be larger than range_min")

@@ -13,10 +13,9 @@ from bt_executor.perception.config_fields import PerceptionConfigError
 from bt_executor.perception.perception_config import load_perception_config
 
 
-def test_the_shipped_file_holds_the_simulator_tag_size_the_course_ids_and_the_turtlebot_mounting(perception_config):
+def test_the_shipped_file_holds_the_simulator_tag_size_the_course_ids_and_the_range_window(perception_config):
     assert perception_config.tags.side_m == 0.20
     assert perception_config.tags.accepted_ids == (1, 2, 3)
-    assert perception_config.lidar.front_angle_rad == pytest.approx(-math.pi / 2)
     assert 0.0 < perception_config.lidar.window_rad < 0.5
     # The cropped 250x250 preview's, not the full sensor's 69 degrees.
     assert perception_config.horizontal_fov_rad == pytest.approx(math.radians(42.0))
