@@ -163,6 +163,7 @@ world_sim:                   # defaults of the world_sim node's parameters
   # default), backup_only (no backup limit) or full (no backup limit, no cliff stops,
   # 0.46 m/s). create3_sim's own bringup runs backup_only; a real robot runs none.
   safety_override: none
+  world: nominal             # or randomized: drawn from the seed within randomized: below
   step_period: 0.01          # wall seconds between world steps
   max_lag: 0.1               # most wall seconds one step makes up when the host falls behind
 
@@ -173,3 +174,13 @@ topdown:                     # the top-down picture for reports
 reward:                      # the course's world: 100 when every tube is at its goal tag
   goal: {pink: 3, green: 1, blue: 2}
   value: 100
+
+# --world randomized (issue 13): each seed draws every quantity below uniformly in
+# [min, max], as a real lab could show it; --world nominal (the default) uses the values
+# above. The tree never reads these: it sees the draws only through its sensors.
+randomized:
+  arena_x: [2.5, 4.0]        # the arena's sides, drawn apart: rarely a square
+  arena_y: [2.5, 4.0]
+  tube_diameter: [0.040, 0.050]
+  tube_height: [0.23, 0.27]  # above the lidar (robot_geometry.yaml) so it sees them
+  tag_side: [0.18, 0.22]     # the marker's black square; the boards stay 0.30 m wide

@@ -34,26 +34,30 @@ class ShippedMission:
         q_matrix: the trained 64x9 Q-matrix.
         faults: the fault set, as ``FaultSet.parse`` reads it.
         config: every configuration file's contents; the worker's own ``config/`` is not read.
+        world: the world kind, ``nominal`` or ``randomized``.
     """
 
     q_matrix: np.ndarray
     faults: str
     config: ConfigBundle
+    world: str = "nominal"
 
     def __call__(self, seed: int) -> dict:
         from bt_executor.harness.mission_runner import run_mission
         from bt_executor.sim.faults import FaultSet
 
         with self.config.in_use():
-            report = run_mission(seed, self.q_matrix, FaultSet.parse(self.faults)).report.as_dict()
+            report = run_mission(seed, self.q_matrix, FaultSet.parse(self.faults), world=self.world).report.as_dict()
         report.pop("tubes", None)
         return report
 
 
-def in_process_mission(q_matrix: np.ndarray, faults: str, config: Optional[ConfigBundle] = None) -> ShippedMission:
+def in_process_mission(q_matrix: np.ndarray, faults: str, config: Optional[ConfigBundle] = None,
+                       world: str = "nominal") -> ShippedMission:
     """Returns a mission function for ``run_campaign`` that runs in the embedded simulator,
-    on ``config`` (default: the configuration files as they are now)."""
-    return ShippedMission(q_matrix=np.asarray(q_matrix), faults=faults, config=config or ConfigBundle.shipped())
+    on ``config`` (default: the configuration files as they are now), in a ``world`` kind."""
+    return ShippedMission(q_matrix=np.asarray(q_matrix), faults=faults, config=config or ConfigBundle.shipped(),
+                          world=world)
 
 
 def local_backend(jobs: int, retries: int = 2) -> Backend:

@@ -148,7 +148,7 @@ def ros_environment(domain_id: int, discovery_server: Optional[str] = None,
 
 
 def world_sim_command(namespace: str, seed: int, faults: FaultSet, real_time_factor: float, truth_path: Path,
-                      ros_arguments: Sequence[str] = ()) -> list[str]:
+                      ros_arguments: Sequence[str] = (), world: str = "nominal") -> list[str]:
     """Returns the ``world_sim`` command line of a run.
 
     Args:
@@ -158,9 +158,10 @@ def world_sim_command(namespace: str, seed: int, faults: FaultSet, real_time_fac
         real_time_factor: sim seconds per wall second.
         truth_path: where the ground truth is written.
         ros_arguments: more ROS arguments, e.g. ``("-r", "/clock:=/tb01/clock")``.
+        world: the world kind, ``nominal`` or ``randomized`` (drawn from the seed).
     """
     return [str(BIN / "world_sim"), "--ros-args", "-r", f"__ns:=/{namespace}",
-            *_parameters(robot_namespace=namespace, seed=seed, faults=str(faults),
+            *_parameters(robot_namespace=namespace, seed=seed, faults=str(faults), world=world,
                          real_time_factor=float(real_time_factor), truth_path=str(truth_path)),
             *ros_arguments]
 
@@ -197,7 +198,8 @@ def stop_process(process: subprocess.Popen, grace_s: float = _EXIT_GRACE_S) -> i
 def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[FaultSet] = None, *,
                          real_time_factor: float = 3.0, discovery_server: bool = False,
                          work_dir: str | Path | None = None, render_tree_dir: str | Path | None = None,
-                         timeout_s: Optional[float] = None, serve: Optional[str] = None) -> DdsMissionRun:
+                         timeout_s: Optional[float] = None, serve: Optional[str] = None,
+                         world: str = "nominal") -> DdsMissionRun:
     """Runs one mission with ``world_sim`` and ``bt_executor`` as processes over DDS.
 
     Args:
@@ -213,6 +215,8 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
         timeout_s: wall seconds before the executor is interrupted (default: the
             mission timeout over the real-time factor, plus a margin).
         serve: when given (``HOST:PORT``), the executor serves its live view there.
+        world: the world kind, ``nominal`` or ``randomized``; world_sim draws the same
+            world from the seed as an in-process mission does.
 
     Returns:
         The judged run.
@@ -249,7 +253,7 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
         if serve is not None:
             extra += ("-p", f"serve:={serve}")
         world = processes.start("world_sim", world_sim_command(namespace, seed, faults, real_time_factor,
-                                                               truth_path), env)
+                                                               truth_path, world=world), env)
         executor = processes.start("bt_executor", executor_command(namespace, q_matrix_path, report_path, extra),
                                    env)
         try:
@@ -309,6 +313,7 @@ def judge(truth: dict, executor: Optional[dict], executor_exit_code: int, seed: 
         tree_status=executor.get("tree_status", "UNKNOWN"),
         collisions=int(truth["collisions"]),
         tubes=tubes,
+        world=truth.get("world", {"kind": "nominal"}),
     )
 
 

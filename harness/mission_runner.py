@@ -18,7 +18,7 @@ import py_trees
 from bt_executor.behaviours.parameters import Parameters, load_parameters
 from bt_executor.common.latest_value import LatestValue
 from bt_executor.qtable.policy import Policy
-from bt_executor.sim.config import SimConfig
+from bt_executor.sim.config import SimConfig, check_world, load_randomized_ranges
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.judge import disagreement, tubes_at_goal
 from bt_executor.sim.robot_adapter import SimRobot
@@ -48,6 +48,8 @@ class MissionReport:
     tree_status: str
     collisions: int
     tubes: dict[str, dict] = field(default_factory=dict)
+    # The world's kind and, randomized, every value it drew: a failure replays from its seed.
+    world: dict = field(default_factory=lambda: {"kind": "nominal"})
     # Ticks a busy host could not deliver on time (over DDS); in-process the
     # simulator waits for every tick, so none are skipped.
     ticks_skipped: int = 0
@@ -71,6 +73,7 @@ class MissionReport:
             "collisions": self.collisions,
             "real_time_factor": round(self.sim_seconds / self.wall_seconds, 2) if self.wall_seconds > 0 else None,
             "tubes": self.tubes,
+            "world": self.world,
         }
 
 
@@ -91,7 +94,7 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
                 on_tick: Optional[TickObserver] = None,
                 robot_factory: Optional[Callable[[SimWorld], SimRobot]] = None,
                 live: Optional[LatestValue[LiveSnapshot]] = None,
-                real_time_factor: Optional[float] = None) -> MissionRun:
+                real_time_factor: Optional[float] = None, world: str = "nominal") -> MissionRun:
     """Runs one mission to its end in a fresh simulated world.
 
     Args:
@@ -108,17 +111,21 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
         real_time_factor: when given, the run waits so that sim time goes at most this
             many times faster than wall time (for a person watching the live view);
             else it runs as fast as it can.
+        world: ``nominal``, or ``randomized`` to draw the world from the seed within
+            ``config/sim.yaml``'s ``randomized:`` ranges.
 
     Returns:
         The report and the world as the mission left it.
 
     Raises:
         PlanError: the Q-matrix gives no plan.
+        ValueError: an unknown world kind (or a bad ``randomized:`` range).
         KeyboardInterrupt: passed on after the robot was stopped.
     """
     parameters = parameters or load_parameters()
     faults = faults or FaultSet()
-    world = SimWorld(sim_config, seed=seed, faults=faults)
+    randomized = load_randomized_ranges() if check_world(world) == "randomized" else None
+    world = SimWorld(sim_config, seed=seed, faults=faults, randomized=randomized)
     robot = (robot_factory or SimRobot)(world)
     policy = Policy(q_matrix)
     host = MissionHost(name="mission runner", parameters=parameters, policy=policy, steps=policy.plan(),
@@ -168,4 +175,5 @@ def _report(world: SimWorld, robot: SimRobot, host: MissionHost, seed: int, faul
         tree_status=host.root.status.name,
         collisions=world.collisions,
         tubes=tubes,
+        world=world.world_record(),
     )

@@ -1,6 +1,7 @@
 """``mission_sim``: whole missions in the simulator, one or a campaign of many.
 
-    mission_sim [--seed N] [--q-matrix PATH] [--faults none|all|NAME,...] [--out DIR]
+    mission_sim [--seed N] [--q-matrix PATH] [--faults none|all|NAME,...] [--world nominal|randomized]
+                [--out DIR]
                 [--record [PATH]] [--namespace NS] [--hsv PATH] [--mission-config PATH]
                 [--serve HOST:PORT] [--real-time-factor F] [--json]
     mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--resume] [--json]
@@ -76,7 +77,7 @@ from bt_executor.report.campaign_report import write_campaign_report
 from bt_executor.report.html_report import foreign_frames
 from bt_executor.ros.namespace import FALLBACK_NAMESPACE, topic
 from bt_executor.ros.ros_startup import stop_signals_to
-from bt_executor.sim.config import REAL_TIME_FACTOR, SEED
+from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, WORLD_KINDS
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.world import SimWorld
 from bt_executor.trees.live_snapshot import LiveSnapshot
@@ -140,6 +141,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--allow-untrained", action="store_true",
                         help="run a Q-matrix that looks untrained (all zero or negative along its plan)")
     parser.add_argument("--faults", default="none", help="none, all, or a comma-separated list of fault names")
+    parser.add_argument("--world", default="nominal", choices=WORLD_KINDS,
+                        help="nominal (default), or randomized: each seed draws its room, objects and sensors "
+                             "within config/sim.yaml's randomized: ranges")
     parser.add_argument("--out", help="folder for the mission report (or a campaign's campaign.json)")
     parser.add_argument("--record", nargs="?", const="", metavar="PATH",
                         help="record the run's topics to an MCAP file (default <out>/mission.mcap)")
@@ -290,7 +294,7 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
     if args.ros:
         serve = _executor_address(args.serve) if args.serve is not None else None
         try:
-            report = _dds_mission(q_matrix, faults, args.out, serve, args.real_time_factor)(args.seed)
+            report = _dds_mission(q_matrix, faults, args.world, args.out, serve, args.real_time_factor)(args.seed)
         except KeyboardInterrupt as interrupt:
             _save_interrupted(args, faults, None, interrupt)
             raise
@@ -306,7 +310,7 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
     try:
         run = run_mission(args.seed, q_matrix, faults, parameters, on_tick=_each(observers) if observers else None,
                           robot_factory=recorder.robot_factory if recorder else None, live=live,
-                          real_time_factor=args.real_time_factor)
+                          real_time_factor=args.real_time_factor, world=args.world)
     except BaseException as error:
         # What was recorded up to an interruption is kept: it shows how the run ended.
         if recorder is not None:
@@ -367,7 +371,7 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray, sweep: Sweep,
     """Runs the campaign once per configuration (one without ``--set``); returns the exit code."""
     # What every mission runs on, recorded so that a result can be traced to it (and a
     # resumed campaign is refused when it changed).
-    common = {"faults": args.faults, "first_seed": args.first_seed, "missions_planned": args.campaign,
+    common = {"faults": args.faults, "world": args.world, "first_seed": args.first_seed, "missions_planned": args.campaign,
               "backend": args.backend,
               "q_matrix_sha256": hashlib.sha256(np.ascontiguousarray(q_matrix, dtype=float).tobytes()).hexdigest()}
     before = _earlier_campaign(args) if args.resume else None
@@ -402,7 +406,7 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray, sweep: Sweep,
 
 
 # Entries of campaign.json that record what ran, beside the summary's figures.
-_RECORDED = ("faults", "first_seed", "missions_planned", "backend", "q_matrix_sha256", "config_sha256", "reports")
+_RECORDED = ("faults", "world", "first_seed", "missions_planned", "backend", "q_matrix_sha256", "config_sha256", "reports")
 
 
 def _one_configuration(args: argparse.Namespace, q_matrix: np.ndarray, config: ConfigBundle, record: dict,
@@ -411,8 +415,8 @@ def _one_configuration(args: argparse.Namespace, q_matrix: np.ndarray, config: C
     summary with ``record`` and the reports, or None when a mission was lost for good."""
     done = {report["seed"] for report in earlier}
     seeds = [seed for seed in range(args.first_seed, args.first_seed + args.campaign) if seed not in done]
-    mission = _dds_mission(q_matrix, FaultSet.parse(args.faults), None) if args.ros \
-        else in_process_mission(q_matrix, args.faults, config)
+    mission = _dds_mission(q_matrix, FaultSet.parse(args.faults), args.world, None) if args.ros \
+        else in_process_mission(q_matrix, args.faults, config, args.world)
     reports = list(earlier)
     progress = CampaignProgress(args.campaign, sys.stderr, done=len(earlier),
                                 failed=sum(1 for report in earlier if not report["success"]))
@@ -484,6 +488,10 @@ def _resumed(args: argparse.Namespace, before: dict, record: dict) -> list[dict]
     if not matching:
         return []
     earlier = matching[0]
+    # A campaign.json from before --world ran nominal worlds.
+    if earlier.get("world", "nominal") != record["world"]:
+        raise BadInput(f"--resume: {path} ran {earlier.get('world', 'nominal')} worlds, not {record['world']}; "
+                       f"resume it with the same --world or choose a new --out")
     for key in ("faults", "q_matrix_sha256", "config_sha256"):
         if earlier.get(key) != record[key]:
             raise BadInput(f"--resume: {path} ran with another {key.replace('_sha256', ' (sha256)')} "
@@ -508,7 +516,7 @@ def _save_interrupted(args: argparse.Namespace, faults: FaultSet, capture: Optio
     if not args.out:
         return
     name = _signal_name(interrupt)
-    summary = {"seed": args.seed, "faults": sorted(faults.enabled), "success": False, "interrupted": name,
+    summary = {"seed": args.seed, "faults": sorted(faults.enabled), "world": {"kind": args.world}, "success": False, "interrupted": name,
                "failure_reason": f"interrupted by {name}"}
     path = capture.write_interrupted(summary, args.out) if capture is not None else None
     if path is None:
@@ -529,7 +537,7 @@ def _bag_path(args: argparse.Namespace) -> Path:
     return Path(args.out or ".") / "mission.mcap"
 
 
-def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str],
+def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, world: str, out: Optional[str],
                  serve: Optional[str] = None, real_time_factor: Optional[float] = None) -> Callable[[int], dict]:
     """Returns seed -> report of a mission over DDS (the Q-matrix goes to a temporary file);
     with ``serve``, the executor serves its live view there; ``real_time_factor`` is
@@ -538,7 +546,7 @@ def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str],
     def mission(seed: int) -> dict:
         with tempfile.TemporaryDirectory(prefix="mission_sim_") as folder:
             q_path = save_q_matrix(Path(folder) / "q_matrix.txt", q_matrix)
-            run = run_mission_over_dds(seed, q_path, faults, serve=serve, **paced)
+            run = run_mission_over_dds(seed, q_path, faults, world=world, serve=serve, **paced)
         if out:
             save_dds_run(run, out)
         return run.report.as_dict()
@@ -546,7 +554,8 @@ def _dds_mission(q_matrix: np.ndarray, faults: FaultSet, out: Optional[str],
 
 
 def _print_mission(report: dict) -> None:
-    print(f"seed {report['seed']}, plan {report['plan']}, faults {', '.join(report['faults']) or 'none'}: "
+    print(f"seed {report['seed']}, plan {report['plan']}, faults {', '.join(report['faults']) or 'none'}, "
+          f"world {report.get('world', {}).get('kind', 'nominal')}: "
           f"{'success' if report['success'] else 'FAILED'} after {report['sim_seconds']:.1f} sim s "
           f"({report['wall_seconds']:.1f} wall s), {len(report['actions'])} action(s), "
           f"{len(report['recoveries'])} recovery/recoveries, final state {report['final_state']}")

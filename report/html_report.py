@@ -30,7 +30,7 @@ from bt_executor.report.timeline_plot import draw_timeline
 # The list of the files a report wrote, relative to its folder, one a line.
 WRITTEN_LIST = ".report_files"
 # Summary entries the page shows as tables of their own.
-TABLED = frozenset({"recoveries", "tubes"})
+TABLED = frozenset({"recoveries", "tubes", "world"})
 
 _TEMPLATES = jinja2.Environment(loader=jinja2.PackageLoader("bt_executor.report", "templates"),
                                 autoescape=True, undefined=jinja2.StrictUndefined)
@@ -91,6 +91,7 @@ def write_report(out_dir: str | Path, summary: dict[str, Any], scene: PathScene,
     page = _TEMPLATES.get_template("report.html.j2").render(
         success=bool(summary.get("success")),
         summary_rows=[(name, plain(value)) for name, value in sorted(summary.items()) if name not in TABLED],
+        world_rows=[(name, plain(value)) for name, value in summary.get("world", {"kind": "nominal"}).items()],
         tubes=[{"name": tube.name, "start": _point(tube.start), "end": _point(tube.end),
                 "standing": plain(tube.standing), "held": plain(tube.held), "placed_tag": tube.placed_tag or "none"}
                for tube in scene.tubes],

@@ -63,7 +63,8 @@ from bt_executor.ros.ros_conversions import (
     odometry_msg, reward_msg, trajectory_from_msg, velocity_from_msg,
 )
 from bt_executor.ros.ros_startup import destroyed_if_refused, init_ros, stop_signals_to
-from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, SimConfig, check_safety_override
+from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, SimConfig, check_safety_override, check_world, \
+    load_randomized_ranges
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.gripper import ABORTED, GripperGoal
 from bt_executor.sim.layout import LayoutError
@@ -92,7 +93,8 @@ class WorldSimNode(Node):
     Parameters: ``robot_namespace`` (default ``tbNN`` from ``ROS_DOMAIN_ID``, else ``tb10``),
     ``seed``, ``faults`` (``none``, ``all`` or a comma list), ``real_time_factor``,
     ``cmd_vel_stamped``, ``safety_override`` (the Create 3's: ``none``, ``backup_only`` or
-    ``full``), ``sim_config`` (a sim YAML file; empty for the shipped one),
+    ``full``), ``world`` (``nominal``, or ``randomized``: drawn from the seed as in
+    ``mission_sim --world randomized``), ``sim_config`` (a sim YAML file; empty for the shipped one),
     ``geometry_config`` (the robot's geometry, the file the executor reads; empty for the shipped one),
     ``truth_path`` (a JSON file for the ground truth; empty for none), ``truth_period_s``,
     ``stamp_offset_s`` (the sensors' stamps ahead of ``/clock``), ``camera_raw`` (publish
@@ -121,7 +123,7 @@ class WorldSimNode(Node):
             values = declare_defaults(self, {
                 "robot_namespace": "", "seed": defaults.seed, "faults": defaults.faults,
                 "real_time_factor": defaults.real_time_factor, "cmd_vel_stamped": defaults.cmd_vel_stamped,
-                "safety_override": defaults.safety_override,
+                "safety_override": defaults.safety_override, "world": defaults.world,
                 "truth_path": "", "truth_period_s": TRUTH_PERIOD_S, "joint_states_topic": RobotTopics.joint_states,
                 "arm_trajectory_topic": RobotTopics.arm_trajectory, "gripper_action": RobotTopics.gripper_action,
                 "stamp_offset_s": 0.0, "camera_raw": False,
@@ -149,7 +151,16 @@ class WorldSimNode(Node):
                 safety_override = check_safety_override(values["safety_override"])
             except ValueError as error:
                 raise ValueError(f"parameter {NODE_NAME}.safety_override: {error}") from None
-            self.world = SimWorld(config, seed=seed, faults=faults, safety_override=safety_override)
+            try:
+                world_kind = check_world(values["world"])
+            except ValueError as error:
+                raise ValueError(f"parameter {NODE_NAME}.world: {error}") from None
+            # Drawn from the same file and seed as an in-process mission's, so both see one world.
+            randomized = (load_randomized_ranges(files["sim_config"] or None,
+                                                 geometry_path=files["geometry_config"] or None)
+                          if world_kind == "randomized" else None)
+            self.world = SimWorld(config, seed=seed, faults=faults, safety_override=safety_override,
+                                  randomized=randomized)
             self.namespace = namespace.strip("/")
             self._faults = faults
             self._truth_path = Path(truth_path) if truth_path else None
@@ -204,7 +215,7 @@ class WorldSimNode(Node):
             except OSError as error:
                 raise ValueError(f"parameter truth_path: cannot write {truth_path} ({error.strerror})") from None
             self.get_logger().info(
-                f"world_sim: seed {seed}, faults {faults}, safety_override {safety_override}, "
+                f"world_sim: seed {seed}, world {world_kind}, faults {faults}, safety_override {safety_override}, "
                 f"real-time factor {self._rate:g}, "
                 f"robot /{namespace.strip('/')}")
 
@@ -216,6 +227,7 @@ class WorldSimNode(Node):
             "robot_namespace": self.namespace,
             "seed": world.seed,
             "faults": sorted(self._faults.enabled),
+            "world": world.world_record(),
             "sim_time": round(world.time, 3),
             "placement": list(world.placement()),
             "goal": dict(self._config.reward.goal),

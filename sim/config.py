@@ -49,6 +49,22 @@ def check_safety_override(value: str) -> str:
     return value
 
 
+# The world kinds of mission_sim --world and world_sim's world parameter: nominal, or
+# drawn from the seed within the randomized: ranges (sim/randomized_world.py).
+WORLD_KINDS: tuple[str, ...] = ("nominal", "randomized")
+
+
+def check_world(value: str) -> str:
+    """Returns ``value`` if it names a world kind.
+
+    Raises:
+        ValueError: naming the kinds allowed.
+    """
+    if value not in WORLD_KINDS:
+        raise ValueError(f"must be one of {', '.join(WORLD_KINDS)}, got {value!r}")
+    return value
+
+
 @dataclass(frozen=True)
 class BaseConfig:
     body_radius: float
@@ -244,6 +260,7 @@ class NodeConfig:
     real_time_factor: float = bounded(REAL_TIME_FACTOR)
     cmd_vel_stamped: bool
     safety_override: str
+    world: str
     step_period: float
     max_lag: float
 
@@ -557,6 +574,7 @@ def _node(r: _Reader) -> NodeConfig:
     return NodeConfig(seed=r.bounded("seed", SEED), faults=str(faults),
                       real_time_factor=r.bounded("real_time_factor", REAL_TIME_FACTOR),
                       cmd_vel_stamped=r.boolean("cmd_vel_stamped"), safety_override=_safety_override(r),
+                      world=_world(r),
                       step_period=r.number("step_period", positive=True),
                       max_lag=r.number("max_lag", positive=True))
 
@@ -566,6 +584,13 @@ def _safety_override(r: _Reader) -> str:
         return check_safety_override(r.string("safety_override"))
     except ValueError as error:
         raise r.error("safety_override", str(error)) from None
+
+
+def _world(r: _Reader) -> str:
+    try:
+        return check_world(r.string("world"))
+    except ValueError as error:
+        raise r.error("world", str(error)) from None
 
 
 def _topdown(r: _Reader) -> TopdownConfig:
@@ -584,3 +609,52 @@ def _reward(r: _Reader, tubes: _Reader, tags: _Reader) -> RewardConfig:
         if tag not in tag_ids:
             raise goal_section.error(name, f"is {tag}, not one of the tag ids {sorted(tag_ids)}")
     return RewardConfig(goal=goal, value=r.integer("value"))
+
+
+@dataclass(frozen=True)
+class RandomizedRanges:
+    """The ``randomized:`` section of ``config/sim.yaml``: each quantity a randomized
+    world draws, as ``(min, max)``."""
+
+    arena_x: Range
+    arena_y: Range
+    tube_diameter: Range
+    tube_height: Range
+    tag_side: Range
+
+
+def load_randomized_ranges(path: str | Path | None = None,
+                           geometry_path: str | Path | None = None) -> RandomizedRanges:
+    """Reads and checks the ranges a randomized world draws from.
+
+    Args:
+        path: the sim YAML file; ``None`` for the shipped ``config/sim.yaml``.
+        geometry_path: the robot geometry (the lidar's height bounds the tubes' height);
+            ``None`` for ``config/robot_geometry.yaml``.
+
+    Raises:
+        SimConfigError: the section or a range is missing, or a range is not
+            ``[min, max]`` or leaves what the world can hold (naming the file and key).
+    """
+    sim = _Reader.load(path if path is not None else config_file("sim.yaml"))
+    try:
+        lidar_height = load_robot_geometry(geometry_path).lidar_height
+    except GeometryError as error:
+        raise SimConfigError(str(error)) from None
+    board_width = sim.section("tags").number("board_width", positive=True)
+    r = sim.section("randomized")
+
+    def within(key: str, low: float, high: float, why: str) -> Range:
+        drawn = r.range(key)
+        if drawn[0] <= low or drawn[1] >= high:
+            raise r.error(key, f"must lie strictly between {low:g} and {high:g} ({why}), got {list(drawn)!r}")
+        return drawn
+
+    return RandomizedRanges(
+        # Below 2 m the layout's clearances leave no room for the boards and tubes.
+        arena_x=within("arena_x", 2.0, 10.0, "metres of arena side"),
+        arena_y=within("arena_y", 2.0, 10.0, "metres of arena side"),
+        tube_diameter=within("tube_diameter", 0.0, 0.06, "metres; the open gripper spans about 6 cm"),
+        tube_height=within("tube_height", lidar_height, 1.0, "metres; above the lidar, which must see the tubes"),
+        tag_side=within("tag_side", 0.0, board_width, "metres; inside the board's width, tags.board_width"),
+    )

@@ -25,13 +25,14 @@ from bt_executor.sim.arm import ArmModel
 from bt_executor.sim.base import DiffDriveBase
 from bt_executor.sim.camera import CameraRenderer, Lighting
 from bt_executor.sim.cliff import CliffDrop, draw_cliff
-from bt_executor.sim.config import SimConfig
+from bt_executor.sim.config import RandomizedRanges, SimConfig
 from bt_executor.sim.faults import FAULT_NAMES, FaultSchedule, FaultSet
 from bt_executor.sim.geometry import point_rectangle_offset, point_segment_distance, wrap_angle
 from bt_executor.sim.grasp import Contact, GripperPoint, classify_close, classify_motion, palm_push
 from bt_executor.sim.gripper import GripperGoal, GripperModel
 from bt_executor.sim.layout import WorldLayout, generate_layout
 from bt_executor.sim.lidar import LidarScanner
+from bt_executor.sim.randomized_world import WorldDraw, draw_rng, draw_world, drawn_config
 from bt_executor.sim.tubes import Tube, TubeState, placement_tag
 
 _EPS = 1e-9
@@ -72,15 +73,21 @@ class SimWorld:
         seed: fixes the layout, sensor noise, contacts and fault timing.
         faults: the faults to inject; ``None`` for none.
         safety_override: the Create 3's ``safety_override`` (``none``, ``backup_only``, ``full``).
+        randomized: the ranges of a randomized world (``config/sim.yaml``'s ``randomized:``),
+            which draws its arena, tubes and tags from the seed; ``None`` for the nominal world.
 
     Raises:
         ValueError: an unknown ``safety_override``.
     """
 
     def __init__(self, config: SimConfig | None = None, seed: int = 0, faults: FaultSet | None = None,
-                 safety_override: str = "none"):
+                 safety_override: str = "none", randomized: RandomizedRanges | None = None):
         self.config = config if config is not None else SimConfig.load()
         self.seed = int(seed)
+        self.draw: WorldDraw | None = None
+        if randomized is not None:
+            self.draw = draw_world(randomized, draw_rng(self.seed))
+            self.config = drawn_config(self.config, self.draw)
         self.faults = faults if faults is not None else FaultSet()
         streams = np.random.SeedSequence(self.seed).spawn(6 + len(FAULT_NAMES))
         layout_rng, camera_rng, lidar_rng, self._contact_rng, room_rng, schedule_rng = (
@@ -233,6 +240,10 @@ class SimWorld:
         return self._renderer.render(self.robot_pose(), self._tubes.values(), self._lighting())
 
     # --- ground truth ----------------------------------------------------------------
+    def world_record(self) -> dict:
+        """The world's kind and, for a randomized one, every drawn value (for reports)."""
+        return self.draw.as_dict() if self.draw is not None else {"kind": "nominal"}
+
     def tube_states(self) -> dict[str, TubeState]:
         """Tube name -> its true state."""
         return {name: tube.state() for name, tube in self._tubes.items()}

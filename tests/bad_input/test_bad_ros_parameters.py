@@ -117,6 +117,7 @@ def test_a_file_value_and_a_parameter_value_get_the_same_check(tmp_path, built, 
     ("real_time_factor:=0.0", "parameter world_sim.real_time_factor must be in (0, 20], got 0.0"),
     ("truth_period_s:=.nan", "parameter world_sim.truth_period_s must be in (0, 600] s, got nan"),
     ("cmd_vel_stamped:=1", "parameter world_sim.cmd_vel_stamped must be bool, got 1"),
+    ("world:=moon", "parameter world_sim.world: must be one of nominal, randomized, got 'moon'"),
     ("use_sim_time:=3", "parameter world_sim.use_sim_time: Trying to set parameter 'use_sim_time' to '3'"),
 ])
 def test_a_bad_world_sim_parameter_exits_2_naming_it_before_the_world_is_built(built, capsys, parameter,

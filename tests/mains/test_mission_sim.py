@@ -5,6 +5,7 @@ reported; bad input gets exit code 2; an interrupted mission stops the robot."""
 import json
 import multiprocessing
 import os
+import re
 from concurrent.futures import ProcessPoolExecutor
 
 import py_trees
@@ -15,6 +16,7 @@ from bt_executor.harness import mission_runner
 from bt_executor.mains import mission_sim_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
+from bt_executor.sim.config import load_randomized_ranges
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.world import SimWorld
@@ -76,6 +78,22 @@ def test_the_json_report_is_the_last_line_and_the_files_are_written(tmp_path, ca
 
 
 @pytest.mark.slow
+def test_a_randomized_mission_reports_every_value_its_world_drew(tmp_path, capsys):
+    q_path = save_q_matrix(tmp_path / "q.txt", train_offline().q)
+
+    code = mission_sim_main.main(["--seed", "2", "--world", "randomized", "--q-matrix", str(q_path),
+                                  "--out", str(tmp_path), "--json"])
+
+    report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert code == (0 if report["success"] else 1)
+    drawn = SimWorld(seed=2, randomized=load_randomized_ranges()).world_record()
+    assert report["world"] == drawn and drawn["kind"] == "randomized"
+    assert json.loads((tmp_path / "mission.json").read_text())["world"] == drawn
+    rows = re.findall(r'<tr class="draw"><th>(.*?)</th><td>(.*?)</td></tr>', (tmp_path / "index.html").read_text())
+    assert dict(rows) == {name: f"{value:g}" if isinstance(value, float) else value for name, value in drawn.items()}
+
+
+@pytest.mark.slow
 def test_with_faults_the_recoveries_used_are_reported(capsys):
     code = mission_sim_main.main(["--seed", "1", "--faults", "all", "--json"])
 
@@ -95,6 +113,7 @@ def test_with_faults_the_recoveries_used_are_reported(capsys):
     (["--seed", "0", "--serve", "localhost"], "--serve must be HOST:PORT or PORT"),
     (["--campaign", "2", "--serve", "8080"], "--serve applies to a single mission, not to --campaign"),
     (["--seed", "0", "--real-time-factor", "0"], "--real-time-factor must be in (0, 20], got 0.0"),
+    (["--seed", "0", "--world", "moon"], "--world: invalid choice: 'moon'"),
 ])
 def test_bad_input_is_refused_with_one_line_and_exit_code_2(argv, message, capsys):
     assert mission_sim_main.main(argv) == 2

@@ -22,7 +22,7 @@ def runs(monkeypatch, tmp_path):
     held when they started."""
     ran, seen_on_disk = [], []
 
-    def stand_in(q_matrix, faults, config):
+    def stand_in(q_matrix, faults, config, world="nominal"):
         def mission(seed):
             path = tmp_path / "out" / "campaign.json"
             seen_on_disk.append(len(json.loads(path.read_text())["reports"]) if path.exists() else 0)
@@ -71,6 +71,7 @@ def test_resume_without_a_campaign_json_runs_everything(runs, q_path, tmp_path):
 
 @pytest.mark.parametrize("change, words", [
     (["--faults", "camera_drop"], "ran with another faults than this campaign"),
+    (["--world", "randomized"], "ran nominal worlds, not randomized"),
 ])
 def test_resume_refuses_a_campaign_of_other_inputs(runs, q_path, tmp_path, capsys, change, words):
     assert mission_sim_main.main(["--campaign", "1", "--q-matrix", str(q_path), "--out", str(tmp_path / "out")]) == 0

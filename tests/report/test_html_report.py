@@ -55,6 +55,18 @@ def test_the_tubes_table_gives_each_tubes_start_and_end(tmp_path):
                      ["green", "-0.50, 0.50", "-0.40, 0.45", "no", "no", "none"]]
 
 
+def test_the_world_table_gives_each_drawn_value_and_a_nominal_world_its_kind(tmp_path):
+    scene = PathScene(half_x=1.5, half_y=1.0, path=[(0.0, 0.0)], robot=(0.0, 0.0, 0.0), boards=[], tubes=[])
+    drawn = {**SUMMARY, "world": {"kind": "randomized", "arena_x": 3.2, "tube_diameter": 0.0431}}
+    page = write_report(tmp_path / "drawn", drawn, scene, [], [], []).read_text()
+    nominal = write_report(tmp_path / "nominal", SUMMARY, scene, [], [], []).read_text()
+
+    row = r'<tr class="draw"><th>(.*?)</th><td>(.*?)</td></tr>'
+    assert re.findall(row, page) == [("kind", "randomized"), ("arena_x", "3.2"), ("tube_diameter", "0.0431")]
+    assert re.findall(row, nominal) == [("kind", "nominal")]
+    assert "arena_x" not in re.search(r'<section id="summary">(.*?)</section>', page, re.S).group(1)
+
+
 def test_summary_values_read_as_words_and_numbers_not_json():
     assert plain([3, 1, 2]) == "3, 1, 2"
     assert plain([["pink", 3], ["green", 1]]) == "(pink, 3), (green, 1)"

@@ -5,6 +5,7 @@ cmd_vel (within the Create 3's backup limit), moves the arm on trajectories and 
 gripper goals."""
 from __future__ import annotations
 
+import json
 import math
 import os
 import signal
@@ -42,7 +43,10 @@ from bt_executor.ros.ros_conversions import (
 from bt_executor.ros.world_sim_node import WorldSimNode
 from bt_executor.sim.arm import gripper_pose
 from bt_executor.sim.cliff import CliffDrop
+from bt_executor.sim.config import load_randomized_ranges
+from bt_executor.sim.world import SimWorld
 from dds_test_peer import DdsTestPeer, next_domain
+from polling import wait_for
 
 # Real DDS traffic between nodes or processes: `make test-fast` leaves these out.
 pytestmark = pytest.mark.dds
@@ -318,6 +322,43 @@ def test_an_unknown_safety_override_exits_2_naming_the_parameter_and_the_values(
     errors = log.read_text().strip().splitlines()
     assert errors == ["world_sim: error: parameter world_sim.safety_override: must be one of none, backup_only, "
                       "full, got 'partial'"], errors
+
+
+def test_an_unknown_world_exits_2_naming_the_parameter_and_the_kinds(tmp_path):
+    log = tmp_path / "world_sim.log"
+    process = _start_world_sim(next_domain(), log, "world:=moon")
+    assert process.wait(timeout=20) == 2
+    errors = log.read_text().strip().splitlines()
+    assert errors == ["world_sim: error: parameter world_sim.world: must be one of nominal, randomized, "
+                      "got 'moon'"], errors
+
+
+def test_a_randomized_world_sim_draws_the_world_an_in_process_mission_draws_from_the_seed(tmp_path):
+    domain = next_domain()
+    log, truth_path = tmp_path / "world_sim.log", tmp_path / "truth.json"
+    process = _start_world_sim(domain, log, "world:=randomized", f"truth_path:={truth_path}")
+    in_process = SimWorld(seed=3, randomized=load_randomized_ranges())
+    peer = Peer(domain)
+    try:
+        peer.listen(LaserScan, f"/{NAMESPACE}/scan", qos_profile_sensor_data)
+        assert peer.spin_until(lambda: f"/{NAMESPACE}/scan" in peer.latest, 15), log.read_text()
+        truth = json.loads(wait_for(lambda: truth_path.exists() and truth_path.read_text(), "the truth file", 15))
+        assert truth["world"] == in_process.world_record() and truth["world"]["kind"] == "randomized"
+        assert truth["tubes"] == in_process.tube_records()
+        # The lidar over DDS sees the drawn walls where the in-process world's lidar does.
+        in_process.step(0.2)
+        over_dds = np.array(peer.latest[f"/{NAMESPACE}/scan"].ranges)
+        expected = in_process.latest_scan().ranges
+        seen = np.isfinite(over_dds) & np.isfinite(expected)
+        assert seen.sum() > 300
+        assert np.abs(over_dds[seen] - expected[seen]).max() < 0.03
+        nominal = SimWorld(seed=3)
+        nominal.step(0.2)
+        assert np.abs(nominal.latest_scan().ranges[seen] - over_dds[seen]).max() > 0.1
+    finally:
+        peer.close()
+        code = _stop_world_sim(process)
+    assert code == 0, log.read_text()
 
 
 def test_world_sim_can_stamp_its_sensors_ahead_of_its_clock_and_publish_the_raw_preview_only(tmp_path):

@@ -1,0 +1,69 @@
+"""The randomized world (``--world randomized``, issue 13): from its seed alone, a world
+draws the room and the objects a real lab could show, within the ranges of
+``config/sim.yaml``'s ``randomized:`` section, and the simulator then builds its layout
+and renders its sensors from the drawn values.
+
+The draws come from a random stream of their own, so a nominal world of the same seed
+is untouched by them, and a seed gives the same draws in-process and in ``world_sim``.
+The tree never sees a draw: only the sensors show it.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from bt_executor.sim.config import RandomizedRanges, SimConfig
+
+# Mixed into the seed's entropy: a stream apart from the world's own (SeedSequence(seed)
+# and its spawned children), which nominal worlds use unchanged.
+_STREAM = 13
+
+
+@dataclass(frozen=True)
+class WorldDraw:
+    """What one randomized world drew (metres)."""
+
+    arena_x: float
+    arena_y: float
+    tube_diameter: float
+    tube_height: float
+    tag_side: float
+
+    def as_dict(self) -> dict:
+        """Returns the draws as JSON-ready values, for the mission report."""
+        return {"kind": "randomized", **{name: round(value, 4) for name, value in dataclasses.asdict(self).items()}}
+
+
+def draw_rng(seed: int) -> np.random.Generator:
+    """Returns the random stream of a world's draws."""
+    return np.random.default_rng(np.random.SeedSequence([int(seed), _STREAM]))
+
+
+def draw_world(ranges: RandomizedRanges, rng: np.random.Generator) -> WorldDraw:
+    """Draws each quantity uniformly within its range."""
+    def uniform(span: tuple[float, float]) -> float:
+        return float(rng.uniform(*span))
+
+    return WorldDraw(arena_x=uniform(ranges.arena_x), arena_y=uniform(ranges.arena_y),
+                     tube_diameter=uniform(ranges.tube_diameter), tube_height=uniform(ranges.tube_height),
+                     tag_side=uniform(ranges.tag_side))
+
+
+def drawn_config(config: SimConfig, draw: WorldDraw) -> SimConfig:
+    """Returns ``config`` with the drawn arena, tubes and tags.
+
+    The gripper's fingers stop on a tube where its width is: each finger of the
+    OpenMANIPULATOR-X's gripper travels by the joint's position, so a tube ``d`` wider
+    stops the joint ``d / 2`` further open.
+    """
+    tubes, gripper = config.tubes, config.gripper
+    stall = gripper.stall_opening + (draw.tube_diameter - tubes.diameter) / 2.0
+    return dataclasses.replace(
+        config,
+        arena=dataclasses.replace(config.arena, size_x=draw.arena_x, size_y=draw.arena_y),
+        tubes=dataclasses.replace(tubes, diameter=draw.tube_diameter, height=draw.tube_height),
+        tags=dataclasses.replace(config.tags, marker_side=draw.tag_side),
+        gripper=dataclasses.replace(gripper, stall_opening=stall),
+    )
