@@ -184,3 +184,22 @@ randomized:
   tube_diameter: [0.040, 0.050]
   tube_height: [0.23, 0.27]  # above the lidar (robot_geometry.yaml) so it sees them
   tag_side: [0.18, 0.22]     # the marker's black square; the boards stay 0.30 m wide
+  # Clutter on the floor, each piece taller than the lidar (which sees it) and kept
+  # clutter_clearance from the tubes, the boards' placement boxes and the robot's start,
+  # with a path left for the body to every tube and every board's front.
+  boxes: [0, 2]              # how many (whole numbers)
+  box_side: [0.20, 0.40]
+  box_height: [0.25, 0.45]
+  chairs: [0, 1]             # a chair shows as its four legs: the seat is above the lidar
+  chair_leg_spacing: [0.38, 0.45]  # between the legs' centres, a square
+  chair_leg_side: [0.025, 0.04]
+  chair_height: [0.42, 0.48]
+  bags: [0, 1]
+  bag_length: [0.30, 0.45]
+  bag_width: [0.20, 0.30]
+  bag_height: [0.25, 0.35]
+  # Clutter's colour: a grey level warmed towards brown (blue scaled by 1 - warmth,
+  # green by 1 - warmth / 2); saturation stays below every tube's HSV range.
+  clutter_grey: [60, 170]
+  clutter_warmth: [0.0, 0.25]
+  clutter_clearance: 0.35    # metres, not drawn

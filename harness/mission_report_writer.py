@@ -117,6 +117,7 @@ class ReportCapture:
         return PathScene(
             half_x=layout.half_x, half_y=layout.half_y, path=list(world.path), robot=world.robot_pose(),
             boards=[Board(tag_id=board.tag_id, corners=tuple(board.corners())) for board in layout.boards],
+            clutter=[obstacle.corners() for obstacle in layout.obstacles],
             tubes=[TubeTrack(name=name, start=self._tube_starts.get(name), end=(state.x, state.y),
                              standing=state.standing, held=state.held, placed_tag=state.placed_tag)
                    for name, state in world.tube_states().items()])

@@ -53,6 +53,8 @@ class PathScene:
     boards: Sequence[Board] = ()
     tubes: Sequence[TubeTrack] = ()
     robot: Optional[tuple[float, float, float]] = None
+    # Footprints of the clutter on the floor (a randomized world's).
+    clutter: Sequence[tuple[Point, ...]] = ()
 
 
 def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
@@ -69,6 +71,8 @@ def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
     axes.set_ylabel("y (m)")
     axes.add_patch(Rectangle((-scene.half_x, -scene.half_y), 2 * scene.half_x, 2 * scene.half_y, fill=False,
                              edgecolor="dimgray", linewidth=2))
+    for footprint in scene.clutter:
+        axes.add_patch(Polygon(footprint, closed=True, facecolor="tan", edgecolor="saddlebrown"))
     for board in scene.boards:
         axes.add_patch(Polygon(board.corners, closed=True, facecolor="black"))
         x = sum(c[0] for c in board.corners) / len(board.corners)
@@ -115,6 +119,9 @@ def _legend(scene: PathScene) -> list[Line2D]:
         Line2D([], [], linestyle="none", marker="o", color="gray", markeredgecolor="black", markersize=10,
                label="tube at the end"),
     ]
+    if scene.clutter:
+        handles.append(Line2D([], [], linestyle="none", marker="s", color="tan", markeredgecolor="saddlebrown",
+                              label="clutter"))
     if any(not tube.standing for tube in scene.tubes):
         handles.append(Line2D([], [], linestyle="none", marker="X", color="gray", markeredgecolor="black",
                               markersize=10, label="tube fallen over"))

@@ -61,6 +61,7 @@ class CameraRenderer:
         self._wall_palette = np.array([[self._shaded(config.arena.wall_bgr, normal)
                                         for normal in ((-1, 0), (1, 0), (0, -1), (0, 1))]], dtype=np.uint8)
         self._build_boards()
+        self._build_obstacles()
         self._noise = self._noise_bank(cam.noise_sigma)
         self._blur = cam.blur_sigma
         self._blur_kernel = cv2.getGaussianKernel(3, cam.blur_sigma) if cam.blur_sigma > 0.0 else None
@@ -142,6 +143,14 @@ class CameraRenderer:
         self._segment_width = np.array(widths, dtype=np.int64)
         self._segment_board = np.array(boards, dtype=np.int64)
 
+    def _build_obstacles(self) -> None:
+        """Clutter's sides as segments, each with its height and its shaded colour."""
+        faces = [(segment, obstacle.height, self._shaded(obstacle.bgr, normal))
+                 for obstacle in self._layout.obstacles for segment, normal in obstacle.faces()]
+        self._obstacle_segments = np.array([face[0] for face in faces], dtype=np.float64).reshape(-1, 4)
+        self._obstacle_heights = np.array([face[1] for face in faces], dtype=np.float64)
+        self._obstacle_colours = np.array([face[2] for face in faces], dtype=np.uint8).reshape(-1, 3)
+
     def _noise_bank(self, sigma: float) -> list[tuple[np.ndarray, np.ndarray]]:
         """Pre-drawn sensor noise, split into the parts that brighten and that darken, so a
         frame adds it with two saturating OpenCV calls."""
@@ -180,6 +189,7 @@ class CameraRenderer:
         wall_depth, wall = ray_box_exit(px, py, dx, dy, self._layout.half_x, self._layout.half_y)
         self._draw_walls(image, wall_depth, wall)
         depth_limit = self._draw_boards(image, px, py, dx, dy, wall_depth, covered_tags)
+        depth_limit = self._draw_obstacles(image, px, py, dx, dy, depth_limit)
         camera = (px, py, fwd, right)
         ordered = sorted(tubes, key=lambda tube: -((tube.x - px) * fwd[0] + (tube.y - py) * fwd[1]))
         for tube in ordered:
@@ -255,6 +265,29 @@ class CameraRenderer:
         cv2.remap(self._atlas, source_col, source_row, cv2.INTER_NEAREST, dst=image[row_top:row_end],
                   borderMode=cv2.BORDER_TRANSPARENT)
         return np.minimum(wall_depth, board_depth)
+
+    def _draw_obstacles(self, image: np.ndarray, px: float, py: float, dx: np.ndarray, dy: np.ndarray,
+                        depth_limit: np.ndarray) -> np.ndarray:
+        """Draws the clutter's sides seen before the walls and boards; returns each column's
+        nearest depth. A piece is drawn over a board only where it stands nearer."""
+        if not len(self._obstacle_segments):
+            return depth_limit
+        depth, _ = ray_segments(px, py, dx, dy, self._obstacle_segments)
+        nearest = np.argmin(depth, axis=0)
+        columns = np.arange(depth.shape[1])
+        t = depth[nearest, columns]
+        hit = t < depth_limit
+        if not hit.any():
+            return depth_limit
+        cam = self._config.camera
+        safe_t = np.where(hit, t, 1.0)
+        top = self._cy - (self._obstacle_heights[nearest] - cam.mount_height) * self._fy / safe_t
+        bottom = self._cy + cam.mount_height * self._fy / safe_t
+        rows = np.arange(self._height, dtype=np.float64)[:, None]
+        mask = (rows >= top[None, :]) & (rows < bottom[None, :]) & hit[None, :]
+        colours = self._obstacle_colours[nearest]
+        np.copyto(image, np.broadcast_to(colours[None, :, :], image.shape), where=mask[:, :, None])
+        return np.where(hit, t, depth_limit)
 
     def _tube_colour(self, tube: Tube) -> np.ndarray:
         return np.array(self._config.tubes.colours_bgr[tube.name], dtype=np.float64)

@@ -621,6 +621,20 @@ class RandomizedRanges:
     tube_diameter: Range
     tube_height: Range
     tag_side: Range
+    boxes: Range
+    box_side: Range
+    box_height: Range
+    chairs: Range
+    chair_leg_spacing: Range
+    chair_leg_side: Range
+    chair_height: Range
+    bags: Range
+    bag_length: Range
+    bag_width: Range
+    bag_height: Range
+    clutter_grey: Range
+    clutter_warmth: Range
+    clutter_clearance: float
 
 
 def load_randomized_ranges(path: str | Path | None = None,
@@ -650,6 +664,15 @@ def load_randomized_ranges(path: str | Path | None = None,
             raise r.error(key, f"must lie strictly between {low:g} and {high:g} ({why}), got {list(drawn)!r}")
         return drawn
 
+    def count(key: str) -> Range:
+        drawn = within(key, -1.0, 5.0, "pieces")
+        if any(value != int(value) for value in drawn):
+            raise r.error(key, f"must be whole numbers of pieces, got {list(drawn)!r}")
+        return drawn
+
+    def seen(key: str) -> Range:
+        return within(key, lidar_height, 1.0, "metres; above the lidar, which must see the clutter")
+
     return RandomizedRanges(
         # Below 2 m the layout's clearances leave no room for the boards and tubes.
         arena_x=within("arena_x", 2.0, 10.0, "metres of arena side"),
@@ -657,4 +680,12 @@ def load_randomized_ranges(path: str | Path | None = None,
         tube_diameter=within("tube_diameter", 0.0, 0.06, "metres; the open gripper spans about 6 cm"),
         tube_height=within("tube_height", lidar_height, 1.0, "metres; above the lidar, which must see the tubes"),
         tag_side=within("tag_side", 0.0, board_width, "metres; inside the board's width, tags.board_width"),
+        boxes=count("boxes"), box_side=within("box_side", 0.0, 1.0, "metres"), box_height=seen("box_height"),
+        chairs=count("chairs"), chair_leg_spacing=within("chair_leg_spacing", 0.0, 1.0, "metres"),
+        chair_leg_side=within("chair_leg_side", 0.0, 0.1, "metres"), chair_height=seen("chair_height"),
+        bags=count("bags"), bag_length=within("bag_length", 0.0, 1.0, "metres"),
+        bag_width=within("bag_width", 0.0, 1.0, "metres"), bag_height=seen("bag_height"),
+        clutter_grey=within("clutter_grey", 0.0, 256.0, "grey levels"),
+        clutter_warmth=within("clutter_warmth", -0.01, 0.5, "a fraction; more would look like a tube's colour"),
+        clutter_clearance=r.number("clutter_clearance", minimum=0.0),
     )

@@ -83,6 +83,57 @@ class Board:
 
 
 @dataclass(frozen=True)
+class Obstacle:
+    """A block of clutter standing on the floor (a box, a chair's leg, a bag): an upright
+    box the lidar sees when it reaches the lidar's height.
+
+    Args:
+        kind: ``box``, ``chair_leg`` or ``bag``.
+        x, y: centre on the floor.
+        yaw: direction of its length, rad.
+        length, width, height: its size, metres.
+        bgr: its colour.
+    """
+
+    kind: str
+    x: float
+    y: float
+    yaw: float
+    length: float
+    width: float
+    height: float
+    bgr: tuple[int, int, int]
+
+    @property
+    def axis(self) -> tuple[float, float]:
+        """Unit vector along its length."""
+        return (math.cos(self.yaw), math.sin(self.yaw))
+
+    def corners(self) -> tuple[tuple[float, float], ...]:
+        """Footprint corners, counter-clockwise."""
+        ux, uy = self.axis
+        hl, hw = self.length / 2.0, self.width / 2.0
+        return tuple((self.x + ux * a - uy * c, self.y + uy * a + ux * c)
+                     for a, c in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)))
+
+    def faces(self) -> tuple[tuple[tuple[float, float, float, float], tuple[float, float]], ...]:
+        """Each side on the floor as ``(segment, outward normal)``."""
+        corners = self.corners()
+        sides = []
+        for i in range(4):
+            (ax, ay), (bx, by) = corners[i], corners[(i + 1) % 4]
+            length = math.hypot(bx - ax, by - ay)
+            sides.append(((ax, ay, bx, by), ((by - ay) / length, -(bx - ax) / length)))
+        return tuple(sides)
+
+    def as_dict(self) -> dict:
+        """Its values for the mission report (millimetres, milliradians)."""
+        return {"kind": self.kind, "x": round(self.x, 3), "y": round(self.y, 3), "yaw": round(self.yaw, 3),
+                "length": round(self.length, 3), "width": round(self.width, 3), "height": round(self.height, 3),
+                "bgr": list(self.bgr)}
+
+
+@dataclass(frozen=True)
 class WorldLayout:
     """Everything about a world that the seed fixes."""
 
@@ -91,6 +142,8 @@ class WorldLayout:
     boards: tuple[Board, ...]
     tube_starts: dict[str, tuple[float, float]]
     robot_start: tuple[float, float, float]
+    # Clutter on the floor: none in a nominal world.
+    obstacles: tuple[Obstacle, ...] = ()
 
     def board(self, tag_id: int) -> Board:
         """Returns the board carrying ``tag_id``."""

@@ -1,5 +1,5 @@
-"""The RPLIDAR A1: a planar scan at the lidar's height against walls, boards and every
-tube that reaches that height, in the TurtleBot 4 scan-frame convention."""
+"""The RPLIDAR A1: a planar scan at the lidar's height against walls, boards, clutter and
+every tube that reaches that height, in the TurtleBot 4 scan-frame convention."""
 from __future__ import annotations
 
 import math
@@ -29,8 +29,11 @@ class LidarScanner:
         self._rng = rng
         lidar = config.lidar
         self._scan_angles = lidar.angle_min + lidar.angle_increment * np.arange(lidar.beams)
-        self._segments = np.array([segment for board in layout.boards for segment in _outline(board.corners())],
-                                  dtype=np.float64)
+        # Boards and the clutter that reaches the lidar's height (the beams pass over lower pieces).
+        outlines = [board.corners() for board in layout.boards]
+        outlines += [obstacle.corners() for obstacle in layout.obstacles if obstacle.height >= lidar.height]
+        self._segments = np.array([segment for corners in outlines for segment in _outline(corners)],
+                                  dtype=np.float64).reshape(-1, 4)
 
     def scan(self, pose: tuple[float, float, float], tubes: Iterable[Tube], stamp: float,
              spikes: bool = False) -> LaserScan:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bt_executor.sim.config import RandomizedRanges, SimConfig
+from bt_executor.sim.layout import Obstacle
 
 # Mixed into the seed's entropy: a stream apart from the world's own (SeedSequence(seed)
 # and its spawned children), which nominal worlds use unchanged.
@@ -30,10 +31,14 @@ class WorldDraw:
     tube_diameter: float
     tube_height: float
     tag_side: float
+    # Drawn once the layout is (sim/clutter.py), to keep clear of what it holds.
+    clutter: tuple[Obstacle, ...] = ()
 
     def as_dict(self) -> dict:
         """Returns the draws as JSON-ready values, for the mission report."""
-        return {"kind": "randomized", **{name: round(value, 4) for name, value in dataclasses.asdict(self).items()}}
+        scalars = {field.name: round(getattr(self, field.name), 4) for field in dataclasses.fields(self)
+                   if field.name != "clutter"}
+        return {"kind": "randomized", **scalars, "clutter": [piece.as_dict() for piece in self.clutter]}
 
 
 def draw_rng(seed: int) -> np.random.Generator:

@@ -42,6 +42,9 @@ def render_topdown(world: SimWorld, path: Sequence[tuple[float, float]] | None =
         return (int(round(margin + (x + layout.half_x) * scale)), int(round(margin + (layout.half_y - y) * scale)))
 
     cv2.rectangle(image, px(-layout.half_x, layout.half_y), px(layout.half_x, -layout.half_y), _WALL, 3)
+    for obstacle in layout.obstacles:
+        cv2.fillConvexPoly(image, np.array([px(*c) for c in obstacle.corners()], dtype=np.int32),
+                           tuple(int(c) for c in obstacle.bgr), cv2.LINE_AA)
     tags = config.tags
     for board in layout.boards:
         nx, ny = board.normal

@@ -9,6 +9,7 @@ through the ``command_*`` calls); ``tube_states``, ``placement``, ``robot_pose``
 from __future__ import annotations
 
 import collections
+import dataclasses
 import heapq
 import itertools
 import math
@@ -25,6 +26,7 @@ from bt_executor.sim.arm import ArmModel
 from bt_executor.sim.base import DiffDriveBase
 from bt_executor.sim.camera import CameraRenderer, Lighting
 from bt_executor.sim.cliff import CliffDrop, draw_cliff
+from bt_executor.sim.clutter import draw_clutter
 from bt_executor.sim.config import RandomizedRanges, SimConfig
 from bt_executor.sim.faults import FAULT_NAMES, FaultSchedule, FaultSet
 from bt_executor.sim.geometry import point_rectangle_offset, point_segment_distance, wrap_angle
@@ -86,7 +88,8 @@ class SimWorld:
         self.seed = int(seed)
         self.draw: WorldDraw | None = None
         if randomized is not None:
-            self.draw = draw_world(randomized, draw_rng(self.seed))
+            drawing = draw_rng(self.seed)
+            self.draw = draw_world(randomized, drawing)
             self.config = drawn_config(self.config, self.draw)
         self.faults = faults if faults is not None else FaultSet()
         streams = np.random.SeedSequence(self.seed).spawn(6 + len(FAULT_NAMES))
@@ -94,6 +97,10 @@ class SimWorld:
             np.random.default_rng(s) for s in streams[:6])
         self._fault_rng = {name: np.random.default_rng(s) for name, s in zip(FAULT_NAMES, streams[6:])}
         self.layout: WorldLayout = generate_layout(self.config, layout_rng)
+        if randomized is not None:
+            clutter = draw_clutter(randomized, self.config, self.layout, drawing)
+            self.draw = dataclasses.replace(self.draw, clutter=clutter)
+            self.layout = dataclasses.replace(self.layout, obstacles=clutter)
         x0, y0, yaw0 = self.layout.robot_start
         self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override)
         self._arm = ArmModel(self.config.arm)
@@ -285,10 +292,10 @@ class SimWorld:
         """Moves the robot (stopped) to a pose; odometry keeps its origin.
 
         Raises:
-            ValueError: the body would overlap a wall or a board there.
+            ValueError: the body would overlap a wall, a board or clutter there.
         """
         if self._body_penetration(x, y) > _EPS:
-            raise ValueError(f"robot pose ({x:.3f}, {y:.3f}) overlaps a wall or a board")
+            raise ValueError(f"robot pose ({x:.3f}, {y:.3f}) overlaps a wall, a board or clutter")
         self._base.teleport(x, y, yaw)
         self.path.append((x, y))
         self._gripper_point = self._gripper_world()
@@ -359,6 +366,10 @@ class SimWorld:
             distance, _ = point_rectangle_offset(x, y, board.footprint_centre, board.along,
                                                  board.width / 2.0, half_thickness)
             worst = max(worst, radius - distance)
+        for obstacle in layout.obstacles:
+            distance, _ = point_rectangle_offset(x, y, (obstacle.x, obstacle.y), obstacle.axis,
+                                                 obstacle.length / 2.0, obstacle.width / 2.0)
+            worst = max(worst, radius - distance)
         return worst
 
     def _resolve_body_collision(self, previous: tuple[float, float]) -> None:
@@ -369,7 +380,7 @@ class SimWorld:
             if not self._in_contact:
                 self._in_contact = True
                 self.collisions += 1
-                self._event("collision", f"body against a wall or board at ({base.x:.2f}, {base.y:.2f})")
+                self._event("collision", f"body against a wall, a board or clutter at ({base.x:.2f}, {base.y:.2f})")
         elif now_depth < -_CONTACT_RELEASE:
             self._in_contact = False
 
@@ -585,6 +596,8 @@ class SimWorld:
             if any(math.hypot(x - o.x, y - o.y) < 3.0 * radius for o in self._tubes.values() if o is not tube):
                 continue
             if any(board.distance_to(x, y) < 2.0 * radius for board in self.layout.boards):
+                continue
+            if any(math.hypot(x - o.x, y - o.y) < 2.0 * radius + max(o.length, o.width) for o in self.layout.obstacles):
                 continue
             tube.x, tube.y = x, y
             self._event("tube_nudge", f"{tube.name} moved {distance:.2f} m by someone")

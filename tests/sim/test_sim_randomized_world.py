@@ -33,7 +33,9 @@ def perception():
 
 def test_every_quantity_is_drawn_within_its_range(sim_config, ranges):
     draws = [SimWorld(sim_config, seed=seed, randomized=ranges).draw for seed in SEEDS]
-    for field in dataclasses.fields(ranges):
+    for field in dataclasses.fields(draws[0]):
+        if field.name == "clutter":
+            continue  # tests/sim/test_sim_clutter.py
         low, high = getattr(ranges, field.name)
         values = [getattr(draw, field.name) for draw in draws]
         assert all(low <= value <= high for value in values), field.name
@@ -55,15 +57,16 @@ def test_the_world_is_built_from_its_draws(sim_config, ranges):
 def test_a_seed_draws_one_world_and_leaves_the_nominal_world_alone(sim_config, ranges):
     first, again = (SimWorld(sim_config, seed=11, randomized=ranges) for _ in range(2))
     assert first.draw == again.draw and first.layout == again.layout
-    assert draw_world(ranges, draw_rng(11)) == first.draw
+    assert draw_world(ranges, draw_rng(11)) == dataclasses.replace(first.draw, clutter=())
     nominal = SimWorld(sim_config, seed=11)
     assert nominal.draw is None and nominal.world_record() == {"kind": "nominal"}
     assert nominal.config == sim_config and nominal.layout == SimWorld(sim_config, seed=11).layout
 
 
-def _board_in_the_way(world: SimWorld, x: float, y: float, yaw: float, reach: float) -> bool:
-    for board in world.layout.boards:
-        for cx, cy in board.corners():
+def _in_the_way(world: SimWorld, x: float, y: float, yaw: float, reach: float) -> bool:
+    """True if a board or a piece of clutter stands near the line from ``(x, y)`` along ``yaw``."""
+    for thing in (*world.layout.boards, *world.layout.obstacles):
+        for cx, cy in thing.corners():
             dx, dy = cx - x, cy - y
             along = dx * math.cos(yaw) + dy * math.sin(yaw)
             if 0.0 < along < reach + 0.05 and abs(-dx * math.sin(yaw) + dy * math.cos(yaw)) < 0.3:
@@ -90,7 +93,7 @@ def test_the_lidar_meets_the_walls_where_they_were_drawn(exact_config, ranges, t
         scan = world.latest_scan()
         for bearing, wall in ((0.0, half_x - x), (math.pi, half_x + x), (math.pi / 2, half_y - y),
                               (-math.pi / 2, half_y + y)):
-            if _board_in_the_way(world, x, y, bearing, wall):
+            if _in_the_way(world, x, y, bearing, wall):
                 continue
             assert tools.range_at(scan, bearing) == pytest.approx(wall, abs=0.01)
             measured += 1
@@ -107,7 +110,7 @@ def test_the_camera_sees_the_wall_meet_the_floor_at_the_drawn_distance(sim_confi
         _tubes_to_the_corners(world)
         camera = world.config.camera
         depth = half_x - (x + camera.mount_forward)
-        if _board_in_the_way(world, x, y, 0.0, depth + 0.1):
+        if _in_the_way(world, x, y, 0.0, depth + 0.1):
             continue
         column = world.render_camera()[:, camera.width // 2 - 2:camera.width // 2 + 3].astype(float).mean(axis=1)
         # The wall's foot: below the horizon, the sharpest change of colour down the column.
