@@ -203,3 +203,19 @@ randomized:
   clutter_grey: [60, 170]
   clutter_warmth: [0.0, 0.25]
   clutter_clearance: 0.35    # metres, not drawn
+  # The room: floor and walls a grey level warmed (or cooled, below 0) as the clutter is,
+  # a light brighter towards one side of the room (gain change per metre, its direction
+  # drawn), a colour cast (each BGR channel's gain).
+  floor_grey: [90, 170]
+  floor_warmth: [-0.10, 0.25]
+  wall_grey: [170, 235]
+  wall_warmth: [-0.05, 0.15]
+  light_gradient: [0.0, 0.15]
+  colour_cast: [0.90, 1.10]
+  # A decoy: a flat box (a folder, a book) of nearly a tube's colour lying on the floor,
+  # below the lidar, placed as the clutter is; the tube's colour mixed with decoy_greying grey.
+  decoys: [0, 1]
+  decoy_length: [0.20, 0.30]
+  decoy_width: [0.15, 0.25]
+  decoy_height: [0.03, 0.08]
+  decoy_greying: [0.0, 0.2]

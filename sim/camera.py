@@ -41,9 +41,12 @@ class CameraRenderer:
         config: simulator configuration (camera, arena, tags, tubes, lighting).
         layout: the world's static layout.
         rng: random stream for sensor noise.
+        light_gradient: the room light's gain change per metre along the world's x and y
+            (a randomized world's; none by default).
     """
 
-    def __init__(self, config: SimConfig, layout: WorldLayout, rng: np.random.Generator):
+    def __init__(self, config: SimConfig, layout: WorldLayout, rng: np.random.Generator,
+                 light_gradient: tuple[float, float] = (0.0, 0.0)):
         cam = config.camera
         self._config = config
         self._layout = layout
@@ -57,6 +60,7 @@ class CameraRenderer:
         self._row_offset32 = self._row_offset.astype(np.float32)
         self._light = (math.cos(config.lighting.azimuth), math.sin(config.lighting.azimuth))
         self._rng = rng
+        self._gradient = light_gradient
         self._base = self._background()
         self._wall_palette = np.array([[self._shaded(config.arena.wall_bgr, normal)
                                         for normal in ((-1, 0), (1, 0), (0, -1), (0, 1))]], dtype=np.uint8)
@@ -144,9 +148,13 @@ class CameraRenderer:
         self._segment_board = np.array(boards, dtype=np.int64)
 
     def _build_obstacles(self) -> None:
-        """Clutter's sides as segments, each with its height and its shaded colour."""
+        """Clutter's sides as segments, each with its height and its shaded colour; pieces
+        lower than the camera, whose tops it sees, apart."""
+        height = self._config.camera.mount_height
+        tall = [obstacle for obstacle in self._layout.obstacles if obstacle.height >= height]
+        self._low_obstacles = [obstacle for obstacle in self._layout.obstacles if obstacle.height < height]
         faces = [(segment, obstacle.height, self._shaded(obstacle.bgr, normal))
-                 for obstacle in self._layout.obstacles for segment, normal in obstacle.faces()]
+                 for obstacle in tall for segment, normal in obstacle.faces()]
         self._obstacle_segments = np.array([face[0] for face in faces], dtype=np.float64).reshape(-1, 4)
         self._obstacle_heights = np.array([face[1] for face in faces], dtype=np.float64)
         self._obstacle_colours = np.array([face[2] for face in faces], dtype=np.uint8).reshape(-1, 3)
@@ -191,13 +199,20 @@ class CameraRenderer:
         depth_limit = self._draw_boards(image, px, py, dx, dy, wall_depth, covered_tags)
         depth_limit = self._draw_obstacles(image, px, py, dx, dy, depth_limit)
         camera = (px, py, fwd, right)
+        for obstacle in self._low_obstacles:
+            self._draw_low_obstacle(image, camera, obstacle, depth_limit)
+        column_gain = None
+        if self._gradient != (0.0, 0.0):
+            # The light where each column's ray meets the room, the nearest wall, board or piece.
+            seen_x, seen_y = px + depth_limit * dx, py + depth_limit * dy
+            column_gain = np.clip(1.0 + self._gradient[0] * seen_x + self._gradient[1] * seen_y, 0.3, 2.0)
         ordered = sorted(tubes, key=lambda tube: -((tube.x - px) * fwd[0] + (tube.y - py) * fwd[1]))
         for tube in ordered:
             if tube.standing:
                 self._draw_upright_tube(image, camera, dx, dy, tube, depth_limit)
             else:
                 self._draw_fallen_tube(image, camera, tube, depth_limit)
-        return self._finish(image, lighting)
+        return self._finish(image, lighting, column_gain)
 
     def _draw_walls(self, image: np.ndarray, depth: np.ndarray, wall: np.ndarray) -> None:
         """Each column's wall span, drawn by one nearest-neighbour remap of the four wall
@@ -289,6 +304,30 @@ class CameraRenderer:
         np.copyto(image, np.broadcast_to(colours[None, :, :], image.shape), where=mask[:, :, None])
         return np.where(hit, t, depth_limit)
 
+    def _draw_low_obstacle(self, image: np.ndarray, camera: tuple, obstacle, depth_limit: np.ndarray) -> None:
+        """A piece lower than the camera (a decoy's flat box), its top in view: the hull of
+        its corners, hidden where a wall, board or taller piece stands nearer."""
+        px, py, fwd, right = camera
+        cam = self._config.camera
+        points, depths = [], []
+        for cx, cy in obstacle.corners():
+            wx, wy = cx - px, cy - py
+            depth = wx * fwd[0] + wy * fwd[1]
+            depths.append(depth)
+            lateral = wx * right[0] + wy * right[1]
+            depth = max(depth, _NEAR)
+            for z in (0.0, obstacle.height):
+                points.append((self._cx + self._fx * lateral / depth, self._cy + self._fy * (cam.mount_height - z) / depth))
+        if max(depths) <= _NEAR:
+            return
+        polygon = np.clip(np.array(points, dtype=np.float64), -4 * self._width, 4 * self._width)
+        mask = np.zeros((self._height, self._width), dtype=np.uint8)
+        cv2.fillConvexPoly(mask, cv2.convexHull(np.rint(polygon).astype(np.int32)), 1)
+        centre_depth = (obstacle.x - px) * fwd[0] + (obstacle.y - py) * fwd[1]
+        mask &= (depth_limit > centre_depth).astype(np.uint8)[None, :]
+        image[mask.astype(bool)] = np.clip(np.array(obstacle.bgr, dtype=np.float64) * self._shade((0.0, 0.0)),
+                                           0, 255).astype(np.uint8)
+
     def _tube_colour(self, tube: Tube) -> np.ndarray:
         return np.array(self._config.tubes.colours_bgr[tube.name], dtype=np.float64)
 
@@ -363,7 +402,7 @@ class CameraRenderer:
         colour = np.clip(self._tube_colour(tube) * shade, 0, 255).astype(np.uint8)
         image[mask.astype(bool)] = colour
 
-    def _finish(self, image: np.ndarray, lighting: Lighting) -> np.ndarray:
+    def _finish(self, image: np.ndarray, lighting: Lighting, column_gain: np.ndarray | None = None) -> np.ndarray:
         # A light without tint scales every channel alike, so its gain rides in the blur's
         # kernel instead of costing a lookup-table pass over the frame.
         gain_in_blur = self._blur > 0.0 and lighting.tint == (1.0, 1.0, 1.0)
@@ -377,6 +416,8 @@ class CameraRenderer:
                     self._lut[0, :, channel] = np.clip(levels * lighting.gain * lighting.tint[channel], 0, 255)
                 self._lut_key = lighting
             image = cv2.LUT(image, self._lut)
+        if column_gain is not None:
+            image = np.clip(image * column_gain[None, :, None].astype(np.float32), 0, 255).astype(np.uint8)
         if self._noise:
             brighten, darken = self._noise[int(self._rng.integers(len(self._noise)))]
             cv2.add(image, brighten, dst=image)

@@ -1,4 +1,5 @@
-"""Clutter of a randomized world: boxes, a chair's four legs and a bag on the floor, drawn
+"""Clutter of a randomized world: boxes, a chair's four legs, a bag and a decoy (a flat box
+of nearly a tube's colour) on the floor, drawn
 from the seed where the task stays solvable: clear of the tubes, the boards' placement
 boxes and the robot's start, and leaving the robot's body a way from its start to every
 tube and to the front of every board.
@@ -12,6 +13,7 @@ import numpy as np
 
 from bt_executor.sim.config import RandomizedRanges, SimConfig
 from bt_executor.sim.layout import Board, Obstacle, WorldLayout
+from bt_executor.sim.randomized_world import warmed_grey
 
 _ATTEMPTS = 60
 _GRID = 0.04               # metres per cell of the path check
@@ -32,8 +34,7 @@ def draw_clutter(ranges: RandomizedRanges, config: SimConfig, layout: WorldLayou
         return int(rng.integers(int(span[0]), int(span[1]) + 1))
 
     def colour() -> tuple[int, int, int]:
-        grey, warmth = uniform(ranges.clutter_grey), uniform(ranges.clutter_warmth)
-        return (int(round(grey * (1.0 - warmth))), int(round(grey * (1.0 - warmth / 2.0))), int(round(grey)))
+        return warmed_grey(uniform(ranges.clutter_grey), uniform(ranges.clutter_warmth))
 
     pieces: list[tuple[Obstacle, ...]] = []
     for _ in range(count(ranges.boxes)):
@@ -49,6 +50,13 @@ def draw_clutter(ranges: RandomizedRanges, config: SimConfig, layout: WorldLayou
     for _ in range(count(ranges.bags)):
         pieces.append((Obstacle("bag", 0.0, 0.0, 0.0, uniform(ranges.bag_length), uniform(ranges.bag_width),
                                 uniform(ranges.bag_height), colour()),))
+    tube_colours = list(config.tubes.colours_bgr.values())
+    for _ in range(count(ranges.decoys)):
+        mimicked = np.array(tube_colours[int(rng.integers(len(tube_colours)))], dtype=np.float64)
+        greying = uniform(ranges.decoy_greying)
+        bgr = tuple(int(round(c)) for c in mimicked * (1.0 - greying) + 128.0 * greying)
+        pieces.append((Obstacle("decoy", 0.0, 0.0, 0.0, uniform(ranges.decoy_length), uniform(ranges.decoy_width),
+                                uniform(ranges.decoy_height), bgr),))
     placed: list[Obstacle] = []
     for piece in pieces:
         for _ in range(_ATTEMPTS):
@@ -57,6 +65,7 @@ def draw_clutter(ranges: RandomizedRanges, config: SimConfig, layout: WorldLayou
             yaw = float(rng.uniform(-math.pi, math.pi))
             moved = tuple(_placed(part, x, y, yaw) for part in piece)
             if all(_clear(config, layout, part, ranges.clutter_clearance) for part in moved) \
+                    and all(_apart(part, other) for part in moved for other in placed) \
                     and paths_left(config, layout, (*placed, *moved)):
                 placed.extend(moved)
                 break
@@ -85,6 +94,15 @@ def _clear(config: SimConfig, layout: WorldLayout, part: Obstacle, clearance: fl
         nx, ny = board.normal
         outs = np.linspace(0.0, reach, 6)
         if _distance(part, board.x + nx * outs, board.y + ny * outs).min() < clearance + config.tags.place_half_width:
+            return False
+    return True
+
+
+def _apart(a: Obstacle, b: Obstacle, gap: float = 0.05) -> bool:
+    """True if two pieces keep ``gap`` between them (no corner or centre of one near the other)."""
+    for one, other in ((a, b), (b, a)):
+        points = np.array([*one.corners(), (one.x, one.y)])
+        if _distance(other, points[:, 0], points[:, 1]).min() < gap:
             return False
     return True
 

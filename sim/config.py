@@ -635,6 +635,17 @@ class RandomizedRanges:
     clutter_grey: Range
     clutter_warmth: Range
     clutter_clearance: float
+    floor_grey: Range
+    floor_warmth: Range
+    wall_grey: Range
+    wall_warmth: Range
+    light_gradient: Range
+    colour_cast: Range
+    decoys: Range
+    decoy_length: Range
+    decoy_width: Range
+    decoy_height: Range
+    decoy_greying: Range
 
 
 def load_randomized_ranges(path: str | Path | None = None,
@@ -688,4 +699,14 @@ def load_randomized_ranges(path: str | Path | None = None,
         clutter_grey=within("clutter_grey", 0.0, 256.0, "grey levels"),
         clutter_warmth=within("clutter_warmth", -0.01, 0.5, "a fraction; more would look like a tube's colour"),
         clutter_clearance=r.number("clutter_clearance", minimum=0.0),
+        floor_grey=within("floor_grey", 0.0, 256.0, "grey levels"),
+        floor_warmth=within("floor_warmth", -0.5, 0.5, "a fraction"),
+        wall_grey=within("wall_grey", 0.0, 256.0, "grey levels"),
+        wall_warmth=within("wall_warmth", -0.5, 0.5, "a fraction"),
+        light_gradient=within("light_gradient", -0.01, 0.3, "gain per metre; more turns a far wall black"),
+        colour_cast=within("colour_cast", 0.5, 1.5, "a channel's gain"),
+        decoys=count("decoys"), decoy_length=within("decoy_length", 0.0, 1.0, "metres"),
+        decoy_width=within("decoy_width", 0.0, 1.0, "metres"),
+        decoy_height=within("decoy_height", 0.0, lidar_height, "metres; a flat box, below the lidar"),
+        decoy_greying=within("decoy_greying", -0.01, 1.0, "a fraction"),
     )

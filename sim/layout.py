@@ -88,7 +88,7 @@ class Obstacle:
     box the lidar sees when it reaches the lidar's height.
 
     Args:
-        kind: ``box``, ``chair_leg`` or ``bag``.
+        kind: ``box``, ``chair_leg``, ``bag`` or ``decoy`` (flat, nearly a tube's colour).
         x, y: centre on the floor.
         yaw: direction of its length, rad.
         length, width, height: its size, metres.

@@ -10,6 +10,7 @@ The tree never sees a draw: only the sensors show it.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,14 +32,37 @@ class WorldDraw:
     tube_diameter: float
     tube_height: float
     tag_side: float
-    # Drawn once the layout is (sim/clutter.py), to keep clear of what it holds.
+    floor_bgr: tuple[int, int, int]
+    wall_bgr: tuple[int, int, int]
+    light_gradient: float          # gain change per metre ...
+    light_azimuth: float           # ... towards this world-frame direction
+    colour_cast: tuple[float, float, float]   # each BGR channel's gain
+    # Drawn once the layout is (sim/clutter.py), to keep clear of what it holds; the
+    # decoys among them too.
     clutter: tuple[Obstacle, ...] = ()
 
     def as_dict(self) -> dict:
         """Returns the draws as JSON-ready values, for the mission report."""
-        scalars = {field.name: round(getattr(self, field.name), 4) for field in dataclasses.fields(self)
-                   if field.name != "clutter"}
-        return {"kind": "randomized", **scalars, "clutter": [piece.as_dict() for piece in self.clutter]}
+        def plain(value):
+            if isinstance(value, float):
+                return round(value, 4)
+            if isinstance(value, tuple):
+                return [item.as_dict() if isinstance(item, Obstacle) else plain(item) for item in value]
+            return value
+
+        return {"kind": "randomized", **{field.name: plain(getattr(self, field.name))
+                                         for field in dataclasses.fields(self)}}
+
+    @property
+    def light_gradient_xy(self) -> tuple[float, float]:
+        """The light's gain change per metre along the world's x and y."""
+        return (self.light_gradient * math.cos(self.light_azimuth), self.light_gradient * math.sin(self.light_azimuth))
+
+
+def warmed_grey(grey: float, warmth: float) -> tuple[int, int, int]:
+    """A grey level warmed towards brown (cooled towards blue below 0), as BGR: blue
+    scaled by ``1 - warmth``, green by ``1 - warmth / 2``."""
+    return tuple(int(np.clip(round(grey * gain), 0, 255)) for gain in (1.0 - warmth, 1.0 - warmth / 2.0, 1.0))
 
 
 def draw_rng(seed: int) -> np.random.Generator:
@@ -53,11 +77,15 @@ def draw_world(ranges: RandomizedRanges, rng: np.random.Generator) -> WorldDraw:
 
     return WorldDraw(arena_x=uniform(ranges.arena_x), arena_y=uniform(ranges.arena_y),
                      tube_diameter=uniform(ranges.tube_diameter), tube_height=uniform(ranges.tube_height),
-                     tag_side=uniform(ranges.tag_side))
+                     tag_side=uniform(ranges.tag_side),
+                     floor_bgr=warmed_grey(uniform(ranges.floor_grey), uniform(ranges.floor_warmth)),
+                     wall_bgr=warmed_grey(uniform(ranges.wall_grey), uniform(ranges.wall_warmth)),
+                     light_gradient=uniform(ranges.light_gradient), light_azimuth=float(rng.uniform(-math.pi, math.pi)),
+                     colour_cast=(uniform(ranges.colour_cast), uniform(ranges.colour_cast), uniform(ranges.colour_cast)))
 
 
 def drawn_config(config: SimConfig, draw: WorldDraw) -> SimConfig:
-    """Returns ``config`` with the drawn arena, tubes and tags.
+    """Returns ``config`` with the drawn arena (size, floor and wall colours), tubes and tags.
 
     The gripper's fingers stop on a tube where its width is: each finger of the
     OpenMANIPULATOR-X's gripper travels by the joint's position, so a tube ``d`` wider
@@ -67,7 +95,8 @@ def drawn_config(config: SimConfig, draw: WorldDraw) -> SimConfig:
     stall = gripper.stall_opening + (draw.tube_diameter - tubes.diameter) / 2.0
     return dataclasses.replace(
         config,
-        arena=dataclasses.replace(config.arena, size_x=draw.arena_x, size_y=draw.arena_y),
+        arena=dataclasses.replace(config.arena, size_x=draw.arena_x, size_y=draw.arena_y, floor_bgr=draw.floor_bgr,
+                                  wall_bgr=draw.wall_bgr),
         tubes=dataclasses.replace(tubes, diameter=draw.tube_diameter, height=draw.tube_height),
         tags=dataclasses.replace(config.tags, marker_side=draw.tag_side),
         gripper=dataclasses.replace(gripper, stall_opening=stall),

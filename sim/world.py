@@ -109,10 +109,12 @@ class SimWorld:
         self.cliff: CliffDrop | None = (draw_cliff(self.config, self.layout, self.layout.tube_starts.values(),
                                                    self._fault_rng["cliff"]) if "cliff" in self.faults else None)
         self._cliff_sensors_over: tuple[str, ...] = ()
-        self._renderer = CameraRenderer(self.config, self.layout, camera_rng)
+        gradient, cast = ((0.0, 0.0), (1.0, 1.0, 1.0)) if self.draw is None else \
+            (self.draw.light_gradient_xy, self.draw.colour_cast)
+        self._renderer = CameraRenderer(self.config, self.layout, camera_rng, light_gradient=gradient)
         self._lidar = LidarScanner(self.config, self.layout, lidar_rng)
         self._schedule = FaultSchedule.draw(self.faults, self.config.faults, self.config.tags.ids, schedule_rng)
-        self._room = Lighting(gain=float(room_rng.uniform(*self.config.lighting.gain_range)))
+        self._room = Lighting(gain=float(room_rng.uniform(*self.config.lighting.gain_range)), tint=cast)
         self._odom_origin = (x0, y0, yaw0)
 
         self._steps = 0
@@ -607,7 +609,8 @@ class SimWorld:
     def _lighting(self) -> Lighting:
         change = self._schedule.lighting_change
         if change is not None and self.time >= change.at:
-            return Lighting(gain=self._room.gain * change.gain, tint=change.tint)
+            return Lighting(gain=self._room.gain * change.gain,
+                            tint=tuple(room * changed for room, changed in zip(self._room.tint, change.tint)))
         return self._room
 
     def _update_placement(self) -> None:

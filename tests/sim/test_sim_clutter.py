@@ -36,12 +36,13 @@ def _within(value: float, span: tuple[float, float]) -> bool:
 
 
 def test_each_piece_is_drawn_within_its_ranges(worlds, ranges):
-    kinds = {"box": 0, "chair_leg": 0, "bag": 0}
+    kinds = {"box": 0, "chair_leg": 0, "bag": 0, "decoy": 0}
     for world in worlds:
         clutter = world.layout.obstacles
         assert clutter == world.draw.clutter
         counted = {kind: sum(1 for piece in clutter if piece.kind == kind) for kind in kinds}
         assert counted["box"] <= ranges.boxes[1] and counted["bag"] <= ranges.bags[1]
+        assert counted["decoy"] <= ranges.decoys[1]
         assert counted["chair_leg"] in (0, 4)  # a chair stands on its four legs or is left out
         for piece in clutter:
             kinds[piece.kind] += 1
@@ -50,6 +51,12 @@ def test_each_piece_is_drawn_within_its_ranges(worlds, ranges):
             elif piece.kind == "bag":
                 assert _within(piece.length, ranges.bag_length) and _within(piece.width, ranges.bag_width)
                 assert _within(piece.height, ranges.bag_height)
+            elif piece.kind == "decoy":
+                assert _within(piece.length, ranges.decoy_length) and _within(piece.width, ranges.decoy_width)
+                assert _within(piece.height, ranges.decoy_height)
+                assert min(_colour_distance(piece.bgr, tube) for tube in world.config.tubes.colours_bgr.values()) \
+                    <= ranges.decoy_greying[1] * 255 * math.sqrt(3)
+                continue
             else:
                 assert _within(piece.length, ranges.chair_leg_side) and _within(piece.height, ranges.chair_height)
             blue, green, red = piece.bgr
@@ -61,6 +68,10 @@ def test_each_piece_is_drawn_within_its_ranges(worlds, ranges):
         record = world.world_record()["clutter"]
         assert [piece["kind"] for piece in record] == [piece.kind for piece in clutter]
     assert all(count > 0 for count in kinds.values()), kinds
+
+
+def _colour_distance(a, b) -> float:
+    return float(np.linalg.norm(np.subtract(a, b, dtype=float)))
 
 
 def test_clutter_keeps_clear_of_the_tubes_the_boards_and_the_start_and_leaves_a_path(worlds, ranges):
@@ -149,14 +160,17 @@ def test_the_camera_renders_a_piece_in_its_colour_and_height_and_no_tube_is_seen
             top = camera.cy - (piece.height - camera.mount_height) * camera.fy / depth
             bottom = camera.cy + camera.mount_height * camera.fy / depth
             inside = column[int(top) + 3:int(bottom) - 2]
-            # Its colour, shaded: the channels in the drawn proportion.
-            drawn = np.array(piece.bgr, dtype=float)
+            # Its colour, shaded, under the room's cast: the channels in the drawn proportion.
+            drawn = np.array(piece.bgr, dtype=float) * np.array(world.draw.colour_cast)
             cosine = inside @ drawn / (np.linalg.norm(inside, axis=1) * np.linalg.norm(drawn))
-            assert cosine.min() > 0.995
-            hsv = cv2.cvtColor(image[int(top) + 3:int(bottom) - 2, camera.width // 2:camera.width // 2 + 1],
-                               cv2.COLOR_BGR2HSV)
-            assert hsv[:, :, 1].max() < 80
-            assert detect_tubes(image, world.camera_matrix, perception.hsv) == []
+            mean = inside.mean(axis=0)
+            assert cosine.min() > 0.98 and mean @ drawn / (np.linalg.norm(mean) * np.linalg.norm(drawn)) > 0.998
+            # No tube is seen in it (a decoy lying before it is, wholly below the horizon).
+            half = camera.fx * max(piece.length, piece.width) / 2.0 / (depth - max(piece.length, piece.width))
+            span = (camera.cx - half, camera.cx + half)
+            assert not [tube for tube in detect_tubes(image, world.camera_matrix, perception.hsv)
+                        if tube.bbox[0] < span[1] and tube.bbox[0] + tube.bbox[2] > span[0]
+                        and tube.bbox[1] < camera.cy]
             checked += 1
         if checked >= 3:
             break
@@ -178,3 +192,29 @@ def test_the_body_runs_into_clutter_as_into_a_wall(sim_config, ranges):
     x, y, _ = world.robot_pose()
     assert math.hypot(x - box.x, y - box.y) > world.config.base.body_radius
     assert [event.kind for event in world.events].count("collision") == 1
+
+
+def test_a_decoy_shows_a_flat_blob_of_a_tubes_colour_that_the_lidar_passes_over(exact_config, ranges, tools):
+    perception = load_perception_config(config_file("perception.yaml"))
+    checked = 0
+    for seed in SEEDS:
+        world = SimWorld(exact_config, seed=seed, randomized=ranges)
+        for decoy in (p for p in world.layout.obstacles if p.kind == "decoy"):
+            distance = 0.7
+            if _facing(world, decoy, distance) is None:
+                continue
+            tools.park_tubes_behind(world)
+            world.step(0.2)
+            # Lower than the lidar: the beam straight ahead passes over it.
+            assert tools.range_at(world.latest_scan(), 0.0) > distance + max(decoy.length, decoy.width)
+            mimicked = min(world.config.tubes.colours_bgr,
+                           key=lambda name: _colour_distance(world.config.tubes.colours_bgr[name], decoy.bgr))
+            blobs = [tube for tube in detect_tubes(world.render_camera(), world.camera_matrix, perception.hsv)
+                     if abs(tube.cx - world.config.camera.cx) < 40]
+            assert [blob.colour for blob in blobs] == [mimicked]
+            # Not a tube's shape: wider than tall, wholly below the horizon (a tube reaches it).
+            _, top, width, height = blobs[0].bbox
+            assert width > height and top > world.config.camera.cy + 5
+            assert world.tube_states().keys() == world.config.tubes.colours_bgr.keys()
+            checked += 1
+    assert checked >= 3

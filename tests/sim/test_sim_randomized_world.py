@@ -34,14 +34,21 @@ def perception():
 def test_every_quantity_is_drawn_within_its_range(sim_config, ranges):
     draws = [SimWorld(sim_config, seed=seed, randomized=ranges).draw for seed in SEEDS]
     for field in dataclasses.fields(draws[0]):
-        if field.name == "clutter":
-            continue  # tests/sim/test_sim_clutter.py
+        if not hasattr(ranges, field.name) or isinstance(getattr(draws[0], field.name), tuple):
+            continue  # colours and cast (below), clutter (tests/sim/test_sim_clutter.py)
         low, high = getattr(ranges, field.name)
         values = [getattr(draw, field.name) for draw in draws]
         assert all(low <= value <= high for value in values), field.name
         # Spread over the range, not stuck at one value.
         assert max(values) - min(values) > 0.5 * (high - low), field.name
     assert sum(abs(draw.arena_x - draw.arena_y) > 0.2 for draw in draws) > len(draws) // 2
+    for draw in draws:
+        assert all(_within_range(gain, ranges.colour_cast) for gain in draw.colour_cast)
+    assert max(draw.light_azimuth for draw in draws) - min(draw.light_azimuth for draw in draws) > math.pi
+
+
+def _within_range(value: float, span: tuple[float, float]) -> bool:
+    return span[0] <= value <= span[1]
 
 
 def test_the_world_is_built_from_its_draws(sim_config, ranges):
@@ -83,7 +90,7 @@ def _tubes_to_the_corners(world: SimWorld) -> None:
 
 def test_the_lidar_meets_the_walls_where_they_were_drawn(exact_config, ranges, tools):
     measured = 0
-    for seed in range(6):
+    for seed in range(10):
         world = SimWorld(exact_config, seed=seed, randomized=ranges)
         half_x, half_y = world.draw.arena_x / 2.0, world.draw.arena_y / 2.0
         x, y = world.layout.robot_start[:2]
@@ -199,3 +206,69 @@ def test_a_tube_lower_than_the_lidar_is_refused(tmp_path):
     path.write_text(config_file("sim.yaml").read_text().replace("tube_height: [0.23, 0.27]", "tube_height: [0.15, 0.27]"))
     with pytest.raises(SimConfigError, match="tube_height.*lidar"):
         load_randomized_ranges(path)
+
+
+def _chromaticity(bgr) -> np.ndarray:
+    bgr = np.asarray(bgr, dtype=float)
+    return bgr / bgr.sum()
+
+
+def test_the_floor_and_the_walls_show_their_drawn_colours_under_the_drawn_cast(sim_config, ranges):
+    checked = 0
+    for seed in range(10):
+        world = SimWorld(sim_config, seed=seed, randomized=ranges)
+        draw, camera = world.draw, world.config.camera
+        for name, bgr in (("floor", draw.floor_bgr), ("wall", draw.wall_bgr)):
+            for channel in range(3):
+                low, high = getattr(ranges, f"{name}_grey")
+                assert 0 <= bgr[channel] <= 255
+            assert low - 1 <= bgr[2] <= high + 1
+        x, y = world.layout.robot_start[:2]
+        world.set_robot_pose(x, y, 0.0)
+        depth = world.layout.half_x - (x + camera.mount_forward)
+        if _in_the_way(world, x, y, 0.0, depth + 0.1):
+            continue
+        _tubes_to_the_corners(world)
+        image = world.render_camera().astype(float)
+        centre = camera.width // 2
+        floor = image[-6:-2, centre - 3:centre + 3].reshape(-1, 3).mean(axis=0)
+        wall_row = int(camera.cy + 0.5 * camera.mount_height * camera.fy / depth)
+        wall = image[wall_row - 2:wall_row + 2, centre - 3:centre + 3].reshape(-1, 3).mean(axis=0)
+        cast = np.array(draw.colour_cast)
+        # Shading, the room's gain and the light's gradient scale every channel alike: the
+        # proportions of the channels are the drawn colour's under the cast.
+        assert _chromaticity(floor) == pytest.approx(_chromaticity(np.array(draw.floor_bgr) * cast), abs=0.012)
+        assert _chromaticity(wall) == pytest.approx(_chromaticity(np.array(draw.wall_bgr) * cast), abs=0.012)
+        checked += 1
+    assert checked >= 4
+
+
+def test_the_light_grows_along_its_drawn_direction(sim_config, ranges):
+    """Two patches of one wall, seen side by side, differ in brightness as the drawn
+    gradient says between the points of the wall they show."""
+    checked = 0
+    for seed in range(80):
+        world = SimWorld(sim_config, seed=seed, randomized=ranges)
+        gx, gy = world.draw.light_gradient_xy
+        if abs(gy) < 0.05:
+            continue
+        camera = world.config.camera
+        x, y = world.layout.robot_start[:2]
+        world.set_robot_pose(x, y, 0.0)
+        depth = world.layout.half_x - (x + camera.mount_forward)
+        columns = (40, camera.width - 40)
+        lateral = [-(u - camera.cx) / camera.fx * depth for u in columns]
+        if any(_in_the_way(world, x, y, math.atan2(side, depth), math.hypot(side, depth) + 0.1) for side in lateral):
+            continue
+        _tubes_to_the_corners(world)
+        image = world.render_camera().astype(float)
+        row = int(camera.cy + 0.5 * camera.mount_height * camera.fy / depth)
+        brightness = [image[row - 2:row + 3, u - 2:u + 3].sum(axis=2).mean() for u in columns]
+        wall_x = world.layout.half_x
+        gains = [1.0 + gx * wall_x + gy * (y + side) for side in lateral]
+        assert brightness[0] / brightness[1] == pytest.approx(gains[0] / gains[1], rel=0.03)
+        assert abs(gains[0] / gains[1] - 1.0) > 0.03
+        checked += 1
+        if checked >= 3:
+            break
+    assert checked >= 3
