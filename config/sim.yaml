@@ -219,3 +219,11 @@ randomized:
   decoy_width: [0.15, 0.25]
   decoy_height: [0.03, 0.08]
   decoy_greying: [0.0, 0.2]
+  # The base: the floor loses this fraction of the wheels' travel (slip), the odometry
+  # misjudges distance and turn by these fractions and drifts in heading (rad/s), and
+  # every base command acts this late (seconds; on top of the link_latency fault's).
+  wheel_slip: [0.0, 0.05]
+  odometry_scale_error: [-0.02, 0.02]
+  odometry_turn_error: [-0.03, 0.03]
+  odometry_heading_drift: [-0.002, 0.002]
+  command_latency: [0.0, 0.12]

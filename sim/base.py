@@ -29,13 +29,17 @@ class DiffDriveBase:
         config: base limits.
         x, y, yaw: start pose in the world frame.
         safety_override: ``none`` (the Create 3's default), ``backup_only`` or ``full``.
+        slip: the fraction of the wheels' travel the floor loses (a randomized world's):
+            the base moves and turns that much less than its wheels (and its odometry) say.
 
     Raises:
         ValueError: ``safety_override`` is none of those.
     """
 
-    def __init__(self, config: BaseConfig, x: float, y: float, yaw: float, safety_override: str = "none"):
+    def __init__(self, config: BaseConfig, x: float, y: float, yaw: float, safety_override: str = "none",
+                 slip: float = 0.0):
         self._config = config
+        self._ground = 1.0 - slip
         self.safety_override = check_safety_override(safety_override)
         self._max_linear = config.max_linear_unsafe if safety_override == "full" else config.max_linear
         self.x, self.y, self.yaw = x, y, yaw
@@ -93,10 +97,12 @@ class DiffDriveBase:
         dw = self._config.max_angular_acceleration * dt
         self.linear += max(-dv, min(dv, linear - self.linear))
         self.angular += max(-dw, min(dw, angular - self.angular))
-        heading = self.yaw + 0.5 * self.angular * dt
-        self.x += self.linear * math.cos(heading) * dt
-        self.y += self.linear * math.sin(heading) * dt
-        self.yaw = wrap_angle(self.yaw + self.angular * dt)
+        # The wheels turn at linear and angular; the floor takes the body only _ground of that.
+        linear, angular = self.linear * self._ground, self.angular * self._ground
+        heading = self.yaw + 0.5 * angular * dt
+        self.x += linear * math.cos(heading) * dt
+        self.y += linear * math.sin(heading) * dt
+        self.yaw = wrap_angle(self.yaw + angular * dt)
         self.backup_room = min(self._config.backup_limit, self.backup_room + self.linear * dt)
         half_track = 0.5 * self._config.wheel_separation * self.angular
         left, right = self.wheel_angles

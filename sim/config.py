@@ -646,6 +646,11 @@ class RandomizedRanges:
     decoy_width: Range
     decoy_height: Range
     decoy_greying: Range
+    wheel_slip: Range
+    odometry_scale_error: Range
+    odometry_turn_error: Range
+    odometry_heading_drift: Range
+    command_latency: Range
 
 
 def load_randomized_ranges(path: str | Path | None = None,
@@ -709,4 +714,9 @@ def load_randomized_ranges(path: str | Path | None = None,
         decoy_width=within("decoy_width", 0.0, 1.0, "metres"),
         decoy_height=within("decoy_height", 0.0, lidar_height, "metres; a flat box, below the lidar"),
         decoy_greying=within("decoy_greying", -0.01, 1.0, "a fraction"),
+        wheel_slip=within("wheel_slip", -0.01, 0.5, "a fraction of the wheels' travel"),
+        odometry_scale_error=within("odometry_scale_error", -0.5, 0.5, "a fraction"),
+        odometry_turn_error=within("odometry_turn_error", -0.5, 0.5, "a fraction"),
+        odometry_heading_drift=within("odometry_heading_drift", -0.1, 0.1, "rad/s"),
+        command_latency=within("command_latency", -0.01, 1.0, "seconds"),
     )

@@ -37,6 +37,11 @@ class WorldDraw:
     light_gradient: float          # gain change per metre ...
     light_azimuth: float           # ... towards this world-frame direction
     colour_cast: tuple[float, float, float]   # each BGR channel's gain
+    wheel_slip: float
+    odometry_scale_error: float
+    odometry_turn_error: float
+    odometry_heading_drift: float
+    command_latency: float
     # Drawn once the layout is (sim/clutter.py), to keep clear of what it holds; the
     # decoys among them too.
     clutter: tuple[Obstacle, ...] = ()
@@ -81,7 +86,11 @@ def draw_world(ranges: RandomizedRanges, rng: np.random.Generator) -> WorldDraw:
                      floor_bgr=warmed_grey(uniform(ranges.floor_grey), uniform(ranges.floor_warmth)),
                      wall_bgr=warmed_grey(uniform(ranges.wall_grey), uniform(ranges.wall_warmth)),
                      light_gradient=uniform(ranges.light_gradient), light_azimuth=float(rng.uniform(-math.pi, math.pi)),
-                     colour_cast=(uniform(ranges.colour_cast), uniform(ranges.colour_cast), uniform(ranges.colour_cast)))
+                     colour_cast=(uniform(ranges.colour_cast), uniform(ranges.colour_cast), uniform(ranges.colour_cast)),
+                     wheel_slip=uniform(ranges.wheel_slip), odometry_scale_error=uniform(ranges.odometry_scale_error),
+                     odometry_turn_error=uniform(ranges.odometry_turn_error),
+                     odometry_heading_drift=uniform(ranges.odometry_heading_drift),
+                     command_latency=uniform(ranges.command_latency))
 
 
 def drawn_config(config: SimConfig, draw: WorldDraw) -> SimConfig:

@@ -102,7 +102,8 @@ class SimWorld:
             self.draw = dataclasses.replace(self.draw, clutter=clutter)
             self.layout = dataclasses.replace(self.layout, obstacles=clutter)
         x0, y0, yaw0 = self.layout.robot_start
-        self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override)
+        self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override,
+                                   slip=0.0 if self.draw is None else self.draw.wheel_slip)
         self._arm = ArmModel(self.config.arm)
         self._gripper = GripperModel(self.config.gripper)
         self._tubes = {name: Tube(name, x, y) for name, (x, y) in self.layout.tube_starts.items()}
@@ -116,6 +117,9 @@ class SimWorld:
         self._schedule = FaultSchedule.draw(self.faults, self.config.faults, self.config.tags.ids, schedule_rng)
         self._room = Lighting(gain=float(room_rng.uniform(*self.config.lighting.gain_range)), tint=cast)
         self._odom_origin = (x0, y0, yaw0)
+        # A randomized world's odometry integrates the wheels' speeds with its drawn errors
+        # (a nominal world's is the true pose from the start).
+        self._odom_estimate: list[float] | None = None if self.draw is None else [0.0, 0.0, 0.0]
 
         self._steps = 0
         self._time = 0.0
@@ -129,6 +133,7 @@ class SimWorld:
         # A slow link (WiFi, a loaded host) delivers every sensor record late and
         # applies every base command late, each by the same delay.
         self._link_delay = self.config.faults.link_latency_s if "link_latency" in self.faults else 0.0
+        self._command_delay = self._link_delay + (0.0 if self.draw is None else self.draw.command_latency)
         # Records on their way, by the time they arrive: a delayed camera frame can be
         # overtaken by a lidar scan sent after it.
         self._records_in_flight: list[tuple[float, int, str, object]] = []
@@ -184,8 +189,8 @@ class SimWorld:
     # --- commands ------------------------------------------------------------------
     def command_velocity(self, linear: float, angular: float) -> None:
         """Base velocity command (m/s, rad/s), as on ``cmd_vel``; it lapses after the timeout."""
-        if self._link_delay > 0.0:
-            self._commands_in_flight.append((self.time + self._link_delay, linear, angular))
+        if self._command_delay > 0.0:
+            self._commands_in_flight.append((self.time + self._command_delay, linear, angular))
         else:
             self._base.command(linear, angular, self.time)
 
@@ -328,6 +333,8 @@ class SimWorld:
         base.step(dt, now)
         self._note_refused_reverse()
         self._resolve_body_collision(previous)
+        if self._odom_estimate is not None:
+            self._integrate_odometry(dt)
         self._sense_cliff()
         self._push_tubes_with_body()
         self._arm.step(dt, now)
@@ -665,7 +672,22 @@ class SimWorld:
         delay = (self.config.faults.camera_delay_s if "camera_delay" in self.faults else 0.0) + self._link_delay
         self._send_record(now, "_camera_jpeg", (now, self._renderer.encode_jpeg(image)), delay)
 
+    def _integrate_odometry(self, dt: float) -> None:
+        """The wheels' travel as the encoders and the gyro report it, errors and all."""
+        draw, base, pose = self.draw, self._base, self._odom_estimate
+        linear = base.linear * (1.0 + draw.odometry_scale_error)
+        angular = base.angular * (1.0 + draw.odometry_turn_error) + draw.odometry_heading_drift
+        heading = pose[2] + 0.5 * angular * dt
+        pose[0] += linear * math.cos(heading) * dt
+        pose[1] += linear * math.sin(heading) * dt
+        pose[2] = wrap_angle(pose[2] + angular * dt)
+
     def _odometry_now(self, now: float) -> Odometry:
+        if self._odom_estimate is not None:
+            x, y, yaw = self._odom_estimate
+            draw = self.draw
+            return Odometry(stamp=now, x=x, y=y, yaw=yaw, linear=self._base.linear * (1.0 + draw.odometry_scale_error),
+                            angular=self._base.angular * (1.0 + draw.odometry_turn_error) + draw.odometry_heading_drift)
         x0, y0, yaw0 = self._odom_origin
         c, s = math.cos(yaw0), math.sin(yaw0)
         dx, dy = self._base.x - x0, self._base.y - y0

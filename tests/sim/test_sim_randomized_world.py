@@ -142,8 +142,9 @@ def test_a_drawn_tube_is_found_at_its_drawn_width_and_ranged_by_the_lidar(exact_
     world.set_tube(name, x + distance, y)
     world.step(0.2)
     assert tools.range_at(world.latest_scan(), 0.0) == pytest.approx(distance - draw.tube_diameter / 2.0, abs=0.01)
+    # (A decoy of its colour may lie elsewhere in view.)
     found = [tube for tube in detect_tubes(world.render_camera(), world.camera_matrix, perception.hsv)
-             if tube.colour == name]
+             if tube.colour == name and abs(tube.cx - world.config.camera.cx) < 15]
     assert len(found) == 1
     depth = distance - world.config.camera.mount_forward
     assert found[0].bbox[2] == pytest.approx(world.config.camera.fx * draw.tube_diameter / depth, abs=2.0)
