@@ -227,3 +227,16 @@ randomized:
   odometry_turn_error: [-0.03, 0.03]
   odometry_heading_drift: [-0.002, 0.002]
   command_latency: [0.0, 0.12]
+  # The camera and the arm as built, against what camera_info and robot_geometry.yaml
+  # say: focal lengths off by these fractions (x and y drawn apart), the optical centre
+  # off by pixels (u and v), the mount off forward and up (metres), pitched (rad,
+  # positive looks down) and rolled; each arm joint's zero off (rad), and the gripper's
+  # encoder off (metres: it reads the stall on a tube that much higher).
+  camera_focal_error: [-0.03, 0.03]
+  camera_centre_error: [-4.0, 4.0]
+  camera_forward_error: [-0.01, 0.01]
+  camera_height_error: [-0.01, 0.01]
+  camera_tilt: [-0.03, 0.03]
+  camera_roll: [-0.02, 0.02]
+  arm_joint_offset: [-0.02, 0.02]
+  gripper_calibration_error: [-0.002, 0.002]

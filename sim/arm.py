@@ -54,10 +54,14 @@ class ArmModel:
 
     Args:
         config: arm geometry, limits and start pose.
+        offsets: each joint's zero as built, off from its encoder's (a randomized world's):
+            the links stand at the reported positions plus these, which the joint states
+            do not show.
     """
 
-    def __init__(self, config: ArmConfig):
+    def __init__(self, config: ArmConfig, offsets: tuple[float, ...] | None = None):
         self._config = config
+        self._offsets = None if offsets is None else np.array(offsets, dtype=float)
         self._low = np.array(config.position_min, dtype=float)
         self._high = np.array(config.position_max, dtype=float)
         self._max_velocity = np.array(config.max_velocity, dtype=float)
@@ -141,7 +145,8 @@ class ArmModel:
     def gripper(self) -> GripperPose:
         """The gripper centre for the current joint positions."""
         if self._gripper_at is None or not np.array_equal(self._gripper_at[0], self.positions):
-            self._gripper_at = (self.positions.copy(), gripper_pose(self.positions, self._config))
+            links = self.positions if self._offsets is None else self.positions + self._offsets
+            self._gripper_at = (self.positions.copy(), gripper_pose(links, self._config))
         return self._gripper_at[1]
 
     def _at_rest(self, then: float) -> bool:

@@ -9,6 +9,7 @@ with ``a_u = (u - cx) / fx``, so ``t`` is the depth along the optical axis.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Iterable
@@ -34,6 +35,26 @@ class Lighting:
     tint: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
+@dataclass(frozen=True)
+class CameraErrors:
+    """How a camera as built differs from what ``camera_info`` and the robot's geometry
+    say (a randomized world's; none by default).
+
+    Args:
+        focal: fx and fy off by these fractions.
+        centre: the optical centre off by these pixels (u, v).
+        forward, height: the mount off by these metres.
+        tilt: pitch, rad, positive looking down; roll: rad, about the optical axis.
+    """
+
+    focal: tuple[float, float] = (0.0, 0.0)
+    centre: tuple[float, float] = (0.0, 0.0)
+    forward: float = 0.0
+    height: float = 0.0
+    tilt: float = 0.0
+    roll: float = 0.0
+
+
 class CameraRenderer:
     """Renders camera images of one world layout.
 
@@ -46,15 +67,20 @@ class CameraRenderer:
     """
 
     def __init__(self, config: SimConfig, layout: WorldLayout, rng: np.random.Generator,
-                 light_gradient: tuple[float, float] = (0.0, 0.0)):
+                 light_gradient: tuple[float, float] = (0.0, 0.0), errors: CameraErrors = CameraErrors()):
         cam = config.camera
-        self._config = config
+        # What camera_info says is the calibration; the picture is made by the camera as built.
+        self.camera_matrix = np.array([[cam.fx, 0.0, cam.cx], [0.0, cam.fy, cam.cy], [0.0, 0.0, 1.0]])
+        cam = dataclasses.replace(cam, mount_forward=cam.mount_forward + errors.forward,
+                                  mount_height=cam.mount_height + errors.height)
+        self._config = dataclasses.replace(config, camera=cam)
         self._layout = layout
         self._width, self._height = cam.width, cam.height
-        self._fx, self._fy, self._cx, self._cy = cam.fx, cam.fy, cam.cx, cam.cy
-        self.camera_matrix = np.array([[cam.fx, 0.0, cam.cx], [0.0, cam.fy, cam.cy], [0.0, 0.0, 1.0]])
-        self._column_slope = (np.arange(cam.width) - cam.cx) / cam.fx
-        self._row_offset = (np.arange(cam.height, dtype=np.float64) - cam.cy)[:, None]
+        self._fx, self._fy = cam.fx * (1.0 + errors.focal[0]), cam.fy * (1.0 + errors.focal[1])
+        self._cx, self._cy = cam.cx + errors.centre[0], cam.cy + errors.centre[1]
+        self._column_slope = (np.arange(cam.width) - self._cx) / self._fx
+        self._row_offset = (np.arange(cam.height, dtype=np.float64) - self._cy)[:, None]
+        self._turn = self._turn_homography(errors.tilt, errors.roll)
         # The per-pixel maps of the walls and boards are computed in float32: float64
         # temporaries of a whole frame cost several times more here.
         self._row_offset32 = self._row_offset.astype(np.float32)
@@ -88,13 +114,27 @@ class CameraRenderer:
         image = np.empty((cam.height, cam.width, 3), dtype=np.uint8)
         below = self._row_offset[:, 0] > 0
         with np.errstate(divide="ignore"):
-            depth = np.where(below, cam.mount_height * cam.fy / np.maximum(self._row_offset[:, 0], 1e-9), np.inf)
+            depth = np.where(below, cam.mount_height * self._fy / np.maximum(self._row_offset[:, 0], 1e-9), np.inf)
         floor_shade = 0.8 + 0.2 * np.clip(1.0 - depth / 4.0, 0.0, 1.0)
         floor = np.array(arena.floor_bgr, dtype=np.float64)[None, :] * floor_shade[:, None]
         room = np.array(arena.room_bgr, dtype=np.float64)[None, :].repeat(cam.height, axis=0)
         rows = np.where(below[:, None], floor, room)
         image[:] = np.clip(rows, 0, 255).astype(np.uint8)[:, None, :]
         return image
+
+    def _turn_homography(self, tilt: float, roll: float) -> np.ndarray | None:
+        """The homography from a level camera's picture to one pitched by ``tilt`` (down)
+        and rolled by ``roll``, about its optical centre: a pure turn moves no pixel's ray
+        relative to another, so the level render warped by it is the turned camera's."""
+        if tilt == 0.0 and roll == 0.0:
+            return None
+        c, s = math.cos(tilt), math.sin(tilt)
+        # The turned camera's axes (rows) in the level camera's optical frame (x right, y down, z ahead).
+        pitch = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+        c, s = math.cos(roll), math.sin(roll)
+        turn = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ pitch
+        k = np.array([[self._fx, 0.0, self._cx], [0.0, self._fy, self._cy], [0.0, 0.0, 1.0]])
+        return k @ turn @ np.linalg.inv(k)
 
     def _build_boards(self) -> None:
         """Board faces as segments and a pre-shaded texture atlas: each board's front (plain
@@ -212,6 +252,9 @@ class CameraRenderer:
                 self._draw_upright_tube(image, camera, dx, dy, tube, depth_limit)
             else:
                 self._draw_fallen_tube(image, camera, tube, depth_limit)
+        if self._turn is not None:
+            image = cv2.warpPerspective(image, self._turn, (self._width, self._height), flags=cv2.INTER_LINEAR,
+                                        borderMode=cv2.BORDER_REPLICATE)
         return self._finish(image, lighting, column_gain)
 
     def _draw_walls(self, image: np.ndarray, depth: np.ndarray, wall: np.ndarray) -> None:

@@ -651,6 +651,14 @@ class RandomizedRanges:
     odometry_turn_error: Range
     odometry_heading_drift: Range
     command_latency: Range
+    camera_focal_error: Range
+    camera_centre_error: Range
+    camera_forward_error: Range
+    camera_height_error: Range
+    camera_tilt: Range
+    camera_roll: Range
+    arm_joint_offset: Range
+    gripper_calibration_error: Range
 
 
 def load_randomized_ranges(path: str | Path | None = None,
@@ -719,4 +727,14 @@ def load_randomized_ranges(path: str | Path | None = None,
         odometry_turn_error=within("odometry_turn_error", -0.5, 0.5, "a fraction"),
         odometry_heading_drift=within("odometry_heading_drift", -0.1, 0.1, "rad/s"),
         command_latency=within("command_latency", -0.01, 1.0, "seconds"),
+        camera_focal_error=within("camera_focal_error", -0.2, 0.2, "a fraction"),
+        camera_centre_error=within("camera_centre_error", -20.0, 20.0, "pixels"),
+        camera_forward_error=within("camera_forward_error", -0.05, 0.05, "metres"),
+        camera_height_error=within("camera_height_error", -0.05, 0.05, "metres"),
+        # A level-rendered frame is turned by a homography, whose replicated border grows with the angle.
+        camera_tilt=within("camera_tilt", -0.1, 0.1, "rad"),
+        camera_roll=within("camera_roll", -0.1, 0.1, "rad"),
+        arm_joint_offset=within("arm_joint_offset", -0.1, 0.1, "rad"),
+        gripper_calibration_error=within("gripper_calibration_error", -0.004, 0.004,
+                                         "metres; the stall on a tube stays inside the gripper's limits"),
     )

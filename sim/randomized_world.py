@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bt_executor.sim.camera import CameraErrors
 from bt_executor.sim.config import RandomizedRanges, SimConfig
 from bt_executor.sim.layout import Obstacle
 
@@ -42,6 +43,14 @@ class WorldDraw:
     odometry_turn_error: float
     odometry_heading_drift: float
     command_latency: float
+    camera_focal_error: tuple[float, float]    # fx, fy
+    camera_centre_error: tuple[float, float]   # cx, cy, pixels
+    camera_forward_error: float
+    camera_height_error: float
+    camera_tilt: float
+    camera_roll: float
+    arm_joint_offsets: tuple[float, ...]       # joint1..joint4
+    gripper_calibration_error: float
     # Drawn once the layout is (sim/clutter.py), to keep clear of what it holds; the
     # decoys among them too.
     clutter: tuple[Obstacle, ...] = ()
@@ -57,6 +66,12 @@ class WorldDraw:
 
         return {"kind": "randomized", **{field.name: plain(getattr(self, field.name))
                                          for field in dataclasses.fields(self)}}
+
+    def camera_errors(self) -> CameraErrors:
+        """How the drawn camera differs from its calibration and its mount."""
+        return CameraErrors(focal=self.camera_focal_error, centre=self.camera_centre_error,
+                            forward=self.camera_forward_error, height=self.camera_height_error,
+                            tilt=self.camera_tilt, roll=self.camera_roll)
 
     @property
     def light_gradient_xy(self) -> tuple[float, float]:
@@ -90,7 +105,14 @@ def draw_world(ranges: RandomizedRanges, rng: np.random.Generator) -> WorldDraw:
                      wheel_slip=uniform(ranges.wheel_slip), odometry_scale_error=uniform(ranges.odometry_scale_error),
                      odometry_turn_error=uniform(ranges.odometry_turn_error),
                      odometry_heading_drift=uniform(ranges.odometry_heading_drift),
-                     command_latency=uniform(ranges.command_latency))
+                     command_latency=uniform(ranges.command_latency),
+                     camera_focal_error=(uniform(ranges.camera_focal_error), uniform(ranges.camera_focal_error)),
+                     camera_centre_error=(uniform(ranges.camera_centre_error), uniform(ranges.camera_centre_error)),
+                     camera_forward_error=uniform(ranges.camera_forward_error),
+                     camera_height_error=uniform(ranges.camera_height_error),
+                     camera_tilt=uniform(ranges.camera_tilt), camera_roll=uniform(ranges.camera_roll),
+                     arm_joint_offsets=tuple(uniform(ranges.arm_joint_offset) for _ in range(4)),
+                     gripper_calibration_error=uniform(ranges.gripper_calibration_error))
 
 
 def drawn_config(config: SimConfig, draw: WorldDraw) -> SimConfig:
@@ -98,10 +120,11 @@ def drawn_config(config: SimConfig, draw: WorldDraw) -> SimConfig:
 
     The gripper's fingers stop on a tube where its width is: each finger of the
     OpenMANIPULATOR-X's gripper travels by the joint's position, so a tube ``d`` wider
-    stops the joint ``d / 2`` further open.
+    stops the joint ``d / 2`` further open; an encoder reading ``e`` high shows that stop
+    ``e`` higher.
     """
     tubes, gripper = config.tubes, config.gripper
-    stall = gripper.stall_opening + (draw.tube_diameter - tubes.diameter) / 2.0
+    stall = gripper.stall_opening + (draw.tube_diameter - tubes.diameter) / 2.0 + draw.gripper_calibration_error
     return dataclasses.replace(
         config,
         arena=dataclasses.replace(config.arena, size_x=draw.arena_x, size_y=draw.arena_y, floor_bgr=draw.floor_bgr,

@@ -24,7 +24,7 @@ from bt_executor.robot.types import (
 )
 from bt_executor.sim.arm import ArmModel
 from bt_executor.sim.base import DiffDriveBase
-from bt_executor.sim.camera import CameraRenderer, Lighting
+from bt_executor.sim.camera import CameraErrors, CameraRenderer, Lighting
 from bt_executor.sim.cliff import CliffDrop, draw_cliff
 from bt_executor.sim.clutter import draw_clutter
 from bt_executor.sim.config import RandomizedRanges, SimConfig
@@ -104,7 +104,7 @@ class SimWorld:
         x0, y0, yaw0 = self.layout.robot_start
         self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override,
                                    slip=0.0 if self.draw is None else self.draw.wheel_slip)
-        self._arm = ArmModel(self.config.arm)
+        self._arm = ArmModel(self.config.arm, offsets=None if self.draw is None else self.draw.arm_joint_offsets)
         self._gripper = GripperModel(self.config.gripper)
         self._tubes = {name: Tube(name, x, y) for name, (x, y) in self.layout.tube_starts.items()}
         self.cliff: CliffDrop | None = (draw_cliff(self.config, self.layout, self.layout.tube_starts.values(),
@@ -112,7 +112,8 @@ class SimWorld:
         self._cliff_sensors_over: tuple[str, ...] = ()
         gradient, cast = ((0.0, 0.0), (1.0, 1.0, 1.0)) if self.draw is None else \
             (self.draw.light_gradient_xy, self.draw.colour_cast)
-        self._renderer = CameraRenderer(self.config, self.layout, camera_rng, light_gradient=gradient)
+        self._renderer = CameraRenderer(self.config, self.layout, camera_rng, light_gradient=gradient,
+                                        errors=CameraErrors() if self.draw is None else self.draw.camera_errors())
         self._lidar = LidarScanner(self.config, self.layout, lidar_rng)
         self._schedule = FaultSchedule.draw(self.faults, self.config.faults, self.config.tags.ids, schedule_rng)
         self._room = Lighting(gain=float(room_rng.uniform(*self.config.lighting.gain_range)), tint=cast)
@@ -282,7 +283,8 @@ class SimWorld:
         return (point.x, point.y, point.z)
 
     def arm_positions(self) -> tuple[float, ...]:
-        """True joint1..joint4 positions."""
+        """joint1..joint4 as their encoders read them (a randomized world's links stand off
+        by its drawn offsets)."""
         return tuple(float(q) for q in self._arm.positions)
 
     @property

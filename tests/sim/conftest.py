@@ -75,9 +75,23 @@ def _clear_lane(world: SimWorld, x_from: float = -1.0, x_to: float = 0.6) -> flo
     raise AssertionError("no clear lane in this layout")
 
 
+def _project_drawn(draw, camera, lateral: float, depth: float, z: float) -> tuple[float, float]:
+    """Where the drawn camera puts a point ``lateral`` to the right, ``depth`` ahead of the
+    nominal lens and ``z`` above the floor: its mount moved, turned, its intrinsics off."""
+    x, y, ahead = lateral, camera.mount_height + draw.camera_height_error - z, depth - draw.camera_forward_error
+    # Pitched down by tilt: a point ahead sits higher in the picture.
+    c, s = math.cos(draw.camera_tilt), math.sin(draw.camera_tilt)
+    y, ahead = c * y - s * ahead, s * y + c * ahead
+    c, s = math.cos(draw.camera_roll), math.sin(draw.camera_roll)
+    x, y = c * x + s * y, -s * x + c * y
+    fx, fy = camera.fx * (1 + draw.camera_focal_error[0]), camera.fy * (1 + draw.camera_focal_error[1])
+    return (camera.cx + draw.camera_centre_error[0] + fx * x / ahead,
+            camera.cy + draw.camera_centre_error[1] + fy * y / ahead)
+
+
 @pytest.fixture(scope="session")
 def tools() -> SimpleNamespace:
     """Measuring and driving helpers used across the simulator tests."""
     return SimpleNamespace(detect_ids=_detect_ids, range_at=_range_at, ahead=_ahead,
                            park_tubes_behind=_park_tubes_behind, clear_lane=_clear_lane, move_arm=_move_arm,
-                           gripper=_gripper)
+                           gripper=_gripper, project_drawn=_project_drawn)

@@ -107,7 +107,7 @@ def test_the_lidar_meets_the_walls_where_they_were_drawn(exact_config, ranges, t
     assert measured >= 10
 
 
-def test_the_camera_sees_the_wall_meet_the_floor_at_the_drawn_distance(sim_config, ranges):
+def test_the_camera_sees_the_wall_meet_the_floor_at_the_drawn_distance(sim_config, ranges, tools):
     checked = 0
     for seed in range(8):
         world = SimWorld(sim_config, seed=seed, randomized=ranges)
@@ -124,7 +124,9 @@ def test_the_camera_sees_the_wall_meet_the_floor_at_the_drawn_distance(sim_confi
         change = np.abs(column[4:] - column[:-4]).sum(axis=1)
         first = int(camera.cy) + 4
         edge = first + 2 + int(np.argmax(change[first:]))
-        assert edge == pytest.approx(camera.cy + camera.mount_height * camera.fy / depth, abs=2.0)
+        # Where the drawn camera (tilted, its intrinsics off: tests/sim/test_sim_randomized_hardware.py) sees the wall's foot.
+        column_x = (camera.width // 2 - camera.cx - world.draw.camera_centre_error[0]) / camera.fx
+        assert edge == pytest.approx(tools.project_drawn(world.draw, camera, column_x * depth, depth, 0.0)[1], abs=2.5)
         checked += 1
     assert checked >= 4
 
@@ -146,14 +148,16 @@ def test_a_drawn_tube_is_found_at_its_drawn_width_and_ranged_by_the_lidar(exact_
     found = [tube for tube in detect_tubes(world.render_camera(), world.camera_matrix, perception.hsv)
              if tube.colour == name and abs(tube.cx - world.config.camera.cx) < 15]
     assert len(found) == 1
-    depth = distance - world.config.camera.mount_forward
-    assert found[0].bbox[2] == pytest.approx(world.config.camera.fx * draw.tube_diameter / depth, abs=2.0)
-    # Its foot where a tube stands on the floor, its top at the drawn height (both at its near side).
     camera = world.config.camera
+    depth = distance - camera.mount_forward
+    fx = camera.fx * (1.0 + draw.camera_focal_error[0])
+    assert found[0].bbox[2] == pytest.approx(fx * draw.tube_diameter / depth, abs=2.0)
+    # Its foot where a tube stands on the floor, its top at the drawn height (both at its near side),
+    # where the drawn camera puts them.
     near = depth - draw.tube_diameter / 2.0
     _, top, _, height = found[0].bbox
-    assert top == pytest.approx(camera.cy - (draw.tube_height - camera.mount_height) * camera.fy / near, abs=2.0)
-    assert top + height == pytest.approx(camera.cy + camera.mount_height * camera.fy / near, abs=2.0)
+    assert top == pytest.approx(tools.project_drawn(draw, camera, 0.0, near, draw.tube_height)[1], abs=2.0)
+    assert top + height == pytest.approx(tools.project_drawn(draw, camera, 0.0, near, 0.0)[1], abs=2.0)
 
 
 def test_a_tag_of_the_drawn_side_is_ranged_right_only_with_that_side(sim_config, ranges, perception):
@@ -184,7 +188,9 @@ def test_a_closing_gripper_stops_on_the_drawn_tube_width(sim_config, ranges):
     narrow, wide = sorted((SimWorld(sim_config, seed=seed, randomized=ranges) for seed in range(10)),
                           key=lambda world: world.draw.tube_diameter)[::9]
     difference = wide.draw.tube_diameter - narrow.draw.tube_diameter
-    # Each finger travels by the joint's position: the stop moves by half the width.
+    difference += 2.0 * (wide.draw.gripper_calibration_error - narrow.draw.gripper_calibration_error)
+    # Each finger travels by the joint's position: the stop moves by half the width (and
+    # the encoder reads it off by its calibration error).
     assert wide.config.gripper.stall_opening - narrow.config.gripper.stall_opening == pytest.approx(difference / 2.0)
 
 
