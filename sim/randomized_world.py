@@ -119,7 +119,10 @@ def drawn_config(config: SimConfig, draw: WorldDraw) -> SimConfig:
     """Returns ``config`` with the drawn arena (size, floor and wall colours), tubes and tags.
 
     The gripper's fingers stop on a tube where its width is: each finger of the
-    OpenMANIPULATOR-X's gripper travels by the joint's position, so a tube ``d`` wider
+    OpenMANIPULATOR-X's gripper travels by the joint's position (ROBOTIS open_manipulator,
+    open_manipulator_description/urdf/open_manipulator_x/open_manipulator_x.urdf: the
+    prismatic gripper_right_joint mimics gripper_left_joint, multiplier 1, on the opposite
+    axis), so a tube ``d`` wider
     stops the joint ``d / 2`` further open; an encoder reading ``e`` high shows that stop
     ``e`` higher.
     """
