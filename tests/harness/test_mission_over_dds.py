@@ -8,6 +8,7 @@ import json
 import signal
 import subprocess
 import time
+from pathlib import Path
 
 import pytest
 
@@ -52,6 +53,14 @@ def test_the_world_judges_the_mission_and_the_executor_tells_the_rest():
     assert report["faults"] == ["grasp_slip"] and report["collisions"] == 1
     assert (report["ticks"], report["ticks_skipped"]) == (2000, 12)
     assert report["actions"] == [["pink", 3], ["green", 1]] and report["recoveries"] == EXECUTOR["recoveries"]
+
+
+def test_the_report_carries_world_sims_draws_and_a_truth_without_them_is_a_nominal_world():
+    drawn = {"kind": "randomized", "arena_x": 3.2, "clutter": []}
+    assert judge({**truth(), "world": drawn}, EXECUTOR, 0, seed=4, faults=FaultSet()).as_dict()["world"] == drawn
+    assert judge(truth(), EXECUTOR, 0, seed=4, faults=FaultSet()).as_dict()["world"] == {"kind": "nominal"}
+    command = world_sim_command("tb01", 4, FaultSet(), 1.0, Path("truth.json"), world="randomized")
+    assert command[command.index("world:=randomized") - 1] == "-p"
 
 
 def test_a_tree_that_claims_success_against_the_world_is_a_failure_saying_where_the_tubes_are():
