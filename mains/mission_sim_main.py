@@ -371,7 +371,8 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray, sweep: Sweep,
     """Runs the campaign once per configuration (one without ``--set``); returns the exit code."""
     # What every mission runs on, recorded so that a result can be traced to it (and a
     # resumed campaign is refused when it changed).
-    common = {"faults": args.faults, "world": args.world, "first_seed": args.first_seed, "missions_planned": args.campaign,
+    common = {"faults": args.faults, "world": args.world, "first_seed": args.first_seed,
+              "missions_planned": args.campaign,
               "backend": args.backend,
               "q_matrix_sha256": hashlib.sha256(np.ascontiguousarray(q_matrix, dtype=float).tobytes()).hexdigest()}
     before = _earlier_campaign(args) if args.resume else None
@@ -406,7 +407,8 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray, sweep: Sweep,
 
 
 # Entries of campaign.json that record what ran, beside the summary's figures.
-_RECORDED = ("faults", "world", "first_seed", "missions_planned", "backend", "q_matrix_sha256", "config_sha256", "reports")
+_RECORDED = ("faults", "world", "first_seed", "missions_planned", "backend", "q_matrix_sha256", "config_sha256",
+             "reports")
 
 
 def _one_configuration(args: argparse.Namespace, q_matrix: np.ndarray, config: ConfigBundle, record: dict,
@@ -516,7 +518,8 @@ def _save_interrupted(args: argparse.Namespace, faults: FaultSet, capture: Optio
     if not args.out:
         return
     name = _signal_name(interrupt)
-    summary = {"seed": args.seed, "faults": sorted(faults.enabled), "world": {"kind": args.world}, "success": False, "interrupted": name,
+    summary = {"seed": args.seed, "faults": sorted(faults.enabled), "world": {"kind": args.world}, "success": False,
+               "interrupted": name,
                "failure_reason": f"interrupted by {name}"}
     path = capture.write_interrupted(summary, args.out) if capture is not None else None
     if path is None:

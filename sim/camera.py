@@ -360,7 +360,8 @@ class CameraRenderer:
             lateral = wx * right[0] + wy * right[1]
             depth = max(depth, _NEAR)
             for z in (0.0, obstacle.height):
-                points.append((self._cx + self._fx * lateral / depth, self._cy + self._fy * (cam.mount_height - z) / depth))
+                points.append((self._cx + self._fx * lateral / depth,
+                               self._cy + self._fy * (cam.mount_height - z) / depth))
         if max(depths) <= _NEAR:
             return
         polygon = np.clip(np.array(points, dtype=np.float64), -4 * self._width, 4 * self._width)

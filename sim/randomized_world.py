@@ -101,7 +101,7 @@ def draw_world(ranges: RandomizedRanges, rng: np.random.Generator) -> WorldDraw:
                      floor_bgr=warmed_grey(uniform(ranges.floor_grey), uniform(ranges.floor_warmth)),
                      wall_bgr=warmed_grey(uniform(ranges.wall_grey), uniform(ranges.wall_warmth)),
                      light_gradient=uniform(ranges.light_gradient), light_azimuth=float(rng.uniform(-math.pi, math.pi)),
-                     colour_cast=(uniform(ranges.colour_cast), uniform(ranges.colour_cast), uniform(ranges.colour_cast)),
+                     colour_cast=tuple(uniform(ranges.colour_cast) for _ in range(3)),
                      wheel_slip=uniform(ranges.wheel_slip), odometry_scale_error=uniform(ranges.odometry_scale_error),
                      odometry_turn_error=uniform(ranges.odometry_turn_error),
                      odometry_heading_drift=uniform(ranges.odometry_heading_drift),

@@ -1,12 +1,10 @@
-"""Clutter of a randomized world: boxes, a chair's legs and a bag drawn within their
+"""Clutter of a randomized world: boxes, a chair's legs, a bag and a decoy drawn within their
 ranges, where the task stays solvable, which the lidar ranges, the camera renders in their
 colour and the body runs into."""
 from __future__ import annotations
 
-import dataclasses
 import math
 
-import cv2
 import numpy as np
 import pytest
 

@@ -73,8 +73,8 @@ def test_the_links_stand_off_the_encoders_by_the_drawn_offsets(sim_config, range
     x, y, yaw = world.robot_pose()
     for links in (reported + np.array(world.draw.arm_joint_offsets), reported):
         pose = gripper_pose(links, world.config.arm)
-        expected = (x + math.cos(yaw) * pose.x - math.sin(yaw) * pose.y, y + math.sin(yaw) * pose.x + math.cos(yaw) * pose.y,
-                    pose.z)
+        expected = (x + math.cos(yaw) * pose.x - math.sin(yaw) * pose.y,
+                    y + math.sin(yaw) * pose.x + math.cos(yaw) * pose.y, pose.z)
         if links is reported:
             assert np.linalg.norm(np.subtract(world.gripper_position(), expected)) > 0.002
         else:
@@ -89,7 +89,8 @@ def test_the_gripper_reports_the_stall_on_a_drawn_tube_off_by_its_calibration_er
 
     # A stop within the controller's goal tolerance of the closed position would count as reached, not stalled.
     world = next(w for w in (SimWorld(sim_config, seed=seed, randomized=ranges) for seed in range(20))
-                 if stall(w.draw) > CLOSED + GRIPPER_GOAL_TOLERANCE + 0.001 and abs(w.draw.gripper_calibration_error) > 0.001)
+                 if stall(w.draw) > CLOSED + GRIPPER_GOAL_TOLERANCE + 0.001
+                 and abs(w.draw.gripper_calibration_error) > 0.001)
     draw = world.draw
     lane = tools.clear_lane(world)
     world.set_robot_pose(-0.6, lane, 0.0)

@@ -124,7 +124,7 @@ def test_the_camera_sees_the_wall_meet_the_floor_at_the_drawn_distance(sim_confi
         change = np.abs(column[4:] - column[:-4]).sum(axis=1)
         first = int(camera.cy) + 4
         edge = first + 2 + int(np.argmax(change[first:]))
-        # Where the drawn camera (tilted, its intrinsics off: tests/sim/test_sim_randomized_hardware.py) sees the wall's foot.
+        # Where the drawn camera (tilted, its intrinsics off: test_sim_randomized_hardware.py) sees the wall's foot.
         column_x = (camera.width // 2 - camera.cx - world.draw.camera_centre_error[0]) / camera.fx
         assert edge == pytest.approx(tools.project_drawn(world.draw, camera, column_x * depth, depth, 0.0)[1], abs=2.5)
         checked += 1
@@ -210,7 +210,8 @@ def test_a_bad_range_is_refused_naming_the_file_and_the_key(tmp_path, text, key)
 
 def test_a_tube_lower_than_the_lidar_is_refused(tmp_path):
     path = tmp_path / "sim.yaml"
-    path.write_text(config_file("sim.yaml").read_text().replace("tube_height: [0.23, 0.27]", "tube_height: [0.15, 0.27]"))
+    shipped = config_file("sim.yaml").read_text()
+    path.write_text(shipped.replace("tube_height: [0.23, 0.27]", "tube_height: [0.15, 0.27]"))
     with pytest.raises(SimConfigError, match="tube_height.*lidar"):
         load_randomized_ranges(path)
 
