@@ -14,7 +14,7 @@ from typing import Any
 
 from bt_executor.behaviours.parameters import load_parameters
 from bt_executor.common.config_bundle import ConfigBundle, parse_value
-from bt_executor.sim.config import SimConfig
+from bt_executor.sim.config import SimConfig, load_randomized_ranges
 
 
 class SweepError(ValueError):
@@ -78,6 +78,7 @@ def configured(shipped: ConfigBundle, settings: dict[str, Any]) -> ConfigBundle:
         try:
             load_parameters()
             SimConfig.load()
+            load_randomized_ranges()
         except ValueError as error:
             shown = ", ".join(f"{key}={value}" for key, value in settings.items())
             # The files were extracted into a temporary folder: name them as the user knows them.

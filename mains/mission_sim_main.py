@@ -77,7 +77,7 @@ from bt_executor.report.campaign_report import write_campaign_report
 from bt_executor.report.html_report import foreign_frames
 from bt_executor.ros.namespace import FALLBACK_NAMESPACE, topic
 from bt_executor.ros.ros_startup import stop_signals_to
-from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, WORLD_KINDS
+from bt_executor.sim.config import REAL_TIME_FACTOR, SEED, WORLD_KINDS, load_randomized_ranges
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.world import SimWorld
 from bt_executor.trees.live_snapshot import LiveSnapshot
@@ -194,6 +194,8 @@ def _run(argv: list[str] | None) -> int:
         shipped = ConfigBundle.shipped() if args.campaign is not None else None
         configurations = [(settings, configured(shipped, settings)) for settings in sweep.combinations()] \
             if shipped is not None else []
+        if args.world == "randomized" and shipped is None:
+            load_randomized_ranges()  # a campaign's are checked with its configuration, above
     except PlanError as error:
         print(f"mission_sim: no plan: {_source(args)}{_one_line(error)}", file=sys.stderr)
         return 2

@@ -41,6 +41,8 @@ def test_a_combination_is_shipped_with_its_values_set():
      "--set mission.approach_tag.cruise_speed=0.5: config/mission.yaml: approach_tag.cruise_speed must be in "
      "(0, 0.306] m/s"),
     ({"sim.camera.width": "wide"}, "--set sim.camera.width=wide: config/sim.yaml"),
+    ({"sim.randomized.arena_x": [1.0, 3.0]},
+     "--set sim.randomized.arena_x=[1.0, 3.0]: config/sim.yaml: randomized.arena_x must lie strictly between 2 and 10"),
     ({"mission.approach_tag.cruise_sped": 0.2},
      "--set mission.approach_tag.cruise_sped: config/mission.yaml has no key"),
 ])

@@ -11,6 +11,7 @@ from concurrent.futures import ProcessPoolExecutor
 import py_trees
 import pytest
 
+from bt_executor.common.paths import config_file, config_folder
 from bt_executor.harness import mission_runner
 
 from bt_executor.mains import mission_sim_main
@@ -120,6 +121,19 @@ def test_bad_input_is_refused_with_one_line_and_exit_code_2(argv, message, capsy
 
     error = capsys.readouterr().err
     assert message in error and error.count("\n") == 1 and "Traceback" not in error
+
+
+def test_a_bad_randomized_range_is_refused_before_the_mission_naming_the_file_and_key(tmp_path, capsys):
+    for shipped in config_file("sim.yaml").parent.glob("*.yaml"):
+        (tmp_path / shipped.name).write_bytes(shipped.read_bytes())
+    sim = tmp_path / "sim.yaml"
+    sim.write_text(sim.read_text().replace("  tag_side: [0.18, 0.22]", "  tag_side: [0.18, 0.35]"))
+    with config_folder(tmp_path):
+        assert mission_sim_main.main(["--seed", "0", "--world", "randomized"]) == 2
+
+    error = capsys.readouterr().err
+    assert f"{sim}: randomized.tag_side must lie strictly between 0 and 0.3" in error
+    assert error.count("\n") == 1 and "Traceback" not in error
 
 
 class RecordingRobot(SimRobot):
