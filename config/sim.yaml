@@ -162,6 +162,7 @@ world_sim:                   # defaults of the world_sim node's parameters
   # default), backup_only (no backup limit) or full (no backup limit, no cliff stops,
   # 0.46 m/s). create3_sim's own bringup runs backup_only; a real robot runs none.
   safety_override: none
+  world: nominal             # or randomized: drawn from the seed within randomized: below
   step_period: 0.01          # wall seconds between world steps
   max_lag: 0.1               # most wall seconds one step makes up when the host falls behind
 
@@ -172,3 +173,69 @@ topdown:                     # the top-down picture for reports
 reward:                      # the course's world: 100 when every tube is at its goal tag
   goal: {pink: 3, green: 1, blue: 2}
   value: 100
+
+# --world randomized (issue 13): each seed draws every quantity below uniformly in
+# [min, max], as a real lab could show it; --world nominal (the default) uses the values
+# above. The tree never reads these: it sees the draws only through its sensors.
+randomized:
+  arena_x: [2.5, 4.0]        # the arena's sides, drawn apart: rarely a square
+  arena_y: [2.5, 4.0]
+  tube_diameter: [0.040, 0.050]
+  tube_height: [0.23, 0.27]  # above the lidar (robot_geometry.yaml) so it sees them
+  tag_side: [0.18, 0.22]     # the marker's black square; the boards stay 0.30 m wide
+  # Clutter on the floor, each piece taller than the lidar (which sees it) and kept
+  # clutter_clearance from the tubes, the boards' placement boxes and the robot's start,
+  # with a path left for the body to every tube and every board's front.
+  boxes: [0, 2]              # how many (whole numbers)
+  box_side: [0.20, 0.40]
+  box_height: [0.25, 0.45]
+  chairs: [0, 1]             # a chair shows as its four legs: the seat is above the lidar
+  chair_leg_spacing: [0.38, 0.45]  # between the legs' centres, a square
+  chair_leg_side: [0.025, 0.04]
+  chair_height: [0.42, 0.48]
+  bags: [0, 1]
+  bag_length: [0.30, 0.45]
+  bag_width: [0.20, 0.30]
+  bag_height: [0.25, 0.35]
+  # Clutter's colour: a grey level warmed towards brown (blue scaled by 1 - warmth,
+  # green by 1 - warmth / 2); saturation stays below every tube's HSV range.
+  clutter_grey: [60, 170]
+  clutter_warmth: [0.0, 0.25]
+  clutter_clearance: 0.35    # metres, not drawn
+  # The room: floor and walls a grey level warmed (or cooled, below 0) as the clutter is,
+  # a light brighter towards one side of the room (gain change per metre, its direction
+  # drawn), a colour cast (each BGR channel's gain).
+  floor_grey: [90, 170]
+  floor_warmth: [-0.10, 0.25]
+  wall_grey: [170, 235]
+  wall_warmth: [-0.05, 0.15]
+  light_gradient: [0.0, 0.15]
+  colour_cast: [0.90, 1.10]
+  # A decoy: a flat box (a folder, a book) of nearly a tube's colour lying on the floor,
+  # below the lidar, placed as the clutter is; the tube's colour mixed with decoy_greying grey.
+  decoys: [0, 1]
+  decoy_length: [0.20, 0.30]
+  decoy_width: [0.15, 0.25]
+  decoy_height: [0.03, 0.08]
+  decoy_greying: [0.0, 0.2]
+  # The base: the floor loses this fraction of the wheels' travel (slip), the odometry
+  # misjudges distance and turn by these fractions and drifts in heading (rad/s), and
+  # every base command acts this late (seconds; on top of the link_latency fault's).
+  wheel_slip: [0.0, 0.05]
+  odometry_scale_error: [-0.02, 0.02]
+  odometry_turn_error: [-0.03, 0.03]
+  odometry_heading_drift: [-0.002, 0.002]
+  command_latency: [0.0, 0.12]
+  # The camera and the arm as built, against what camera_info and robot_geometry.yaml
+  # say: focal lengths off by these fractions (x and y drawn apart), the optical centre
+  # off by pixels (u and v), the mount off forward and up (metres), pitched (rad,
+  # positive looks down) and rolled; each arm joint's zero off (rad), and the gripper's
+  # encoder off (metres: it reads the stall on a tube that much higher).
+  camera_focal_error: [-0.03, 0.03]
+  camera_centre_error: [-4.0, 4.0]
+  camera_forward_error: [-0.01, 0.01]
+  camera_height_error: [-0.01, 0.01]
+  camera_tilt: [-0.03, 0.03]
+  camera_roll: [-0.02, 0.02]
+  arm_joint_offset: [-0.02, 0.02]
+  gripper_calibration_error: [-0.002, 0.002]

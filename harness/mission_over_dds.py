@@ -153,7 +153,7 @@ def ros_environment(domain_id: int, discovery_server: Optional[str] = None,
 
 
 def world_sim_command(namespace: str, seed: int, faults: FaultSet, real_time_factor: float, truth_path: Path,
-                      ros_arguments: Sequence[str] = ()) -> list[str]:
+                      ros_arguments: Sequence[str] = (), world: str = "nominal") -> list[str]:
     """Returns the ``world_sim`` command line of a run.
 
     Args:
@@ -163,9 +163,10 @@ def world_sim_command(namespace: str, seed: int, faults: FaultSet, real_time_fac
         real_time_factor: sim seconds per wall second.
         truth_path: where the ground truth is written.
         ros_arguments: more ROS arguments, e.g. ``("-r", "/clock:=/tb01/clock")``.
+        world: the world kind, ``nominal`` or ``randomized`` (drawn from the seed).
     """
     return [str(BIN / "world_sim"), "--ros-args", "-r", f"__ns:=/{namespace}",
-            *_parameters(robot_namespace=namespace, seed=seed, faults=str(faults),
+            *_parameters(robot_namespace=namespace, seed=seed, faults=str(faults), world=world,
                          real_time_factor=float(real_time_factor), truth_path=str(truth_path)),
             *ros_arguments]
 
@@ -203,7 +204,7 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
                          real_time_factor: float = 3.0, discovery_server: bool = False,
                          work_dir: str | Path | None = None, render_tree_dir: str | Path | None = None,
                          timeout_s: Optional[float] = None, serve: Optional[str] = None,
-                         report_dir: str | Path | None = None) -> DdsMissionRun:
+                         report_dir: str | Path | None = None, world: str = "nominal") -> DdsMissionRun:
     """Runs one mission with ``world_sim`` and ``bt_executor`` as processes over DDS.
 
     Args:
@@ -221,6 +222,8 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
         serve: when given (``HOST:PORT``), the executor serves its live view there.
         report_dir: when given, the mission report (``index.html`` ...) goes there: the
             executor's own, redrawn with the simulator's truth (``write_over_dds``).
+        world: the world kind, ``nominal`` or ``randomized``; world_sim draws the same
+            world from the seed as an in-process mission does.
 
     Returns:
         The judged run.
@@ -262,7 +265,7 @@ def run_mission_over_dds(seed: int, q_matrix_path: str | Path, faults: Optional[
         if report_dir is not None:
             extra += ("-p", f"report_dir:={executor_report_dir}")
         world = processes.start("world_sim", world_sim_command(namespace, seed, faults, real_time_factor,
-                                                               truth_path), env)
+                                                               truth_path, world=world), env)
         executor = processes.start("bt_executor", executor_command(namespace, q_matrix_path, report_path, extra),
                                    env)
         try:
@@ -353,6 +356,7 @@ def judge(truth: dict, executor: Optional[dict], executor_exit_code: int, seed: 
         tree_status=executor.get("tree_status", "UNKNOWN"),
         collisions=int(truth["collisions"]),
         tubes=tubes,
+        world=truth.get("world", {"kind": "nominal"}),
     )
 
 

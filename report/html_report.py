@@ -35,7 +35,7 @@ WRITTEN_LIST = ".report_files"
 # What the pictures were drawn from, as JSON.
 REPORT_DATA = "report.json"
 # Summary entries the page shows as tables of their own.
-TABLED = frozenset({"recoveries", "tubes"})
+TABLED = frozenset({"recoveries", "tubes", "world"})
 
 _TEMPLATES = jinja2.Environment(loader=jinja2.PackageLoader("bt_executor.report", "templates"),
                                 autoescape=True, undefined=jinja2.StrictUndefined)
@@ -112,6 +112,7 @@ def write_report(out_dir: str | Path, summary: dict[str, Any], scene: PathScene,
     page = _TEMPLATES.get_template("report.html.j2").render(
         success=bool(summary.get("success")),
         summary_rows=[(name, plain(value)) for name, value in sorted(summary.items()) if name not in TABLED],
+        world_rows=[(name, plain(value)) for name, value in summary.get("world", {"kind": "nominal"}).items()],
         tubes=[{"name": tube.name, "start": _point(tube.start), "end": _point(tube.end),
                 "standing": plain(tube.standing), "held": plain(tube.held), "placed_tag": tube.placed_tag or "none"}
                for tube in scene.tubes],
@@ -156,7 +157,9 @@ def read_report(folder: str | Path) -> ReportParts:
                            "tubes": [TubeTrack(**{**tube, "start": _pair(tube["start"]), "end": _pair(tube["end"])})
                                      for tube in scene["tubes"]],
                            "robot": None if scene["robot"] is None else tuple(scene["robot"]),
-                           "centre": tuple(scene["centre"])}),
+                           "centre": tuple(scene["centre"]),
+                           "clutter": tuple(tuple(tuple(corner) for corner in footprint)
+                                            for footprint in scene.get("clutter", ()))}),
         spans=[Span(**span) for span in data["spans"]], recoveries=list(data["recoveries"]), frames=frames,
         tree=TreePicture(dot=dot.read_text(), svg=svg.read_bytes() if svg.is_file() else None)
         if dot.is_file() else None)

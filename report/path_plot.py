@@ -59,6 +59,8 @@ class PathScene:
     caption: str = ""
     # The middle of the picture: the arena's centre, or on the robot the middle of what was seen.
     centre: Point = (0.0, 0.0)
+    # Footprints of the clutter on the floor (a randomized world's).
+    clutter: Sequence[tuple[Point, ...]] = ()
 
 
 def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
@@ -77,6 +79,8 @@ def draw_path(scene: PathScene, dpi: int = 100) -> bytes:
     if not scene.belief:  # on the robot the walls are not known: the picture only spans what was seen
         axes.add_patch(Rectangle((-scene.half_x, -scene.half_y), 2 * scene.half_x, 2 * scene.half_y, fill=False,
                                  edgecolor="dimgray", linewidth=2))
+    for footprint in scene.clutter:
+        axes.add_patch(Polygon(footprint, closed=True, facecolor="tan", edgecolor="saddlebrown"))
     for board in scene.boards:
         axes.add_patch(Polygon(board.corners, closed=True, facecolor="black"))
         x = sum(c[0] for c in board.corners) / len(board.corners)
@@ -126,6 +130,9 @@ def _legend(scene: PathScene) -> list[Line2D]:
         Line2D([], [], linestyle="none", marker="o", color="gray", markeredgecolor="black", markersize=10,
                label="tube last seen (belief)" if scene.belief else "tube at the end"),
     ]
+    if scene.clutter:
+        handles.append(Line2D([], [], linestyle="none", marker="s", color="tan", markeredgecolor="saddlebrown",
+                              label="clutter"))
     if any(not tube.standing for tube in scene.tubes):
         handles.append(Line2D([], [], linestyle="none", marker="X", color="gray", markeredgecolor="black",
                               markersize=10, label="tube fallen over"))

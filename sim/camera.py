@@ -9,6 +9,7 @@ with ``a_u = (u - cx) / fx``, so ``t`` is the depth along the optical axis.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Iterable
@@ -34,6 +35,26 @@ class Lighting:
     tint: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
+@dataclass(frozen=True)
+class CameraErrors:
+    """How a camera as built differs from what ``camera_info`` and the robot's geometry
+    say (a randomized world's; none by default).
+
+    Args:
+        focal: fx and fy off by these fractions.
+        centre: the optical centre off by these pixels (u, v).
+        forward, height: the mount off by these metres.
+        tilt: pitch, rad, positive looking down; roll: rad, about the optical axis.
+    """
+
+    focal: tuple[float, float] = (0.0, 0.0)
+    centre: tuple[float, float] = (0.0, 0.0)
+    forward: float = 0.0
+    height: float = 0.0
+    tilt: float = 0.0
+    roll: float = 0.0
+
+
 class CameraRenderer:
     """Renders camera images of one world layout.
 
@@ -41,26 +62,36 @@ class CameraRenderer:
         config: simulator configuration (camera, arena, tags, tubes, lighting).
         layout: the world's static layout.
         rng: random stream for sensor noise.
+        light_gradient: the room light's gain change per metre along the world's x and y
+            (a randomized world's; none by default).
     """
 
-    def __init__(self, config: SimConfig, layout: WorldLayout, rng: np.random.Generator):
+    def __init__(self, config: SimConfig, layout: WorldLayout, rng: np.random.Generator,
+                 light_gradient: tuple[float, float] = (0.0, 0.0), errors: CameraErrors = CameraErrors()):
         cam = config.camera
-        self._config = config
+        # What camera_info says is the calibration; the picture is made by the camera as built.
+        self.camera_matrix = np.array([[cam.fx, 0.0, cam.cx], [0.0, cam.fy, cam.cy], [0.0, 0.0, 1.0]])
+        cam = dataclasses.replace(cam, mount_forward=cam.mount_forward + errors.forward,
+                                  mount_height=cam.mount_height + errors.height)
+        self._config = dataclasses.replace(config, camera=cam)
         self._layout = layout
         self._width, self._height = cam.width, cam.height
-        self._fx, self._fy, self._cx, self._cy = cam.fx, cam.fy, cam.cx, cam.cy
-        self.camera_matrix = np.array([[cam.fx, 0.0, cam.cx], [0.0, cam.fy, cam.cy], [0.0, 0.0, 1.0]])
-        self._column_slope = (np.arange(cam.width) - cam.cx) / cam.fx
-        self._row_offset = (np.arange(cam.height, dtype=np.float64) - cam.cy)[:, None]
+        self._fx, self._fy = cam.fx * (1.0 + errors.focal[0]), cam.fy * (1.0 + errors.focal[1])
+        self._cx, self._cy = cam.cx + errors.centre[0], cam.cy + errors.centre[1]
+        self._column_slope = (np.arange(cam.width) - self._cx) / self._fx
+        self._row_offset = (np.arange(cam.height, dtype=np.float64) - self._cy)[:, None]
+        self._turn = self._turn_homography(errors.tilt, errors.roll)
         # The per-pixel maps of the walls and boards are computed in float32: float64
         # temporaries of a whole frame cost several times more here.
         self._row_offset32 = self._row_offset.astype(np.float32)
         self._light = (math.cos(config.lighting.azimuth), math.sin(config.lighting.azimuth))
         self._rng = rng
+        self._gradient = light_gradient
         self._base = self._background()
         self._wall_palette = np.array([[self._shaded(config.arena.wall_bgr, normal)
                                         for normal in ((-1, 0), (1, 0), (0, -1), (0, 1))]], dtype=np.uint8)
         self._build_boards()
+        self._build_obstacles()
         self._noise = self._noise_bank(cam.noise_sigma)
         self._blur = cam.blur_sigma
         self._blur_kernel = cv2.getGaussianKernel(3, cam.blur_sigma) if cam.blur_sigma > 0.0 else None
@@ -83,13 +114,27 @@ class CameraRenderer:
         image = np.empty((cam.height, cam.width, 3), dtype=np.uint8)
         below = self._row_offset[:, 0] > 0
         with np.errstate(divide="ignore"):
-            depth = np.where(below, cam.mount_height * cam.fy / np.maximum(self._row_offset[:, 0], 1e-9), np.inf)
+            depth = np.where(below, cam.mount_height * self._fy / np.maximum(self._row_offset[:, 0], 1e-9), np.inf)
         floor_shade = 0.8 + 0.2 * np.clip(1.0 - depth / 4.0, 0.0, 1.0)
         floor = np.array(arena.floor_bgr, dtype=np.float64)[None, :] * floor_shade[:, None]
         room = np.array(arena.room_bgr, dtype=np.float64)[None, :].repeat(cam.height, axis=0)
         rows = np.where(below[:, None], floor, room)
         image[:] = np.clip(rows, 0, 255).astype(np.uint8)[:, None, :]
         return image
+
+    def _turn_homography(self, tilt: float, roll: float) -> np.ndarray | None:
+        """The homography from a level camera's picture to one pitched by ``tilt`` (down)
+        and rolled by ``roll``, about its optical centre: a pure turn moves no pixel's ray
+        relative to another, so the level render warped by it is the turned camera's."""
+        if tilt == 0.0 and roll == 0.0:
+            return None
+        c, s = math.cos(tilt), math.sin(tilt)
+        # The turned camera's axes (rows) in the level camera's optical frame (x right, y down, z ahead).
+        pitch = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+        c, s = math.cos(roll), math.sin(roll)
+        turn = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ pitch
+        k = np.array([[self._fx, 0.0, self._cx], [0.0, self._fy, self._cy], [0.0, 0.0, 1.0]])
+        return k @ turn @ np.linalg.inv(k)
 
     def _build_boards(self) -> None:
         """Board faces as segments and a pre-shaded texture atlas: each board's front (plain
@@ -142,6 +187,18 @@ class CameraRenderer:
         self._segment_width = np.array(widths, dtype=np.int64)
         self._segment_board = np.array(boards, dtype=np.int64)
 
+    def _build_obstacles(self) -> None:
+        """Clutter's sides as segments, each with its height and its shaded colour; pieces
+        lower than the camera, whose tops it sees, apart."""
+        height = self._config.camera.mount_height
+        tall = [obstacle for obstacle in self._layout.obstacles if obstacle.height >= height]
+        self._low_obstacles = [obstacle for obstacle in self._layout.obstacles if obstacle.height < height]
+        faces = [(segment, obstacle.height, self._shaded(obstacle.bgr, normal))
+                 for obstacle in tall for segment, normal in obstacle.faces()]
+        self._obstacle_segments = np.array([face[0] for face in faces], dtype=np.float64).reshape(-1, 4)
+        self._obstacle_heights = np.array([face[1] for face in faces], dtype=np.float64)
+        self._obstacle_colours = np.array([face[2] for face in faces], dtype=np.uint8).reshape(-1, 3)
+
     def _noise_bank(self, sigma: float) -> list[tuple[np.ndarray, np.ndarray]]:
         """Pre-drawn sensor noise, split into the parts that brighten and that darken, so a
         frame adds it with two saturating OpenCV calls."""
@@ -180,14 +237,25 @@ class CameraRenderer:
         wall_depth, wall = ray_box_exit(px, py, dx, dy, self._layout.half_x, self._layout.half_y)
         self._draw_walls(image, wall_depth, wall)
         depth_limit = self._draw_boards(image, px, py, dx, dy, wall_depth, covered_tags)
+        depth_limit = self._draw_obstacles(image, px, py, dx, dy, depth_limit)
         camera = (px, py, fwd, right)
+        for obstacle in self._low_obstacles:
+            self._draw_low_obstacle(image, camera, obstacle, depth_limit)
+        column_gain = None
+        if self._gradient != (0.0, 0.0):
+            # The light where each column's ray meets the room, the nearest wall, board or piece.
+            seen_x, seen_y = px + depth_limit * dx, py + depth_limit * dy
+            column_gain = np.clip(1.0 + self._gradient[0] * seen_x + self._gradient[1] * seen_y, 0.3, 2.0)
         ordered = sorted(tubes, key=lambda tube: -((tube.x - px) * fwd[0] + (tube.y - py) * fwd[1]))
         for tube in ordered:
             if tube.standing:
                 self._draw_upright_tube(image, camera, dx, dy, tube, depth_limit)
             else:
                 self._draw_fallen_tube(image, camera, tube, depth_limit)
-        return self._finish(image, lighting)
+        if self._turn is not None:
+            image = cv2.warpPerspective(image, self._turn, (self._width, self._height), flags=cv2.INTER_LINEAR,
+                                        borderMode=cv2.BORDER_REPLICATE)
+        return self._finish(image, lighting, column_gain)
 
     def _draw_walls(self, image: np.ndarray, depth: np.ndarray, wall: np.ndarray) -> None:
         """Each column's wall span, drawn by one nearest-neighbour remap of the four wall
@@ -255,6 +323,54 @@ class CameraRenderer:
         cv2.remap(self._atlas, source_col, source_row, cv2.INTER_NEAREST, dst=image[row_top:row_end],
                   borderMode=cv2.BORDER_TRANSPARENT)
         return np.minimum(wall_depth, board_depth)
+
+    def _draw_obstacles(self, image: np.ndarray, px: float, py: float, dx: np.ndarray, dy: np.ndarray,
+                        depth_limit: np.ndarray) -> np.ndarray:
+        """Draws the clutter's sides seen before the walls and boards; returns each column's
+        nearest depth. A piece is drawn over a board only where it stands nearer."""
+        if not len(self._obstacle_segments):
+            return depth_limit
+        depth, _ = ray_segments(px, py, dx, dy, self._obstacle_segments)
+        nearest = np.argmin(depth, axis=0)
+        columns = np.arange(depth.shape[1])
+        t = depth[nearest, columns]
+        hit = t < depth_limit
+        if not hit.any():
+            return depth_limit
+        cam = self._config.camera
+        safe_t = np.where(hit, t, 1.0)
+        top = self._cy - (self._obstacle_heights[nearest] - cam.mount_height) * self._fy / safe_t
+        bottom = self._cy + cam.mount_height * self._fy / safe_t
+        rows = np.arange(self._height, dtype=np.float64)[:, None]
+        mask = (rows >= top[None, :]) & (rows < bottom[None, :]) & hit[None, :]
+        colours = self._obstacle_colours[nearest]
+        np.copyto(image, np.broadcast_to(colours[None, :, :], image.shape), where=mask[:, :, None])
+        return np.where(hit, t, depth_limit)
+
+    def _draw_low_obstacle(self, image: np.ndarray, camera: tuple, obstacle, depth_limit: np.ndarray) -> None:
+        """A piece lower than the camera (a decoy's flat box), its top in view: the hull of
+        its corners, hidden where a wall, board or taller piece stands nearer."""
+        px, py, fwd, right = camera
+        cam = self._config.camera
+        points, depths = [], []
+        for cx, cy in obstacle.corners():
+            wx, wy = cx - px, cy - py
+            depth = wx * fwd[0] + wy * fwd[1]
+            depths.append(depth)
+            lateral = wx * right[0] + wy * right[1]
+            depth = max(depth, _NEAR)
+            for z in (0.0, obstacle.height):
+                points.append((self._cx + self._fx * lateral / depth,
+                               self._cy + self._fy * (cam.mount_height - z) / depth))
+        if max(depths) <= _NEAR:
+            return
+        polygon = np.clip(np.array(points, dtype=np.float64), -4 * self._width, 4 * self._width)
+        mask = np.zeros((self._height, self._width), dtype=np.uint8)
+        cv2.fillConvexPoly(mask, cv2.convexHull(np.rint(polygon).astype(np.int32)), 1)
+        centre_depth = (obstacle.x - px) * fwd[0] + (obstacle.y - py) * fwd[1]
+        mask &= (depth_limit > centre_depth).astype(np.uint8)[None, :]
+        image[mask.astype(bool)] = np.clip(np.array(obstacle.bgr, dtype=np.float64) * self._shade((0.0, 0.0)),
+                                           0, 255).astype(np.uint8)
 
     def _tube_colour(self, tube: Tube) -> np.ndarray:
         return np.array(self._config.tubes.colours_bgr[tube.name], dtype=np.float64)
@@ -330,7 +446,7 @@ class CameraRenderer:
         colour = np.clip(self._tube_colour(tube) * shade, 0, 255).astype(np.uint8)
         image[mask.astype(bool)] = colour
 
-    def _finish(self, image: np.ndarray, lighting: Lighting) -> np.ndarray:
+    def _finish(self, image: np.ndarray, lighting: Lighting, column_gain: np.ndarray | None = None) -> np.ndarray:
         # A light without tint scales every channel alike, so its gain rides in the blur's
         # kernel instead of costing a lookup-table pass over the frame.
         gain_in_blur = self._blur > 0.0 and lighting.tint == (1.0, 1.0, 1.0)
@@ -344,6 +460,8 @@ class CameraRenderer:
                     self._lut[0, :, channel] = np.clip(levels * lighting.gain * lighting.tint[channel], 0, 255)
                 self._lut_key = lighting
             image = cv2.LUT(image, self._lut)
+        if column_gain is not None:
+            image = np.clip(image * column_gain[None, :, None].astype(np.float32), 0, 255).astype(np.uint8)
         if self._noise:
             brighten, darken = self._noise[int(self._rng.integers(len(self._noise)))]
             cv2.add(image, brighten, dst=image)

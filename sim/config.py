@@ -52,6 +52,22 @@ def check_safety_override(value: str) -> str:
     return value
 
 
+# The world kinds of mission_sim --world and world_sim's world parameter: nominal, or
+# drawn from the seed within the randomized: ranges (sim/randomized_world.py).
+WORLD_KINDS: tuple[str, ...] = ("nominal", "randomized")
+
+
+def check_world(value: str) -> str:
+    """Returns ``value`` if it names a world kind.
+
+    Raises:
+        ValueError: naming the kinds allowed.
+    """
+    if value not in WORLD_KINDS:
+        raise ValueError(f"must be one of {', '.join(WORLD_KINDS)}, got {value!r}")
+    return value
+
+
 @dataclass(frozen=True)
 class BaseConfig:
     body_radius: float
@@ -241,6 +257,7 @@ class NodeConfig:
     real_time_factor: float = bounded(REAL_TIME_FACTOR)
     cmd_vel_stamped: bool
     safety_override: str
+    world: str
     step_period: float
     max_lag: float
 
@@ -486,6 +503,7 @@ def _node(r: _Reader) -> NodeConfig:
     return NodeConfig(seed=r.bounded("seed", SEED), faults=str(faults),
                       real_time_factor=r.bounded("real_time_factor", REAL_TIME_FACTOR),
                       cmd_vel_stamped=r.boolean("cmd_vel_stamped"), safety_override=_safety_override(r),
+                      world=_world(r),
                       step_period=r.number("step_period", positive=True),
                       max_lag=r.number("max_lag", positive=True))
 
@@ -495,6 +513,13 @@ def _safety_override(r: _Reader) -> str:
         return check_safety_override(r.string("safety_override"))
     except ValueError as error:
         raise r.error("safety_override", str(error)) from None
+
+
+def _world(r: _Reader) -> str:
+    try:
+        return check_world(r.string("world"))
+    except ValueError as error:
+        raise r.error("world", str(error)) from None
 
 
 def _topdown(r: _Reader) -> TopdownConfig:
@@ -513,3 +538,132 @@ def _reward(r: _Reader, tubes: _Reader, tags: _Reader) -> RewardConfig:
         if tag not in tag_ids:
             raise goal_section.error(name, f"{tag} is not one of the tag ids {sorted(tag_ids)}")
     return RewardConfig(goal=goal, value=r.integer("value"))
+
+
+@dataclass(frozen=True)
+class RandomizedRanges:
+    """The ``randomized:`` section of ``config/sim.yaml``: each quantity a randomized
+    world draws, as ``(min, max)``."""
+
+    arena_x: Range
+    arena_y: Range
+    tube_diameter: Range
+    tube_height: Range
+    tag_side: Range
+    boxes: Range
+    box_side: Range
+    box_height: Range
+    chairs: Range
+    chair_leg_spacing: Range
+    chair_leg_side: Range
+    chair_height: Range
+    bags: Range
+    bag_length: Range
+    bag_width: Range
+    bag_height: Range
+    clutter_grey: Range
+    clutter_warmth: Range
+    clutter_clearance: float
+    floor_grey: Range
+    floor_warmth: Range
+    wall_grey: Range
+    wall_warmth: Range
+    light_gradient: Range
+    colour_cast: Range
+    decoys: Range
+    decoy_length: Range
+    decoy_width: Range
+    decoy_height: Range
+    decoy_greying: Range
+    wheel_slip: Range
+    odometry_scale_error: Range
+    odometry_turn_error: Range
+    odometry_heading_drift: Range
+    command_latency: Range
+    camera_focal_error: Range
+    camera_centre_error: Range
+    camera_forward_error: Range
+    camera_height_error: Range
+    camera_tilt: Range
+    camera_roll: Range
+    arm_joint_offset: Range
+    gripper_calibration_error: Range
+
+
+def load_randomized_ranges(path: str | Path | None = None,
+                           geometry_path: str | Path | None = None) -> RandomizedRanges:
+    """Reads and checks the ranges a randomized world draws from.
+
+    Args:
+        path: the sim YAML file; ``None`` for the shipped ``config/sim.yaml``.
+        geometry_path: the robot geometry (the lidar's height bounds the tubes' height);
+            ``None`` for ``config/robot_geometry.yaml``.
+
+    Raises:
+        SimConfigError: the section or a range is missing, or a range is not
+            ``[min, max]`` or leaves what the world can hold (naming the file and key).
+    """
+    sim = _Reader.load(path if path is not None else config_file("sim.yaml"))
+    try:
+        lidar_height = load_robot_geometry(geometry_path).lidar_height
+    except GeometryError as error:
+        raise SimConfigError(str(error)) from None
+    board_width = sim.section("tags").number("board_width", positive=True)
+    r = sim.section("randomized")
+
+    def within(key: str, low: float, high: float, why: str) -> Range:
+        drawn = r.range(key)
+        if drawn[0] <= low or drawn[1] >= high:
+            raise r.error(key, f"must lie strictly between {low:g} and {high:g} ({why}), got {list(drawn)!r}")
+        return drawn
+
+    def count(key: str) -> Range:
+        drawn = within(key, -1.0, 5.0, "pieces")
+        if any(value != int(value) for value in drawn):
+            raise r.error(key, f"must be whole numbers of pieces, got {list(drawn)!r}")
+        return drawn
+
+    def seen(key: str) -> Range:
+        return within(key, lidar_height, 1.0, "metres; above the lidar, which must see the clutter")
+
+    return RandomizedRanges(
+        # Below 2 m the layout's clearances leave no room for the boards and tubes.
+        arena_x=within("arena_x", 2.0, 10.0, "metres of arena side"),
+        arena_y=within("arena_y", 2.0, 10.0, "metres of arena side"),
+        tube_diameter=within("tube_diameter", 0.0, 0.06, "metres; the open gripper spans about 6 cm"),
+        tube_height=within("tube_height", lidar_height, 1.0, "metres; above the lidar, which must see the tubes"),
+        tag_side=within("tag_side", 0.0, board_width, "metres; inside the board's width, tags.board_width"),
+        boxes=count("boxes"), box_side=within("box_side", 0.0, 1.0, "metres"), box_height=seen("box_height"),
+        chairs=count("chairs"), chair_leg_spacing=within("chair_leg_spacing", 0.0, 1.0, "metres"),
+        chair_leg_side=within("chair_leg_side", 0.0, 0.1, "metres"), chair_height=seen("chair_height"),
+        bags=count("bags"), bag_length=within("bag_length", 0.0, 1.0, "metres"),
+        bag_width=within("bag_width", 0.0, 1.0, "metres"), bag_height=seen("bag_height"),
+        clutter_grey=within("clutter_grey", 0.0, 256.0, "grey levels"),
+        clutter_warmth=within("clutter_warmth", -0.01, 0.5, "a fraction; more would look like a tube's colour"),
+        clutter_clearance=r.number("clutter_clearance", minimum=0.0),
+        floor_grey=within("floor_grey", 0.0, 256.0, "grey levels"),
+        floor_warmth=within("floor_warmth", -0.5, 0.5, "a fraction"),
+        wall_grey=within("wall_grey", 0.0, 256.0, "grey levels"),
+        wall_warmth=within("wall_warmth", -0.5, 0.5, "a fraction"),
+        light_gradient=within("light_gradient", -0.01, 0.3, "gain per metre; more turns a far wall black"),
+        colour_cast=within("colour_cast", 0.5, 1.5, "a channel's gain"),
+        decoys=count("decoys"), decoy_length=within("decoy_length", 0.0, 1.0, "metres"),
+        decoy_width=within("decoy_width", 0.0, 1.0, "metres"),
+        decoy_height=within("decoy_height", 0.0, lidar_height, "metres; a flat box, below the lidar"),
+        decoy_greying=within("decoy_greying", -0.01, 1.0, "a fraction"),
+        wheel_slip=within("wheel_slip", -0.01, 0.5, "a fraction of the wheels' travel"),
+        odometry_scale_error=within("odometry_scale_error", -0.5, 0.5, "a fraction"),
+        odometry_turn_error=within("odometry_turn_error", -0.5, 0.5, "a fraction"),
+        odometry_heading_drift=within("odometry_heading_drift", -0.1, 0.1, "rad/s"),
+        command_latency=within("command_latency", -0.01, 1.0, "seconds"),
+        camera_focal_error=within("camera_focal_error", -0.2, 0.2, "a fraction"),
+        camera_centre_error=within("camera_centre_error", -20.0, 20.0, "pixels"),
+        camera_forward_error=within("camera_forward_error", -0.05, 0.05, "metres"),
+        camera_height_error=within("camera_height_error", -0.05, 0.05, "metres"),
+        # A level-rendered frame is turned by a homography, whose replicated border grows with the angle.
+        camera_tilt=within("camera_tilt", -0.1, 0.1, "rad"),
+        camera_roll=within("camera_roll", -0.1, 0.1, "rad"),
+        arm_joint_offset=within("arm_joint_offset", -0.1, 0.1, "rad"),
+        gripper_calibration_error=within("gripper_calibration_error", -0.004, 0.004,
+                                         "metres; the stall on a tube stays inside the gripper's limits"),
+    )

@@ -9,6 +9,7 @@ through the ``command_*`` calls); ``tube_states``, ``placement``, ``robot_pose``
 from __future__ import annotations
 
 import collections
+import dataclasses
 import heapq
 import itertools
 import math
@@ -23,15 +24,17 @@ from bt_executor.robot.types import (
 )
 from bt_executor.sim.arm import ArmModel
 from bt_executor.sim.base import DiffDriveBase
-from bt_executor.sim.camera import CameraRenderer, Lighting
+from bt_executor.sim.camera import CameraErrors, CameraRenderer, Lighting
 from bt_executor.sim.cliff import CliffDrop, draw_cliff
-from bt_executor.sim.config import SimConfig
+from bt_executor.sim.clutter import draw_clutter
+from bt_executor.sim.config import RandomizedRanges, SimConfig
 from bt_executor.sim.faults import FAULT_NAMES, FaultSchedule, FaultSet
 from bt_executor.sim.geometry import point_rectangle_offset, point_segment_distance, wrap_angle
 from bt_executor.sim.grasp import Contact, GripperPoint, classify_close, classify_motion, palm_push
 from bt_executor.sim.gripper import GripperGoal, GripperModel
 from bt_executor.sim.layout import WorldLayout, generate_layout
 from bt_executor.sim.lidar import LidarScanner
+from bt_executor.sim.randomized_world import WorldDraw, draw_rng, draw_world, drawn_config
 from bt_executor.sim.tubes import Tube, TubeState, placement_tag
 
 _EPS = 1e-9
@@ -72,34 +75,52 @@ class SimWorld:
         seed: fixes the layout, sensor noise, contacts and fault timing.
         faults: the faults to inject; ``None`` for none.
         safety_override: the Create 3's ``safety_override`` (``none``, ``backup_only``, ``full``).
+        randomized: the ranges of a randomized world (``config/sim.yaml``'s ``randomized:``),
+            which draws its arena, tubes and tags from the seed; ``None`` for the nominal world.
 
     Raises:
         ValueError: an unknown ``safety_override``.
     """
 
     def __init__(self, config: SimConfig | None = None, seed: int = 0, faults: FaultSet | None = None,
-                 safety_override: str = "none"):
+                 safety_override: str = "none", randomized: RandomizedRanges | None = None):
         self.config = config if config is not None else SimConfig.load()
         self.seed = int(seed)
+        self.draw: WorldDraw | None = None
+        if randomized is not None:
+            drawing = draw_rng(self.seed)
+            self.draw = draw_world(randomized, drawing)
+            self.config = drawn_config(self.config, self.draw)
         self.faults = faults if faults is not None else FaultSet()
         streams = np.random.SeedSequence(self.seed).spawn(6 + len(FAULT_NAMES))
         layout_rng, camera_rng, lidar_rng, self._contact_rng, room_rng, schedule_rng = (
             np.random.default_rng(s) for s in streams[:6])
         self._fault_rng = {name: np.random.default_rng(s) for name, s in zip(FAULT_NAMES, streams[6:])}
         self.layout: WorldLayout = generate_layout(self.config, layout_rng)
+        if randomized is not None:
+            clutter = draw_clutter(randomized, self.config, self.layout, drawing)
+            self.draw = dataclasses.replace(self.draw, clutter=clutter)
+            self.layout = dataclasses.replace(self.layout, obstacles=clutter)
         x0, y0, yaw0 = self.layout.robot_start
-        self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override)
-        self._arm = ArmModel(self.config.arm)
+        self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override,
+                                   slip=0.0 if self.draw is None else self.draw.wheel_slip)
+        self._arm = ArmModel(self.config.arm, offsets=None if self.draw is None else self.draw.arm_joint_offsets)
         self._gripper = GripperModel(self.config.gripper)
         self._tubes = {name: Tube(name, x, y) for name, (x, y) in self.layout.tube_starts.items()}
         self.cliff: CliffDrop | None = (draw_cliff(self.config, self.layout, self.layout.tube_starts.values(),
                                                    self._fault_rng["cliff"]) if "cliff" in self.faults else None)
         self._cliff_sensors_over: tuple[str, ...] = ()
-        self._renderer = CameraRenderer(self.config, self.layout, camera_rng)
+        gradient, cast = ((0.0, 0.0), (1.0, 1.0, 1.0)) if self.draw is None else \
+            (self.draw.light_gradient_xy, self.draw.colour_cast)
+        self._renderer = CameraRenderer(self.config, self.layout, camera_rng, light_gradient=gradient,
+                                        errors=CameraErrors() if self.draw is None else self.draw.camera_errors())
         self._lidar = LidarScanner(self.config, self.layout, lidar_rng)
         self._schedule = FaultSchedule.draw(self.faults, self.config.faults, self.config.tags.ids, schedule_rng)
-        self._room = Lighting(gain=float(room_rng.uniform(*self.config.lighting.gain_range)))
+        self._room = Lighting(gain=float(room_rng.uniform(*self.config.lighting.gain_range)), tint=cast)
         self._odom_origin = (x0, y0, yaw0)
+        # A randomized world's odometry integrates the wheels' speeds with its drawn errors
+        # (a nominal world's is the true pose from the start).
+        self._odom_estimate: list[float] | None = None if self.draw is None else [0.0, 0.0, 0.0]
 
         self._steps = 0
         self._time = 0.0
@@ -113,6 +134,7 @@ class SimWorld:
         # A slow link (WiFi, a loaded host) delivers every sensor record late and
         # applies every base command late, each by the same delay.
         self._link_delay = self.config.faults.link_latency_s if "link_latency" in self.faults else 0.0
+        self._command_delay = self._link_delay + (0.0 if self.draw is None else self.draw.command_latency)
         # Records on their way, by the time they arrive: a delayed camera frame can be
         # overtaken by a lidar scan sent after it.
         self._records_in_flight: list[tuple[float, int, str, object]] = []
@@ -168,8 +190,8 @@ class SimWorld:
     # --- commands ------------------------------------------------------------------
     def command_velocity(self, linear: float, angular: float) -> None:
         """Base velocity command (m/s, rad/s), as on ``cmd_vel``; it lapses after the timeout."""
-        if self._link_delay > 0.0:
-            self._commands_in_flight.append((self.time + self._link_delay, linear, angular))
+        if self._command_delay > 0.0:
+            self._commands_in_flight.append((self.time + self._command_delay, linear, angular))
         else:
             self._base.command(linear, angular, self.time)
 
@@ -238,6 +260,10 @@ class SimWorld:
         return self._renderer.render(self.robot_pose(), self._tubes.values(), self._lighting())
 
     # --- ground truth ----------------------------------------------------------------
+    def world_record(self) -> dict:
+        """The world's kind and, for a randomized one, every drawn value (for reports)."""
+        return self.draw.as_dict() if self.draw is not None else {"kind": "nominal"}
+
     def tube_states(self) -> dict[str, TubeState]:
         """Tube name -> its true state."""
         return {name: tube.state() for name, tube in self._tubes.items()}
@@ -262,7 +288,8 @@ class SimWorld:
         return (point.x, point.y, point.z)
 
     def arm_positions(self) -> tuple[float, ...]:
-        """True joint1..joint4 positions."""
+        """joint1..joint4 as their encoders read them (a randomized world's links stand off
+        by its drawn offsets)."""
         return tuple(float(q) for q in self._arm.positions)
 
     @property
@@ -279,10 +306,10 @@ class SimWorld:
         """Moves the robot (stopped) to a pose; odometry keeps its origin.
 
         Raises:
-            ValueError: the body would overlap a wall or a board there.
+            ValueError: the body would overlap a wall, a board or clutter there.
         """
         if self._body_penetration(x, y) > _EPS:
-            raise ValueError(f"robot pose ({x:.3f}, {y:.3f}) overlaps a wall or a board")
+            raise ValueError(f"robot pose ({x:.3f}, {y:.3f}) overlaps a wall, a board or clutter")
         self._base.teleport(x, y, yaw)
         self.path.append((x, y))
         self._gripper_point = self._gripper_world()
@@ -313,6 +340,8 @@ class SimWorld:
         base.step(dt, now)
         self._note_refused_reverse()
         self._resolve_body_collision(previous)
+        if self._odom_estimate is not None:
+            self._integrate_odometry(dt)
         self._sense_cliff()
         self._push_tubes_with_body()
         self._arm.step(dt, now)
@@ -353,6 +382,10 @@ class SimWorld:
             distance, _ = point_rectangle_offset(x, y, board.footprint_centre, board.along,
                                                  board.width / 2.0, half_thickness)
             worst = max(worst, radius - distance)
+        for obstacle in layout.obstacles:
+            distance, _ = point_rectangle_offset(x, y, (obstacle.x, obstacle.y), obstacle.axis,
+                                                 obstacle.length / 2.0, obstacle.width / 2.0)
+            worst = max(worst, radius - distance)
         return worst
 
     def _resolve_body_collision(self, previous: tuple[float, float]) -> None:
@@ -363,7 +396,7 @@ class SimWorld:
             if not self._in_contact:
                 self._in_contact = True
                 self.collisions += 1
-                self._event("collision", f"body against a wall or board at ({base.x:.2f}, {base.y:.2f})")
+                self._event("collision", f"body against a wall, a board or clutter at ({base.x:.2f}, {base.y:.2f})")
         elif now_depth < -_CONTACT_RELEASE:
             self._in_contact = False
 
@@ -580,6 +613,8 @@ class SimWorld:
                 continue
             if any(board.distance_to(x, y) < 2.0 * radius for board in self.layout.boards):
                 continue
+            if any(math.hypot(x - o.x, y - o.y) < 2.0 * radius + max(o.length, o.width) for o in self.layout.obstacles):
+                continue
             tube.x, tube.y = x, y
             self._event("tube_nudge", f"{tube.name} moved {distance:.2f} m by someone")
             return
@@ -588,7 +623,8 @@ class SimWorld:
     def _lighting(self) -> Lighting:
         change = self._schedule.lighting_change
         if change is not None and self.time >= change.at:
-            return Lighting(gain=self._room.gain * change.gain, tint=change.tint)
+            return Lighting(gain=self._room.gain * change.gain,
+                            tint=tuple(room * changed for room, changed in zip(self._room.tint, change.tint)))
         return self._room
 
     def _update_placement(self) -> None:
@@ -643,7 +679,22 @@ class SimWorld:
         delay = (self.config.faults.camera_delay_s if "camera_delay" in self.faults else 0.0) + self._link_delay
         self._send_record(now, "_camera_jpeg", (now, self._renderer.encode_jpeg(image)), delay)
 
+    def _integrate_odometry(self, dt: float) -> None:
+        """The wheels' travel as the encoders and the gyro report it, errors and all."""
+        draw, base, pose = self.draw, self._base, self._odom_estimate
+        linear = base.linear * (1.0 + draw.odometry_scale_error)
+        angular = base.angular * (1.0 + draw.odometry_turn_error) + draw.odometry_heading_drift
+        heading = pose[2] + 0.5 * angular * dt
+        pose[0] += linear * math.cos(heading) * dt
+        pose[1] += linear * math.sin(heading) * dt
+        pose[2] = wrap_angle(pose[2] + angular * dt)
+
     def _odometry_now(self, now: float) -> Odometry:
+        if self._odom_estimate is not None:
+            x, y, yaw = self._odom_estimate
+            draw = self.draw
+            return Odometry(stamp=now, x=x, y=y, yaw=yaw, linear=self._base.linear * (1.0 + draw.odometry_scale_error),
+                            angular=self._base.angular * (1.0 + draw.odometry_turn_error) + draw.odometry_heading_drift)
         x0, y0, yaw0 = self._odom_origin
         c, s = math.cos(yaw0), math.sin(yaw0)
         dx, dy = self._base.x - x0, self._base.y - y0
