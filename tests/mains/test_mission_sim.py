@@ -17,6 +17,7 @@ from bt_executor.harness import mission_runner
 from bt_executor.mains import mission_sim_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
+from bt_executor.report.html_report import plain
 from bt_executor.sim.config import load_randomized_ranges
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.robot_adapter import SimRobot
@@ -91,7 +92,7 @@ def test_a_randomized_mission_reports_every_value_its_world_drew(tmp_path, capsy
     assert report["world"] == drawn and drawn["kind"] == "randomized"
     assert json.loads((tmp_path / "mission.json").read_text())["world"] == drawn
     rows = re.findall(r'<tr class="draw"><th>(.*?)</th><td>(.*?)</td></tr>', (tmp_path / "index.html").read_text())
-    assert dict(rows) == {name: f"{value:g}" if isinstance(value, float) else value for name, value in drawn.items()}
+    assert dict(rows) == {name: plain(value) for name, value in drawn.items()}
 
 
 @pytest.mark.slow

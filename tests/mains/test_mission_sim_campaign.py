@@ -86,7 +86,7 @@ def test_ros_runs_each_mission_through_mission_over_dds(campaign, monkeypatch):
     folder, q_path = campaign
     calls = []
 
-    def over_dds(seed, q_matrix_path, faults, serve=None):
+    def over_dds(seed, q_matrix_path, faults, serve=None, report_dir=None, world="nominal"):
         assert serve is None  # no --serve given
         calls.append((seed, str(faults), load_q_matrix(q_matrix_path).shape))
         report = MissionReport(seed=seed, faults=sorted(faults.enabled), plan="pink->3, green->1, blue->2",
