@@ -10,6 +10,7 @@ import io
 import json
 import math
 import re
+import signal
 import threading
 
 import numpy as np
@@ -122,9 +123,15 @@ def test_a_mission_over_dds_interrupted_leaves_the_report_of_the_mission_so_far(
         wait_for(lambda: log.is_file() and "now: " in log.read_text(), "the executor's first step", 300)
         _thread.interrupt_main()  # as Ctrl-C in mission_sim would
 
-    threading.Thread(target=interrupt_once_started, daemon=True).start()
-    with pytest.raises(KeyboardInterrupt) as raised:
-        run_mission_over_dds(2, q_path, real_time_factor=1.0, work_dir=work, report_dir=out)
+    # interrupt_main calls this process's SIGINT handler: Python's own, as in mission_sim,
+    # not one an earlier test's rclpy.init left installed in this pytest worker.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        threading.Thread(target=interrupt_once_started, daemon=True).start()
+        with pytest.raises(KeyboardInterrupt) as raised:
+            run_mission_over_dds(2, q_path, real_time_factor=1.0, work_dir=work, report_dir=out)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
     assert raised.value.report_index == out / "index.html"
     summary = json.loads((out / "mission.json").read_text())
