@@ -315,7 +315,8 @@ def test_two_robots_in_one_domain_each_drive_only_their_own_world(tmp_path, doma
             truths = [tmp_path / f"truth_{ns}.json" for ns in robots]
             return all(path.exists() and any(json.loads(path.read_text())["placement"]) for path in truths)
 
-        assert peer.spin_until(both_placed_a_tube, 300), processes.logs()
+        # Two worlds and two executors at the robot's speed: on a loaded host the worlds slow down (max_lag).
+        assert peer.spin_until(both_placed_a_tube, 900), processes.logs()
         publishers = {ns: [(info.node_namespace, info.node_name)
                            for info in peer.node.get_publishers_info_by_topic(f"/{ns}/cmd_vel")] for ns in robots}
         arm_publishers = {ns: [(info.node_namespace, info.node_name) for info in
