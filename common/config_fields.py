@@ -57,6 +57,17 @@ def text_number_hint(value: object) -> str:
 _EXPONENT_FORM = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
+def check_choice(value: str, choices: tuple[str, ...]) -> str:
+    """Returns ``value`` if it is one of ``choices``.
+
+    Raises:
+        ValueError: naming the values allowed, for the caller to prefix with the option or key.
+    """
+    if value not in choices:
+        raise ValueError(f"must be one of {', '.join(choices)}, got {value!r}")
+    return value
+
+
 class ConfigFileError(ValueError):
     """A configuration file is missing, unreadable or malformed; the message names the
     file and the dotted key. Each package's own error type derives from it."""

@@ -60,7 +60,7 @@ from bt_executor_interfaces.action import ExecuteMission
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.common.atomic_files import atomic_write_text
-from bt_executor.common.config_fields import Bounds, bounds_of
+from bt_executor.common.config_fields import Bounds, bounds_of, check_choice
 from bt_executor.common.latest_value import LatestValue
 from bt_executor.common.output_paths import check_writable_file, check_writable_folder
 from bt_executor.live.address import parse_address
@@ -298,10 +298,10 @@ class ExecutorNode(LifecycleNode):
         try:
             values = declare_defaults(self, parameter_defaults("bt_executor", EXECUTOR_PARAMETER_FILE), NODE_BOUNDS)
             self.autostart = bool(values["autostart"])
-            if values["second_goal"] not in SECOND_GOAL_POLICIES:
-                raise ValueError(f"parameter {self.get_name()}.second_goal must be one of "
-                                 f"{', '.join(SECOND_GOAL_POLICIES)}, got {values['second_goal']!r}")
-            self.second_goal = str(values["second_goal"])
+            try:
+                self.second_goal = check_choice(str(values["second_goal"]), SECOND_GOAL_POLICIES)
+            except ValueError as error:
+                raise ValueError(f"parameter {self.get_name()}.second_goal {error}") from None
             self._serve_at = (parse_address(str(values["serve"]), f"parameter {self.get_name()}.serve")
                               if values["serve"] else None)
             if values["report_path"]:

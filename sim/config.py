@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from bt_executor.common.config_fields import Bounds, ConfigFileError, YamlFields, bounded
+from bt_executor.common.config_fields import Bounds, ConfigFileError, YamlFields, bounded, check_choice
 from bt_executor.common.paths import config_file
 from bt_executor.motion.arm_config import ArmConfig as ArmLimits
 from bt_executor.motion.arm_config import GripperConfig as GripperLimits
@@ -42,14 +42,8 @@ SAFETY_OVERRIDES: tuple[str, ...] = ("none", "backup_only", "full")
 
 
 def check_safety_override(value: str) -> str:
-    """Returns ``value`` if it is one of ``SAFETY_OVERRIDES``.
-
-    Raises:
-        ValueError: naming the values allowed.
-    """
-    if value not in SAFETY_OVERRIDES:
-        raise ValueError(f"must be one of {', '.join(SAFETY_OVERRIDES)}, got {value!r}")
-    return value
+    """Returns ``value`` if it is one of ``SAFETY_OVERRIDES``; else a ValueError naming them."""
+    return check_choice(value, SAFETY_OVERRIDES)
 
 
 # The world kinds of mission_sim --world and world_sim's world parameter: nominal, or
@@ -58,14 +52,8 @@ WORLD_KINDS: tuple[str, ...] = ("nominal", "randomized")
 
 
 def check_world(value: str) -> str:
-    """Returns ``value`` if it names a world kind.
-
-    Raises:
-        ValueError: naming the kinds allowed.
-    """
-    if value not in WORLD_KINDS:
-        raise ValueError(f"must be one of {', '.join(WORLD_KINDS)}, got {value!r}")
-    return value
+    """Returns ``value`` if it names a world kind; else a ValueError naming them."""
+    return check_choice(value, WORLD_KINDS)
 
 
 @dataclass(frozen=True)
