@@ -289,12 +289,16 @@ def test_started_the_way_ros2_run_does_it_takes_ros_args_parameters(tmp_path, do
     finally:
         processes.stop_all()
         peer.close()
-    # Each step between ticks, divided among the ticks it stands for (the host may
-    # skip some when busy), is the configured period: 0.05 s would be the default.
+    # The clock steps the executor's timer fires on are as coarse as world_sim's ticks
+    # (coarser on a busy host), so one step between ticks can be 0.12 s or 0.06 s of a
+    # 0.1 s grid; over the run the steps, shared among the ticks they stand for (the
+    # host may skip some, and says so), average the configured period. The default
+    # 0.05 s averages at most 0.07 s, even when every gap just misses being a skip.
     lines = [msg for _, msg in ticks]
-    periods = sorted((tick_stamp(b)[1] - tick_stamp(a)[1]) / (1 + skipped_before(b))
-                     for a, b in zip(lines, lines[1:]) if tick_stamp(b)[0] == tick_stamp(a)[0] + 1)
-    assert periods[len(periods) // 2] == pytest.approx(0.1, abs=0.011), "tick_rate_hz:=10.0 did not take"
+    steps = [(tick_stamp(b)[1] - tick_stamp(a)[1], 1 + skipped_before(b))
+             for a, b in zip(lines, lines[1:]) if tick_stamp(b)[0] == tick_stamp(a)[0] + 1]
+    mean_period = sum(step for step, _ in steps) / sum(count for _, count in steps)
+    assert 0.075 < mean_period < 0.15, f"tick_rate_hz:=10.0 did not take: ticks {mean_period:.3f} s apart"
     assert executor.returncode == 1 and "interrupted by SIGTERM" in processes.log("bt_executor")
 
 
