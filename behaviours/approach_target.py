@@ -1,38 +1,22 @@
 """Approach a target by visual servoing on its bearing, stopping at a lidar range."""
 from __future__ import annotations
 
-import math
-
-import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.mission.detections import (
-    FrameDetections, TagTarget, Target, TubeTarget, sight_target, standing_tube, tag_by_id, tag_floor_position,
-    tube_foot_position,
-)
+from bt_executor.mission.approach_control import ApproachController
+from bt_executor.mission.detections import Target
 from bt_executor.mission.mission_config import ApproachConfig
 from bt_executor.mission.parameters import Parameters
-from bt_executor.mission.path_check import (
-    CorridorObstacle, Surface, corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
-)
-from bt_executor.robot.pose_history import Pose2D, wrap_angle
 
 
 class ApproachTarget(BaseMotionBehaviour):
     """Drives towards ``target`` until the lidar reads ``stop_range`` to it with the
-    target centred in the image, on two scans in a row with the base at rest.
+    target centred in the image, the base at rest (``ApproachController`` decides how).
 
-    The bearing seen in a frame is corrected by the turn made since the frame was
-    taken, and the lidar range by the distance driven since the scan, so camera and
-    lidar lag do not make the robot overshoot. Forward speed ramps down near the stop;
-    the robot only turns while the target is far off-centre, and backs up slowly if
-    it ends up too close. Something in the way (nearer than the camera puts the
-    target) is passed on the side nearer the target; a detour may take the target
-    out of view, so from the first detour after a sighting until the next sighting
-    the robot steers by the target's remembered position. Fails when the target has
-    been out of view too long, or when the base does not move although commanded to.
+    Fails when the target has been out of view too long, when the base does not move
+    although commanded to, or without odometry.
 
     Args:
         name: the behaviour's name.
@@ -43,203 +27,15 @@ class ApproachTarget(BaseMotionBehaviour):
 
     def __init__(self, name: str, parameters: Parameters, target: Target, approach: ApproachConfig) -> None:
         super().__init__(name=name, parameters=parameters, reads=(keys.DETECTIONS, keys.HAZARDS), close_approach=True)
-        self.target = target
-        self.approach = approach
-        self.avoidance = parameters.mission.avoidance
-        self._bearing_at_frame: float | None = None
-        self._yaw_at_frame = 0.0
-        self._target_point: tuple[float, float] | None = None
-        self._last_seen = 0.0
-        self._last_frame: float | None = None
-        self._progress: tuple[float, Pose2D] | None = None
-        self._side: float | None = None
-        self._passed_since_seen = False
-        self._stop_scan: float | None = None
-        self._obstacle: CorridorObstacle | None = None
-        self._clear_since = 0.0
-        self._detour_heading = 0.0
-        self._best_remaining: tuple[float, float] = (math.inf, 0.0)
-        self._range = math.inf
+        self.controller = ApproachController(parameters=parameters, target=target, approach=approach,
+                                             latency=self.latency)
 
     def initialise(self) -> None:
         super().initialise()
-        self._bearing_at_frame = None
-        self._target_point = None
-        self._last_seen = self.now()
-        self._last_frame = None
-        self._progress = None
-        self._side = None
-        self._passed_since_seen = False
-        self._stop_scan = None
-        self._obstacle = None
-        self._best_remaining = (math.inf, self.now())
-        self._range = math.inf
+        self.controller.reset(self.now())
 
     def update(self) -> py_trees.common.Status:
-        pose = self.pose_now()
-        if pose is None:
+        seen = self.observe(detections=True, hazards=True)
+        if seen is None:
             return self.fail("no odometry")
-        self._take_new_sighting(pose)
-        now = self.now()
-        what = self.target.describe()
-        lost_for = now - self._last_seen
-        if self._bearing_at_frame is None and lost_for > self.approach.lost_after_s:
-            return self.fail(f"{what} is not in view")
-        steer_by_memory = self._passed_since_seen and self._target_point is not None
-        if lost_for > (self.avoidance.lost_while_passing_s if steer_by_memory else self.approach.lost_after_s):
-            return self.fail(f"lost sight of {what} for {lost_for:.1f} s")
-        if self._bearing_at_frame is None:
-            self.stop_base()
-            return py_trees.common.Status.RUNNING
-        if self._stuck(pose, now):
-            return self.fail(f"blocked on the way to {what}: commanded forward but not moving")
-        if steer_by_memory:
-            ahead, left = pose.to_robot(self._target_point)
-            bearing = math.atan2(left, ahead)
-        else:
-            bearing = wrap_angle(self._bearing_at_frame - (pose.yaw - self._yaw_at_frame))
-        self._range = self.range_towards(bearing, self.approach.lidar_window)
-        remaining = self._range - self.approach.stop_range
-        if self._no_progress(remaining, now):
-            return self.fail(f"no progress towards {what} in {self.avoidance.progress_window_s:.0f} s")
-        if abs(remaining) <= self.approach.range_tolerance and abs(bearing) <= self.approach.bearing_tolerance:
-            self.stop_base()
-            # Over a slow link the base goes on with the commands in flight after the
-            # stop, and odometry shows it late: the approach ends only once odometry
-            # reports the base at rest, with the bearing and range still in tolerance.
-            if not self.at_rest():
-                self._stop_scan = None
-                self.feedback_message = f"at {what}? waiting for the base to come to rest"
-                return py_trees.common.Status.RUNNING
-            # At rest, the next scan confirms the range: a lone scan whose window holds
-            # spurious short echoes must not end the approach short of the target.
-            scan_stamp = self.read(keys.SCAN).stamp
-            if self._stop_scan is not None and scan_stamp != self._stop_scan:
-                self.feedback_message = f"at {what}"
-                return py_trees.common.Status.SUCCESS
-            self._stop_scan = scan_stamp
-            self.feedback_message = f"at {what}? confirming on the next scan"
-            return py_trees.common.Status.RUNNING
-        self._stop_scan = None
-        heading = self._detour(bearing, pose)
-        self._passed_since_seen = self._passed_since_seen or self._side is not None
-        linear = 0.0
-        approach = self.approach
-        if self._obstacle is not None and self._obstacle.ahead < self.avoidance.min_pass_distance:
-            # With its backup limit reached the base refuses to back away: turn onto
-            # the detour first, then creep past (forward travel gives the room back).
-            if not self.backup_limit_reported():
-                linear = -approach.final_speed
-            elif abs(heading) <= 0.5 * approach.forward_bearing_limit:
-                linear = approach.final_speed
-        elif abs(heading) <= approach.forward_bearing_limit:
-            if self._obstacle is not None:
-                linear = self.avoidance.pass_speed
-            elif remaining > approach.range_tolerance:
-                ramp = min(1.0, remaining / approach.slowdown_distance)
-                linear = approach.final_speed + (approach.cruise_speed - approach.final_speed) * ramp
-            elif remaining < -approach.range_tolerance:
-                linear = -approach.final_speed
-            # A slow loop would see the stop only after driving past it.
-            linear = math.copysign(min(abs(linear), self.latency.settle_speed(
-                remaining, approach.range_tolerance, approach.cruise_speed)), linear)
-        self.drive(linear, self.latency.gain(approach.bearing_gain) * heading)
-        self.feedback_message = (f"{what}: {remaining:+.3f} m to go, bearing {bearing:+.3f} rad"
-                                 + ("" if self._obstacle is None else f", passing an obstacle at {heading:+.2f} rad"))
-        return py_trees.common.Status.RUNNING
-
-    def _take_new_sighting(self, pose: Pose2D) -> None:
-        detections: FrameDetections | None = self.read(keys.DETECTIONS)
-        if detections is None or detections.stamp == self._last_frame:
-            return
-        self._last_frame = detections.stamp
-        config = self.parameters.mission.tubes
-        sighting = sight_target(detections, self.target, config)
-        if sighting is None:
-            return
-        frame_pose = detections.pose if detections.pose is not None else pose
-        self._bearing_at_frame = self._centre_bearing(sighting.bearing_rad)
-        self._yaw_at_frame = frame_pose.yaw
-        self._last_seen = self.now()
-        self._passed_since_seen = False
-        if isinstance(self.target, TubeTarget):
-            point = tube_foot_position(standing_tube(detections, self.target.colour, config), detections,
-                                       self.parameters.geometry.camera)
-        else:
-            point = tag_floor_position(tag_by_id(detections, self.target.tag_id), detections,
-                                       self.parameters.geometry.camera)
-        self._target_point = None if point is None else frame_pose.to_odometry(point)
-
-    def _centre_bearing(self, camera_bearing: float) -> float:
-        """The bearing from the robot's centre (about which it turns) of a target seen at
-        ``camera_bearing`` from the camera ahead of or behind it, at the last lidar range: near a
-        tube the two differ enough that correcting a lagging frame by the turn made
-        since would leave the robot off-centre."""
-        offset = self.parameters.geometry.camera.forward
-        distance = self._range
-        # The camera may sit behind the centre (a stock TurtleBot 4's does): only a
-        # range beyond its offset either way puts the target in front of both.
-        if not math.isfinite(distance) or distance <= abs(offset):
-            return camera_bearing
-        sine, cosine = math.sin(camera_bearing), math.cos(camera_bearing)
-        from_camera = -offset * cosine + math.sqrt(distance * distance - (offset * sine) ** 2)
-        return math.atan2(from_camera * sine, offset + from_camera * cosine)
-
-    def _detour(self, bearing: float, pose: Pose2D) -> float:
-        """The bearing to steer for: the target's, or one passing what is in the way."""
-        scan = self.read(keys.SCAN)
-        if scan is None or self._target_point is None:
-            self._obstacle = None
-            return bearing
-        distance = math.hypot(self._target_point[0] - pose.x, self._target_point[1] - pose.y)
-        avoidance = self.avoidance
-        # Once passing, the corridor must stay clear a while (and narrower) before the
-        # detour ends, so an obstacle at its edge does not switch it on and off.
-        half_width = avoidance.corridor_half_width - (avoidance.exit_narrowing if self._side else 0.0)
-        points = scan_points(scan, self.parameters.geometry.scan_front_angle, avoidance.spike_gap)
-        self._obstacle = corridor_obstacle(points, distance - avoidance.target_margin, avoidance, half_width,
-                                           surface=self._target_surface(points, pose))
-        now = self.now()
-        if self._obstacle is None:
-            if self._side is not None and now - self._clear_since < avoidance.clear_for_s:
-                return wrap_angle(self._detour_heading - pose.yaw)
-            self._side = None
-            return bearing
-        self._clear_since = now
-        if self._side is None:
-            # Keep to one side until past, or the robot dithers between the two.
-            self._side = pass_side(self._obstacle, bearing, avoidance.pass_clearance)
-        heading = detour_bearing(self._obstacle, self._side, bearing, avoidance.pass_clearance, avoidance.max_detour)
-        self._detour_heading = wrap_angle(pose.yaw + heading)
-        return heading
-
-    def _target_surface(self, points: np.ndarray, pose: Pose2D) -> Surface | None:
-        """The face of a tag's board (and of the wall it hangs on) fitted to the scan's
-        points around the tag's spot; ``None`` for a tube or when nothing fits."""
-        if not isinstance(self.target, TagTarget):
-            return None
-        spot = pose.to_robot(self._target_point)
-        line_up = self.parameters.mission.line_up
-        normal = surface_normal(points, spot, line_up.fit_radius, line_up.min_points)
-        return None if normal is None else Surface(spot, normal)
-
-    def _no_progress(self, remaining: float, now: float) -> bool:
-        best, since = self._best_remaining
-        if remaining < best - self.avoidance.progress_min or abs(remaining) <= 2.0 * self.approach.range_tolerance:
-            self._best_remaining = (remaining, now)
-            return False
-        return now - since > self.avoidance.progress_window_s
-
-    def _stuck(self, pose: Pose2D, now: float) -> bool:
-        linear, _angular = self.shaper.last_command
-        if linear <= self.parameters.mission.safety.moving_speed:
-            self._progress = None
-            return False
-        if self._progress is None:
-            self._progress = (now, pose)
-            return False
-        since, where = self._progress
-        if math.hypot(pose.x - where.x, pose.y - where.y) > self.avoidance.stuck_distance:
-            self._progress = (now, pose)
-            return False
-        return now - since > self.avoidance.stuck_after_s
+        return self.act(self.controller.step(seen))

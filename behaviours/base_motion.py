@@ -14,12 +14,13 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
+from bt_executor.mission.base_control import BaseObservation, ControlStep, Outcome, drive_speed, turn_rate
 from bt_executor.mission.hazards import recent_hazard
 from bt_executor.mission.parameters import Parameters
 from bt_executor.motion.base_velocity import BaseVelocityShaper
 from bt_executor.motion.loop_latency import LoopLatency
 from bt_executor.perception.lidar_range import range_at_bearing
-from bt_executor.robot.pose_history import OdometryHistory, Pose2D, forward_travel, pose_of
+from bt_executor.robot.pose_history import OdometryHistory, Pose2D, pose_of
 from bt_executor.robot.types import LaserScan
 
 
@@ -107,24 +108,42 @@ class BaseMotionBehaviour(MissionBehaviour):
             self.latency.observe(now, now - odometry.stamp, command_gap)
 
     def turn_rate(self, error: float, top_speed: float) -> float:
-        """The signed turn rate that closes ``error`` radians: proportional to it, at
-        least the minimum turn speed and at most ``top_speed``; a slow loop lowers the
-        gain and the minimum (``LoopLatency``)."""
-        control = self.parameters.mission.motion_control
-        return self._proportional(error, top_speed, control.heading_gain, control.min_turn_speed,
-                                  control.turn_tolerance)
+        """The signed turn rate that closes ``error`` radians (``base_control.turn_rate``)."""
+        return turn_rate(error, top_speed, self.parameters.mission.motion_control, self.latency)
 
     def drive_speed(self, remaining: float, top_speed: float) -> float:
-        """The signed speed that closes ``remaining`` metres: proportional to it, at
-        least the minimum drive speed and at most ``top_speed``; a slow loop lowers the
-        gain and the minimum (``LoopLatency``)."""
-        control = self.parameters.mission.motion_control
-        return self._proportional(remaining, top_speed, control.distance_gain, control.min_drive_speed,
-                                  control.drive_tolerance)
+        """The signed speed that closes ``remaining`` metres (``base_control.drive_speed``)."""
+        return drive_speed(remaining, top_speed, self.parameters.mission.motion_control, self.latency)
 
-    def _proportional(self, error: float, top_speed: float, gain: float, least: float, tolerance: float) -> float:
-        least = self.latency.creep_speed(least, tolerance)
-        return math.copysign(max(least, min(top_speed, self.latency.gain(gain) * abs(error))), error)
+    def observe(self, detections: bool = False, hazards: bool = False) -> BaseObservation | None:
+        """What a base controller needs this tick, or ``None`` before any odometry.
+
+        Args:
+            detections: include the newest frame's (the behaviour must read ``keys.DETECTIONS``).
+            hazards: include the backup limit (the behaviour must read ``keys.HAZARDS``).
+        """
+        history, pose = self.odometry_history(), self.pose_now()
+        if pose is None:
+            return None
+        return BaseObservation(
+            now=self.now(), pose=pose, history=history, scan=self.read(keys.SCAN),
+            last_linear=self.shaper.last_command[0], at_rest=self.at_rest(),
+            scan_front_angle=self.parameters.geometry.scan_front_angle,
+            detections=self.read(keys.DETECTIONS) if detections else None,
+            backup_limit=self.backup_limit_reported() if hazards else False)
+
+    def act(self, step: ControlStep) -> py_trees.common.Status:
+        """Sends what a controller asked for and returns the leaf's status."""
+        if step.outcome is Outcome.FAILED:
+            return self.fail(step.message)
+        if step.stop:
+            self.stop_base()
+        if step.velocity is not None:
+            self.drive(*step.velocity)
+        if step.message is not None:
+            self.feedback_message = step.message
+        return (py_trees.common.Status.SUCCESS if step.outcome is Outcome.SUCCEEDED
+                else py_trees.common.Status.RUNNING)
 
     def odometry_history(self) -> OdometryHistory | None:
         """The odometry history the data gathering keeps, or ``None`` before any odometry."""
@@ -153,16 +172,10 @@ class BaseMotionBehaviour(MissionBehaviour):
 
     def range_towards(self, bearing_rad: float, window_rad: float) -> float:
         """The lidar range at a robot-frame bearing, corrected for the distance driven
-        since the scan was taken; ``math.inf`` without a scan or a reading."""
-        scan: LaserScan | None = self.read(keys.SCAN)
-        if scan is None:
-            return math.inf
-        measured = range_at_bearing(scan, bearing_rad, window_rad,
-                                    self.parameters.geometry.scan_front_angle)
-        history = self.odometry_history()
-        if history is None or not math.isfinite(measured):
-            return measured
-        then, now = history.pose_at(scan.stamp), self.pose_now()
-        if then is None or now is None:
-            return measured
-        return measured - forward_travel(then, now) * math.cos(bearing_rad)
+        since the scan was taken; ``math.inf`` without a scan, a reading or odometry."""
+        seen = self.observe()
+        if seen is None:
+            scan: LaserScan | None = self.read(keys.SCAN)
+            return math.inf if scan is None else range_at_bearing(
+                scan, bearing_rad, window_rad, self.parameters.geometry.scan_front_angle)
+        return seen.range_towards(bearing_rad, window_rad)

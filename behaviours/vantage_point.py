@@ -1,27 +1,19 @@
-"""Move to a new vantage point: turn to the most open direction and drive a little,
-so a search can look again from somewhere else.
-
-"Open" is judged over the robot's width, not along a line: a tube 25 degrees off
-the chosen heading and 0.34 m away is outside any narrow cone, yet the body drives
-into it (nominal seed 6)."""
+"""Move to a new vantage point, so a search can look again from somewhere else."""
 from __future__ import annotations
 
-import math
-
-import numpy as np
 import py_trees
 
-from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
 from bt_executor.mission.parameters import Parameters
-from bt_executor.mission.path_check import corridor_obstacle, scan_points
-from bt_executor.robot.pose_history import Pose2D, forward_travel, wrap_angle
+from bt_executor.mission.vantage_control import VantageController
+
 
 class MoveToVantagePoint(BaseMotionBehaviour):
     """Turns towards the most open direction not leading back to an earlier vantage
-    point, then drives up to the vantage distance along it.
+    point, then drives a little along it (``VantageController`` chooses).
 
-    Fails when no direction has room for even a short move.
+    Fails when no direction has room for even a short move, the move takes too long,
+    or without odometry.
 
     Args:
         name: the behaviour's name.
@@ -30,80 +22,14 @@ class MoveToVantagePoint(BaseMotionBehaviour):
 
     def __init__(self, name: str, parameters: Parameters) -> None:
         super().__init__(name=name, parameters=parameters)
-        self.search = parameters.mission.search
-        self.visited: list[tuple[float, float]] = []
-        self._heading: float | None = None
-        self._distance = 0.0
-        self._start: Pose2D | None = None
-        self._started = 0.0
+        self.controller = VantageController(parameters=parameters, latency=self.latency)
 
     def initialise(self) -> None:
         super().initialise()
-        self._heading = None
-        self._start = None
-        self._started = self.now()
+        self.controller.reset(self.now())
 
     def update(self) -> py_trees.common.Status:
-        pose = self.pose_now()
-        if pose is None:
+        seen = self.observe()
+        if seen is None:
             return self.fail("no odometry to move by")
-        if self._heading is None:
-            choice = self._choose_direction(pose)
-            if choice is None:
-                return self.fail("no open direction to move to")
-            bearing, self._distance = choice
-            self._heading = wrap_angle(pose.yaw + bearing)
-            self.visited.append((pose.x, pose.y))
-        if self.now() - self._started > self.parameters.mission.timeouts.vantage_s:
-            return self.fail("did not reach the vantage point in time")
-        if self._start is None:
-            error = wrap_angle(self._heading - pose.yaw)
-            if abs(error) > self.search.vantage_turn_tolerance:
-                self.drive(0.0, self.turn_rate(error, self.search.turn_speed))
-                self.feedback_message = f"turning to the open direction, {error:.2f} rad to go"
-                return py_trees.common.Status.RUNNING
-            self._start = pose
-        travelled = forward_travel(self._start, pose)
-        remaining = self._distance - travelled
-        ahead = min(self.range_towards(0.0, self.search.vantage_window), self._free_along(0.0))
-        if remaining <= self.parameters.mission.motion_control.drive_tolerance or ahead < self.search.vantage_clearance:
-            self.stop_base()
-            self.feedback_message = f"new vantage point {travelled:.2f} m on"
-            return py_trees.common.Status.SUCCESS
-        heading_error = wrap_angle(self._heading - pose.yaw)
-        self.drive(self.drive_speed(remaining, self.search.vantage_speed),
-                   self.parameters.mission.motion_control.heading_gain * heading_error)
-        self.feedback_message = f"driving to the vantage point, {remaining:.2f} m to go"
-        return py_trees.common.Status.RUNNING
-
-    def _choose_direction(self, pose: Pose2D) -> tuple[float, float] | None:
-        search = self.search
-        best: tuple[float, float, float] | None = None
-        for index in range(search.vantage_candidates):
-            bearing = wrap_angle(2.0 * math.pi * index / search.vantage_candidates)
-            free = min(self.range_towards(bearing, search.vantage_window), self._free_along(bearing))
-            distance = min(search.vantage_distance, free - search.vantage_clearance)
-            if distance < search.vantage_min_move:
-                continue
-            heading = pose.yaw + bearing
-            end = (pose.x + distance * math.cos(heading), pose.y + distance * math.sin(heading))
-            # Beyond the open range all directions are alike, so unvisited space wins.
-            score = min(free, search.vantage_open_range)
-            if any(math.hypot(end[0] - x, end[1] - y) < search.vantage_visited_radius for x, y in self.visited):
-                score -= search.vantage_open_range
-            if best is None or score > best[0]:
-                best = (score, bearing, distance)
-        return None if best is None else (best[1], best[2])
-
-    def _free_along(self, bearing: float) -> float:
-        """How far the lidar shows the robot's width free along a robot-frame bearing
-        (``math.inf`` without a scan)."""
-        scan = self.read(keys.SCAN)
-        if scan is None:
-            return math.inf
-        avoidance = self.parameters.mission.avoidance
-        points = scan_points(scan, self.parameters.geometry.scan_front_angle, avoidance.spike_gap)
-        c, s = math.cos(bearing), math.sin(bearing)
-        along = np.column_stack((points[:, 0] * c + points[:, 1] * s, points[:, 1] * c - points[:, 0] * s))
-        obstacle = corridor_obstacle(along, self.search.vantage_distance + self.search.vantage_clearance, avoidance)
-        return math.inf if obstacle is None else obstacle.ahead
+        return self.act(self.controller.step(seen))

@@ -1,0 +1,233 @@
+"""Approach a target by visual servoing on its bearing, stopping at a lidar range."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from bt_executor.mission.base_control import BaseObservation, ControlStep
+from bt_executor.mission.detections import (
+    TagTarget, Target, TubeTarget, sight_target, standing_tube, tag_by_id, tag_floor_position, tube_foot_position,
+)
+from bt_executor.mission.mission_config import ApproachConfig
+from bt_executor.mission.parameters import Parameters
+from bt_executor.mission.path_check import (
+    CorridorObstacle, Surface, corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
+)
+from bt_executor.motion.loop_latency import LoopLatency
+from bt_executor.robot.pose_history import Pose2D, wrap_angle
+
+
+class ApproachController:
+    """Drives towards ``target`` until the lidar reads ``stop_range`` to it with the
+    target centred in the image, on two scans in a row with the base at rest.
+
+    The bearing seen in a frame is corrected by the turn made since the frame was
+    taken, and the lidar range by the distance driven since the scan, so camera and
+    lidar lag do not make the robot overshoot. Forward speed ramps down near the stop;
+    the robot only turns while the target is far off-centre, and backs up slowly if
+    it ends up too close. Something in the way (nearer than the camera puts the
+    target) is passed on the side nearer the target; a detour may take the target
+    out of view, so from the first detour after a sighting until the next sighting
+    the robot steers by the target's remembered position. Fails when the target has
+    been out of view too long, or when the base does not move although commanded to.
+
+    Args:
+        parameters: the mission's parameters.
+        target: the tube or tag to approach.
+        approach: the stop range, speeds and gains for this kind of target.
+        latency: the loop latency the leaf measures as it sends commands.
+    """
+
+    def __init__(self, *, parameters: Parameters, target: Target, approach: ApproachConfig,
+                 latency: LoopLatency) -> None:
+        self.parameters = parameters
+        self.target = target
+        self.approach = approach
+        self.avoidance = parameters.mission.avoidance
+        self.latency = latency
+        self.reset(0.0)
+
+    def reset(self, now: float) -> None:
+        """Forgets the last approach: a new one starts at ``now`` with nothing seen."""
+        self._bearing_at_frame: float | None = None
+        self._yaw_at_frame = 0.0
+        self._target_point: tuple[float, float] | None = None
+        self._last_seen = now
+        self._last_frame: float | None = None
+        self._progress: tuple[float, Pose2D] | None = None
+        self._side: float | None = None
+        self._passed_since_seen = False
+        self._stop_scan: float | None = None
+        self._obstacle: CorridorObstacle | None = None
+        self._clear_since = 0.0
+        self._detour_heading = 0.0
+        self._best_remaining: tuple[float, float] = (math.inf, now)
+        self._range = math.inf
+
+    def step(self, seen: BaseObservation) -> ControlStep:
+        """One tick of the approach."""
+        pose, now = seen.pose, seen.now
+        self._take_new_sighting(seen)
+        what = self.target.describe()
+        lost_for = now - self._last_seen
+        if self._bearing_at_frame is None and lost_for > self.approach.lost_after_s:
+            return ControlStep.failed(f"{what} is not in view")
+        steer_by_memory = self._passed_since_seen and self._target_point is not None
+        if lost_for > (self.avoidance.lost_while_passing_s if steer_by_memory else self.approach.lost_after_s):
+            return ControlStep.failed(f"lost sight of {what} for {lost_for:.1f} s")
+        if self._bearing_at_frame is None:
+            return ControlStep.hold()
+        if self._stuck(seen):
+            return ControlStep.failed(f"blocked on the way to {what}: commanded forward but not moving")
+        if steer_by_memory:
+            ahead, left = pose.to_robot(self._target_point)
+            bearing = math.atan2(left, ahead)
+        else:
+            bearing = wrap_angle(self._bearing_at_frame - (pose.yaw - self._yaw_at_frame))
+        self._range = seen.range_towards(bearing, self.approach.lidar_window)
+        remaining = self._range - self.approach.stop_range
+        if self._no_progress(remaining, now):
+            return ControlStep.failed(f"no progress towards {what} in {self.avoidance.progress_window_s:.0f} s")
+        if abs(remaining) <= self.approach.range_tolerance and abs(bearing) <= self.approach.bearing_tolerance:
+            return self._arrive(seen, what)
+        self._stop_scan = None
+        heading = self._detour(bearing, seen)
+        self._passed_since_seen = self._passed_since_seen or self._side is not None
+        linear = self._forward_speed(heading, remaining, seen.backup_limit)
+        return ControlStep.drive(
+            linear, self.latency.gain(self.approach.bearing_gain) * heading,
+            f"{what}: {remaining:+.3f} m to go, bearing {bearing:+.3f} rad"
+            + ("" if self._obstacle is None else f", passing an obstacle at {heading:+.2f} rad"))
+
+    def _arrive(self, seen: BaseObservation, what: str) -> ControlStep:
+        """In tolerance: stop, and end once the base is at rest on two scans in a row."""
+        # Over a slow link the base goes on with the commands in flight after the
+        # stop, and odometry shows it late: the approach ends only once odometry
+        # reports the base at rest, with the bearing and range still in tolerance.
+        if not seen.at_rest:
+            self._stop_scan = None
+            return ControlStep.hold(f"at {what}? waiting for the base to come to rest")
+        # At rest, the next scan confirms the range: a lone scan whose window holds
+        # spurious short echoes must not end the approach short of the target.
+        scan_stamp = seen.scan.stamp
+        if self._stop_scan is not None and scan_stamp != self._stop_scan:
+            return ControlStep.done(f"at {what}", stop=True)
+        self._stop_scan = scan_stamp
+        return ControlStep.hold(f"at {what}? confirming on the next scan")
+
+    def _forward_speed(self, heading: float, remaining: float, backup_limit: bool) -> float:
+        approach = self.approach
+        if self._obstacle is not None and self._obstacle.ahead < self.avoidance.min_pass_distance:
+            # With its backup limit reached the base refuses to back away: turn onto
+            # the detour first, then creep past (forward travel gives the room back).
+            if not backup_limit:
+                return -approach.final_speed
+            return approach.final_speed if abs(heading) <= 0.5 * approach.forward_bearing_limit else 0.0
+        if abs(heading) > approach.forward_bearing_limit:
+            return 0.0
+        linear = 0.0
+        if self._obstacle is not None:
+            linear = self.avoidance.pass_speed
+        elif remaining > approach.range_tolerance:
+            ramp = min(1.0, remaining / approach.slowdown_distance)
+            linear = approach.final_speed + (approach.cruise_speed - approach.final_speed) * ramp
+        elif remaining < -approach.range_tolerance:
+            linear = -approach.final_speed
+        # A slow loop would see the stop only after driving past it.
+        return math.copysign(min(abs(linear), self.latency.settle_speed(
+            remaining, approach.range_tolerance, approach.cruise_speed)), linear)
+
+    def _take_new_sighting(self, seen: BaseObservation) -> None:
+        detections = seen.detections
+        if detections is None or detections.stamp == self._last_frame:
+            return
+        self._last_frame = detections.stamp
+        config = self.parameters.mission.tubes
+        sighting = sight_target(detections, self.target, config)
+        if sighting is None:
+            return
+        frame_pose = detections.pose if detections.pose is not None else seen.pose
+        self._bearing_at_frame = self._centre_bearing(sighting.bearing_rad)
+        self._yaw_at_frame = frame_pose.yaw
+        self._last_seen = seen.now
+        self._passed_since_seen = False
+        if isinstance(self.target, TubeTarget):
+            point = tube_foot_position(standing_tube(detections, self.target.colour, config), detections,
+                                       self.parameters.geometry.camera)
+        else:
+            point = tag_floor_position(tag_by_id(detections, self.target.tag_id), detections,
+                                       self.parameters.geometry.camera)
+        self._target_point = None if point is None else frame_pose.to_odometry(point)
+
+    def _centre_bearing(self, camera_bearing: float) -> float:
+        """The bearing from the robot's centre (about which it turns) of a target seen at
+        ``camera_bearing`` from the camera ahead of or behind it, at the last lidar range: near a
+        tube the two differ enough that correcting a lagging frame by the turn made
+        since would leave the robot off-centre."""
+        offset = self.parameters.geometry.camera.forward
+        distance = self._range
+        # The camera may sit behind the centre (a stock TurtleBot 4's does): only a
+        # range beyond its offset either way puts the target in front of both.
+        if not math.isfinite(distance) or distance <= abs(offset):
+            return camera_bearing
+        sine, cosine = math.sin(camera_bearing), math.cos(camera_bearing)
+        from_camera = -offset * cosine + math.sqrt(distance * distance - (offset * sine) ** 2)
+        return math.atan2(from_camera * sine, offset + from_camera * cosine)
+
+    def _detour(self, bearing: float, seen: BaseObservation) -> float:
+        """The bearing to steer for: the target's, or one passing what is in the way."""
+        pose = seen.pose
+        if seen.scan is None or self._target_point is None:
+            self._obstacle = None
+            return bearing
+        distance = math.hypot(self._target_point[0] - pose.x, self._target_point[1] - pose.y)
+        avoidance = self.avoidance
+        # Once passing, the corridor must stay clear a while (and narrower) before the
+        # detour ends, so an obstacle at its edge does not switch it on and off.
+        half_width = avoidance.corridor_half_width - (avoidance.exit_narrowing if self._side else 0.0)
+        points = scan_points(seen.scan, seen.scan_front_angle, avoidance.spike_gap)
+        self._obstacle = corridor_obstacle(points, distance - avoidance.target_margin, avoidance, half_width,
+                                           surface=self._target_surface(points, pose))
+        if self._obstacle is None:
+            if self._side is not None and seen.now - self._clear_since < avoidance.clear_for_s:
+                return wrap_angle(self._detour_heading - pose.yaw)
+            self._side = None
+            return bearing
+        self._clear_since = seen.now
+        if self._side is None:
+            # Keep to one side until past, or the robot dithers between the two.
+            self._side = pass_side(self._obstacle, bearing, avoidance.pass_clearance)
+        heading = detour_bearing(self._obstacle, self._side, bearing, avoidance.pass_clearance, avoidance.max_detour)
+        self._detour_heading = wrap_angle(pose.yaw + heading)
+        return heading
+
+    def _target_surface(self, points: np.ndarray, pose: Pose2D) -> Surface | None:
+        """The face of a tag's board (and of the wall it hangs on) fitted to the scan's
+        points around the tag's spot; ``None`` for a tube or when nothing fits."""
+        if not isinstance(self.target, TagTarget):
+            return None
+        spot = pose.to_robot(self._target_point)
+        line_up = self.parameters.mission.line_up
+        normal = surface_normal(points, spot, line_up.fit_radius, line_up.min_points)
+        return None if normal is None else Surface(spot, normal)
+
+    def _no_progress(self, remaining: float, now: float) -> bool:
+        best, since = self._best_remaining
+        if remaining < best - self.avoidance.progress_min or abs(remaining) <= 2.0 * self.approach.range_tolerance:
+            self._best_remaining = (remaining, now)
+            return False
+        return now - since > self.avoidance.progress_window_s
+
+    def _stuck(self, seen: BaseObservation) -> bool:
+        if seen.last_linear <= self.parameters.mission.safety.moving_speed:
+            self._progress = None
+            return False
+        if self._progress is None:
+            self._progress = (seen.now, seen.pose)
+            return False
+        since, where = self._progress
+        if math.hypot(seen.pose.x - where.x, seen.pose.y - where.y) > self.avoidance.stuck_distance:
+            self._progress = (seen.now, seen.pose)
+            return False
+        return seen.now - since > self.avoidance.stuck_after_s

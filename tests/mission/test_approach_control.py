@@ -1,0 +1,105 @@
+"""ApproachController, step by step on plain observations: it waits for a sighting,
+drives within its speeds, ends only at rest on a second scan, and gives up with the
+reason when the target stays away or the base does not move."""
+import math
+
+import pytest
+
+from bt_executor.mission.approach_control import ApproachController
+from bt_executor.mission.base_control import Outcome
+from bt_executor.mission.detections import TubeTarget
+from bt_executor.motion.loop_latency import LoopLatency
+from bt_executor.robot.pose_history import Pose2D
+from observations import observation
+from scripted_robot import TUBE_RADIUS, FakeClock, Scene, ScriptedRobot, SceneTube
+
+
+def _controller(parameters):
+    control = parameters.mission.motion_control
+    latency = LoopLatency(memory_s=control.latency_memory_s, max_gain_latency=control.max_gain_latency)
+    return ApproachController(parameters=parameters, target=TubeTarget("pink"),
+                              approach=parameters.mission.approach_tube, latency=latency)
+
+
+def _robot(parameters, tube_x, tube_y=0.0):
+    return ScriptedRobot(FakeClock(), parameters, Scene(tubes=[SceneTube("pink", tube_x, tube_y)]))
+
+
+def _seen(parameters, robot, now, **kwargs):
+    return observation(robot, now, front=parameters.geometry.scan_front_angle, **kwargs)
+
+
+def test_before_any_sighting_it_holds_the_base_and_then_says_the_target_is_not_in_view(parameters):
+    controller, robot = _controller(parameters), _robot(parameters, 1.2)
+    controller.reset(0.0)
+    lost_after = parameters.mission.approach_tube.lost_after_s
+
+    waiting = controller.step(_seen(parameters, robot, 0.1, seeing=False))
+    given_up = controller.step(_seen(parameters, robot, lost_after + 0.2, seeing=False))
+
+    assert waiting.outcome is Outcome.RUNNING and waiting.stop and waiting.velocity is None
+    assert given_up.outcome is Outcome.FAILED and given_up.message == "the pink tube is not in view"
+
+
+def test_a_far_tube_ahead_is_driven_at_towards_no_faster_than_the_cruise_speed(parameters):
+    controller, robot = _controller(parameters), _robot(parameters, 1.5)
+    controller.reset(0.0)
+
+    step = controller.step(_seen(parameters, robot, 0.1))
+
+    linear, angular = step.velocity
+    assert step.outcome is Outcome.RUNNING and not step.stop
+    assert 0.0 < linear <= parameters.mission.approach_tube.cruise_speed and abs(angular) < 0.05
+    assert step.message.startswith("the pink tube: +1.")
+
+
+def test_at_the_stop_range_it_ends_only_at_rest_and_on_a_second_scan(parameters):
+    approach = parameters.mission.approach_tube
+    controller = _controller(parameters)
+    robot = _robot(parameters, approach.stop_range + TUBE_RADIUS)
+    controller.reset(0.0)
+
+    still_moving = controller.step(_seen(parameters, robot, 0.1, moving=True))
+    first_scan = controller.step(_seen(parameters, robot, 0.2))
+    same_scan = controller.step(_seen(parameters, robot, 0.2))
+    next_scan = controller.step(_seen(parameters, robot, 0.3))
+
+    assert still_moving.outcome is Outcome.RUNNING and still_moving.stop
+    assert still_moving.message == "at the pink tube? waiting for the base to come to rest"
+    assert first_scan.outcome is Outcome.RUNNING and first_scan.message.endswith("confirming on the next scan")
+    assert same_scan.outcome is Outcome.RUNNING
+    assert next_scan.outcome is Outcome.SUCCEEDED and next_scan.stop
+
+
+def test_too_close_it_backs_up(parameters):
+    approach = parameters.mission.approach_tube
+    controller = _controller(parameters)
+    robot = _robot(parameters, approach.stop_range + TUBE_RADIUS - 0.04)
+    controller.reset(0.0)
+
+    assert controller.step(_seen(parameters, robot, 0.1)).velocity[0] < 0.0
+
+
+def test_commanded_forward_without_moving_it_fails_as_blocked(parameters):
+    avoidance = parameters.mission.avoidance
+    controller, robot = _controller(parameters), _robot(parameters, 1.5)
+    controller.reset(0.0)
+    pushing = dict(last_linear=parameters.mission.approach_tube.cruise_speed)
+
+    first = controller.step(_seen(parameters, robot, 0.1, **pushing))
+    later = controller.step(_seen(parameters, robot, 0.2 + avoidance.stuck_after_s, **pushing))
+
+    assert first.outcome is Outcome.RUNNING
+    assert later.outcome is Outcome.FAILED and later.message.startswith("blocked on the way to the pink tube")
+
+
+def test_a_turned_robot_steers_back_onto_the_bearing_seen_in_the_last_frame(parameters):
+    controller, robot = _controller(parameters), _robot(parameters, 1.5, 0.3)
+    controller.reset(0.0)
+    controller.step(_seen(parameters, robot, 0.1))
+    robot.pose = Pose2D(0.0, 0.0, math.atan2(0.3, 1.5) + 0.3)  # turned past the tube since
+
+    step = controller.step(_seen(parameters, robot, 0.2, seeing=False))
+
+    assert step.velocity[1] < 0.0  # back to the right
+    assert float(step.message.split()[-2]) == pytest.approx(-0.3, abs=0.02)
