@@ -15,6 +15,7 @@ from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.world_sightings import WorldSightings
 from bt_executor.perception.aruco_tags import TagDetector
 from bt_executor.perception.colour_blobs import detect_tubes
+from bt_executor.perception.lens import LensCorrection
 from bt_executor.robot.pose_history import OdometryHistory
 from bt_executor.robot.types import CameraFrame
 
@@ -50,7 +51,8 @@ class SensorsToBlackboard(MissionBehaviour):
 
 
 class DetectObjects(MissionBehaviour):
-    """Runs tube and tag detection on each new camera frame (once per frame).
+    """Runs tube and tag detection on each new camera frame (once per frame), undistorted
+    first when camera_info gives the lens a distortion.
 
     Args:
         name: the behaviour's name.
@@ -62,6 +64,7 @@ class DetectObjects(MissionBehaviour):
         self.perception = parameters.perception
         self.tag_detector = TagDetector(parameters.perception.tags.accepted_ids,
                                         tuning=parameters.perception.tags.detector)
+        self.lens = LensCorrection()
         self._last_stamp: float | None = None
 
     def update(self) -> py_trees.common.Status:
@@ -70,8 +73,9 @@ class DetectObjects(MissionBehaviour):
             return py_trees.common.Status.SUCCESS
         self._last_stamp = frame.stamp
         history: OdometryHistory | None = self.read(keys.ODOMETRY_HISTORY)
-        tubes = detect_tubes(frame.image, frame.camera_matrix, self.perception.hsv)
-        tags = self.tag_detector.detect(frame.image, frame.camera_matrix, self.perception.tags.side_m)
+        image = self.lens.correct(frame.image, frame.camera_matrix, frame.distortion)
+        tubes = detect_tubes(image, frame.camera_matrix, self.perception.hsv)
+        tags = self.tag_detector.detect(image, frame.camera_matrix, self.perception.tags.side_m)
         self.write(keys.DETECTIONS, FrameDetections(
             stamp=frame.stamp,
             tubes=tuple(tubes),

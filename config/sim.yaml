@@ -239,3 +239,8 @@ randomized:
   camera_roll: [-0.02, 0.02]
   arm_joint_offset: [-0.02, 0.02]
   gripper_calibration_error: [-0.002, 0.002]
+  # The lens's radial distortion (OpenCV's k1 and k2, plumb_bob), which camera_info
+  # reports as calibrated: the tree must undistort with it. Negative is barrel: at
+  # the preview's corners k1 = -0.1 moves a pixel about 5 px towards the centre.
+  lens_k1: [-0.1, 0.1]
+  lens_k2: [-0.03, 0.03]

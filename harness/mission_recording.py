@@ -74,7 +74,8 @@ class MissionRecorder:
             stamp, jpeg = frame
             self._write(CAMERA_TOPIC, compressed_image_msg(stamp, jpeg, config.camera.frame_id), now)
             self._write(CAMERA_INFO_TOPIC, camera_info_msg(stamp, world.camera_matrix, config.camera.width,
-                                                           config.camera.height, config.camera.frame_id), now)
+                                                           config.camera.height, config.camera.frame_id,
+                                                           world.camera_distortion), now)
         scan = world.latest_scan()
         if scan is not None and self._is_new(SCAN_TOPIC, scan.stamp):
             self._write(SCAN_TOPIC, laser_scan_msg(scan, config.lidar.frame_id, 1.0 / config.lidar.rate_hz), now)

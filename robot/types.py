@@ -27,11 +27,14 @@ class CameraFrame:
         stamp: acquisition time, seconds.
         image: HxWx3 BGR uint8 image.
         camera_matrix: 3x3 intrinsic matrix K (as in ``CameraInfo.k``).
+        distortion: the lens's distortion coefficients in OpenCV's order (``CameraInfo.d``
+            of a ``plumb_bob`` or ``rational_polynomial`` model); empty for none.
     """
 
     stamp: float
     image: np.ndarray
     camera_matrix: np.ndarray
+    distortion: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)

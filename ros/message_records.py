@@ -21,6 +21,7 @@ from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from bt_executor.perception.image_decode import ImageDecodeError, decode_compressed, decode_raw
+from bt_executor.perception.lens import COEFFICIENT_COUNTS, SUPPORTED_MODELS
 from bt_executor.robot.types import (
     HAZARD_KINDS, CameraFrame, Hazard, Hazards, JointStates, JointTrajectory, LaserScan, Odometry,
 )
@@ -56,6 +57,29 @@ def camera_matrix_from_info(msg: CameraInfo, topic: str) -> np.ndarray:
     if k[0, 0] <= 0.0 or k[1, 1] <= 0.0:
         raise MessageError(f"{topic}: camera_info has no positive focal length in K ({list(msg.k)})")
     return k
+
+
+def distortion_from_info(msg: CameraInfo, topic: str) -> tuple[float, ...]:
+    """Returns the lens's distortion coefficients from a ``CameraInfo`` (empty for none).
+
+    ``plumb_bob`` and ``rational_polynomial`` (the OAK-D preview's) hold OpenCV's
+    coefficients in OpenCV's order; an empty ``distortion_model`` with no or all-zero
+    coefficients is a pinhole camera.
+
+    Raises:
+        MessageError: for another model, a coefficient count OpenCV does not take, or a
+            non-finite coefficient.
+    """
+    d = tuple(float(value) for value in msg.d)
+    if not any(d):  # (a NaN is true, so it is refused below)
+        return ()
+    if msg.distortion_model not in SUPPORTED_MODELS:
+        raise MessageError(f"{topic}: camera_info distortion_model {msg.distortion_model!r} is not supported "
+                           f"(only {' or '.join(SUPPORTED_MODELS)}): rectify the images or publish one of those")
+    if len(d) not in COEFFICIENT_COUNTS or not all(math.isfinite(value) for value in d):
+        raise MessageError(f"{topic}: camera_info D of a {msg.distortion_model} camera must be "
+                           f"{', '.join(map(str, COEFFICIENT_COUNTS))} finite numbers, got {list(msg.d)}")
+    return d
 
 
 def camera_frame_from_msg(msg: CompressedImage, camera_matrix: np.ndarray, topic: str) -> CameraFrame:

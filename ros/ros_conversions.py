@@ -57,15 +57,17 @@ def image_msg(stamp: float, image: np.ndarray, frame_id: str) -> Image:
     return msg
 
 
-def camera_info_msg(stamp: float, camera_matrix: np.ndarray, width: int, height: int, frame_id: str) -> CameraInfo:
-    """Returns the ``CameraInfo`` of a distortion-free pinhole camera with intrinsics K."""
+def camera_info_msg(stamp: float, camera_matrix: np.ndarray, width: int, height: int, frame_id: str,
+                    distortion: tuple[float, ...] = ()) -> CameraInfo:
+    """Returns the ``CameraInfo`` of a ``plumb_bob`` camera with intrinsics K and the
+    lens's ``distortion`` (k1, k2, p1, p2, k3; none when empty)."""
     k = np.asarray(camera_matrix, dtype=float).reshape(3, 3)
     msg = CameraInfo()
     msg.header.stamp = sim_time_msg(stamp)
     msg.header.frame_id = frame_id
     msg.width, msg.height = int(width), int(height)
     msg.distortion_model = "plumb_bob"
-    msg.d = [0.0] * 5
+    msg.d = [float(value) for value in distortion] or [0.0] * 5
     msg.k = [float(v) for v in k.ravel()]
     msg.r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
     msg.p = [k[0, 0], 0.0, k[0, 2], 0.0, 0.0, k[1, 1], k[1, 2], 0.0, 0.0, 0.0, 1.0, 0.0]

@@ -128,6 +128,7 @@ class RosRobot:
         self._hold = command_hold_s
         self._zero_after_stop = zero_after_stop_s
         self._camera_matrix: Optional[np.ndarray] = None
+        self._distortion: tuple[float, ...] = ()
         self._camera: Optional[CameraFrame] = None
         self._scan: Optional[LaserScan] = None
         self._odometry: Optional[Odometry] = None
@@ -372,7 +373,10 @@ class RosRobot:
     # Each converter returns whether the message gave a usable record; a sensor's
     # record takes the stamp on the node's clock.
     def _on_camera_info(self, msg: CameraInfo, topic: str, _stamp: None) -> bool:
-        self._camera_matrix = records.camera_matrix_from_info(msg, topic)
+        # Both checked before either is kept: frames never pair one calibration's K
+        # with another's distortion.
+        matrix, distortion = records.camera_matrix_from_info(msg, topic), records.distortion_from_info(msg, topic)
+        self._camera_matrix, self._distortion = matrix, distortion
         return True
 
     def _on_camera(self, msg: CompressedImage, topic: str, stamp: float) -> bool:
@@ -390,7 +394,8 @@ class RosRobot:
                 self._report_once(self.camera_info_topic, f"{topic}: {self._frames_without_info} frames skipped: "
                                                           f"no camera_info on {self.camera_info_topic}")
             return False
-        self._camera = dataclasses.replace(convert(msg, self._camera_matrix, topic), stamp=stamp)
+        self._camera = dataclasses.replace(convert(msg, self._camera_matrix, topic), stamp=stamp,
+                                           distortion=self._distortion)
         return True
 
     def _on_scan(self, msg: LaserScanMsg, topic: str, stamp: float) -> bool:

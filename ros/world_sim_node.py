@@ -317,7 +317,7 @@ class WorldSimNode(Node):
             self._image_pub.publish(image_msg(stamp, world.latest_camera().image, frame_id) if self._camera_raw
                                     else compressed_image_msg(stamp, jpeg, frame_id))
             self._info_pub.publish(camera_info_msg(stamp, world.camera_matrix, config.camera.width,
-                                                   config.camera.height, frame_id))
+                                                   config.camera.height, frame_id, world.camera_distortion))
         scan = world.latest_scan()
         if scan is not None and self._fresh("scan", scan.stamp):
             self._scan_pub.publish(laser_scan_msg(dataclasses.replace(scan, stamp=scan.stamp + offset),

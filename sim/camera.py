@@ -64,10 +64,14 @@ class CameraRenderer:
         rng: random stream for sensor noise.
         light_gradient: the room light's gain change per metre along the world's x and y
             (a randomized world's; none by default).
+        errors: how the camera as built differs from its calibration and mount.
+        lens: the lens's distortion coefficients in OpenCV's order (camera_info reports
+            them); empty for a distortion-free lens.
     """
 
     def __init__(self, config: SimConfig, layout: WorldLayout, rng: np.random.Generator,
-                 light_gradient: tuple[float, float] = (0.0, 0.0), errors: CameraErrors = CameraErrors()):
+                 light_gradient: tuple[float, float] = (0.0, 0.0), errors: CameraErrors = CameraErrors(),
+                 lens: tuple[float, ...] = ()):
         cam = config.camera
         # What camera_info says is the calibration; the picture is made by the camera as built.
         self.camera_matrix = np.array([[cam.fx, 0.0, cam.cx], [0.0, cam.fy, cam.cy], [0.0, 0.0, 1.0]])
@@ -81,6 +85,8 @@ class CameraRenderer:
         self._column_slope = (np.arange(cam.width) - self._cx) / self._fx
         self._row_offset = (np.arange(cam.height, dtype=np.float64) - self._cy)[:, None]
         self._turn = self._turn_homography(errors.tilt, errors.roll)
+        self.distortion = tuple(float(value) for value in lens)
+        self._lens_maps = self._lens_maps_of(self.distortion)
         # The per-pixel maps of the walls and boards are computed in float32: float64
         # temporaries of a whole frame cost several times more here.
         self._row_offset32 = self._row_offset.astype(np.float32)
@@ -135,6 +141,19 @@ class CameraRenderer:
         turn = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ pitch
         k = np.array([[self._fx, 0.0, self._cx], [0.0, self._fy, self._cy], [0.0, 0.0, 1.0]])
         return k @ turn @ np.linalg.inv(k)
+
+    def _lens_maps_of(self, distortion: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray] | None:
+        """For each pixel of the picture through the lens, where the pinhole picture of the
+        camera as built shows its ray (``None`` without distortion): the render is drawn
+        pinhole and warped by these maps once per frame."""
+        if not any(distortion):
+            return None
+        k = np.array([[self._fx, 0.0, self._cx], [0.0, self._fy, self._cy], [0.0, 0.0, 1.0]])
+        columns, rows = np.meshgrid(np.arange(self._width, dtype=np.float64), np.arange(self._height, dtype=np.float64))
+        pixels = np.stack((columns.ravel(), rows.ravel()), axis=1).reshape(-1, 1, 2)
+        pinhole = cv2.undistortPoints(pixels, k, np.asarray(distortion, dtype=np.float64), P=k).reshape(
+            self._height, self._width, 2).astype(np.float32)
+        return cv2.convertMaps(pinhole[..., 0], pinhole[..., 1], cv2.CV_16SC2)
 
     def _build_boards(self) -> None:
         """Board faces as segments and a pre-shaded texture atlas: each board's front (plain
@@ -255,6 +274,8 @@ class CameraRenderer:
         if self._turn is not None:
             image = cv2.warpPerspective(image, self._turn, (self._width, self._height), flags=cv2.INTER_LINEAR,
                                         borderMode=cv2.BORDER_REPLICATE)
+        if self._lens_maps is not None:
+            image = cv2.remap(image, *self._lens_maps, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         return self._finish(image, lighting, column_gain)
 
     def _draw_walls(self, image: np.ndarray, depth: np.ndarray, wall: np.ndarray) -> None:

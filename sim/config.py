@@ -576,6 +576,8 @@ class RandomizedRanges:
     camera_roll: Range
     arm_joint_offset: Range
     gripper_calibration_error: Range
+    lens_k1: Range
+    lens_k2: Range
 
 
 def load_randomized_ranges(path: str | Path | None = None,
@@ -654,4 +656,6 @@ def load_randomized_ranges(path: str | Path | None = None,
         arm_joint_offset=within("arm_joint_offset", -0.1, 0.1, "rad"),
         gripper_calibration_error=within("gripper_calibration_error", -0.004, 0.004,
                                          "metres; the stall on a tube stays inside the gripper's limits"),
+        lens_k1=within("lens_k1", -0.5, 0.5, "OpenCV's k1"),
+        lens_k2=within("lens_k2", -0.2, 0.2, "OpenCV's k2"),
     )

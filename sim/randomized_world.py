@@ -54,6 +54,8 @@ class WorldDraw:
     # Drawn once the layout is (sim/clutter.py), to keep clear of what it holds; the
     # decoys among them too.
     clutter: tuple[Obstacle, ...] = ()
+    # Drawn last of all (``draw_lens``), so that adding it changed no other draw of a seed.
+    lens_distortion: tuple[float, ...] = ()    # k1, k2, p1, p2, k3 (plumb_bob)
 
     def as_dict(self) -> dict:
         """Returns the draws as JSON-ready values, for the mission report."""
@@ -113,6 +115,11 @@ def draw_world(ranges: RandomizedRanges, rng: np.random.Generator) -> WorldDraw:
                      camera_tilt=uniform(ranges.camera_tilt), camera_roll=uniform(ranges.camera_roll),
                      arm_joint_offsets=tuple(uniform(ranges.arm_joint_offset) for _ in range(4)),
                      gripper_calibration_error=uniform(ranges.gripper_calibration_error))
+
+
+def draw_lens(ranges: RandomizedRanges, rng: np.random.Generator) -> tuple[float, ...]:
+    """Draws the lens's radial distortion, as ``plumb_bob`` coefficients."""
+    return (float(rng.uniform(*ranges.lens_k1)), float(rng.uniform(*ranges.lens_k2)), 0.0, 0.0, 0.0)
 
 
 def drawn_config(config: SimConfig, draw: WorldDraw) -> SimConfig:

@@ -34,7 +34,7 @@ from bt_executor.sim.grasp import Contact, GripperPoint, classify_close, classif
 from bt_executor.sim.gripper import GripperGoal, GripperModel
 from bt_executor.sim.layout import WorldLayout, generate_layout
 from bt_executor.sim.lidar import LidarScanner
-from bt_executor.sim.randomized_world import WorldDraw, draw_rng, draw_world, drawn_config
+from bt_executor.sim.randomized_world import WorldDraw, draw_lens, draw_rng, draw_world, drawn_config
 from bt_executor.sim.tubes import Tube, TubeState, placement_tag
 
 _EPS = 1e-9
@@ -99,7 +99,7 @@ class SimWorld:
         self.layout: WorldLayout = generate_layout(self.config, layout_rng)
         if randomized is not None:
             clutter = draw_clutter(randomized, self.config, self.layout, drawing)
-            self.draw = dataclasses.replace(self.draw, clutter=clutter)
+            self.draw = dataclasses.replace(self.draw, clutter=clutter, lens_distortion=draw_lens(randomized, drawing))
             self.layout = dataclasses.replace(self.layout, obstacles=clutter)
         x0, y0, yaw0 = self.layout.robot_start
         self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override,
@@ -113,7 +113,8 @@ class SimWorld:
         gradient, cast = ((0.0, 0.0), (1.0, 1.0, 1.0)) if self.draw is None else \
             (self.draw.light_gradient_xy, self.draw.colour_cast)
         self._renderer = CameraRenderer(self.config, self.layout, camera_rng, light_gradient=gradient,
-                                        errors=CameraErrors() if self.draw is None else self.draw.camera_errors())
+                                        errors=CameraErrors() if self.draw is None else self.draw.camera_errors(),
+                                        lens=() if self.draw is None else self.draw.lens_distortion)
         self._lidar = LidarScanner(self.config, self.layout, lidar_rng)
         self._schedule = FaultSchedule.draw(self.faults, self.config.faults, self.config.tags.ids, schedule_rng)
         self._room = Lighting(gain=float(room_rng.uniform(*self.config.lighting.gain_range)), tint=cast)
@@ -223,6 +224,11 @@ class SimWorld:
         """The camera's intrinsic matrix K."""
         return self._renderer.camera_matrix.copy()
 
+    @property
+    def camera_distortion(self) -> tuple[float, ...]:
+        """The lens's distortion as camera_info reports it (``plumb_bob``; empty for none)."""
+        return self._renderer.distortion
+
     def latest_camera_jpeg(self) -> tuple[float, bytes] | None:
         """Newest delivered camera frame as ``(stamp, JPEG bytes)``."""
         return self._camera_jpeg
@@ -234,7 +240,8 @@ class SimWorld:
         stamp, data = self._camera_jpeg
         if self._camera_frame is None or self._camera_frame.stamp != stamp:
             image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR)
-            self._camera_frame = CameraFrame(stamp=stamp, image=image, camera_matrix=self.camera_matrix)
+            self._camera_frame = CameraFrame(stamp=stamp, image=image, camera_matrix=self.camera_matrix,
+                                             distortion=self.camera_distortion)
         return self._camera_frame
 
     def latest_scan(self) -> LaserScan | None:

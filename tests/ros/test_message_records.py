@@ -157,3 +157,24 @@ def test_hazards_round_trip_through_the_message():
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id) == (3, 250_000_000, "base_link")
     assert [(d.type, d.header.frame_id) for d in msg.detections] == [(1, "bump_front_center"), (0, "base_link")]
     assert records.hazards_from_msg(msg, "hazard_detection") == hazards
+
+
+def test_camera_info_distortion_is_taken_for_the_models_opencv_undistorts():
+    rational = CameraInfo(distortion_model="rational_polynomial", d=[-4.09, 9.19, 0.0013, -0.001, -8.92, -4.19, 9.56, -9.30])
+    plumb_bob = CameraInfo(distortion_model="plumb_bob", d=[-0.1, 0.03, 0.0, 0.0, 0.0])
+
+    assert records.distortion_from_info(rational, TOPIC) == pytest.approx(tuple(rational.d))
+    assert records.distortion_from_info(plumb_bob, TOPIC) == pytest.approx((-0.1, 0.03, 0.0, 0.0, 0.0))
+    assert records.distortion_from_info(CameraInfo(distortion_model="plumb_bob", d=[0.0] * 5), TOPIC) == ()
+    assert records.distortion_from_info(CameraInfo(), TOPIC) == ()
+
+
+@pytest.mark.parametrize("info, problem", [
+    (CameraInfo(distortion_model="equidistant", d=[0.1, 0.0, 0.0, 0.0]), "distortion_model 'equidistant' is not supported"),
+    (CameraInfo(distortion_model="plumb_bob", d=[0.1, 0.0, 0.0]), "must be 4, 5, 8, 12, 14 finite numbers"),
+    (CameraInfo(distortion_model="plumb_bob", d=[math.nan, 0.0, 0.0, 0.0, 0.0]), "must be 4, 5, 8, 12, 14 finite"),
+])
+def test_a_distortion_the_tree_cannot_undo_is_refused_by_name(info, problem):
+    with pytest.raises(records.MessageError, match=f"{TOPIC}: camera_info {problem}" if "model" in problem
+                       else f"{TOPIC}: camera_info D of a plumb_bob camera {problem}"):
+        records.distortion_from_info(info, TOPIC)

@@ -418,6 +418,22 @@ def test_without_a_compressed_camera_the_raw_preview_is_taken_with_camera_infos_
     assert f"taking the raw preview on {raw_topic}" in capfd.readouterr().err
 
 
+def test_frames_carry_the_distortion_of_the_oakd_previews_camera_info(peer):
+    robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
+    sensors = Sensors(peer)
+    # The OAK-D preview publishes a rational_polynomial model with eight coefficients.
+    d = [-4.09, 9.19, 0.0013, -0.001, -8.92, -4.19, 9.56, -9.30]
+    distorted = CameraInfo(k=K, width=250, height=250, distortion_model="rational_polynomial", d=d)
+
+    def publish():
+        sensors.info.publish(distorted)
+        sensors.camera.publish(jpeg_image(4))
+
+    assert feed_until(peer, publish, lambda: robot.latest_camera() is not None and robot.latest_camera().distortion)
+    assert robot.latest_camera().distortion == pytest.approx(tuple(d))
+    assert robot.latest_camera().camera_matrix[0, 0] == 180.0
+
+
 def test_with_a_compressed_camera_the_raw_preview_is_left_alone(peer):
     robot = RosRobot(peer.add_node("robot"), NS, topics=ARM_UNDER_NS)
     sensors = Sensors(peer)

@@ -36,6 +36,7 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 
 from bt_executor.motion.controller_rules import GRIPPER_GOAL_TOLERANCE
 from bt_executor.robot.types import ARM_JOINTS, JointStates, LaserScan as ScanRecord, Odometry
+from bt_executor.ros.message_records import distortion_from_info
 from bt_executor.ros.ros_conversions import (
     camera_info_msg, clock_msg, joint_state_msg, laser_scan_msg, odometry_msg, reward_msg, sim_time_msg,
     trajectory_from_msg, velocity_from_msg,
@@ -91,6 +92,13 @@ def test_camera_info_carries_k_and_the_matching_projection():
     assert list(msg.k) == pytest.approx(k.ravel().tolist())
     assert (msg.p[0], msg.p[2], msg.p[5], msg.p[6]) == (182.6, 125, 182.6, 125)
     assert (msg.width, msg.height) == (250, 250)
+    assert (msg.distortion_model, list(msg.d)) == ("plumb_bob", [0.0] * 5)
+
+
+def test_camera_info_carries_the_lens_distortion_the_executor_reads_back():
+    k = np.array([[182.6, 0, 125], [0, 182.6, 125], [0, 0, 1]])
+    msg = camera_info_msg(1.0, k, 250, 250, "oakd_rgb_camera_optical_frame", (-0.08, 0.02, 0.0, 0.0, 0.0))
+    assert distortion_from_info(msg, "/tb/oakd/rgb/preview/camera_info") == pytest.approx((-0.08, 0.02, 0.0, 0.0, 0.0))
 
 
 def test_reward_message_holds_reward_and_iteration():

@@ -4,6 +4,7 @@ robot_geometry.yaml say, the links stand off their encoders' zeros, and the grip
 encoder reads the stall on a tube off by its calibration error."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -104,3 +105,21 @@ def test_the_gripper_reports_the_stall_on_a_drawn_tube_off_by_its_calibration_er
     world.step(3.0)
     assert world.held_tube() == "pink" and goal.result.stalled
     assert world.latest_joint_states().positions[GRIPPER_JOINT] == pytest.approx(stall(draw), abs=1e-6)
+
+
+def test_the_lens_bends_the_frame_by_its_drawn_distortion_which_camera_info_reports(sim_config, ranges, tools):
+    world = SimWorld(sim_config, seed=4, randomized=ranges)
+    k1, k2, *rest = world.camera_distortion
+    assert ranges.lens_k1[0] <= k1 <= ranges.lens_k1[1] and ranges.lens_k2[0] <= k2 <= ranges.lens_k2[1]
+    assert rest == [0.0, 0.0, 0.0] and world.camera_distortion == world.draw.lens_distortion
+    assert SimWorld(sim_config, seed=4).camera_distortion == ()
+    # The same view through the drawn lens and through a distortion-free one of the same
+    # world differs only away from the optical centre.
+    pinhole = SimWorld(sim_config, seed=4, randomized=dataclasses.replace(ranges, lens_k1=(0.0, 0.0),
+                                                                         lens_k2=(0.0, 0.0)))
+    for each in (world, pinhole):
+        each.set_robot_pose(*each.layout.robot_start[:2], 0.0)
+        tools.park_tubes_behind(each)
+    through_lens, plain = (each.render_camera().astype(int) for each in (world, pinhole))
+    change = np.abs(through_lens - plain).sum(axis=2)
+    assert change[115:135, 115:135].mean() < 3.0 < change[:, :15].mean() + change[:, -15:].mean()
