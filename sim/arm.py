@@ -14,7 +14,7 @@ import numpy as np
 from bt_executor.motion.controller_rules import jtc_rejection
 from bt_executor.robot.geometry import ArmMount
 from bt_executor.robot.types import ARM_JOINTS, JointTrajectory
-from bt_executor.sim.config import ArmConfig
+from bt_executor.sim.config import SimArmConfig
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,7 @@ class ArmModel:
             do not show.
     """
 
-    def __init__(self, config: ArmConfig, offsets: tuple[float, ...] | None = None):
+    def __init__(self, config: SimArmConfig, offsets: tuple[float, ...] | None = None):
         self._config = config
         self._offsets = None if offsets is None else np.array(offsets, dtype=float)
         self._low = np.array(config.limits.position_min, dtype=float)

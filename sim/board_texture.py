@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from bt_executor.sim.config import TagConfig
+from bt_executor.sim.config import SimTagConfig
 
 _MARKER_CELLS = 6  # 4x4 data bits plus a one-cell black border on each side
 _PIXELS_PER_CELL = 14
@@ -21,7 +21,7 @@ class BoardTexture:
     pixels_per_metre: float
 
 
-def board_texture(tag_id: int, tags: TagConfig, cover_fraction: float = 0.0,
+def board_texture(tag_id: int, tags: SimTagConfig, cover_fraction: float = 0.0,
                   cover_bgr: tuple[int, int, int] = (0, 0, 0)) -> BoardTexture:
     """Draws a board face.
 

@@ -14,9 +14,7 @@ from pathlib import Path
 
 from bt_executor.common.config_fields import Bounds, ConfigFileError, YamlFields, bounded, check_choice
 from bt_executor.common.paths import config_file
-from bt_executor.motion.arm_config import ArmConfig as ArmLimits
-from bt_executor.motion.arm_config import GripperConfig as GripperLimits
-from bt_executor.motion.arm_config import load_arm_config
+from bt_executor.motion.arm_config import ArmConfig, GripperConfig, load_arm_config
 from bt_executor.robot.geometry import ArmMount, CameraMount, GeometryError, load_robot_geometry
 
 Colour = tuple[int, int, int]
@@ -77,7 +75,7 @@ class BaseConfig:
 
 
 @dataclass(frozen=True)
-class TubeConfig:
+class SimTubeConfig:
     diameter: float
     height: float
     clearance: float
@@ -93,7 +91,7 @@ class TubeConfig:
 
 
 @dataclass(frozen=True)
-class TagConfig:
+class SimTagConfig:
     ids: tuple[int, ...]
     board_width: float
     board_height: float
@@ -152,7 +150,7 @@ class LightingConfig:
 
 
 @dataclass(frozen=True)
-class LidarConfig:
+class SimLidarConfig:
     height: float
     angle_min: float
     angle_increment: float
@@ -177,23 +175,23 @@ class OdometryConfig:
 
 
 @dataclass(frozen=True)
-class ArmConfig:
+class SimArmConfig:
     """The simulated arm: where it sits (robot_geometry.yaml), its joint limits and named
     poses (arm.yaml, the records the tree reads), the pose it starts in and how often it
     reports its joints."""
 
     mount: ArmMount
-    limits: ArmLimits
+    limits: ArmConfig
     start_positions: tuple[float, ...]
     joint_state_rate_hz: float
 
 
 @dataclass(frozen=True)
-class GripperConfig:
+class SimGripperConfig:
     """The simulated gripper: its travel and speed (arm.yaml's gripper, as the tree reads
     it), where it starts, and how it grasps, stalls and knocks tubes over."""
 
-    limits: GripperLimits
+    limits: GripperConfig
     start_position: float
     stall_opening: float
     grasp_radius: float
@@ -269,14 +267,14 @@ class SimConfig:
     physics_dt: float
     arena: ArenaConfig
     base: BaseConfig
-    tubes: TubeConfig
-    tags: TagConfig
+    tubes: SimTubeConfig
+    tags: SimTagConfig
     camera: CameraConfig
     lighting: LightingConfig
-    lidar: LidarConfig
+    lidar: SimLidarConfig
     odometry: OdometryConfig
-    arm: ArmConfig
-    gripper: GripperConfig
+    arm: SimArmConfig
+    gripper: SimGripperConfig
     faults: FaultConfig
     node: NodeConfig
     topdown: TopdownConfig
@@ -358,22 +356,22 @@ def _base(r: _Reader, cliff_sensors: dict[str, tuple[float, float]]) -> BaseConf
     )
 
 
-def _tubes(r: _Reader) -> TubeConfig:
+def _tubes(r: _Reader) -> SimTubeConfig:
     colours = r.section("colours_bgr")
     names = colours.keys()
     if not names:
         raise r.error("colours_bgr", "must name at least one tube")
-    return TubeConfig(diameter=r.number("diameter", positive=True), height=r.number("height", positive=True),
+    return SimTubeConfig(diameter=r.number("diameter", positive=True), height=r.number("height", positive=True),
                       clearance=r.number("clearance", positive=True),
                       colours_bgr={name: colours.colour(name) for name in names})
 
 
-def _tags(r: _Reader) -> TagConfig:
+def _tags(r: _Reader) -> SimTagConfig:
     ids = r.numbers("ids")
     if not ids or any(i != int(i) or not 0 <= i < 50 for i in ids) or len(set(ids)) != len(ids):
         raise r.error("ids", f"must be distinct DICT_4X4_50 ids (0..49), got {list(ids)!r}")
     box = r.section("placement_box")
-    tags = TagConfig(
+    tags = SimTagConfig(
         ids=tuple(int(i) for i in ids),
         board_width=r.number("board_width", positive=True),
         board_height=r.number("board_height", positive=True),
@@ -417,8 +415,8 @@ def _lighting(r: _Reader) -> LightingConfig:
                           azimuth=r.number("azimuth"), gain_range=r.range("gain_range", minimum=0.0))
 
 
-def _lidar(r: _Reader, height: float, mount_yaw: float) -> LidarConfig:
-    lidar = LidarConfig(
+def _lidar(r: _Reader, height: float, mount_yaw: float) -> SimLidarConfig:
+    lidar = SimLidarConfig(
         height=height, angle_min=r.number("angle_min"),
         angle_increment=r.number("angle_increment", positive=True), beams=r.integer("beams", minimum=2),
         range_min=r.number("range_min", minimum=0.0), range_max=r.number("range_max", positive=True),
@@ -435,16 +433,16 @@ def _odometry(r: _Reader) -> OdometryConfig:
                           child_frame_id=r.string("child_frame_id"))
 
 
-def _arm(r: _Reader, limits: ArmLimits, mount: ArmMount) -> ArmConfig:
+def _arm(r: _Reader, limits: ArmConfig, mount: ArmMount) -> SimArmConfig:
     start = r.string("start_pose")
     if start not in limits.poses:
         raise r.error("start_pose", f"names no pose of the arm configuration; known: {', '.join(limits.poses)}")
-    return ArmConfig(mount=mount, limits=limits, start_positions=limits.poses[start],
+    return SimArmConfig(mount=mount, limits=limits, start_positions=limits.poses[start],
                      joint_state_rate_hz=r.number("joint_state_rate_hz", positive=True))
 
 
-def _gripper(r: _Reader, limits: GripperLimits) -> GripperConfig:
-    gripper = GripperConfig(
+def _gripper(r: _Reader, limits: GripperConfig) -> SimGripperConfig:
+    gripper = SimGripperConfig(
         limits=limits, start_position=r.number("start_position"), stall_opening=r.number("stall_opening"),
         grasp_radius=r.number("grasp_radius", positive=True), contact_radius=r.number("contact_radius", positive=True),
         knock_probability=r.probability("knock_probability"),

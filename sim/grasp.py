@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
-from bt_executor.sim.config import GripperConfig
+from bt_executor.sim.config import SimGripperConfig
 from bt_executor.sim.tubes import Tube
 
 
@@ -46,7 +46,7 @@ def _within_height(gripper: GripperPoint, tube: Tube, tube_height: float) -> boo
 
 
 def classify_motion(previous: GripperPoint | None, current: GripperPoint, tube: Tube, fingers_open: bool,
-                    tube_height: float, config: GripperConfig) -> Contact:
+                    tube_height: float, config: SimGripperConfig) -> Contact:
     """How the gripper, having moved from ``previous`` to ``current``, meets a standing tube.
 
     Args:
@@ -73,7 +73,7 @@ def classify_motion(previous: GripperPoint | None, current: GripperPoint, tube: 
     return Contact.HIT if came_down else Contact.PALM
 
 
-def classify_close(current: GripperPoint, tube: Tube, tube_height: float, config: GripperConfig) -> Contact:
+def classify_close(current: GripperPoint, tube: Tube, tube_height: float, config: SimGripperConfig) -> Contact:
     """How closing fingers meet a standing tube: BETWEEN grasps it, HIT knocks or pushes it."""
     distance, _, _ = _offsets(current, tube)
     if not _within_height(current, tube, tube_height) or distance >= config.contact_radius:
@@ -81,7 +81,7 @@ def classify_close(current: GripperPoint, tube: Tube, tube_height: float, config
     return Contact.BETWEEN if distance < config.grasp_radius else Contact.HIT
 
 
-def palm_push(current: GripperPoint, tube: Tube, config: GripperConfig) -> tuple[float, float]:
+def palm_push(current: GripperPoint, tube: Tube, config: SimGripperConfig) -> tuple[float, float]:
     """Where the palm pushes a tube that is behind the gripper centre: along the arm's
     heading, just back inside the fingers."""
     _, forward, lateral = _offsets(current, tube)

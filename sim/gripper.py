@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bt_executor.motion.controller_rules import GRIPPER_GOAL_TOLERANCE
-from bt_executor.sim.config import GripperConfig
+from bt_executor.sim.config import SimGripperConfig
 
 
 @dataclass(frozen=True)
@@ -64,7 +64,7 @@ class GripperModel:
         config: gripper limits and grasp geometry.
     """
 
-    def __init__(self, config: GripperConfig):
+    def __init__(self, config: SimGripperConfig):
         self._config = config
         self.position = config.start_position
         self.velocity = 0.0

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from bt_executor.sim.config import TagConfig
+from bt_executor.sim.config import SimTagConfig
 from bt_executor.sim.layout import Board
 
 
@@ -60,7 +60,7 @@ class Tube:
                          fallen_heading=self.fallen_heading)
 
 
-def placement_tag(tube: Tube, boards: tuple[Board, ...], tags: TagConfig) -> int:
+def placement_tag(tube: Tube, boards: tuple[Board, ...], tags: SimTagConfig) -> int:
     """The tag a tube counts as placed at: it stands on the floor, not held, inside the
     box in front of the board (``near..far`` out from the face, within ``half_width``).
 
