@@ -244,3 +244,8 @@ randomized:
   # the preview's corners k1 = -0.1 moves a pixel about 5 px towards the centre.
   lens_k1: [-0.1, 0.1]
   lens_k2: [-0.03, 0.03]
+  # Shadows on the floor, cast away from the room light (lighting.azimuth) by the
+  # tubes and the clutter: how much a shadow's core darkens the floor, and the light's
+  # elevation (rad above the floor; a shadow is its caster's height / tan(elevation)).
+  shadow_strength: [0.0, 0.4]
+  light_elevation: [0.7, 1.3]

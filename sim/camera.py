@@ -55,6 +55,21 @@ class CameraErrors:
     roll: float = 0.0
 
 
+@dataclass(frozen=True)
+class Shadows:
+    """Soft shadows on the floor, cast away from the room light by the standing tubes and
+    the clutter.
+
+    Args:
+        strength: how much of the floor's light a shadow's core takes away (0..1).
+        elevation: the light's angle above the floor, rad; a shadow is as long as its
+            caster's height over tan(elevation).
+    """
+
+    strength: float
+    elevation: float
+
+
 class CameraRenderer:
     """Renders camera images of one world layout.
 
@@ -67,11 +82,12 @@ class CameraRenderer:
         errors: how the camera as built differs from its calibration and mount.
         lens: the lens's distortion coefficients in OpenCV's order (camera_info reports
             them); empty for a distortion-free lens.
+        shadows: the floor's shadows (a randomized world's; none by default).
     """
 
     def __init__(self, config: SimConfig, layout: WorldLayout, rng: np.random.Generator,
                  light_gradient: tuple[float, float] = (0.0, 0.0), errors: CameraErrors = CameraErrors(),
-                 lens: tuple[float, ...] = ()):
+                 lens: tuple[float, ...] = (), shadows: Shadows | None = None):
         cam = config.camera
         # What camera_info says is the calibration; the picture is made by the camera as built.
         self.camera_matrix = np.array([[cam.fx, 0.0, cam.cx], [0.0, cam.fy, cam.cy], [0.0, 0.0, 1.0]])
@@ -87,6 +103,7 @@ class CameraRenderer:
         self._turn = self._turn_homography(errors.tilt, errors.roll)
         self.distortion = tuple(float(value) for value in lens)
         self._lens_maps = self._lens_maps_of(self.distortion)
+        self._shadows = shadows if shadows is not None and shadows.strength > 0.0 else None
         # The per-pixel maps of the walls and boards are computed in float32: float64
         # temporaries of a whole frame cost several times more here.
         self._row_offset32 = self._row_offset.astype(np.float32)
@@ -258,6 +275,8 @@ class CameraRenderer:
         depth_limit = self._draw_boards(image, px, py, dx, dy, wall_depth, covered_tags)
         depth_limit = self._draw_obstacles(image, px, py, dx, dy, depth_limit)
         camera = (px, py, fwd, right)
+        if self._shadows is not None:
+            self._shade_floor(image, camera, depth_limit, tubes)
         for obstacle in self._low_obstacles:
             self._draw_low_obstacle(image, camera, obstacle, depth_limit)
         column_gain = None
@@ -277,6 +296,51 @@ class CameraRenderer:
         if self._lens_maps is not None:
             image = cv2.remap(image, *self._lens_maps, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         return self._finish(image, lighting, column_gain)
+
+    def _shade_floor(self, image: np.ndarray, camera: tuple, depth_limit: np.ndarray,
+                     tubes: Iterable[Tube]) -> None:
+        """Darkens the visible floor in the shadows of the standing tubes and the clutter:
+        each a soft strip from its foot away from the light, as wide as its caster and
+        fading out at the length its height and the light's elevation give. Only the
+        pixels of each shadow's box in the image are computed."""
+        px, py, fwd, right = camera
+        shadows, (lx, ly) = self._shadows, self._light
+        casters = [(tube.x, tube.y, self._config.tubes.radius, self._config.tubes.height)
+                   for tube in tubes if tube.standing and tube.z == 0.0]
+        casters += [(piece.x, piece.y, max(piece.length, piece.width) / 2.0, piece.height)
+                    for piece in self._layout.obstacles]
+        first_row = int(math.floor(self._cy)) + 1
+        reach_per_height = 1.0 / math.tan(shadows.elevation)
+        for x, y, radius, height in casters:
+            length = height * reach_per_height + radius
+            half = radius + 0.03
+            corners = [(x + lx * radius + ly * side, y + ly * radius - lx * side) for side in (-half, half)]
+            corners += [(x - lx * length + ly * side, y - ly * length - lx * side) for side in (-half, half)]
+            ahead = [(cx - px) * fwd[0] + (cy - py) * fwd[1] for cx, cy in corners]
+            if max(ahead) < _NEAR:
+                continue
+            if min(ahead) < _NEAR:
+                # Part of it lies beside or behind the camera: look over the whole floor.
+                cols, rows = (0, self._width), (first_row, self._height)
+            else:
+                lateral = [(cx - px) * right[0] + (cy - py) * right[1] for cx, cy in corners]
+                columns = [self._cx + self._fx * side / depth for side, depth in zip(lateral, ahead)]
+                cols = (max(0, int(min(columns))), min(self._width, int(max(columns)) + 2))
+                rows = (max(first_row, int(self._cy + self._fy * self._config.camera.mount_height / max(ahead))),
+                        min(self._height, int(self._cy + self._fy * self._config.camera.mount_height / min(ahead)) + 2))
+            if cols[0] >= cols[1] or rows[0] >= rows[1]:
+                continue
+            window = image[rows[0]:rows[1], cols[0]:cols[1]]
+            depth = (self._config.camera.mount_height * self._fy / self._row_offset[rows[0]:rows[1]])
+            slope = self._column_slope[None, cols[0]:cols[1]]
+            floor_x = px + depth * (fwd[0] + right[0] * slope) - x
+            floor_y = py + depth * (fwd[1] + right[1] * slope) - y
+            along = -(floor_x * lx + floor_y * ly)
+            across = floor_x * ly - floor_y * lx
+            darkness = (np.clip(1.0 - along / length, 0.0, 1.0) * (along > -radius)
+                        * np.exp(-(across / (radius + 0.01)) ** 2))
+            darkness *= depth < depth_limit[None, cols[0]:cols[1]]
+            window[:] = (window * (1.0 - shadows.strength * darkness)[..., None]).astype(np.uint8)
 
     def _draw_walls(self, image: np.ndarray, depth: np.ndarray, wall: np.ndarray) -> None:
         """Each column's wall span, drawn by one nearest-neighbour remap of the four wall

@@ -576,6 +576,8 @@ class RandomizedRanges:
     gripper_calibration_error: Range
     lens_k1: Range
     lens_k2: Range
+    shadow_strength: Range
+    light_elevation: Range
 
 
 def load_randomized_ranges(path: str | Path | None = None,
@@ -656,4 +658,6 @@ def load_randomized_ranges(path: str | Path | None = None,
                                          "metres; the stall on a tube stays inside the gripper's limits"),
         lens_k1=within("lens_k1", -0.5, 0.5, "OpenCV's k1"),
         lens_k2=within("lens_k2", -0.2, 0.2, "OpenCV's k2"),
+        shadow_strength=within("shadow_strength", -0.01, 0.9, "a fraction of the floor's light; none at 0 or below"),
+        light_elevation=within("light_elevation", 0.2, 1.5707963267948966, "rad above the floor"),
     )

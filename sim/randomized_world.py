@@ -54,8 +54,10 @@ class WorldDraw:
     # Drawn once the layout is (sim/clutter.py), to keep clear of what it holds; the
     # decoys among them too.
     clutter: tuple[Obstacle, ...] = ()
-    # Drawn last of all (``draw_lens``), so that adding it changed no other draw of a seed.
+    # Drawn last of all (``draw_optics``), so that adding them changed no other draw of a seed.
     lens_distortion: tuple[float, ...] = ()    # k1, k2, p1, p2, k3 (plumb_bob)
+    shadow_strength: float = 0.0
+    light_elevation: float = math.pi / 2.0     # straight overhead: no shadow beside anything
 
     def as_dict(self) -> dict:
         """Returns the draws as JSON-ready values, for the mission report."""
@@ -117,9 +119,12 @@ def draw_world(ranges: RandomizedRanges, rng: np.random.Generator) -> WorldDraw:
                      gripper_calibration_error=uniform(ranges.gripper_calibration_error))
 
 
-def draw_lens(ranges: RandomizedRanges, rng: np.random.Generator) -> tuple[float, ...]:
-    """Draws the lens's radial distortion, as ``plumb_bob`` coefficients."""
-    return (float(rng.uniform(*ranges.lens_k1)), float(rng.uniform(*ranges.lens_k2)), 0.0, 0.0, 0.0)
+def draw_optics(ranges: RandomizedRanges, rng: np.random.Generator) -> dict:
+    """Draws the lens's radial distortion (``plumb_bob`` coefficients) and the floor's
+    shadows, as ``WorldDraw`` fields."""
+    lens = (float(rng.uniform(*ranges.lens_k1)), float(rng.uniform(*ranges.lens_k2)), 0.0, 0.0, 0.0)
+    return {"lens_distortion": lens, "shadow_strength": float(rng.uniform(*ranges.shadow_strength)),
+            "light_elevation": float(rng.uniform(*ranges.light_elevation))}
 
 
 def drawn_config(config: SimConfig, draw: WorldDraw) -> SimConfig:

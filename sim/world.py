@@ -24,7 +24,7 @@ from bt_executor.robot.types import (
 )
 from bt_executor.sim.arm import ArmModel
 from bt_executor.sim.base import DiffDriveBase
-from bt_executor.sim.camera import CameraErrors, CameraRenderer, Lighting
+from bt_executor.sim.camera import CameraErrors, CameraRenderer, Lighting, Shadows
 from bt_executor.sim.cliff import CliffDrop, draw_cliff
 from bt_executor.sim.clutter import draw_clutter
 from bt_executor.sim.config import RandomizedRanges, SimConfig
@@ -34,7 +34,7 @@ from bt_executor.sim.grasp import Contact, GripperPoint, classify_close, classif
 from bt_executor.sim.gripper import GripperGoal, GripperModel
 from bt_executor.sim.layout import WorldLayout, generate_layout
 from bt_executor.sim.lidar import LidarScanner
-from bt_executor.sim.randomized_world import WorldDraw, draw_lens, draw_rng, draw_world, drawn_config
+from bt_executor.sim.randomized_world import WorldDraw, draw_optics, draw_rng, draw_world, drawn_config
 from bt_executor.sim.tubes import Tube, TubeState, placement_tag
 
 _EPS = 1e-9
@@ -99,7 +99,7 @@ class SimWorld:
         self.layout: WorldLayout = generate_layout(self.config, layout_rng)
         if randomized is not None:
             clutter = draw_clutter(randomized, self.config, self.layout, drawing)
-            self.draw = dataclasses.replace(self.draw, clutter=clutter, lens_distortion=draw_lens(randomized, drawing))
+            self.draw = dataclasses.replace(self.draw, clutter=clutter, **draw_optics(randomized, drawing))
             self.layout = dataclasses.replace(self.layout, obstacles=clutter)
         x0, y0, yaw0 = self.layout.robot_start
         self._base = DiffDriveBase(self.config.base, x0, y0, yaw0, safety_override,
@@ -114,7 +114,9 @@ class SimWorld:
             (self.draw.light_gradient_xy, self.draw.colour_cast)
         self._renderer = CameraRenderer(self.config, self.layout, camera_rng, light_gradient=gradient,
                                         errors=CameraErrors() if self.draw is None else self.draw.camera_errors(),
-                                        lens=() if self.draw is None else self.draw.lens_distortion)
+                                        lens=() if self.draw is None else self.draw.lens_distortion,
+                                        shadows=None if self.draw is None else Shadows(
+                                            self.draw.shadow_strength, self.draw.light_elevation))
         self._lidar = LidarScanner(self.config, self.layout, lidar_rng)
         self._schedule = FaultSchedule.draw(self.faults, self.config.faults, self.config.tags.ids, schedule_rng)
         self._room = Lighting(gain=float(room_rng.uniform(*self.config.lighting.gain_range)), tint=cast)

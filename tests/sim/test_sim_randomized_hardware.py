@@ -123,3 +123,23 @@ def test_the_lens_bends_the_frame_by_its_drawn_distortion_which_camera_info_repo
     through_lens, plain = (each.render_camera().astype(int) for each in (world, pinhole))
     change = np.abs(through_lens - plain).sum(axis=2)
     assert change[115:135, 115:135].mean() < 3.0 < change[:, :15].mean() + change[:, -15:].mean()
+
+
+def test_a_tube_casts_a_soft_shadow_on_the_floor_away_from_the_light(sim_config, ranges, tools):
+    lit, shadowed = (SimWorld(sim_config, seed=4, randomized=dataclasses.replace(
+        ranges, shadow_strength=(strength, strength), light_elevation=(0.8, 0.8), lens_k1=(0.0, 0.0),
+        lens_k2=(0.0, 0.0))) for strength in (0.0, 0.5))
+    assert shadowed.draw.shadow_strength == 0.5 and lit.draw.shadow_strength == 0.0
+    for world in (lit, shadowed):
+        x, y = world.layout.robot_start[:2]
+        world.set_robot_pose(x, y, 0.0)
+        tools.park_tubes_behind(world)
+        world.set_tube(world.config.tubes.names[0], x + 0.8, y)
+    plain, dark = (world.render_camera().astype(int).sum(axis=2) for world in (lit, shadowed))
+    change = plain - dark
+    # The room light comes from azimuth 0.8 rad (up and to the left of +x): the shadow
+    # falls back towards the robot and to its right, on the floor below the tube's foot.
+    assert change.min() >= -6 and change.max() > 60  # darker only (give or take the noise)
+    rows, cols = np.nonzero(change[:, 95:155] > 30)  # around the tube (the clutter casts its own)
+    foot_row = 125 + world.camera_matrix[1, 1] * world.config.camera.mount_height / (0.8 - world.config.camera.mount_forward)
+    assert rows.min() > foot_row - 5 and np.mean(cols + 95) > 125

@@ -64,7 +64,8 @@ def test_the_world_is_built_from_its_draws(sim_config, ranges):
 def test_a_seed_draws_one_world_and_leaves_the_nominal_world_alone(sim_config, ranges):
     first, again = (SimWorld(sim_config, seed=11, randomized=ranges) for _ in range(2))
     assert first.draw == again.draw and first.layout == again.layout
-    assert draw_world(ranges, draw_rng(11)) == dataclasses.replace(first.draw, clutter=(), lens_distortion=())
+    assert draw_world(ranges, draw_rng(11)) == dataclasses.replace(first.draw, clutter=(), lens_distortion=(),
+                                                                  shadow_strength=0.0, light_elevation=math.pi / 2)
     nominal = SimWorld(sim_config, seed=11)
     assert nominal.draw is None and nominal.world_record() == {"kind": "nominal"}
     assert nominal.config == sim_config and nominal.layout == SimWorld(sim_config, seed=11).layout
