@@ -142,27 +142,41 @@ def test_a_mission_over_dds_completes_and_can_be_watched_from_another_terminal(t
         == []
 
 
-def run_mission(folder: Path, domain: int, q_matrix: Path, world_arguments: tuple[str, ...]) -> tuple[dict, dict]:
-    """Runs one whole mission over DDS; returns the world's truth and the executor's report."""
+def run_first_action(folder: Path, domain: int, q_matrix: Path, world_arguments: tuple[str, ...]) -> tuple[dict, dict]:
+    """Runs a mission over DDS until its first action (pink to tag 3) is done, when the
+    executor announces the second, then interrupts it: a third of a mission's time, for
+    claims one fetch-and-deliver shows as well as three. Returns the world's truth and
+    the executor's report (written on SIGINT too)."""
     processes, peer = ProcessGroup(folder), Peer(domain)
     namespace = f"tb{domain:02d}"
+    actions = peer.record(RobotMoveObjectToTag, f"/{namespace}/q_learning/robot_action", ACTION_HISTORY)
+    log = lambda: processes.log(f"bt_executor {namespace}")  # noqa: E731
     try:
-        _, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix, folder, world_arguments,
-                                  rate=MISSION_RATE)
-        assert peer.spin_until(lambda: executor.poll() is not None, 420), processes.log(f"bt_executor {namespace}")
-        assert executor.returncode == 0, processes.log(f"bt_executor {namespace}")
+        world, executor = start_robot(processes, ros_environment(domain), namespace, q_matrix, folder, world_arguments,
+                                      rate=MISSION_RATE)
+        assert peer.spin_until(lambda: len(actions) >= 2 or executor.poll() is not None, 420), log()
+        executor.send_signal(signal.SIGINT)
+        assert peer.spin_until(lambda: executor.poll() is not None, 20), "the executor ignored SIGINT"
+        stop_process(world)
     finally:
         processes.stop_all()
         peer.close()
+    assert [(msg.robot_object, msg.tag_id) for _, msg in actions][:2] == [("pink", 3), ("green", 1)], log()
+    assert executor.returncode == 1 and "mission failed: interrupted by SIGINT" in log(), log()
     return (json.loads((folder / f"truth_{namespace}.json").read_text()),
             json.loads((folder / f"report_{namespace}.json").read_text()))
 
 
+def first_tube_placed(truth: dict) -> bool:
+    """Whether the world has the first action's tube standing at its tag, and only that one placed."""
+    return truth["placement"] == [3, 0, 0] and truth["tubes"]["pink"]["standing"]
+
+
 @pytest.mark.parametrize("offset_s", [5.0, -5.0], ids=["robot clock 5 s ahead", "robot clock 5 s behind"])
-def test_a_mission_succeeds_whichever_way_the_robots_clock_is_seconds_off_and_the_skew_is_reported(
+def test_an_action_succeeds_whichever_way_the_robots_clock_is_seconds_off_and_the_skew_is_reported(
         tmp_path, domain, q_matrix_file, offset_s):
-    truth, report = run_mission(tmp_path, domain, q_matrix_file, ("-p", f"stamp_offset_s:={offset_s}"))
-    assert truth["placement"] == [3, 1, 2] and report["tree_status"] == "SUCCESS"
+    truth, report = run_first_action(tmp_path, domain, q_matrix_file, ("-p", f"stamp_offset_s:={offset_s}"))
+    assert first_tube_placed(truth) and report["actions"] == [["pink", 3], ["green", 1]]
     # A busy host may make data a fraction of a second late; judged by the robot's clock
     # it would have looked 5 s old (or never old at all).
     ages = [float(age) for entry in report["recoveries"] if entry["kind"] == "safety stop"
@@ -178,9 +192,9 @@ def test_a_mission_succeeds_whichever_way_the_robots_clock_is_seconds_off_and_th
     assert all(skew == pytest.approx(-offset_s, abs=1.5) for skew in report["clock_skews_s"].values())
 
 
-def test_a_mission_succeeds_on_the_raw_camera_preview_alone(tmp_path, domain, q_matrix_file):
-    truth, report = run_mission(tmp_path, domain, q_matrix_file, ("-p", "camera_raw:=true"))
-    assert truth["placement"] == [3, 1, 2] and report["tree_status"] == "SUCCESS"
+def test_an_action_succeeds_on_the_raw_camera_preview_alone(tmp_path, domain, q_matrix_file):
+    truth, report = run_first_action(tmp_path, domain, q_matrix_file, ("-p", "camera_raw:=true"))
+    assert first_tube_placed(truth) and report["actions"] == [["pink", 3], ["green", 1]]
     assert report["message_problems"] == {}
 
 
