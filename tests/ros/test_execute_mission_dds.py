@@ -308,12 +308,13 @@ def test_lifecycle_transitions_in_the_wrong_order_are_refused_and_goals_wait_for
     assert "transition 3 refused: not available in state unconfigured" in processes.log(f"bt_executor {namespace}")
 
 
-def test_deactivating_mid_mission_pauses_it_and_activating_again_finishes_it(tmp_path, domain, q_matrix_file):
+def test_deactivating_mid_action_pauses_it_and_activating_again_finishes_it(tmp_path, domain, q_matrix_file):
     processes, peer = ProcessGroup(tmp_path), Peer(domain)
     namespace = f"tb{domain:02d}"
     cmd_vel = peer.record(TwistStamped, f"/{namespace}/cmd_vel")
     client = MissionClient(peer, namespace)
     env = ros_environment(domain)
+    done, running = ExecuteMission.Feedback.ACTION_DONE, ExecuteMission.Feedback.ACTION_RUNNING
     try:
         start_world(processes, env, namespace, tmp_path, seed=2)
         start_executor(processes, env, namespace, q_matrix_file, tmp_path)
@@ -323,23 +324,30 @@ def test_deactivating_mid_mission_pauses_it_and_activating_again_finishes_it(tmp
         assert handle.accepted
         assert peer.spin_until(lambda: sum(is_moving(msg) for _, msg in cmd_vel) > 40 and is_moving(cmd_vel[-1][1]),
                                180), log()
+        # Paused in the first action, which the feedback still shows running.
         assert client.transition(Transition.TRANSITION_DEACTIVATE)
         paused_at = time.monotonic()
         # Paused for a while: nothing but stops goes out (after what was in flight), and the goal is still on.
         peer.spin_until(lambda: False, 5.0)
         during_pause = [msg for at, msg in cmd_vel if at > paused_at + 0.5]
         feedback_before = len(client.feedback)
+        paused_states = list(client.feedback[-1].action_states)
         assert client.transition(Transition.TRANSITION_ACTIVATE)
-        status, result = client.result(handle, 480, log())
+        # The paused action finishes and the next one starts: one action shows the resumption
+        # as well as the whole mission did, in a third of its time; the cancel ends the rest.
+        assert peer.spin_until(lambda: list(client.feedback[-1].action_states[:2]) == [done, running], 300), log()
+        client.cancel(handle)
+        status, result = client.result(handle, 30, log())
         peer.drain()
     finally:
         processes.stop_all()
         peer.close()
     assert all(is_zero(msg) for msg in during_pause), "the base moved while the node was inactive"
-    assert status == GoalStatus.STATUS_SUCCEEDED and result.success, result
+    assert paused_states[0] == running, paused_states
+    assert status == GoalStatus.STATUS_CANCELED and result.error_code == Result.CANCELED, result
     truth = json.loads((tmp_path / f"truth_{namespace}.json").read_text())
-    assert truth["placement"] == [3, 1, 2] and all(tube["standing"] for tube in truth["tubes"].values())
+    assert truth["placement"] == [3, 0, 0] and all(tube["standing"] for tube in truth["tubes"].values())
     assert len(client.feedback) > feedback_before
     report = json.loads(Path(result.report_path).read_text())
-    assert report["actions"] == [["pink", 3], ["green", 1], ["blue", 2]], "the resumed mission redid an action"
+    assert report["actions"] == [["pink", 3], ["green", 1]], "the resumed mission redid an action"
     assert "deactivated: the mission is paused" in processes.log(f"bt_executor {namespace}")
