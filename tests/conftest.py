@@ -20,10 +20,11 @@ def _long(item: pytest.Item) -> bool:
 
 def pytest_collection_modifyitems(config, items):
     """Under pytest-xdist's ``--dist loadgroup`` the tests of a module that share a
-    module fixture (a recorded mission, a generated frame suite) run on one worker,
-    which builds it once; every other test, and the DDS missions (which mostly wait
-    on their robot), spread over every worker. The long ones go first."""
+    module fixture (a recorded mission, a mission over DDS, a generated frame suite)
+    run on one worker, which builds it once: spread over several, each worker would
+    run the fixture's mission again. Every other test spreads over every worker. The
+    long ones go first."""
     for item in items:
-        if item.get_closest_marker("dds") is None and _shares_a_module_fixture(item):
+        if _shares_a_module_fixture(item):
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
     items.sort(key=lambda item: not _long(item))

@@ -1,25 +1,27 @@
 """``mission_sim --ros --out`` writes the same report as an in-process run: the
 executor's own report (its odometry, key frames, timeline, tree), redrawn with
 world_sim's truth (the arena, the boards, where the tubes started and ended) and the
-mission judged from it; checked in headless Chromium like the in-process report."""
+mission judged from it; checked in headless Chromium like the in-process report. With
+``--serve`` the ``bt_executor`` process serves the live view of the same mission, and
+its running node changes as the mission goes on."""
 from __future__ import annotations
 
 import _thread
-import contextlib
-import io
 import json
 import math
 import re
 import signal
+import subprocess
+import sys
 import threading
+from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
-import py_trees
 import pytest
 
 from bt_executor.harness.mission_over_dds import run_mission_over_dds
 from bt_executor.harness.mission_report_writer import write_over_dds
-from bt_executor.mains import mission_sim_main
 from bt_executor.qtable.q_matrix_io import save_q_matrix
 from bt_executor.qtable.training import train_offline
 from bt_executor.report.html_report import KeyFrame, read_report, write_report
@@ -28,7 +30,10 @@ from bt_executor.report.timeline import Span
 from bt_executor.trees.rendering import graphviz_available
 
 from chromium_page import CHROMIUM, INSTALL, REPORT_PARTS, dump_dom, summary_text
+from live_support import running_tips, state
 from polling import wait_for
+
+BIN = Path(sys.executable).parent
 
 TRUTH = {"odometry_origin": [1.0, -0.5, math.pi / 2], "arena": [2.0, 1.5],
          "boards": [{"tag_id": 3, "corners": [[1.8, 1.0], [1.9, 1.0], [1.9, 1.2], [1.8, 1.2]]}],
@@ -57,27 +62,78 @@ def test_the_executors_odometry_is_placed_at_the_simulators_start_and_the_tubes_
     assert [span.name for span in parts.spans] == ["pink to tag 3"]
 
 
+class OverDds(NamedTuple):
+    """What ``mission_sim --ros --serve --out`` left and said.
+
+    Args:
+        out: the report's folder.
+        code: mission_sim's exit code.
+        report: the mission's report, the last line it printed.
+        lines: every line it printed.
+        first_state: the first state the live view served.
+        tips: the running node's name in each state it served, read until the end.
+        stderr: what it wrote on stderr.
+    """
+
+    out: Path
+    code: int
+    report: dict
+    lines: list[str]
+    first_state: dict
+    tips: set[str]
+    stderr: str
+
+
 @pytest.fixture(scope="module")
 def over_dds(tmp_path_factory):
-    """mission_sim --ros on seed 2 at the robot's own speed, its report written over an earlier one's."""
+    """mission_sim --ros on seed 2 at the robot's own speed, its live view watched while it
+    runs and its report written over an earlier one's: one mission for every test of it
+    (the module's tests share a worker, tests/conftest.py)."""
     folder = tmp_path_factory.mktemp("ros_report")
     q_path = save_q_matrix(folder / "q.txt", train_offline().q)
     out = folder / "out"
     write_report(out, {"success": False}, PathScene(half_x=1.0, half_y=1.0), [], [],
                  [KeyFrame(99.0, "from an earlier run", np.zeros((8, 8, 3), np.uint8))] * 30)
     (out / "notes.txt").write_text("the user's own\n")
-    py_trees.blackboard.Blackboard.clear()
-    stdout = io.StringIO()
-    with contextlib.redirect_stdout(stdout):
-        code = mission_sim_main.main(["--ros", "--seed", "2", "--q-matrix", str(q_path), "--real-time-factor", "1",
-                                      "--out", str(out), "--json"])
-    lines = stdout.getvalue().strip().splitlines()
-    return out, code, json.loads(lines[-1]), lines
+    # At the robot's own speed: at 3x a loaded host's executor acted on stale frames and
+    # knocked a tube over (one fresh-clone run).
+    process = subprocess.Popen([str(BIN / "mission_sim"), "--ros", "--seed", "2", "--q-matrix", str(q_path),
+                                "--real-time-factor", "1", "--out", str(out), "--serve", "127.0.0.1:0", "--json"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        printed = [process.stdout.readline()]
+        while printed[-1] and not printed[-1].startswith("live view at "):
+            printed.append(process.stdout.readline())
+        url = printed[-1].split()[3]
+        first = wait_for(lambda: _state_or_none(url), "bt_executor to serve its state", timeout_s=120.0)
+        tips = running_tips(url, process)
+        rest, err = process.communicate(timeout=600)
+    finally:
+        if process.poll() is None:
+            process.kill()
+        process.wait()
+    lines = "".join(printed + [rest]).strip().splitlines()
+    return OverDds(out, process.returncode, json.loads(lines[-1]), lines, first, tips, err)
+
+
+def _state_or_none(url):
+    try:
+        return state(url)
+    except OSError:
+        return None  # bt_executor is not listening yet
+
+
+@pytest.mark.dds
+def test_the_executor_process_serves_the_live_view_of_a_mission_over_dds(over_dds):
+    first = over_dds.first_state
+    assert len(first["tree"]) > 100 and [step["action"] for step in first["plan"]]
+    assert len(over_dds.tips) > 1, over_dds.tips
+    assert over_dds.code == 0, "\n".join(over_dds.lines) + over_dds.stderr
 
 
 @pytest.mark.dds
 def test_mission_sim_ros_writes_the_report_with_the_truths_tubes_and_the_executors_frames(over_dds):
-    out, code, report, lines = over_dds
+    out, code, report, lines = over_dds[:4]
     assert code == 0 and report["success"], report
     assert f"wrote {out / 'index.html'}" in lines
     assert json.loads((out / "mission.json").read_text()) == report
@@ -102,7 +158,7 @@ def test_mission_sim_ros_writes_the_report_with_the_truths_tubes_and_the_executo
 @pytest.mark.dds
 @pytest.mark.skipif(CHROMIUM is None, reason=INSTALL)
 def test_headless_chromium_finds_every_part_of_the_ros_report_and_no_raw_json(over_dds, tmp_path):
-    out, *_ = over_dds
+    out = over_dds.out
     pictures = len(list((out / "frames").iterdir())) + 2 + graphviz_available()
     dom = dump_dom(out / "index.html", tmp_path / "profile")
     for part in REPORT_PARTS:
