@@ -82,16 +82,23 @@ def test_the_json_report_is_the_last_line_and_the_files_are_written(tmp_path, ca
 @pytest.mark.slow
 def test_a_randomized_mission_reports_every_value_its_world_drew(tmp_path, capsys):
     q_path = save_q_matrix(tmp_path / "q.txt", train_offline().q)
+    # The world is drawn before the mission starts: 20 s of it are as good as the whole
+    # (a minute of wall time), and a mission that times out is reported all the same.
+    text = config_file("mission.yaml").read_text()
+    assert "  mission_s: 1500.0\n" in text
+    mission = tmp_path / "mission.yaml"
+    mission.write_text(text.replace("  mission_s: 1500.0\n", "  mission_s: 20.0\n"))
 
     code = mission_sim_main.main(["--seed", "2", "--world", "randomized", "--q-matrix", str(q_path),
-                                  "--out", str(tmp_path), "--json"])
+                                  "--mission-config", str(mission), "--out", str(tmp_path / "out"), "--json"])
 
     report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert code == (0 if report["success"] else 1)
     drawn = SimWorld(seed=2, randomized=load_randomized_ranges()).world_record()
     assert report["world"] == drawn and drawn["kind"] == "randomized"
-    assert json.loads((tmp_path / "mission.json").read_text())["world"] == drawn
-    rows = re.findall(r'<tr class="draw"><th>(.*?)</th><td>(.*?)</td></tr>', (tmp_path / "index.html").read_text())
+    assert json.loads((tmp_path / "out" / "mission.json").read_text())["world"] == drawn
+    rows = re.findall(r'<tr class="draw"><th>(.*?)</th><td>(.*?)</td></tr>',
+                      (tmp_path / "out" / "index.html").read_text())
     assert dict(rows) == {name: plain(value) for name, value in drawn.items()}
 
 
