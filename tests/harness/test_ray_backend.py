@@ -25,14 +25,18 @@ from polling import wait_for
 pytestmark = pytest.mark.slow
 
 BIN = Path(sys.executable).parent
-# Short missions: seeds whose nominal mission ends in few sim seconds.
-FIRST_SEED, MISSIONS = 0, 4
+# Two missions show what four did (each seed's report is the in-process one; a worker
+# killed mid-mission costs a retry while the other goes on) in half the time: seeds 3
+# and 4, whose nominal missions end sooner than those of seeds 0..2 (95 and 106 sim s,
+# 13 and 19 wall s in-process on a busy 2-core machine, against 109 to 119 sim s).
+FIRST_SEED, MISSIONS = 3, 2
 SEEDS = list(range(FIRST_SEED, FIRST_SEED + MISSIONS))
 # Everything a report says about the mission (its wall time is the host's, not the mission's).
 COMPARED = ("seed", "success", "sim_seconds", "recoveries", "failure_reason", "actions", "final_state", "ticks",
             "collisions", "plan", "faults", "tree_status")
 # A local Ray instance's start-up and four missions took 145 s on a quiet 2-core
-# machine, 533 s at a load of 22 and over 600 s beside two CPU-bound processes.
+# machine, 533 s at a load of 22 and over 600 s beside two CPU-bound processes; with
+# two missions 49 s at a load of 17.
 PATIENCE_S = 1500.0
 
 
