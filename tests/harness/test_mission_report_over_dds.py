@@ -104,6 +104,8 @@ def over_dds(tmp_path_factory):
         printed = [process.stdout.readline()]
         while printed[-1] and not printed[-1].startswith("live view at "):
             printed.append(process.stdout.readline())
+        # Its output ended without the line: mission_sim has exited, and says why on stderr.
+        assert printed[-1], "".join(printed) + process.stderr.read()
         url = printed[-1].split()[3]
         first = wait_for(lambda: _state_or_none(url), "bt_executor to serve its state", timeout_s=120.0)
         tips = running_tips(url, process)
