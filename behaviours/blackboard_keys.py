@@ -26,6 +26,8 @@ BASE_COMMAND = "/command/base"
 MISSION_STATE = "/mission/state"
 RECOVERIES = "/mission/recoveries"
 LAST_FAILURE = "/mission/last_failure"
+# Set, to why, when an operator answered abort: the mission fails on the next tick.
+OPERATOR_ABORT = "/mission/operator_abort"
 
 STOP_REQUESTED = "/safety/stop_requested"
 SAFETY_TRIPS = "/safety/trips"

@@ -244,20 +244,27 @@ class AbandonAction(MissionBehaviour):
         self.action = action
 
     def update(self) -> py_trees.common.Status:
-        state: MissionState = self.read(keys.MISSION_STATE)
         reason = self.read(keys.LAST_FAILURE) or f"{describe_action(self.action)} failed"
-        colour, tag = self.action
-        abandoned = replace(state, abandoned=(*state.abandoned, (self.action, reason)), active_action=None,
-                            carrying=None if state.carrying == colour else state.carrying)
-        if abandoned.position_of(colour) == tag and colour not in abandoned.verified:
-            abandoned = abandoned.with_position(colour, 0, self.now())
-        next_action = self.policy.next_action(abandoned.positions, abandoned.abandoned_colours)
-        self.write(keys.MISSION_STATE, replace(abandoned, next_action=next_action))
-        recoveries = self.read(keys.RECOVERIES) or ()
-        self.write(keys.RECOVERIES, (*recoveries, RecoveryRecord("give up", describe_action(self.action),
-                                                                 self.now(), reason)))
-        self.feedback_message = f"gave up on {describe_action(self.action)}: {reason}"
+        give_up_action(self, self.policy, self.action, reason)
         return _SUCCESS
+
+
+def give_up_action(behaviour: MissionBehaviour, policy: Policy, action: Action, reason: str) -> None:
+    """Records, through ``behaviour``'s blackboard client (which writes the mission state
+    and the recoveries), that ``action`` was given up on for ``reason``, and picks the
+    next action among the other tubes."""
+    state: MissionState = behaviour.read(keys.MISSION_STATE)
+    colour, tag = action
+    abandoned = replace(state, abandoned=(*state.abandoned, (action, reason)), active_action=None,
+                        carrying=None if state.carrying == colour else state.carrying)
+    if abandoned.position_of(colour) == tag and colour not in abandoned.verified:
+        abandoned = abandoned.with_position(colour, 0, behaviour.now())
+    next_action = policy.next_action(abandoned.positions, abandoned.abandoned_colours)
+    behaviour.write(keys.MISSION_STATE, replace(abandoned, next_action=next_action))
+    recoveries = behaviour.read(keys.RECOVERIES) or ()
+    behaviour.write(keys.RECOVERIES, (*recoveries, RecoveryRecord("give up", describe_action(action),
+                                                                  behaviour.now(), reason)))
+    behaviour.feedback_message = f"gave up on {describe_action(action)}: {reason}"
 
 
 class NoSubtreeFor(MissionBehaviour):

@@ -3,6 +3,13 @@
 # of the robot's clock (sim time in the simulator). Arm poses and limits live in
 # arm.yaml, base limits in base.yaml, colours and tag size in perception.yaml.
 
+# What the tree does where it would give up on something a person fixes in seconds
+# (a tube lying fallen, a tube not found after the search, a grasp that keeps
+# slipping): none gives up as ever; ask stops the robot (zero velocity, the arm held),
+# publishes a request and waits for an answer (done: retry the step, skip: skip the
+# action, abort: fail the mission), see README "Operator requests".
+operator: none
+
 # The tree is ticked at this rate; base commands go out on every tick because the
 # Create 3 stops without fresh commands (its timeout is 0.5 s).
 tick_rate_hz: 20.0

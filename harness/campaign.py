@@ -35,29 +35,37 @@ class ShippedMission:
         faults: the fault set, as ``FaultSet.parse`` reads it.
         config: every configuration file's contents; the worker's own ``config/`` is not read.
         world: the world kind, ``nominal`` or ``randomized``.
+        operator: ``none``, or ``scripted`` for ``ScriptedOperator`` answering (the tree then asks).
     """
 
     q_matrix: np.ndarray
     faults: str
     config: ConfigBundle
     world: str = "nominal"
+    operator: str = "none"
 
     def __call__(self, seed: int) -> dict:
         from bt_executor.harness.mission_runner import run_mission
+        from bt_executor.harness.scripted_operator import ScriptedOperator, asking
+        from bt_executor.mission.parameters import load_parameters
         from bt_executor.sim.faults import FaultSet
 
         with self.config.in_use():
-            report = run_mission(seed, self.q_matrix, FaultSet.parse(self.faults), world=self.world).report.as_dict()
+            scripted = self.operator == "scripted"
+            report = run_mission(seed, self.q_matrix, FaultSet.parse(self.faults), world=self.world,
+                                 parameters=asking(load_parameters()) if scripted else None,
+                                 operator=ScriptedOperator if scripted else None).report.as_dict()
         report.pop("tubes", None)
         return report
 
 
 def in_process_mission(q_matrix: np.ndarray, faults: str, config: Optional[ConfigBundle] = None,
-                       world: str = "nominal") -> ShippedMission:
+                       world: str = "nominal", operator: str = "none") -> ShippedMission:
     """Returns a mission function for ``run_campaign`` that runs in the embedded simulator,
-    on ``config`` (default: the configuration files as they are now), in a ``world`` kind."""
+    on ``config`` (default: the configuration files as they are now), in a ``world`` kind,
+    with ``operator`` (``none`` or ``scripted``) answering the tree's requests."""
     return ShippedMission(q_matrix=np.asarray(q_matrix), faults=faults, config=config or ConfigBundle.shipped(),
-                          world=world)
+                          world=world, operator=operator)
 
 
 def local_backend(jobs: int, retries: int = 2) -> Backend:

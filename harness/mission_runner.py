@@ -16,6 +16,8 @@ import numpy as np
 import py_trees
 
 from bt_executor.common.latest_value import LatestValue
+from bt_executor.harness.scripted_operator import ScriptedOperator
+from bt_executor.mission.operator_requests import OperatorDesk
 from bt_executor.mission.parameters import Parameters, load_parameters
 from bt_executor.qtable.policy import Policy
 from bt_executor.sim.config import SimConfig, check_world, load_randomized_ranges
@@ -53,6 +55,8 @@ class MissionReport:
     # Ticks a busy host could not deliver on time (over DDS); in-process the
     # simulator waits for every tick, so none are skipped.
     ticks_skipped: int = 0
+    # Every request to a person (operator: ask) and its answer, oldest first.
+    operator_requests: list[dict] = field(default_factory=list)
 
     def as_dict(self) -> dict:
         """Returns the report as plain JSON-ready values."""
@@ -74,6 +78,7 @@ class MissionReport:
             "real_time_factor": round(self.sim_seconds / self.wall_seconds, 2) if self.wall_seconds > 0 else None,
             "tubes": self.tubes,
             "world": self.world,
+            "operator_requests": self.operator_requests,
         }
 
 
@@ -87,6 +92,7 @@ class MissionRun:
 
 
 TickObserver = Callable[[py_trees.behaviour.Behaviour, SimWorld], None]
+OperatorFactory = Callable[[OperatorDesk, SimWorld], ScriptedOperator]
 
 
 def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
@@ -94,7 +100,8 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
                 on_tick: Optional[TickObserver] = None,
                 robot_factory: Optional[Callable[[SimWorld], SimRobot]] = None,
                 live: Optional[LatestValue[LiveSnapshot]] = None,
-                real_time_factor: Optional[float] = None, world: str = "nominal") -> MissionRun:
+                real_time_factor: Optional[float] = None, world: str = "nominal",
+                operator: Optional[OperatorFactory] = None) -> MissionRun:
     """Runs one mission to its end in a fresh simulated world.
 
     Args:
@@ -113,6 +120,9 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
             else it runs as fast as it can.
         world: ``nominal``, or ``randomized`` to draw the world from the seed within
             ``config/sim.yaml``'s ``randomized:`` ranges.
+        operator: with ``operator: ask``, builds who answers the tree's requests from
+            the host's desk and the world (``ScriptedOperator``); asked after every tick.
+            Without it, a request waits until the mission's timeout.
 
     Returns:
         The report and the world as the mission left it.
@@ -130,12 +140,15 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
     policy = Policy(q_matrix)
     host = MissionHost(name="mission runner", parameters=parameters, policy=policy, steps=policy.plan(),
                        robot=robot, clock=lambda: world.time, live=live)
+    person = None if operator is None or host.operator is None else operator(host.operator, world)
     period = parameters.mission.tick_period
     started = time.perf_counter()
     try:
         while not host.done:
             world.step(period)
             host.tick()
+            if person is not None:
+                person.after_tick()
             if on_tick is not None:
                 on_tick(host.root, world)
             if real_time_factor is not None:
@@ -176,4 +189,5 @@ def _report(world: SimWorld, robot: SimRobot, host: MissionHost, seed: int, faul
         collisions=world.collisions,
         tubes=tubes,
         world=world.world_record(),
+        operator_requests=host.operator_requests(),
     )

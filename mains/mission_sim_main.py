@@ -3,7 +3,7 @@
     mission_sim [--seed N] [--q-matrix PATH] [--faults none|all|NAME,...] [--world nominal|randomized]
                 [--out DIR]
                 [--record [PATH]] [--namespace NS] [--hsv PATH] [--mission-config PATH]
-                [--serve HOST:PORT] [--real-time-factor F] [--json]
+                [--serve HOST:PORT] [--real-time-factor F] [--operator none|scripted] [--json]
     mission_sim --campaign K [--first-seed S] [--jobs J] [--faults ...] [--out DIR] [--resume] [--json]
     mission_sim --campaign K --backend ray [--ray-address HOST:PORT] [--retries N] ...
     mission_sim --campaign K --set FILE.KEY=V1,V2 [--set ...] ...   (a campaign per combination)
@@ -24,6 +24,10 @@ before the mission starts; with ``--ros`` the ``bt_executor`` process serves it.
 wall second, for a person watching; without it the mission runs as fast as it can.
 With ``--ros`` it is world_sim's rate (default 3): 1 runs the robot at its own speed,
 which a loaded host keeps up with.
+``--operator scripted`` (in-process) runs the tree with mission.yaml's ``operator: ask``
+and a scripted person answering its requests: it stands a fallen tube upright in the
+simulator and answers ``done``, and answers ``skip`` to what it cannot fix; every
+request and answer is in the report.
 Exit codes: 0 success (every mission), 1 a mission failed, 2 bad input, 130
 interrupted by SIGINT, 143 by SIGTERM. Either signal stops the robot (and with
 ``--ros`` the ``world_sim`` and ``bt_executor`` processes; with ``--jobs`` the
@@ -68,6 +72,7 @@ from bt_executor.harness.mission_over_dds import DdsMissionError, run_mission_ov
 from bt_executor.harness.mission_recording import MissionRecorder
 from bt_executor.harness.mission_report_writer import ReportCapture
 from bt_executor.harness.mission_runner import run_mission
+from bt_executor.harness.scripted_operator import ScriptedOperator, asking
 from bt_executor.harness.sweep import Sweep, configured, parse_sets
 from bt_executor.live.address import parse_address
 from bt_executor.live.server import LiveServer
@@ -85,6 +90,8 @@ from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.world import SimWorld
 from bt_executor.trees.live_snapshot import LiveSnapshot
 
+# Who answers the tree's operator requests in-process: nobody (the tree asks not), or a script.
+OPERATORS = ("none", "scripted")
 INTERRUPTED = "mission_sim: interrupted by {signal}; the robot was stopped and its arm sent to stow"
 
 
@@ -159,6 +166,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--real-time-factor", type=float, metavar="F",
                         help="pace a single mission to at most F sim seconds per wall second (with --ros: "
                              "world_sim's rate, default 3)")
+    parser.add_argument("--operator", choices=OPERATORS, default="none",
+                        help="scripted: the tree asks (operator: ask) and a scripted person in the simulator "
+                             "answers (in-process only)")
     parser.add_argument("--json", action="store_true", help="print the report or summary as JSON on the last line")
     return parser
 
@@ -245,6 +255,8 @@ def _check_arguments(args: argparse.Namespace) -> None:
             raise BadInput(f"--real-time-factor {problem}")
     if args.campaign is None and (args.backend != "local" or args.ray_address or args.resume or args.set):
         raise BadInput("--backend, --ray-address, --resume and --set apply to --campaign")
+    if args.ros and args.operator != "none":
+        raise BadInput("--operator scripted reaches into the in-process simulator; leave it out with --ros")
     if args.ros and args.set:
         raise BadInput("--set changes the configuration in-process missions are shipped; --ros runs the shipped one")
     if args.ray_address and args.backend != "ray":
@@ -305,9 +317,13 @@ def _single(args: argparse.Namespace, q_matrix: np.ndarray, faults: FaultSet,
     live: Optional[LatestValue[LiveSnapshot]] = LatestValue() if args.serve is not None else None
     server = _serve(args.serve, live) if live is not None else None
     try:
+        scripted = args.operator == "scripted"
+        if scripted:
+            parameters = asking(parameters or load_parameters())
         run = run_mission(args.seed, q_matrix, faults, parameters, on_tick=_each(observers) if observers else None,
                           robot_factory=recorder.robot_factory if recorder else None, live=live,
-                          real_time_factor=args.real_time_factor, world=args.world)
+                          real_time_factor=args.real_time_factor, world=args.world,
+                          operator=ScriptedOperator if scripted else None)
     except BaseException as error:
         # What was recorded up to an interruption is kept: it shows how the run ended.
         if recorder is not None:
@@ -368,7 +384,7 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray, sweep: Sweep,
     """Runs the campaign once per configuration (one without ``--set``); returns the exit code."""
     # What every mission runs on, recorded so that a result can be traced to it (and a
     # resumed campaign is refused when it changed).
-    common = {"faults": args.faults, "world": args.world, "first_seed": args.first_seed,
+    common = {"faults": args.faults, "world": args.world, "operator": args.operator, "first_seed": args.first_seed,
               "missions_planned": args.campaign,
               "backend": args.backend,
               "q_matrix_sha256": hashlib.sha256(np.ascontiguousarray(q_matrix, dtype=float).tobytes()).hexdigest()}
@@ -404,7 +420,8 @@ def _campaign(args: argparse.Namespace, q_matrix: np.ndarray, sweep: Sweep,
 
 
 # Entries of campaign.json that record what ran, beside the summary's figures.
-_RECORDED = ("faults", "world", "first_seed", "missions_planned", "backend", "q_matrix_sha256", "config_sha256",
+_RECORDED = ("faults", "world", "operator", "first_seed", "missions_planned", "backend", "q_matrix_sha256",
+             "config_sha256",
              "reports")
 
 
@@ -415,7 +432,7 @@ def _one_configuration(args: argparse.Namespace, q_matrix: np.ndarray, config: C
     done = {report["seed"] for report in earlier}
     seeds = [seed for seed in range(args.first_seed, args.first_seed + args.campaign) if seed not in done]
     mission = _dds_mission(q_matrix, FaultSet.parse(args.faults), args.world, None) if args.ros \
-        else in_process_mission(q_matrix, args.faults, config, args.world)
+        else in_process_mission(q_matrix, args.faults, config, args.world, args.operator)
     reports = list(earlier)
     progress = CampaignProgress(args.campaign, sys.stderr, done=len(earlier),
                                 failed=sum(1 for report in earlier if not report["success"]))
@@ -491,6 +508,10 @@ def _resumed(args: argparse.Namespace, before: dict, record: dict) -> list[dict]
     if earlier.get("world", "nominal") != record["world"]:
         raise BadInput(f"--resume: {path} ran {earlier.get('world', 'nominal')} worlds, not {record['world']}; "
                        f"resume it with the same --world or choose a new --out")
+    # A campaign.json from before --operator ran without one.
+    if earlier.get("operator", "none") != record["operator"]:
+        raise BadInput(f"--resume: {path} ran with --operator {earlier.get('operator', 'none')}, not "
+                       f"{record['operator']}; resume it with the same --operator or choose a new --out")
     for key in ("faults", "q_matrix_sha256", "config_sha256"):
         if earlier.get(key) != record[key]:
             raise BadInput(f"--resume: {path} ran with another {key.replace('_sha256', ' (sha256)')} "

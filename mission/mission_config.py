@@ -12,8 +12,9 @@ import math
 from pathlib import Path
 from typing import Any, get_type_hints
 
-from bt_executor.common.config_fields import Bounds, ConfigFileError, YamlFields, bounded, bounds_of
+from bt_executor.common.config_fields import Bounds, ConfigFileError, YamlFields, bounded, bounds_of, check_choice
 from bt_executor.common.paths import config_file
+from bt_executor.mission.operator_requests import OPERATOR_MODES
 from bt_executor.motion.base_velocity import ANGULAR_SPEED, LINEAR_SPEED
 
 # The ranges of the tuning values. Each keeps the shipped value well inside and stops
@@ -254,6 +255,7 @@ class MissionConfig:
     recovery: RecoveryConfig
     safety: SafetyConfig
     timeouts: TimeoutConfig
+    operator: str
 
     @property
     def tick_period(self) -> float:
@@ -280,7 +282,13 @@ def load_mission_config(path: str | Path | None = None) -> MissionConfig:
         MissionConfigError: naming the file and the key for a missing file, a missing or
             unknown key, a value of the wrong type, or a value outside its range.
     """
-    return _read_record(MissionConfig, _MissionFields.load(config_file("mission.yaml") if path is None else path))
+    fields = _MissionFields.load(config_file("mission.yaml") if path is None else path)
+    config = _read_record(MissionConfig, fields)
+    try:
+        check_choice(config.operator, OPERATOR_MODES)
+    except ValueError as error:
+        raise fields.error("operator", str(error)) from None
+    return config
 
 
 def _read_record(record_type: type, fields: _MissionFields) -> Any:

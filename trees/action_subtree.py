@@ -15,6 +15,8 @@ Graphviz), ``py-trees-render bt_executor.trees.mission_tree.create_root`` the wh
 """
 from __future__ import annotations
 
+from typing import Optional
+
 import py_trees
 
 from bt_executor.behaviours.approach_target import ApproachTarget
@@ -38,6 +40,7 @@ from bt_executor.mission.parameters import Parameters
 from bt_executor.qtable.policy import Action, Policy
 from bt_executor.qtable.world_model import TAGS, colour_index
 from bt_executor.trees.clock_timeout import ClockTimeout
+from bt_executor.trees.operator_asks import OperatorAsks, asked_after, stood_up_or
 from bt_executor.trees.recovery import EscalatingRecovery
 
 Behaviour = py_trees.behaviour.Behaviour
@@ -150,7 +153,7 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
         BlackBoxLevel.DETAIL)
 
 
-def create_fetch_subtree(parameters: Parameters, colour: str) -> Behaviour:
+def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[OperatorAsks] = None) -> Behaviour:
     """Finds, approaches, grasps and lifts the ``colour`` tube into the carry pose;
     escalates (each time with the gripper emptied and the arm stowed first): re-search,
     back up and turn, a new vantage point, then gives up.
@@ -171,17 +174,23 @@ def create_fetch_subtree(parameters: Parameters, colour: str) -> Behaviour:
         ├── Re-search                           open the gripper, stow
         ├── Back up and turn                    open, stow, back up, turn away
         └── Move to a new vantage point         open, stow, drive there
+
+    With ``asks`` (``operator: ask``) a tube seen fallen, a search that gave up and a
+    grasp that gave up each ask a person first (``trees.operator_asks``).
     """
     target = TubeTarget(colour)
     task = _sequence(f"Find, reach and pick up the {colour} tube", [
         _selector(f"Grip the {colour} tube", [
             IsGripping(name=f"Gripping the {colour} tube already?", parameters=parameters, colour=colour),
             _sequence(f"Find, reach and grasp the {colour} tube", [
-                IsNotFallen(name=f"The {colour} tube not seen fallen over?", parameters=parameters, colour=colour),
+                stood_up_or(asks, IsNotFallen(name=f"The {colour} tube not seen fallen over?",
+                                              parameters=parameters, colour=colour)),
                 MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
-                create_find_subtree(parameters, target),
+                asked_after(asks, create_find_subtree(parameters, target), "not_found",
+                            f"Ask to put the {colour} tube in view"),
                 _approach(parameters, target, f"Approach the {colour} tube"),
-                create_grasp_subtree(parameters, colour),
+                asked_after(asks, create_grasp_subtree(parameters, colour), "slipping",
+                            f"Ask to stand the {colour} tube before the gripper"),
             ]),
         ]),
         MoveArmToPose(name="Arm to carry", parameters=parameters, pose=parameters.mission.arm.carry_pose),
@@ -319,7 +328,7 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         _selector(f"Have the {colour} tube", memory=False, children=[
             HasTubeFor(name=f"Carrying or placed the {colour} tube?", action=action),
             IsSeenAtTag(name=f"The {colour} tube already at tag {tag}?", action=action),
-            create_fetch_subtree(parameters, colour),
+            create_fetch_subtree(parameters, colour, OperatorAsks.for_action(parameters, policy, action)),
         ]),
         _selector(f"The {colour} tube released at tag {tag}", [
             IsReleasedAt(name=f"Released at tag {tag}?", action=action),

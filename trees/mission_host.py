@@ -17,6 +17,7 @@ import py_trees
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.common.latest_value import LatestValue
+from bt_executor.mission.operator_requests import OperatorDesk
 from bt_executor.mission.parameters import Parameters
 from bt_executor.qtable.planner import PlannedAction, describe
 from bt_executor.qtable.policy import Policy
@@ -68,7 +69,9 @@ class MissionHost:
         py_trees.blackboard.Blackboard.clear()
         self.root = create_mission_tree(parameters, policy, self.steps)
         self.tree = py_trees.trees.BehaviourTree(self.root)
-        self.tree.setup(robot=robot, clock=clock)
+        # Requests to a person, with operator: ask; answered from any thread.
+        self.operator = OperatorDesk(clock) if parameters.mission.operator == "ask" else None
+        self.tree.setup(robot=robot, clock=clock, operator=self.operator)
         self.records = MissionRecords(name=name)
         self._state_client = py_trees.blackboard.Client(name=f"{name} plan progress")
         self._state_client.register_key(key=keys.MISSION_STATE, access=py_trees.common.Access.READ)
@@ -99,6 +102,14 @@ class MissionHost:
             # The last tick's snapshot always goes out: the page ends on how the mission ended.
             self.live.after_tick(self.ticks, self._clock(), force=self.done)
         return self.root.status
+
+    def operator_requests(self) -> list[dict]:
+        """Every operator request so far with its answer (none without an operator)."""
+        return [] if self.operator is None else self.operator.history()
+
+    def operator_aborted(self) -> bool:
+        """Whether an operator's abort ended the mission."""
+        return self.records.operator_abort() is not None
 
     def failure(self) -> str:
         """Why the tree failed, in words."""

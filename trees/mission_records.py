@@ -20,7 +20,7 @@ class MissionRecords:
         name: the client's name, as py_trees' blackboard activity shows it.
     """
 
-    KEYS = (keys.RECOVERIES, keys.SAFETY_TRIPS, keys.LAST_FAILURE)
+    KEYS = (keys.RECOVERIES, keys.SAFETY_TRIPS, keys.LAST_FAILURE, keys.OPERATOR_ABORT)
 
     def __init__(self, name: str) -> None:
         self._client = py_trees.blackboard.Client(name=name)
@@ -47,3 +47,7 @@ class MissionRecords:
     def last_failure(self) -> str | None:
         """Returns why the tree last gave up, or None when it has not."""
         return keys.read_or_none(self._client, keys.LAST_FAILURE)
+
+    def operator_abort(self) -> str | None:
+        """Returns why an operator aborted the mission, or None when none did."""
+        return keys.read_or_none(self._client, keys.OPERATOR_ABORT)

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import py_trees
 
+from bt_executor.behaviours.ask_operator import OperatorNotAborted
 from bt_executor.behaviours.data_gathering import DetectObjects, ObserveWorld, SensorsToBlackboard
 from bt_executor.behaviours.mission_steps import IsMissionComplete, IsNextAction, NoSubtreeFor, StartMission
 from bt_executor.behaviours.safety import SafeStop, SafetyHazard, SensorsAlive
@@ -89,6 +90,8 @@ def create_mission_tree(parameters: Parameters, policy: Policy,
         name="Tube mission", memory=False, children=[
             create_data_gathering(parameters),
             SensorsAlive(name="Sensors alive?", parameters=parameters),
+            # Only an operator can abort; without one the tree is as it always was.
+            *([OperatorNotAborted(name="Not aborted by the operator?")] if parameters.mission.operator == "ask" else []),
             StartMission(name="Mission state from the plan", policy=policy, start=start),
             py_trees.composites.Selector(name="Safety first", memory=False, children=[
                 create_safety_guard(parameters),

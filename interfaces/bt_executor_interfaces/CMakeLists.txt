@@ -8,6 +8,8 @@ find_package(rosidl_default_generators REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "action/ExecuteMission.action"
+  "msg/OperatorRequest.msg"
+  "srv/AnswerOperator.srv"
   DEPENDENCIES builtin_interfaces action_msgs
 )
 

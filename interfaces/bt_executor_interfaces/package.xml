@@ -3,7 +3,7 @@
 <package format="3">
   <name>bt_executor_interfaces</name>
   <version>0.1.0</version>
-  <description>The bt_executor node's ExecuteMission action: start, watch and cancel a mission.</description>
+  <description>The bt_executor node's ExecuteMission action (start, watch and cancel a mission) and its operator requests and answers.</description>
   <maintainer email="dev@bt-executor.invalid">bt_executor developers</maintainer>
   <license>Apache-2.0</license>
 

@@ -10,6 +10,7 @@ import py_trees
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.data_gathering import ObserveWorld, SensorsToBlackboard
 from bt_executor.mission.mission_state import MissionState
+from bt_executor.mission.operator_requests import OperatorDesk
 from bt_executor.mission.parameters import Parameters
 from scripted_robot import FakeClock, FakeEyes, Scene, ScriptedRobot
 
@@ -25,10 +26,12 @@ class Harness:
         parameters: the mission's parameters.
         scene: what stands around the robot.
         state: the mission state to start from.
+        operator: the operator desk given to ``setup`` (``operator: ask`` subtrees need one).
     """
 
     def __init__(self, subject: py_trees.behaviour.Behaviour, parameters: Parameters,
-                 scene: Scene | None = None, state: MissionState | None = None) -> None:
+                 scene: Scene | None = None, state: MissionState | None = None,
+                 operator: OperatorDesk | None = None) -> None:
         self.subject = subject
         self.parameters = parameters
         self.clock = FakeClock()
@@ -48,7 +51,7 @@ class Harness:
         self.blackboard.set(keys.RECOVERIES, ())
         self.blackboard.set(keys.LAST_FAILURE, None)
         self.blackboard.set(keys.STOP_REQUESTED, False)
-        py_trees.trees.setup(self.root, robot=self.robot, clock=self.clock)
+        py_trees.trees.setup(self.root, robot=self.robot, clock=self.clock, operator=operator)
 
     def tick(self, count: int = 1) -> Status:
         """Moves time on by one tick period and ticks, ``count`` times; returns the subject's status."""

@@ -77,3 +77,10 @@ def test_every_number_is_declared_with_a_range_that_holds_the_shipped_value():
                 assert type(value) is hints[field.name], field.name
 
     check(load_mission_config(), MissionConfig)
+
+
+def test_the_operator_is_none_by_default_and_a_word_other_than_none_or_ask_is_refused(tmp_path):
+    assert load_mission_config().operator == "none"
+    text = config_file("mission.yaml").read_text().replace("\noperator: none\n", "\noperator: maybe\n")
+    with pytest.raises(MissionConfigError, match="mission.yaml: operator: must be one of none, ask, got 'maybe'"):
+        load_mission_config(_write(tmp_path, text))

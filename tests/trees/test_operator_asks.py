@@ -1,0 +1,73 @@
+"""Where the fetch asks a person (operator: ask): a fallen tube, stood up and answered
+done, is fetched; without an operator the subtree has no ask at all."""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import py_trees
+import pytest
+
+from bt_executor.harness.scripted_operator import asking
+from bt_executor.mission.mission_state import MissionState
+from bt_executor.mission.operator_requests import OperatorDesk
+from bt_executor.qtable.policy import Policy
+from bt_executor.qtable.training import train_offline
+from bt_executor.trees.action_subtree import create_action_subtree, create_fetch_subtree
+from bt_executor.trees.mission_tree import create_mission_tree
+from bt_executor.trees.operator_asks import OperatorAsks
+from scripted_robot import Scene, SceneTube
+from tick_harness import Harness
+
+Status = py_trees.common.Status
+
+
+@pytest.fixture(scope="module")
+def policy():
+    return Policy(train_offline().q)
+
+
+def _names(root) -> list[str]:
+    return [node.name for node in root.iterate()]
+
+
+def test_without_an_operator_no_ask_is_built(parameters, policy):
+    assert parameters.mission.operator == "none"
+    names = _names(create_mission_tree(parameters, policy)) + _names(create_action_subtree(parameters, policy,
+                                                                                           ("pink", 3)))
+    assert not [name for name in names if "Ask" in name or "operator" in name or name.endswith(", else ask")]
+
+
+def test_with_an_operator_each_fetch_asks_at_three_places_and_the_mission_checks_for_an_abort(parameters, policy):
+    ask = asking(parameters)
+
+    names = _names(create_action_subtree(ask, policy, ("pink", 3)))
+
+    assert [name for name in names if name.startswith("Ask")] == [
+        "Ask to stand the pink tube up", "Ask to put the pink tube in view",
+        "Ask to stand the pink tube before the gripper"]
+    assert "Not aborted by the operator?" in _names(create_mission_tree(ask, policy))
+
+
+def test_a_fallen_tube_is_asked_about_and_fetched_once_stood_up(parameters, policy):
+    ask = asking(parameters)
+    made = {}
+    desk = OperatorDesk(lambda: made["harness"].clock())
+    scene = Scene(tubes=[SceneTube("pink", 0.8, 0.0, standing=False)])
+    fetch = create_fetch_subtree(ask, "pink", OperatorAsks(ask, policy, ("pink", 3)))
+    harness = made["harness"] = Harness(fetch, ask, scene, operator=desk,
+                                        state=MissionState(active_action=("pink", 3), next_action=("pink", 3)))
+    # The search finds no standing tube; once it gave up, the camera having seen the
+    # tube lying, the person is asked to stand it up.
+    harness.tick_until(lambda: desk.open_request is not None, max_ticks=20000)
+    waited = harness.robot.velocity_commands[-1]
+    harness.tick(20)
+    assert desk.open_request.kind == "fallen" and desk.open_request.step == "Ask to put the pink tube in view"
+    assert harness.status("Ask to put the pink tube in view") == Status.RUNNING
+    assert harness.robot.velocity_commands[-1][1:] == (0.0, 0.0) and waited[1:] == (0.0, 0.0)
+
+    scene.tubes[0].standing = True
+    desk.answer("done", by="test")
+    harness.tick_until(lambda: False, max_ticks=6000)
+
+    assert harness.subject.status == Status.SUCCESS and harness.state.carrying == "pink"
+    assert [entry["answer"]["answer"] for entry in desk.history()] == ["done"]
