@@ -29,6 +29,7 @@ EXECUTABLES = {
     "render_tree": "bt_executor.mains.render_tree_main:main",
     "detect_image": "bt_executor.mains.detect_image_main:main",
     "calibrate_colour": "bt_executor.mains.calibrate_colour_main:main",
+    "bt_operator": "bt_executor.mains.operator_main:main",
 }
 
 

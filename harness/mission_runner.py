@@ -55,6 +55,8 @@ class MissionReport:
     # Ticks a busy host could not deliver on time (over DDS); in-process the
     # simulator waits for every tick, so none are skipped.
     ticks_skipped: int = 0
+    # Why each planned action was chosen: its Q-value and the runner-up's.
+    plan_why: list[dict] = field(default_factory=list)
     # Every request to a person (operator: ask) and its answer, oldest first.
     operator_requests: list[dict] = field(default_factory=list)
 
@@ -71,6 +73,7 @@ class MissionReport:
             "seed": self.seed,
             "faults": self.faults,
             "plan": self.plan,
+            "plan_why": self.plan_why,
             "ticks": self.ticks,
             "ticks_skipped": self.ticks_skipped,
             "tree_status": self.tree_status,
@@ -177,6 +180,7 @@ def _report(world: SimWorld, robot: SimRobot, host: MissionHost, seed: int, faul
         seed=seed,
         faults=sorted(faults.enabled),
         plan=host.plan_text,
+        plan_why=[step.why_record() for step in host.steps],
         success=success,
         final_state=list(world.placement()),
         sim_seconds=sim_seconds,

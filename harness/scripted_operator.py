@@ -2,8 +2,9 @@
 
 It answers the tree's operator requests as a helpful person in the lab would: a tube
 lying fallen it stands upright where it lies (in the simulator: the harness may touch
-the world, the tree never does) and answers ``done``; what it cannot fix from its
-chair (a tube not found, a grasp that keeps slipping) it answers ``skip``.
+the world, the tree never does) and answers ``done``, whatever the request called it
+(a tube the search missed may be one lying on the floor); a request about a tube that
+stands (not found, a grasp that keeps slipping) it cannot fix and answers ``skip``.
 ``mission_sim --operator scripted`` runs the tree with ``operator: ask`` and this person.
 """
 from __future__ import annotations
@@ -35,12 +36,12 @@ class ScriptedOperator:
         request = self.desk.open_request
         if request is None or self.world.time - request.time < _FIX_S:
             return
-        if request.kind != "fallen":
-            self.desk.answer("skip", request.request_id, by="scripted")
-            return
         tube = self.world.tube_states()[request.colour]
-        if not tube.standing:
-            self.world.set_tube(request.colour, tube.x, tube.y, standing=True)
+        if tube.standing:
+            # Stood up already (by a nudge, or an earlier answer), or never down: nothing to fix.
+            self.desk.answer("done" if request.kind == "fallen" else "skip", request.request_id, by="scripted")
+            return
+        self.world.set_tube(request.colour, tube.x, tube.y, standing=True)
         self.desk.answer("done", request.request_id, by="scripted")
 
 

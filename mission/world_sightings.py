@@ -49,6 +49,9 @@ class WorldSightings:
         self.absent: dict[tuple[str, int], float] = {}
         self.lying: dict[str, float] = {}
         self.lying_frames: dict[str, int] = {}
+        # Where each tube was last seen lying (the near edge of its blob on the floor),
+        # for a person asked to stand it up; the tree's own steps never read it.
+        self.lying_at: dict[str, Seen] = {}
         self._present_streak: dict[tuple[str, int], int] = {}
         self._absent_streak: dict[tuple[str, int], int] = {}
 
@@ -64,6 +67,7 @@ class WorldSightings:
             if not is_standing(tube, config):
                 self.lying[tube.colour] = stamp
                 self.lying_frames[tube.colour] = self.lying_frames.get(tube.colour, 0) + 1
+                self._remember_lying(tube, detections)
                 continue
             self.lying_frames[tube.colour] = 0
             foot = tube_foot_position(tube, detections, self.camera)
@@ -126,6 +130,11 @@ class WorldSightings:
             if 0.0 < board_distance - ahead <= self.config.at_tag_radius:
                 here.add(tube.colour)
         return here
+
+    def _remember_lying(self, tube: TubeDetection, detections: FrameDetections) -> None:
+        near_edge = tube_foot_position(tube, detections, self.camera)
+        if near_edge is not None and detections.pose is not None:
+            self.lying_at[tube.colour] = Seen(*detections.pose.to_odometry(near_edge), detections.stamp)
 
     def _remember(self, landmark: Landmark, robot_frame: tuple[float, float], pose: Pose2D | None,
                   stamp: float) -> None:

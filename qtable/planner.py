@@ -26,13 +26,31 @@ TRAIN_HINT = "train one with `q_learning --offline --out q_matrix.txt`"
 
 @dataclass(frozen=True)
 class PlannedAction:
-    """One step of a plan: move ``colour`` from its origin to tag ``tag``."""
+    """One step of a plan: move ``colour`` from its origin to tag ``tag``, and why: its
+    Q-value and the best other valid action's (``runner_up``, ``None`` when it was the
+    only one)."""
 
     colour: str
     tag: int
     state_before: Positions
     state_after: Positions
     q_value: float
+    runner_up: Optional[tuple[str, int]] = None
+    runner_up_q: Optional[float] = None
+
+    @property
+    def why(self) -> str:
+        """E.g. ``Q 81.00; runner-up green to tag 1 at Q 72.90``."""
+        if self.runner_up is None:
+            return f"Q {self.q_value:.2f}; the only valid action"
+        colour, tag = self.runner_up
+        return f"Q {self.q_value:.2f}; runner-up {colour} to tag {tag} at Q {self.runner_up_q:.2f}"
+
+    def why_record(self) -> dict:
+        """The choice as JSON-ready values, for the reports."""
+        return {"action": f"{self.colour} to tag {self.tag}", "q": round(self.q_value, 4),
+                "runner_up": None if self.runner_up is None else f"{self.runner_up[0]} to tag {self.runner_up[1]}",
+                "runner_up_q": None if self.runner_up_q is None else round(self.runner_up_q, 4)}
 
 
 def greedy_action(q_matrix: np.ndarray, positions: Positions,
@@ -47,11 +65,17 @@ def greedy_action(q_matrix: np.ndarray, positions: Positions,
     valid = task.valid_actions[state]
     if not valid:
         return None
-    best = max(valid, key=lambda a: (q_matrix[state, a], -a))
+    ranked = sorted(valid, key=lambda a: (q_matrix[state, a], -a), reverse=True)
+    best = ranked[0]
     colour, tag = action_of(best)
+    second = None
+    if len(ranked) > 1:
+        other_colour, other_tag = action_of(ranked[1])
+        second = (COLOURS[other_colour], other_tag)
     return PlannedAction(colour=COLOURS[colour], tag=tag, state_before=tuple(positions),
                          state_after=state_positions(int(task.next_state[state, best])),
-                         q_value=float(q_matrix[state, best]))
+                         q_value=float(q_matrix[state, best]), runner_up=second,
+                         runner_up_q=None if second is None else float(q_matrix[state, ranked[1]]))
 
 
 def plan(q_matrix: np.ndarray, start: Positions = (0, 0, 0),

@@ -35,7 +35,7 @@ WRITTEN_LIST = ".report_files"
 # What the pictures were drawn from, as JSON.
 REPORT_DATA = "report.json"
 # Summary entries the page shows as tables of their own.
-TABLED = frozenset({"recoveries", "tubes", "world"})
+TABLED = frozenset({"recoveries", "tubes", "world", "operator_requests", "plan_why"})
 
 _TEMPLATES = jinja2.Environment(loader=jinja2.PackageLoader("bt_executor.report", "templates"),
                                 autoescape=True, undefined=jinja2.StrictUndefined)
@@ -119,6 +119,8 @@ def write_report(out_dir: str | Path, summary: dict[str, Any], scene: PathScene,
         belief=scene.belief, path_caption=scene.caption, path_picture="topdown.png", timeline_picture="timeline.svg", spans=spans,
         recoveries=[{"time": float(r.get("time", 0.0)), "kind": r.get("kind"), "step": r.get("step", ""),
                      "cause": r.get("cause", "")} for r in recoveries],
+        operator_requests=[_request_row(entry) for entry in summary.get("operator_requests", [])],
+        plan_why=[_why_row(entry) for entry in summary.get("plan_why", [])],
         tree_picture="tree.svg" if "tree.svg" in tree_names else None,
         tree_dot="tree.dot" if tree_names else None,
         frames=[{"src": name, "label": frame.label, "time_s": frame.time_s} for frame, name in zip(frames, frame_names)])
@@ -129,6 +131,23 @@ def write_report(out_dir: str | Path, summary: dict[str, Any], scene: PathScene,
             (out / name).unlink(missing_ok=True)
     _write_list(out, names)
     return out / "index.html"
+
+
+def _why_row(entry: dict[str, Any]) -> dict[str, Any]:
+    """One planned action's choice (``PlannedAction.why_record``) as the page's table shows it."""
+    runner_up = entry.get("runner_up")
+    return {"action": entry.get("action"), "q": plain(entry.get("q")),
+            "runner_up": "none (the only valid action)" if runner_up is None else runner_up,
+            "runner_up_q": "" if entry.get("runner_up_q") is None else plain(entry.get("runner_up_q"))}
+
+
+def _request_row(entry: dict[str, Any]) -> dict[str, Any]:
+    """One operator request (``OperatorDesk.history``) as the page's table shows it."""
+    answer = entry.get("answer")
+    return {"id": entry.get("id"), "time": float(entry.get("time", 0.0)), "kind": entry.get("kind"),
+            "action": entry.get("action", ""), "what": entry.get("what", ""), "where": entry.get("where", ""),
+            "answer": "not answered" if not answer else answer.get("answer"),
+            "answered": "" if not answer else f"{float(answer.get('time', 0.0)):.1f} s, by {answer.get('by')}"}
 
 
 def read_report(folder: str | Path) -> ReportParts:

@@ -6,8 +6,12 @@ clock (sim time with ``use_sim_time``, so sensor stamps and the tree's clock agr
 
 Observability: the tree as unicode text on the latched ``~/tree`` topic whenever it
 changes, each tick's running chain and status on ``~/tick_log`` (``12 t=3.45 RUNNING:
-a > b``, ending ``[fell behind: skipped 2 ticks]`` when the host could not keep the
-tick rate; see ``tick_pacing``), a log line for each
+a > b``, then ``[start pink to tag 3 (Q 81.00; runner-up ...)]`` on the tick an action
+starts, ``[recovery Re-search for ..., because ...]`` on the tick a recovery does, and
+``[fell behind: skipped 2 ticks]`` when the host could not keep the
+tick rate; see ``tick_pacing``), the open operator request on the latched
+``~/operator_request`` with answers taken on ``~/answer_operator`` (``operator_link``),
+a log line for each
 new step, recovery and safety stop, the running tree rendered (dot, svg, png)
 into ``render_tree_dir`` at start and whenever that parameter is set, and with
 ``serve`` set the live view in a browser (``live.server``).
@@ -75,6 +79,7 @@ from bt_executor.ros.executor_diagnostics import ExecutorHealth, diagnostic_stat
 from bt_executor.ros.mission_goals import (
     SECOND_GOAL_POLICIES, GoalError, GoalRun, MissionEnd, feedback_of, goal_actions, result_of,
 )
+from bt_executor.ros.operator_link import OperatorLink
 from bt_executor.ros.namespace import (
     EXECUTOR_PARAMETER_FILE, TOPIC_PARAMETERS, RobotTopics, default_robot_namespace, topic,
 )
@@ -242,6 +247,8 @@ class ExecutorNode(LifecycleNode):
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self._tree_pub = self.create_publisher(String, "~/tree", latched)
             self._tick_pub = self.create_publisher(String, "~/tick_log", 10)
+            self._operator = OperatorLink(self, lambda: None if self.host is None else self.host.operator,
+                                          on_answer=self.get_logger().info)
             # No mission yet: ``finished`` until the first one starts.
             self.host: Optional[MissionHost] = None
             self.finished = True
@@ -456,20 +463,23 @@ class ExecutorNode(LifecycleNode):
             self._capture.after_tick(now)
         chain = running_chain(self.host.root)
         behind = f" [fell behind: skipped {skipped} tick{'s' if skipped > 1 else ''}]" if skipped else ""
+        notes = "".join(f" [{note}]" for note in self.host.tick_notes())
         self._tick_pub.publish(String(data=f"{self.host.ticks} t={now:.2f} {status.name}: {' > '.join(chain)}"
-                                           f"{behind}"))
+                                           f"{notes}{behind}"))
         if skipped:
             self.get_logger().warning(
                 f"the host fell behind the {self._mission_parameters.mission.tick_rate_hz:g} Hz tick rate: skipped "
                 f"{self._pacer.skipped} ticks so far (each tick acts on the newest sensor messages)",
                 throttle_duration_sec=10.0)
         self._publish_tree()
+        self._operator.after_tick()
         self._log_progress(chain)
         self._publish_feedback(now, chain)
         if status == py_trees.common.Status.SUCCESS:
             self.finish(EXIT_SUCCESS, None)
         elif status == py_trees.common.Status.FAILURE:
-            self.finish(EXIT_MISSION_FAILED, self.host.failure())
+            self.finish(EXIT_MISSION_FAILED, self.host.failure(),
+                        error_code=ExecuteMission.Result.OPERATOR_ABORTED if self.host.operator_aborted() else None)
 
     def check_sensors(self) -> None:
         """Ends the mission when a sensor topic went quiet, measured in wall time: with
@@ -550,7 +560,7 @@ class ExecutorNode(LifecycleNode):
             except (OSError, ValueError) as error:
                 self.get_logger().error(f"mission report not written to {self._report_dir}: {error}")
         if error_code in (ExecuteMission.Result.MISSION_FAILED, ExecuteMission.Result.SENSORS_LOST,
-                          ExecuteMission.Result.INTERNAL_ERROR):
+                          ExecuteMission.Result.OPERATOR_ABORTED, ExecuteMission.Result.INTERNAL_ERROR):
             self._last_error = reason or ""
         elif error_code == ExecuteMission.Result.NONE:
             self._last_error = ""
@@ -614,6 +624,7 @@ class ExecutorNode(LifecycleNode):
         return {
             "robot_namespace": self.namespace,
             "plan": self.host.plan_text,
+            "plan_why": [step.why_record() for step in self.host.steps],
             "exit_code": self.exit_code,
             "tree_status": self.host.root.status.name,
             "failure_reason": self.reason,
@@ -625,6 +636,7 @@ class ExecutorNode(LifecycleNode):
             "wall_seconds": round(end_wall - start_wall, 3),
             "actions": [[colour, tag] for colour, tag in self.robot.announced[self._announced_before:]],
             "recoveries": recoveries,
+            "operator_requests": self.host.operator_requests(),
             "message_problems": dict(self.robot.problems),
             "gripper_failures": list(self.robot.gripper_failures),
             "arm_problems": list(self.robot.arm_problems),
@@ -694,9 +706,10 @@ class ExecutorNode(LifecycleNode):
             return
         self._next_feedback = now + _FEEDBACK_PERIOD_S
         started = self._first_tick[0] if self._first_tick is not None else self._started_clock
+        request = None if self.host.operator is None else self.host.operator.open_request
         self._goal.handle.publish_feedback(feedback_of(
             self.host.plan_progress(), chain, self.host.records.as_report(), now - started,
-            self._mission_parameters.mission.timeouts.mission_s))
+            self._mission_parameters.mission.timeouts.mission_s, "" if request is None else request.describe()))
 
     def _on_goal(self, goal: ExecuteMission.Goal) -> GoalResponse:
         """Accepts a goal unless the node runs its own mission or ``second_goal`` is ``reject`` and one runs."""

@@ -110,18 +110,21 @@ def remaining_estimate(plan: tuple[PlanStep, ...], elapsed_s: float, timeout_s: 
 
 
 def feedback_of(plan: tuple[PlanStep, ...], running: tuple[str, ...], recoveries: list[dict], elapsed_s: float,
-                timeout_s: float) -> ExecuteMission.Feedback:
+                timeout_s: float, operator_request: str = "") -> ExecuteMission.Feedback:
     """The feedback for a mission's progress.
 
     Args:
-        plan: each action's state (``MissionHost.plan_progress``).
+        plan: each action's state and why it was planned (``MissionHost.plan_progress``).
         running: the running chain, root first.
-        recoveries: the recoveries and safety stops so far (``MissionRecords.as_report``).
+        recoveries: the recoveries and safety stops so far (``MissionRecords.as_report``),
+            each with the condition that fired it.
         elapsed_s: the mission's time so far, on the node's clock.
         timeout_s: the mission's timeout.
+        operator_request: the open operator request, in words; empty: none.
     """
     return Feedback(
         plan=[step.action for step in plan], action_states=[_ACTION_STATES[step.state] for step in plan],
+        plan_why=[step.why for step in plan], operator_request=operator_request,
         running_path=" > ".join(running),
         recoveries=[f"{entry['kind']} for {entry['step']}: {entry['cause']}" for entry in recoveries],
         number_of_recoveries=len(recoveries), elapsed=duration(elapsed_s),

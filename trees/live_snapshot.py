@@ -73,11 +73,13 @@ class Sighting:
 
 @dataclass(frozen=True)
 class PlanStep:
-    """An action of the plan and how far it got: pending, running, done or abandoned."""
+    """An action of the plan and how far it got: pending, running, done or abandoned;
+    ``why`` it was planned (``PlannedAction.why``; empty for an action beyond the plan)."""
 
     action: str
     state: str
     note: str = ""
+    why: str = ""
 
 
 @dataclass(frozen=True)
@@ -157,7 +159,8 @@ class LiveSnapshot:
                           "stamp": round(seen.stamp, 3)} for seen in self.sightings],
                 "target": None if self.target is None else {"kind": self.target[0], "name": self.target[1]},
             },
-            "plan": [{"action": step.action, "state": step.state, "note": step.note} for step in self.plan],
+            "plan": [{"action": step.action, "state": step.state, "note": step.note, "why": step.why}
+                     for step in self.plan],
             "recoveries": list(self.recoveries),
         }
 
@@ -189,21 +192,23 @@ def preorder(root: py_trees.behaviour.Behaviour) -> tuple[list[py_trees.behaviou
 def plan_steps(steps: list[PlannedAction], state: Optional[MissionState]) -> tuple[PlanStep, ...]:
     """Returns each planned action's state, then the actions started that the plan lacked."""
     actions: list[Action] = [(step.colour, step.tag) for step in steps]
+    why = {(step.colour, step.tag): step.why for step in steps}
     if state is not None:
         actions += [action for action, _count in state.starts if action not in actions]
     abandoned = dict(state.abandoned) if state is not None else {}
     result = []
     for action in actions:
+        reason = why.get(action, "")
         if state is None:
-            result.append(PlanStep(describe_action(action), "pending"))
+            result.append(PlanStep(describe_action(action), "pending", why=reason))
         elif state.is_done(*action):
-            result.append(PlanStep(describe_action(action), "done"))
+            result.append(PlanStep(describe_action(action), "done", why=reason))
         elif action in abandoned:
-            result.append(PlanStep(describe_action(action), "abandoned", abandoned[action]))
+            result.append(PlanStep(describe_action(action), "abandoned", abandoned[action], why=reason))
         elif state.active_action == action:
-            result.append(PlanStep(describe_action(action), "running", f"start {state.starts_of(action)}"))
+            result.append(PlanStep(describe_action(action), "running", f"start {state.starts_of(action)}", why=reason))
         else:
-            result.append(PlanStep(describe_action(action), "pending"))
+            result.append(PlanStep(describe_action(action), "pending", why=reason))
     return tuple(result)
 
 

@@ -17,6 +17,7 @@ import py_trees
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.arm_motion import hold_arm, plan_to_pose
 from bt_executor.common.latest_value import LatestValue
+from bt_executor.mission.mission_state import describe_action
 from bt_executor.mission.operator_requests import OperatorDesk
 from bt_executor.mission.parameters import Parameters
 from bt_executor.qtable.planner import PlannedAction, describe
@@ -77,6 +78,8 @@ class MissionHost:
         self._state_client.register_key(key=keys.MISSION_STATE, access=py_trees.common.Access.READ)
         self.ticks = 0
         self._clock = clock
+        self._noted_recoveries = 0
+        self._noted_action: Optional[tuple[str, int]] = None
         self.live = None if live is None else LiveFeed(name=f"{name} live view", root=self.root, slot=live,
                                                        steps=steps)
         if self.live is not None:
@@ -102,6 +105,22 @@ class MissionHost:
             # The last tick's snapshot always goes out: the page ends on how the mission ended.
             self.live.after_tick(self.ticks, self._clock(), force=self.done)
         return self.root.status
+
+    def tick_notes(self) -> list[str]:
+        """What began since the last call, in words, for the tick log: an action, with
+        why it was planned, and each recovery, with the condition that fired it."""
+        notes = []
+        state = keys.read_or_none(self._state_client, keys.MISSION_STATE)
+        action = None if state is None else state.active_action
+        if action is not None and action != self._noted_action:
+            why = {(step.colour, step.tag): step.why for step in self.steps}.get(action, "taken up on a re-plan")
+            notes.append(f"start {describe_action(action)} ({why})")
+        self._noted_action = action
+        recoveries = self.records.recoveries()
+        notes += [f"recovery {record.kind} for {record.step}, because {record.cause}"
+                  for record in recoveries[self._noted_recoveries:]]
+        self._noted_recoveries = len(recoveries)
+        return notes
 
     def operator_requests(self) -> list[dict]:
         """Every operator request so far with its answer (none without an operator)."""

@@ -180,7 +180,7 @@ function show(state) {
   showTree(state);
   showCamera(state);
   showBelief(state.belief);
-  showTable("plan", state.plan.map(s => [s.action, s.state, s.note]), index => state.plan[index].state);
+  showTable("plan", state.plan.map(s => [s.action, s.state, s.note, s.why]), index => state.plan[index].state);
   showTable("recoveries", state.recoveries.map(r => [r.time.toFixed(1), r.kind, r.step, r.cause]));
 }
 

@@ -116,6 +116,9 @@ def test_with_faults_the_recoveries_used_are_reported(capsys):
     (["--campaign", "2", "--serve", "8080"], "--serve applies to a single mission, not to --campaign"),
     (["--seed", "0", "--real-time-factor", "0"], "--real-time-factor must be in (0, 20], got 0.0"),
     (["--seed", "0", "--world", "moon"], "--world: invalid choice: 'moon'"),
+    (["--seed", "0", "--operator", "someone"], "--operator: invalid choice: 'someone'"),
+    (["--seed", "0", "--ros", "--operator", "scripted"],
+     "--operator scripted reaches into the in-process simulator; leave it out with --ros"),
 ])
 def test_bad_input_is_refused_with_one_line_and_exit_code_2(argv, message, capsys):
     assert mission_sim_main.main(argv) == 2

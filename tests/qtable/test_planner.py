@@ -29,6 +29,20 @@ def test_a_wrongly_placed_object_still_leads_to_a_terminal_state(q):
     assert len(steps) == 2 and 0 not in steps[-1].state_after
 
 
+def test_each_step_carries_its_q_value_and_the_runner_up_s():
+    q = np.zeros((64, 9))
+    q[0, 2], q[0, 4] = 7.5, 5.0  # pink->3, green->2
+
+    step = planner.greedy_action(q, (0, 0, 0))
+    last = planner.greedy_action(q, (3, 1, 0))
+
+    assert (step.q_value, step.runner_up, step.runner_up_q) == (7.5, ("green", 2), 5.0)
+    assert step.why == "Q 7.50; runner-up green to tag 2 at Q 5.00"
+    assert step.why_record() == {"action": "pink to tag 3", "q": 7.5, "runner_up": "green to tag 2",
+                                 "runner_up_q": 5.0}
+    assert (last.colour, last.tag, last.runner_up, last.why) == ("blue", 2, None, "Q 0.00; the only valid action")
+
+
 def test_ties_break_towards_the_lowest_action_number():
     q = np.zeros((64, 9))
     q[0, [4, 2]] = 5.0

@@ -99,6 +99,27 @@ def test_the_world_table_gives_each_drawn_value_and_a_nominal_world_its_kind(tmp
     assert "arena_x" not in re.search(r'<section id="summary">(.*?)</section>', page, re.S).group(1)
 
 
+def test_each_operator_request_is_a_row_with_its_answer(tmp_path):
+    scene = PathScene(half_x=1.5, half_y=1.0, path=[(0.0, 0.0)], robot=(0.0, 0.0, 0.0), boards=[], tubes=[])
+    asked = {"id": 1, "kind": "fallen", "colour": "pink", "action": "pink to tag 3", "step": "Ask", "time": 41.3,
+             "what": "stand the pink tube upright where it lies", "where": "last seen at x 1.20, y -0.40 m (odom)",
+             "answers": ["done", "skip", "abort"]}
+    summary = {**SUMMARY, "operator_requests": [
+        {**asked, "answer": {"id": 1, "answer": "done", "time": 46.3, "by": "scripted"}},
+        {**asked, "id": 2, "time": 80.0, "answer": None}]}
+
+    page = write_report(tmp_path / "asked", summary, scene, [], [], []).read_text()
+    none = write_report(tmp_path / "none", SUMMARY, scene, [], [], []).read_text()
+
+    rows = [re.findall(r"<td[^>]*>(.*?)</td>", row) for row in re.findall(r'<tr class="operator-request">(.*?)</tr>', page)]
+    assert rows == [["1", "41.3", "fallen", "pink to tag 3", "stand the pink tube upright where it lies",
+                     "last seen at x 1.20, y -0.40 m (odom)", "done", "46.3 s, by scripted"],
+                    ["2", "80.0", "fallen", "pink to tag 3", "stand the pink tube upright where it lies",
+                     "last seen at x 1.20, y -0.40 m (odom)", "not answered", ""]]
+    assert "operator_requests" not in re.search(r'<section id="summary">(.*?)</section>', page, re.S).group(1)
+    assert '<p id="operator-requests">none</p>' in none
+
+
 def test_summary_values_read_as_words_and_numbers_not_json():
     assert plain([3, 1, 2]) == "3, 1, 2"
     assert plain([["pink", 3], ["green", 1]]) == "(pink, 3), (green, 1)"

@@ -10,8 +10,8 @@ from bt_executor.trees.live_snapshot import PlanStep
 from bt_executor_interfaces.action import ExecuteMission
 
 Feedback, Result = ExecuteMission.Feedback, ExecuteMission.Result
-PLAN = (PlanStep("pink to tag 3", "done"), PlanStep("green to tag 1", "running", "start 1"),
-        PlanStep("blue to tag 2", "pending"))
+PLAN = (PlanStep("pink to tag 3", "done", why="Q 81.00; runner-up green to tag 1 at Q 72.90"),
+        PlanStep("green to tag 1", "running", "start 1"), PlanStep("blue to tag 2", "pending"))
 
 
 def test_a_goal_gives_its_plan_as_pairs_or_none_and_mismatched_lists_are_refused():
@@ -45,3 +45,11 @@ def test_only_a_success_is_successful():
     failed = result_of(MissionEnd(Result.MISSION_FAILED, "grasp failed", "Grasp green"))
     assert (failed.success, failed.error_code, failed.failing_node, failed.error_msg) == (
         False, Result.MISSION_FAILED, "Grasp green", "grasp failed")
+
+
+def test_feedback_says_why_each_step_was_planned_and_which_request_is_open():
+    feedback = feedback_of(PLAN, ("Mission",), [], elapsed_s=1.0, timeout_s=900.0,
+                           operator_request="#1 fallen: stand the pink tube upright where it lies (not seen)")
+    assert list(feedback.plan_why) == ["Q 81.00; runner-up green to tag 1 at Q 72.90", "", ""]
+    assert feedback.operator_request == "#1 fallen: stand the pink tube upright where it lies (not seen)"
+    assert feedback_of(PLAN, ("Mission",), [], elapsed_s=1.0, timeout_s=900.0).operator_request == ""

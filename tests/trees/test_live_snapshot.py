@@ -71,6 +71,8 @@ def test_each_planned_action_is_pending_running_done_or_abandoned_and_replanned_
     assert rows == [("pink to tag 3", "done", ""), ("green to tag 1", "abandoned", "the green tube was not found"),
                     ("blue to tag 2", "pending", ""), ("blue to tag 1", "running", "start 1")]
     assert [step.state for step in plan_steps(steps, None)] == ["pending"] * 3
+    # Why each planned one was chosen; the one taken up on a re-plan was not planned.
+    assert [step.why for step in plan_steps(steps, state)] == ["Q 1.00; the only valid action"] * 3 + [""]
 
 
 def test_the_target_is_the_tube_until_it_is_held_then_its_tag():
@@ -125,5 +127,6 @@ def test_the_feed_publishes_at_most_once_a_period_and_the_snapshot_reads_the_bla
     state = snapshot.as_dict()
     assert state["belief"]["robot"] == {"x": 0.5, "y": -0.2, "yaw": 0.3}
     assert state["belief"]["target"] == {"kind": "tube", "name": "green"}
-    assert state["plan"] == [{"action": "green to tag 2", "state": "running", "note": "start 0"}]
+    assert state["plan"] == [{"action": "green to tag 2", "state": "running", "note": "start 0",
+                              "why": "Q 1.00; the only valid action"}]
     assert state["camera_stamp"] is None and state["recoveries"] == [] and state["running"] == [0]

@@ -1,0 +1,36 @@
+"""The mission host's tick notes: an action's start with why it was planned, each
+recovery with the condition that fired it, each once."""
+from __future__ import annotations
+
+import py_trees
+
+from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.mission.mission_state import MissionState, RecoveryRecord
+from bt_executor.qtable.policy import Policy
+from bt_executor.qtable.training import train_offline
+from bt_executor.trees.mission_host import MissionHost
+from scripted_robot import FakeClock, ScriptedRobot
+
+
+def test_the_tick_notes_say_why_an_action_started_and_what_fired_each_recovery(parameters):
+    policy = Policy(train_offline().q)
+    clock = FakeClock()
+    host = MissionHost(name="test host", parameters=parameters, policy=policy, steps=policy.plan(),
+                       robot=ScriptedRobot(clock, parameters), clock=clock)
+    writer = py_trees.blackboard.Client(name="test writer")
+    for key in (keys.MISSION_STATE, keys.RECOVERIES):
+        writer.register_key(key=key, access=py_trees.common.Access.WRITE)
+    assert host.tick_notes() == []
+
+    writer.set(keys.MISSION_STATE, MissionState(active_action=("pink", 3), next_action=("pink", 3)))
+    writer.set(keys.RECOVERIES, (RecoveryRecord("Re-search", "Fetch the pink tube", 4.0,
+                                                "Approach the pink tube: lost sight of the pink tube for 2.0 s"),))
+    first = host.tick_notes()
+    again = host.tick_notes()
+
+    assert first == [f"start pink to tag 3 ({policy.plan()[0].why})",
+                     "recovery Re-search for Fetch the pink tube, because Approach the pink tube: lost sight of the "
+                     "pink tube for 2.0 s"]
+    assert first[0].startswith("start pink to tag 3 (Q ") and "runner-up" in first[0]
+    assert again == []
+    assert host.operator is None and host.operator_requests() == []
