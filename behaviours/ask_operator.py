@@ -100,6 +100,12 @@ class AskOperator(MissionBehaviour):
         self.feedback_message = reason
         return _RUNNING
 
+    def terminate(self, new_status: py_trees.common.Status) -> None:
+        """Withdraws the request when the tree stops waiting before an answer (a timeout, a
+        safety stop, the mission's end), so no one answers a question nobody asks any more."""
+        if self.request is not None and new_status == py_trees.common.Status.INVALID:
+            self.desk.withdraw(self.request.request_id)
+
     def _stop(self) -> None:
         self.robot.send_velocity(0.0, 0.0)
         self.write(keys.BASE_COMMAND, BaseCommand(0.0, 0.0, self.now()))

@@ -155,6 +155,15 @@ class OperatorDesk:
             self._open = None
             return record
 
+    def withdraw(self, request_id: int) -> None:
+        """Closes ``request_id`` unanswered (the tree stopped waiting: a timeout, a
+        safety stop, the mission's end); recorded as ``withdrawn`` by the tree."""
+        with self._lock:
+            if self._open is not None and self._open.request_id == request_id:
+                self._answers[request_id] = OperatorAnswer(request_id=request_id, answer="withdrawn",
+                                                           time=self._clock(), by="tree")
+                self._open = None
+
     @property
     def open_request(self) -> Optional[OperatorRequest]:
         """The request waiting for an answer, if any."""

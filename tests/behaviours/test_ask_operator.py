@@ -80,3 +80,12 @@ def test_abort_fails_the_mission_on_the_next_tick_saying_why(parameters, policy)
     assert guard.feedback_message.startswith("the operator answered abort to request #1: #1 slipping: "
                                              "put the pink tube upright in front of the open gripper")
     assert harness.robot.velocity_commands[-1][1:] == (0.0, 0.0)
+
+
+def test_a_wait_the_tree_stops_withdraws_the_request(parameters, policy):
+    harness, desk = _harness(parameters, policy)
+    harness.tick(3)
+
+    harness.subject.stop(Status.INVALID)
+
+    assert desk.open_request is None and desk.history()[0]["answer"]["answer"] == "withdrawn"

@@ -92,3 +92,15 @@ def test_an_unknown_kind_is_refused():
 
     with pytest.raises(ValueError, match="kind must be one of fallen, not_found, slipping"):
         _post(desk, kind="lost")
+
+
+def test_a_request_the_tree_stopped_waiting_for_is_withdrawn_and_a_new_one_can_open():
+    desk, clock = _desk()
+    request = _post(desk)
+    clock.now = 12.0
+
+    desk.withdraw(request.request_id)
+
+    assert desk.open_request is None
+    assert desk.history()[0]["answer"] == {"id": 1, "answer": "withdrawn", "time": 12.0, "by": "tree"}
+    assert _post(desk).request_id == 2
