@@ -7,7 +7,8 @@ clock (sim time with ``use_sim_time``, so sensor stamps and the tree's clock agr
 Observability: the tree as unicode text on the latched ``~/tree`` topic whenever it
 changes, each tick's running chain and status on ``~/tick_log`` (``12 t=3.45 RUNNING:
 a > b``, then ``[start pink to tag 3 (Q 81.00; runner-up ...)]`` on the tick an action
-starts, ``[recovery Re-search for ..., because ...]`` on the tick a recovery does, and
+starts, ``[recovery Re-search for ..., because ...]`` on the tick a recovery does, one
+for each operator request and answer, and
 ``[fell behind: skipped 2 ticks]`` when the host could not keep the
 tick rate; see ``tick_pacing``), the open operator request on the latched
 ``~/operator_request`` with answers taken on ``~/answer_operator`` (``operator_link``),

@@ -80,6 +80,8 @@ class MissionHost:
         self._clock = clock
         self._noted_recoveries = 0
         self._noted_action: Optional[tuple[str, int]] = None
+        self._noted_asks: set[int] = set()
+        self._noted_answers: set[int] = set()
         self.live = None if live is None else LiveFeed(name=f"{name} live view", root=self.root, slot=live,
                                                        steps=steps)
         if self.live is not None:
@@ -108,7 +110,8 @@ class MissionHost:
 
     def tick_notes(self) -> list[str]:
         """What began since the last call, in words, for the tick log: an action, with
-        why it was planned, and each recovery, with the condition that fired it."""
+        why it was planned, each recovery, with the condition that fired it, and each
+        operator request and answer."""
         notes = []
         state = keys.read_or_none(self._state_client, keys.MISSION_STATE)
         action = None if state is None else state.active_action
@@ -120,6 +123,14 @@ class MissionHost:
         notes += [f"recovery {record.kind} for {record.step}, because {record.cause}"
                   for record in recoveries[self._noted_recoveries:]]
         self._noted_recoveries = len(recoveries)
+        for entry in self.operator_requests():
+            if entry["id"] not in self._noted_asks:
+                self._noted_asks.add(entry["id"])
+                notes.append(f"operator request #{entry['id']} {entry['kind']}: {entry['what']} ({entry['where']})")
+            answer = entry["answer"]
+            if answer is not None and entry["id"] not in self._noted_answers:
+                self._noted_answers.add(entry["id"])
+                notes.append(f"operator request #{entry['id']} answered {answer['answer']} by {answer['by']}")
         return notes
 
     def operator_requests(self) -> list[dict]:

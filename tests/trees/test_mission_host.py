@@ -2,9 +2,12 @@
 recovery with the condition that fired it, each once."""
 from __future__ import annotations
 
+import math
+
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.harness.scripted_operator import asking
 from bt_executor.mission.mission_state import MissionState, RecoveryRecord
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
@@ -34,3 +37,21 @@ def test_the_tick_notes_say_why_an_action_started_and_what_fired_each_recovery(p
     assert first[0].startswith("start pink to tag 3 (Q ") and "runner-up" in first[0]
     assert again == []
     assert host.operator is None and host.operator_requests() == []
+
+
+def test_the_tick_notes_give_each_operator_request_and_its_answer_once(parameters):
+    policy = Policy(train_offline().q)
+    clock = FakeClock()
+    host = MissionHost(name="test host", parameters=asking(parameters), policy=policy, steps=policy.plan(),
+                       robot=ScriptedRobot(clock, parameters), clock=clock)
+    host.tick_notes()
+    host.operator.post(kind="fallen", colour="pink", action="pink to tag 3", step="Ask",
+                       where=(math.nan, math.nan), robot=(0.0, 0.0))
+
+    asked = host.tick_notes()
+    host.operator.answer("done", by="test")
+    answered = host.tick_notes()
+
+    assert asked == ["operator request #1 fallen: stand the pink tube upright where it lies "
+                     "(the pink tube not seen yet)"]
+    assert answered == ["operator request #1 answered done by test"] and host.tick_notes() == []
