@@ -5,6 +5,8 @@ is), posts a request on the ``OperatorDesk`` given to ``setup(operator=...)`` an
 waits for the answer: ``done`` succeeds (the step is tried again), ``skip`` gives the
 action up as ``AbandonAction`` does (the action selector moves on next tick),
 ``abort`` marks the mission aborted (``OperatorNotAborted`` fails it next tick).
+A safety stop in between leaves the request open; the mission host withdraws it once
+the action moves on without it (``MissionHost.tick``).
 Built only with ``operator: ask``; with ``none`` the tree is as it always was.
 """
 from __future__ import annotations
@@ -65,6 +67,11 @@ class AskOperator(MissionBehaviour):
                              f"pass an OperatorDesk to BehaviourTree.setup")
 
     def initialise(self) -> None:
+        # Started again after a safety stop, the same question stands (and an answer given
+        # meanwhile counts): only a request used up or withdrawn gives way to a new one.
+        if self.request is not None and self.desk.answer_to(self.request.request_id) != "withdrawn":
+            self._stop()
+            return
         colour = self.action[0]
         sightings = self.read(keys.WORLD_SIGHTINGS)
         # A search finds no lying tube: when the camera saw it lying, the person is
@@ -88,6 +95,7 @@ class AskOperator(MissionBehaviour):
             return _RUNNING
         if answer == "done":
             self.feedback_message = f"the operator fixed it ({self.request.kind}); trying again"
+            self.request = None
             return py_trees.common.Status.SUCCESS
         if answer == "skip":
             if self.read(keys.MISSION_STATE).active_action == self.action:
@@ -99,12 +107,6 @@ class AskOperator(MissionBehaviour):
         self.write(keys.LAST_FAILURE, f"{self.name}: {reason}")
         self.feedback_message = reason
         return _RUNNING
-
-    def terminate(self, new_status: py_trees.common.Status) -> None:
-        """Withdraws the request when the tree stops waiting before an answer (a timeout, a
-        safety stop, the mission's end), so no one answers a question nobody asks any more."""
-        if self.request is not None and new_status == py_trees.common.Status.INVALID:
-            self.desk.withdraw(self.request.request_id)
 
     def _stop(self) -> None:
         self.robot.send_velocity(0.0, 0.0)

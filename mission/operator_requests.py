@@ -121,10 +121,13 @@ class OperatorDesk:
 
     def post(self, *, kind: str, colour: str, action: str, step: str, where: tuple[float, float],
              robot: tuple[float, float]) -> OperatorRequest:
-        """Opens a request and returns it (one already open is kept: the robot waits on it)."""
+        """Opens a request and returns it. One already open from the same step is kept (the
+        robot waits on it); one from another step is withdrawn first (nobody waits on it)."""
         if kind not in KINDS:
             raise ValueError(f"operator request kind must be one of {', '.join(KINDS)}, got {kind!r}")
         with self._lock:
+            if self._open is not None and (self._open.step, self._open.colour) != (step, colour):
+                self._withdraw_open()
             if self._open is None:
                 self._open = OperatorRequest(request_id=len(self._requests) + 1, kind=kind, colour=colour,
                                              action=action, step=step, time=self._clock(), where=where,
@@ -155,14 +158,18 @@ class OperatorDesk:
             self._open = None
             return record
 
-    def withdraw(self, request_id: int) -> None:
-        """Closes ``request_id`` unanswered (the tree stopped waiting: a timeout, a
-        safety stop, the mission's end); recorded as ``withdrawn`` by the tree."""
+    def withdraw_unless_for(self, action: Optional[str]) -> None:
+        """Closes the open request unanswered unless it belongs to ``action`` (the tree
+        moved on: the action gave up, timed out or ended, or the mission did); recorded
+        as ``withdrawn`` by the tree."""
         with self._lock:
-            if self._open is not None and self._open.request_id == request_id:
-                self._answers[request_id] = OperatorAnswer(request_id=request_id, answer="withdrawn",
-                                                           time=self._clock(), by="tree")
-                self._open = None
+            if self._open is not None and self._open.action != action:
+                self._withdraw_open()
+
+    def _withdraw_open(self) -> None:
+        self._answers[self._open.request_id] = OperatorAnswer(request_id=self._open.request_id, answer="withdrawn",
+                                                              time=self._clock(), by="tree")
+        self._open = None
 
     @property
     def open_request(self) -> Optional[OperatorRequest]:

@@ -80,10 +80,10 @@ from bt_executor.ros.executor_diagnostics import ExecutorHealth, diagnostic_stat
 from bt_executor.ros.mission_goals import (
     SECOND_GOAL_POLICIES, GoalError, GoalRun, MissionEnd, feedback_of, goal_actions, result_of,
 )
-from bt_executor.ros.operator_link import OperatorLink
 from bt_executor.ros.namespace import (
     EXECUTOR_PARAMETER_FILE, TOPIC_PARAMETERS, RobotTopics, default_robot_namespace, topic,
 )
+from bt_executor.ros.operator_link import OperatorLink
 from bt_executor.ros.parameter_file import declare_defaults, parameter_defaults, rclpy_type_problem
 from bt_executor.ros.ros_robot import RosRobot
 from bt_executor.ros.ros_startup import destroyed_if_refused, init_ros, stop_signals_to
@@ -542,6 +542,8 @@ class ExecutorNode(LifecycleNode):
             self.stop_robot()
         else:
             self.host.hold_robot()
+        # A request the stopped tree withdrew is closed on the topic too.
+        self._operator.after_tick()
         if reason:
             self.get_logger().error(f"mission failed: {reason}")
         else:

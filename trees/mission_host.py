@@ -103,6 +103,11 @@ class MissionHost:
         # with none attached, ticking the root alone does the same work faster.
         self.root.tick_once()
         self.ticks += 1
+        if self.operator is not None:
+            # A request outlives a safety stop, not its action: once the tree moved on, nobody waits on it.
+            state = keys.read_or_none(self._state_client, keys.MISSION_STATE)
+            active = None if state is None or state.active_action is None else describe_action(state.active_action)
+            self.operator.withdraw_unless_for(None if self.done else active)
         if self.live is not None:
             # The last tick's snapshot always goes out: the page ends on how the mission ended.
             self.live.after_tick(self.ticks, self._clock(), force=self.done)
@@ -146,9 +151,12 @@ class MissionHost:
         return self.records.last_failure() or "the mission tree failed"
 
     def stop_tree(self) -> None:
-        """Stops a running tree, so every running behaviour's ``terminate`` undoes what it started."""
+        """Stops a running tree, so every running behaviour's ``terminate`` undoes what it
+        started, and withdraws an open operator request."""
         if self.root.status == py_trees.common.Status.RUNNING:
             self.root.stop(py_trees.common.Status.INVALID)
+        if self.operator is not None:
+            self.operator.withdraw_unless_for(None)
 
     def stop_robot(self) -> None:
         """Zero velocity, arm held and sent to stow; see ``stop_robot``."""

@@ -82,10 +82,11 @@ def test_abort_fails_the_mission_on_the_next_tick_saying_why(parameters, policy)
     assert harness.robot.velocity_commands[-1][1:] == (0.0, 0.0)
 
 
-def test_a_wait_the_tree_stops_withdraws_the_request(parameters, policy):
+def test_after_a_safety_stop_the_same_request_stands_and_an_answer_given_meanwhile_counts(parameters, policy):
     harness, desk = _harness(parameters, policy)
     harness.tick(3)
+    harness.subject.stop(Status.INVALID)  # as the safety guard preempts it
+    desk.answer("done")
 
-    harness.subject.stop(Status.INVALID)
-
-    assert desk.open_request is None and desk.history()[0]["answer"]["answer"] == "withdrawn"
+    assert harness.tick() == Status.SUCCESS
+    assert len(desk.history()) == 1

@@ -94,13 +94,26 @@ def test_an_unknown_kind_is_refused():
         _post(desk, kind="lost")
 
 
-def test_a_request_the_tree_stopped_waiting_for_is_withdrawn_and_a_new_one_can_open():
+def test_a_request_is_withdrawn_once_its_action_is_no_longer_the_one_under_way():
     desk, clock = _desk()
     request = _post(desk)
+    desk.withdraw_unless_for("pink to tag 3")
+    assert desk.open_request is request
     clock.now = 12.0
 
-    desk.withdraw(request.request_id)
+    desk.withdraw_unless_for("green to tag 1")
 
     assert desk.open_request is None
     assert desk.history()[0]["answer"] == {"id": 1, "answer": "withdrawn", "time": 12.0, "by": "tree"}
     assert _post(desk).request_id == 2
+
+
+def test_a_request_from_another_step_replaces_the_open_one():
+    desk, _ = _desk()
+    _post(desk)
+
+    second = desk.post(kind="slipping", colour="pink", action="pink to tag 3", step="Ask again",
+                       where=(0.0, 0.0), robot=(0.0, 0.0))
+
+    assert second.request_id == 2 and desk.open_request is second
+    assert desk.history()[0]["answer"]["answer"] == "withdrawn"
