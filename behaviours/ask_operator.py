@@ -39,9 +39,12 @@ class AskOperator(MissionBehaviour):
         policy: the trained Q-matrix, to pick the next action after ``skip``.
         action: ``(colour, tag)``, the action asking.
         kind: one of ``operator_requests.KINDS``.
+        only_after: when given, asks only when the last failure says this (e.g.
+            ``"slipped from the gripper"``), else fails at once without asking.
     """
 
-    def __init__(self, name: str, parameters: Parameters, policy: Policy, action: Action, kind: str) -> None:
+    def __init__(self, name: str, parameters: Parameters, policy: Policy, action: Action, kind: str,
+                 only_after: Optional[str] = None) -> None:
         super().__init__(name=name, reads=(keys.WORLD_SIGHTINGS, keys.ODOMETRY, keys.JOINT_STATES),
                          writes=(keys.BASE_COMMAND, keys.MISSION_STATE, keys.RECOVERIES, keys.OPERATOR_ABORT),
                          needs_robot=True)
@@ -51,7 +54,9 @@ class AskOperator(MissionBehaviour):
         self.policy = policy
         self.action = action
         self.kind = kind
+        self.only_after = only_after
         self.desk: Optional[OperatorDesk] = None
+        self._not_asked = False
         self.request: Optional[OperatorRequest] = None
 
     def setup(self, **kwargs: Any) -> None:
@@ -72,6 +77,10 @@ class AskOperator(MissionBehaviour):
         if self.request is not None and self.desk.answer_to(self.request.request_id) != "withdrawn":
             self._stop()
             return
+        failure = self.read(keys.LAST_FAILURE) or ""
+        self._not_asked = self.only_after is not None and self.only_after not in failure
+        if self._not_asked:
+            return
         colour = self.action[0]
         sightings = self.read(keys.WORLD_SIGHTINGS)
         # A search finds no lying tube: when the camera saw it lying, the person is
@@ -88,6 +97,9 @@ class AskOperator(MissionBehaviour):
             robot=(math.nan, math.nan) if odometry is None else (odometry.x, odometry.y))
 
     def update(self) -> py_trees.common.Status:
+        if self._not_asked:
+            self.feedback_message = f"not asked: the last failure is not one the operator is asked about ({self.only_after})"
+            return py_trees.common.Status.FAILURE
         self._stop()
         answer = self.desk.answer_to(self.request.request_id)
         if answer is None:

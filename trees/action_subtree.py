@@ -321,6 +321,7 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         raise ValueError(f"action {colour}->{tag}: tag {tag} is not one of {', '.join(map(str, TAGS))}")
     label = describe_action(action)
     timeout = parameters.mission.timeouts.action_s
+    asks = OperatorAsks.for_action(parameters, policy, action)
     body = _sequence(f"Move the {colour} tube to tag {tag}", [
         AnnounceAction(name=f"Announce {label}", action=action,
                        max_starts=parameters.mission.recovery.max_action_starts),
@@ -328,7 +329,7 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         _selector(f"Have the {colour} tube", memory=False, children=[
             HasTubeFor(name=f"Carrying or placed the {colour} tube?", action=action),
             IsSeenAtTag(name=f"The {colour} tube already at tag {tag}?", action=action),
-            create_fetch_subtree(parameters, colour, OperatorAsks.for_action(parameters, policy, action)),
+            create_fetch_subtree(parameters, colour, asks),
         ]),
         _selector(f"The {colour} tube released at tag {tag}", [
             IsReleasedAt(name=f"Released at tag {tag}?", action=action),
@@ -357,7 +358,8 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
     return _blackbox(_selector(label, [
         IsActionDone(name=f"The {colour} tube seen at tag {tag}?", action=action),
         ClockTimeout(name=f"{label} within {timeout:.0f} s", duration=timeout, child=EscalatingRecovery(
-            name=f"Put the {colour} tube at tag {tag}", task=body, recoveries=[start_over])),
+            name=f"Put the {colour} tube at tag {tag}", task=body,
+            recoveries=[start_over, *(() if asks is None else asks.after_slipping_again())])),
         _sequence(f"Give up on {label}", [
             py_trees.decorators.FailureIsSuccess(name="Whether or not it can be set down", child=set_down),
             AbandonAction(name=f"Give up on {label}, go on with the rest", policy=policy, action=action),

@@ -1,10 +1,14 @@
 """Where the tree asks a person instead of giving up (``operator: ask`` in mission.yaml).
 
-Three give-ups are a person's seconds of work: a tube lying fallen (asked at once,
+Four give-ups are a person's seconds of work: a tube lying fallen (asked at once,
 before the fetch tries to reach it; ``done`` lets the fetch go on), a tube the whole
 search did not find and a grasp that failed again after the re-grasp (each asked once
 its own escalation is spent, as one more recovery: ``done`` tries the search or the
-grasp again). ``skip`` and ``abort`` end the wait from above (``behaviours.ask_operator``).
+grasp again), and a tube that slipped out again after its action started over (the
+action's last recovery; ``done`` starts the action once more, within
+``recovery.max_action_starts``; after any other failure it does not ask, and the action
+is tried once more anyway, as ``EscalatingRecovery`` does after a failed recovery).
+``skip`` and ``abort`` end the wait from above (``behaviours.ask_operator``).
 With ``operator: none`` none of these nodes is built.
 """
 from __future__ import annotations
@@ -41,9 +45,17 @@ class OperatorAsks:
         """The asks of ``action``, or ``None`` with ``operator: none``."""
         return cls(parameters, policy, action) if parameters.mission.operator == "ask" else None
 
-    def ask(self, kind: str, name: str) -> AskOperator:
-        """The leaf that asks about ``kind``."""
-        return AskOperator(name=name, parameters=self.parameters, policy=self.policy, action=self.action, kind=kind)
+    def ask(self, kind: str, name: str, only_after: Optional[str] = None) -> AskOperator:
+        """The leaf that asks about ``kind`` (only after a failure saying ``only_after``, if given)."""
+        return AskOperator(name=name, parameters=self.parameters, policy=self.policy, action=self.action, kind=kind,
+                           only_after=only_after)
+
+    def after_slipping_again(self) -> tuple[Behaviour, ...]:
+        """The action's last recovery: ask, when the tube slipped out again after the
+        action started over (in transport, from the carry height, it lands lying)."""
+        colour = self.action[0]
+        return (self.ask("slipping", f"Ask for the {colour} tube that keeps slipping",
+                         only_after="slipped from the gripper"),)
 
     def or_stood_up(self, check: Behaviour) -> Behaviour:
         """``check`` (the tube not seen fallen), else ask for it to be stood up."""
