@@ -86,8 +86,9 @@ class AskOperator(MissionBehaviour):
         # A search finds no lying tube: when the camera saw it lying, the person is
         # asked to stand it up, not to put it in view, and told where it lay.
         fallen = sightings is not None and sightings.seen_fallen(colour, self.parameters.mission.tubes.fallen_frames)
-        seen = None if sightings is None else (sightings.lying_at.get(colour) if fallen
-                                               else sightings.landmarks.get(("tube", colour)))
+        # Where it lay, else (too near for the floor under it to show) where it last stood.
+        seen = None if sightings is None else ((sightings.lying_at.get(colour) if fallen else None)
+                                               or sightings.landmarks.get(("tube", colour)))
         odometry = self.read(keys.ODOMETRY)
         self._stop()
         hold_arm(self.robot, self.parameters, self.read(keys.JOINT_STATES))
