@@ -44,6 +44,9 @@ class PlannedAction:
         if self.runner_up is None:
             return f"Q {self.q_value:.2f}; the only valid action"
         colour, tag = self.runner_up
+        if self.runner_up_q == self.q_value:
+            # A trained matrix often ties (every order of the three moves earns the same).
+            return f"Q {self.q_value:.2f}; tied with {colour} to tag {tag}, the lower action number goes first"
         return f"Q {self.q_value:.2f}; runner-up {colour} to tag {tag} at Q {self.runner_up_q:.2f}"
 
     def why_record(self) -> dict:

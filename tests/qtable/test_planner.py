@@ -46,7 +46,9 @@ def test_each_step_carries_its_q_value_and_the_runner_up_s():
 def test_ties_break_towards_the_lowest_action_number():
     q = np.zeros((64, 9))
     q[0, [4, 2]] = 5.0
-    assert planner.greedy_action(q, (0, 0, 0)).colour == "pink"
+    step = planner.greedy_action(q, (0, 0, 0))
+    assert step.colour == "pink"
+    assert step.why == "Q 5.00; tied with green to tag 2, the lower action number goes first"
 
 
 def test_a_matrix_preferring_an_invalid_action_never_reaches_a_terminal_state(q):

@@ -34,7 +34,7 @@ def test_the_tick_notes_say_why_an_action_started_and_what_fired_each_recovery(p
     assert first == [f"start pink to tag 3 ({policy.plan()[0].why})",
                      "recovery Re-search for Fetch the pink tube, because Approach the pink tube: lost sight of the "
                      "pink tube for 2.0 s"]
-    assert first[0].startswith("start pink to tag 3 (Q ") and "runner-up" in first[0]
+    assert first[0].startswith("start pink to tag 3 (Q ") and "green to tag 1" in first[0]
     assert again == []
     assert host.operator is None and host.operator_requests() == []
 
