@@ -38,13 +38,11 @@ class AskOperator(MissionBehaviour):
         parameters: the mission's parameters.
         policy: the trained Q-matrix, to pick the next action after ``skip``.
         action: ``(colour, tag)``, the action asking.
-        kind: one of ``operator_requests.KINDS``.
-        only_after: when given, asks only when the last failure says this (e.g.
-            ``"slipped from the gripper"``), else fails at once without asking.
+        kind: one of ``operator_requests.KINDS`` (whoever runs the ask may set it to
+            what the give-up was about before it starts).
     """
 
-    def __init__(self, name: str, parameters: Parameters, policy: Policy, action: Action, kind: str,
-                 only_after: Optional[str] = None) -> None:
+    def __init__(self, name: str, parameters: Parameters, policy: Policy, action: Action, kind: str) -> None:
         super().__init__(name=name, reads=(keys.WORLD_SIGHTINGS, keys.ODOMETRY, keys.JOINT_STATES),
                          writes=(keys.BASE_COMMAND, keys.MISSION_STATE, keys.RECOVERIES, keys.OPERATOR_ABORT),
                          needs_robot=True)
@@ -54,9 +52,7 @@ class AskOperator(MissionBehaviour):
         self.policy = policy
         self.action = action
         self.kind = kind
-        self.only_after = only_after
         self.desk: Optional[OperatorDesk] = None
-        self._not_asked = False
         self.request: Optional[OperatorRequest] = None
 
     def setup(self, **kwargs: Any) -> None:
@@ -77,10 +73,6 @@ class AskOperator(MissionBehaviour):
         if self.request is not None and self.desk.answer_to(self.request.request_id) != "withdrawn":
             self._stop()
             return
-        failure = self.read(keys.LAST_FAILURE) or ""
-        self._not_asked = self.only_after is not None and self.only_after not in failure
-        if self._not_asked:
-            return
         colour = self.action[0]
         sightings = self.read(keys.WORLD_SIGHTINGS)
         # A search finds no lying tube: when the camera saw it lying, the person is
@@ -98,9 +90,6 @@ class AskOperator(MissionBehaviour):
             robot=(math.nan, math.nan) if odometry is None else (odometry.x, odometry.y))
 
     def update(self) -> py_trees.common.Status:
-        if self._not_asked:
-            self.feedback_message = f"not asked: the last failure is not one the operator is asked about ({self.only_after})"
-            return py_trees.common.Status.FAILURE
         self._stop()
         answer = self.desk.answer_to(self.request.request_id)
         if answer is None:

@@ -40,7 +40,7 @@ from bt_executor.mission.parameters import Parameters
 from bt_executor.qtable.policy import Action, Policy
 from bt_executor.qtable.world_model import TAGS, colour_index
 from bt_executor.trees.clock_timeout import ClockTimeout
-from bt_executor.trees.operator_asks import OperatorAsks, asked_after, stood_up_or
+from bt_executor.trees.operator_asks import OperatorAsks, asked_before_giving_up, stood_up_or
 from bt_executor.trees.recovery import EscalatingRecovery
 
 Behaviour = py_trees.behaviour.Behaviour
@@ -175,8 +175,8 @@ def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[Ope
         ├── Back up and turn                    open, stow, back up, turn away
         └── Move to a new vantage point         open, stow, drive there
 
-    With ``asks`` (``operator: ask``) a tube seen fallen, a search that gave up and a
-    grasp that gave up each ask a person first (``trees.operator_asks``).
+    With ``asks`` (``operator: ask``) a tube seen fallen asks a person to stand it up
+    first (``trees.operator_asks``).
     """
     target = TubeTarget(colour)
     task = _sequence(f"Find, reach and pick up the {colour} tube", [
@@ -186,11 +186,9 @@ def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[Ope
                 stood_up_or(asks, IsNotFallen(name=f"The {colour} tube not seen fallen over?",
                                               parameters=parameters, colour=colour)),
                 MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
-                asked_after(asks, create_find_subtree(parameters, target), "not_found",
-                            f"Ask to put the {colour} tube in view"),
+                create_find_subtree(parameters, target),
                 _approach(parameters, target, f"Approach the {colour} tube"),
-                asked_after(asks, create_grasp_subtree(parameters, colour), "slipping",
-                            f"Ask to stand the {colour} tube before the gripper"),
+                create_grasp_subtree(parameters, colour),
             ]),
         ]),
         MoveArmToPose(name="Arm to carry", parameters=parameters, pose=parameters.mission.arm.carry_pose),
@@ -329,7 +327,8 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         _selector(f"Have the {colour} tube", memory=False, children=[
             HasTubeFor(name=f"Carrying or placed the {colour} tube?", action=action),
             IsSeenAtTag(name=f"The {colour} tube already at tag {tag}?", action=action),
-            create_fetch_subtree(parameters, colour, asks),
+            asked_before_giving_up(asks, create_fetch_subtree(parameters, colour, asks),
+                                   f"Ask for help with the {colour} tube"),
         ]),
         _selector(f"The {colour} tube released at tag {tag}", [
             IsReleasedAt(name=f"Released at tag {tag}?", action=action),
@@ -357,9 +356,9 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
     ])
     return _blackbox(_selector(label, [
         IsActionDone(name=f"The {colour} tube seen at tag {tag}?", action=action),
-        ClockTimeout(name=f"{label} within {timeout:.0f} s", duration=timeout, child=EscalatingRecovery(
-            name=f"Put the {colour} tube at tag {tag}", task=body,
-            recoveries=[start_over, *(() if asks is None else asks.after_slipping_again())])),
+        ClockTimeout(name=f"{label} within {timeout:.0f} s", duration=timeout, child=asked_before_giving_up(
+            asks, EscalatingRecovery(name=f"Put the {colour} tube at tag {tag}", task=body, recoveries=[start_over]),
+            f"Ask for help with the {colour} tube once more")),
         _sequence(f"Give up on {label}", [
             py_trees.decorators.FailureIsSuccess(name="Whether or not it can be set down", child=set_down),
             AbandonAction(name=f"Give up on {label}, go on with the rest", policy=policy, action=action),

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import pytest
 
-from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.ask_operator import AskOperator, OperatorNotAborted
 from bt_executor.behaviours.mission_behaviour import SetupError
 from bt_executor.mission.mission_state import MissionState
@@ -91,17 +90,3 @@ def test_after_a_safety_stop_the_same_request_stands_and_an_answer_given_meanwhi
 
     assert harness.tick() == Status.SUCCESS
     assert len(desk.history()) == 1
-
-
-def test_an_ask_only_after_a_slip_does_not_ask_after_another_failure(parameters, policy):
-    ask = AskOperator(name="Ask for the slipping tube", parameters=parameters, policy=policy, action=("pink", 3),
-                      kind="slipping", only_after="slipped from the gripper")
-    made = {}
-    desk = OperatorDesk(lambda: made["harness"].clock())
-    harness = made["harness"] = Harness(ask, parameters, state=MissionState(active_action=("pink", 3)),
-                                        operator=desk)
-    harness.blackboard.set(keys.LAST_FAILURE, "Find tag 3: gave up after 4 attempts (tag 3 not seen)")
-
-    assert harness.tick() == Status.FAILURE and desk.history() == []
-    harness.blackboard.set(keys.LAST_FAILURE, "Still holding the pink tube?: the pink tube slipped from the gripper")
-    assert harness.tick() == Status.RUNNING and desk.open_request.kind == "slipping"
