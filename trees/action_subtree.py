@@ -327,8 +327,7 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         _selector(f"Have the {colour} tube", memory=False, children=[
             HasTubeFor(name=f"Carrying or placed the {colour} tube?", action=action),
             IsSeenAtTag(name=f"The {colour} tube already at tag {tag}?", action=action),
-            asked_before_giving_up(asks, create_fetch_subtree(parameters, colour, asks),
-                                   f"Ask for help with the {colour} tube"),
+            create_fetch_subtree(parameters, colour, asks),
         ]),
         _selector(f"The {colour} tube released at tag {tag}", [
             IsReleasedAt(name=f"Released at tag {tag}?", action=action),
@@ -358,7 +357,7 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         IsActionDone(name=f"The {colour} tube seen at tag {tag}?", action=action),
         ClockTimeout(name=f"{label} within {timeout:.0f} s", duration=timeout, child=asked_before_giving_up(
             asks, EscalatingRecovery(name=f"Put the {colour} tube at tag {tag}", task=body, recoveries=[start_over]),
-            f"Ask for help with the {colour} tube once more")),
+            f"Ask for help with the {colour} tube")),
         _sequence(f"Give up on {label}", [
             py_trees.decorators.FailureIsSuccess(name="Whether or not it can be set down", child=set_down),
             AbandonAction(name=f"Give up on {label}, go on with the rest", policy=policy, action=action),

@@ -2,12 +2,13 @@
 
 A tube lying fallen is asked about at once, before the fetch tries to reach it (no
 recovery of the tree stands a tube up; ``done`` lets the fetch go on). The other
-give-ups a person fixes in seconds are asked about only once the tree's own
-recoveries are spent, where it would give up today: the fetch (a tube not found, lost
-sight of, slipping, or seen lying) and the whole action (a tube that slipped out
-again after the action started over). ``AskBeforeGivingUp`` reads the give-up's
-reason: one a person can fix opens a request (``done`` tries the fetch or the action
-again); any other gives up exactly as without an operator. ``skip`` and ``abort``
+give-ups a person fixes in seconds are asked about only where the tree gives up
+today, once the action's own recoveries (the fetch's, then starting the action over)
+are spent: a tube not found or lost sight of, slipping from the gripper, or seen
+lying. ``AskBeforeGivingUp`` reads the give-up's reason: one a person can fix opens a
+request (``done`` tries the action again); any other gives up exactly as without an
+operator. (Asking earlier, at the fetch's give-up, cost the shipped faults' seeds 0,
+1, 3 and 4 their success: the action's start-over fixes those, a skip did not.) ``skip`` and ``abort``
 end the wait from above (``behaviours.ask_operator``). With ``operator: none`` none
 of these nodes is built.
 """

@@ -38,13 +38,13 @@ def test_without_an_operator_no_ask_is_built(parameters, policy):
     assert not [name for name in names if "Ask" in name or "operator" in name or name.endswith(", else ask")]
 
 
-def test_with_an_operator_each_action_asks_at_three_places_and_the_mission_checks_for_an_abort(parameters, policy):
+def test_with_an_operator_each_action_asks_at_two_places_and_the_mission_checks_for_an_abort(parameters, policy):
     ask = asking(parameters)
 
     names = _names(create_action_subtree(ask, policy, ("pink", 3)))
 
     assert [name for name in names if name.startswith("Ask")] == [
-        "Ask to stand the pink tube up", "Ask for help with the pink tube", "Ask for help with the pink tube once more"]
+        "Ask to stand the pink tube up", "Ask for help with the pink tube"]
     assert "Not aborted by the operator?" in _names(create_mission_tree(ask, policy))
 
 
