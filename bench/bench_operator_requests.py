@@ -32,8 +32,8 @@ def _seeds(text: str) -> list[int]:
 
 
 def _give_ups(report: dict) -> int:
-    return (report.get("failure_reason") or "").count(_GIVE_UP) + sum(
-        _GIVE_UP in record["cause"] for record in report["recoveries"] if record["kind"] == "give up")
+    # One "give up" record per action given up (the failure reason repeats them).
+    return sum(_GIVE_UP in record["cause"] for record in report["recoveries"] if record["kind"] == "give up")
 
 
 def main() -> None:
