@@ -50,9 +50,9 @@ class MissionBehaviour(py_trees.behaviour.Behaviour):
         Raises:
             SetupError: a needed keyword argument is missing.
         """
-        self.clock = _required(kwargs, "clock", self.name)
+        self.clock = required_setup(kwargs, "clock", f"behaviour '{self.name}'")
         if self.needs_robot:
-            self.robot = _required(kwargs, "robot", self.name)
+            self.robot = required_setup(kwargs, "robot", f"behaviour '{self.name}'")
 
     def now(self) -> float:
         """The injected clock's time, seconds."""
@@ -77,8 +77,14 @@ class MissionBehaviour(py_trees.behaviour.Behaviour):
         return py_trees.common.Status.FAILURE
 
 
-def _required(kwargs: dict[str, Any], name: str, behaviour: str) -> Any:
+def required_setup(kwargs: dict[str, Any], name: str, node: str) -> Any:
+    """The ``setup`` keyword argument ``name``, for the tree node described as ``node``
+    (``"behaviour 'Approach'"``).
+
+    Raises:
+        SetupError: it was not given.
+    """
     value = kwargs.get(name)
     if value is None:
-        raise SetupError(f"behaviour '{behaviour}' needs setup({name}=...); pass it to BehaviourTree.setup")
+        raise SetupError(f"{node} needs setup({name}=...); pass it to BehaviourTree.setup")
     return value

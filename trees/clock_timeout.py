@@ -10,7 +10,7 @@ from typing import Any
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.mission_behaviour import Clock, SetupError
+from bt_executor.behaviours.mission_behaviour import Clock, required_setup
 
 
 class ClockTimeout(py_trees.decorators.Decorator):
@@ -41,9 +41,7 @@ class ClockTimeout(py_trees.decorators.Decorator):
         Raises:
             SetupError: no clock given.
         """
-        self.clock = kwargs.get("clock")
-        if self.clock is None:
-            raise SetupError(f"decorator '{self.name}' needs setup(clock=...); pass it to BehaviourTree.setup")
+        self.clock = required_setup(kwargs, "clock", f"decorator '{self.name}'")
 
     def initialise(self) -> None:
         self._deadline = self.clock() + self.duration

@@ -22,7 +22,7 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.ask_operator import AskOperator
-from bt_executor.behaviours.mission_behaviour import Clock, SetupError
+from bt_executor.behaviours.mission_behaviour import Clock, required_setup
 from bt_executor.mission.mission_state import RecoveryRecord
 from bt_executor.mission.parameters import Parameters
 from bt_executor.qtable.policy import Action, Policy
@@ -72,9 +72,7 @@ class AskBeforeGivingUp(py_trees.composites.Composite):
         Raises:
             SetupError: no clock given.
         """
-        self.clock = kwargs.get("clock")
-        if self.clock is None:
-            raise SetupError(f"'{self.name}' needs setup(clock=...); pass it to BehaviourTree.setup")
+        self.clock = required_setup(kwargs, "clock", f"'{self.name}'")
 
     def tick(self) -> typing.Iterator[Behaviour]:
         """Ticks the task or the ask, and moves between them."""

@@ -14,7 +14,7 @@ from typing import Any
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.mission_behaviour import Clock, SetupError
+from bt_executor.behaviours.mission_behaviour import Clock, required_setup
 from bt_executor.mission.mission_state import RecoveryRecord
 
 _RUNNING = py_trees.common.Status.RUNNING
@@ -54,9 +54,7 @@ class EscalatingRecovery(py_trees.composites.Composite):
         Raises:
             SetupError: no clock given.
         """
-        self.clock = kwargs.get("clock")
-        if self.clock is None:
-            raise SetupError(f"'{self.name}' needs setup(clock=...); pass it to BehaviourTree.setup")
+        self.clock = required_setup(kwargs, "clock", f"'{self.name}'")
 
     def tick(self) -> typing.Iterator[py_trees.behaviour.Behaviour]:
         """Ticks the current child and moves between task and recoveries."""
