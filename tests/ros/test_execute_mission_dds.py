@@ -61,8 +61,11 @@ class MissionClient:
 
     def wait_for_server(self, timeout_s: float, log: str = "", activate: bool = True) -> None:
         """Waits for the action server and, unless told not to, configures and activates the node."""
-        assert self.peer.spin_until(lambda: self.client.server_is_ready() and self.change_state.service_is_ready(),
-                                    timeout_s), f"no execute_mission server\n{log}"
+        # A request sent before its service is matched is lost (nothing is there to take
+        # it): each client the tests call must have found its server first.
+        assert self.peer.spin_until(lambda: self.client.server_is_ready() and self.change_state.service_is_ready()
+                                    and self.get_state.service_is_ready(), timeout_s), \
+            f"no execute_mission server\n{log}"
         if activate:
             assert self.transition(Transition.TRANSITION_CONFIGURE) and self.transition(Transition.TRANSITION_ACTIVATE)
 
