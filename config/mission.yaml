@@ -30,6 +30,12 @@ tubes:
   # Seen lying in this many frames since last seen standing, a tube counts as fallen
   # over (it cannot be grasped, so its action is given up on and the rest goes on).
   fallen_frames: 5
+  # ... where it was last seen standing: a lying blob of the colour counts only when
+  # its foot is within this distance of that spot (a tube falls about its own height,
+  # 0.23-0.27 m, from its base), so that a flat object of nearly the tube's colour
+  # elsewhere (the randomized world's decoy, at least 0.35 m from every tube; seen
+  # lying, it had the tube given up on) is not taken for the fallen tube.
+  fallen_radius: 0.32
   # Placement is judged from the camera: a standing tube of the colour whose foot
   # lies within this distance of the tag's spot on the floor is "at the tag". A tube
   # the robot sets down stands about 0.12 m out from the board; kept well short of

@@ -89,6 +89,7 @@ class TubeConfig:
     min_area_px: float = bounded(_AREA)
     standing_min_aspect: float = bounded(_ASPECT)
     fallen_frames: int = bounded(_FRAMES)
+    fallen_radius: float = bounded(_DISTANCE)
     at_tag_radius: float = bounded(_DISTANCE)
     at_tag_view_min: float = bounded(_DISTANCE)
     at_tag_view_max: float = bounded(_DISTANCE)

@@ -1,5 +1,5 @@
 """What the camera has seen of the world: where tags and tubes were, which tubes stood
-in front of which tags, which tags were seen without their tube, which tubes lay down.
+in front of which tags, which tags were seen without their tube, which tubes lay down where they had stood.
 
 Only the observer in the data gathering branch updates a ``WorldSightings``; the
 mission compares it with its belief after each action (``observed_state``).
@@ -62,8 +62,9 @@ class WorldSightings:
             if tube.area < config.min_area_px:
                 continue
             if not is_standing(tube, config):
-                self.lying[tube.colour] = stamp
-                self.lying_frames[tube.colour] = self.lying_frames.get(tube.colour, 0) + 1
+                if self._where_it_stood(tube, detections):
+                    self.lying[tube.colour] = stamp
+                    self.lying_frames[tube.colour] = self.lying_frames.get(tube.colour, 0) + 1
                 continue
             self.lying_frames[tube.colour] = 0
             foot = tube_foot_position(tube, detections, self.camera)
@@ -126,6 +127,17 @@ class WorldSightings:
             if 0.0 < board_distance - ahead <= self.config.at_tag_radius:
                 here.add(tube.colour)
         return here
+
+    def _where_it_stood(self, tube: TubeDetection, detections: FrameDetections) -> bool:
+        """Whether a lying blob lies where its colour's tube was last seen standing:
+        without such a sighting, or without the frame's pose or the blob's foot, the
+        blob cannot be told from something else of nearly that colour."""
+        stood = self.landmarks.get(("tube", tube.colour))
+        foot = tube_foot_position(tube, detections, self.camera)
+        if stood is None or foot is None or detections.pose is None:
+            return False
+        x, y = detections.pose.to_odometry(foot)
+        return math.hypot(x - stood.x, y - stood.y) <= self.config.fallen_radius
 
     def _remember(self, landmark: Landmark, robot_frame: tuple[float, float], pose: Pose2D | None,
                   stamp: float) -> None:

@@ -146,9 +146,11 @@ def test_a_release_records_the_tube_at_the_tag_unverified_then_opens(parameters)
 
 
 def test_a_tube_seen_lying_in_enough_frames_is_fallen_and_cannot_be_fetched(parameters):
-    scene = Scene(tubes=[SceneTube("pink", 1.0, 0.0, standing=False)])
+    scene = Scene(tubes=[SceneTube("pink", 1.0, 0.0)])
     harness = Harness(IsNotFallen(name="Not fallen?", parameters=parameters, colour="pink"), parameters, scene)
     frame_ticks = 2  # FakeEyes takes a frame every 1/15 s, the tree ticks every 1/20 s
+    harness.tick(frame_ticks)  # seen standing first: it falls where it stood
+    scene.tubes[0].standing = False
 
     statuses = [harness.tick() for _ in range(parameters.mission.tubes.fallen_frames * frame_ticks)]
 

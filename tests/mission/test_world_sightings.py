@@ -97,10 +97,23 @@ def test_sightings_older_than_the_belief_do_not_undo_it(parameters):
     assert observed_state(state, sightings, now=6.0).changes == ()
 
 
-def test_a_lying_tube_is_remembered(parameters):
+def test_a_tube_lying_where_it_stood_is_remembered_as_lying(parameters):
     sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
+    sightings.update(_frame(1.0, [tube_detection("blue", 1.0, 0.0)]))
 
-    sightings.update(_frame(1.0, [tube_detection("blue", 1.0, 0.0, standing=False)]))
+    _look(sightings, 5, 2.0, [tube_detection("blue", 1.0, 0.0, standing=False)])
 
-    assert sightings.lying == {"blue": 1.0}
-    assert ("tube", "blue") not in sightings.landmarks
+    assert sightings.lying == {"blue": 2.4}
+    assert sightings.seen_fallen("blue", 5)
+
+
+def test_a_lying_blob_away_from_where_the_tube_stood_or_never_seen_standing_is_not_the_tube(parameters):
+    # A flat thing of nearly the tube's colour (the randomized world's decoy) lies at
+    # least 0.35 m from every tube: seen lying, it must not have the tube given up on.
+    sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
+    _look(sightings, 8, 1.0, [tube_detection("green", 1.2, 0.2, standing=False)])
+    assert sightings.lying == {} and not sightings.seen_fallen("green", 1)
+
+    sightings.update(_frame(2.0, [tube_detection("green", 0.8, -0.3)]))
+    _look(sightings, 8, 3.0, [tube_detection("green", 1.2, 0.2, standing=False)])
+    assert not sightings.seen_fallen("green", 1)

@@ -161,8 +161,11 @@ def test_a_tube_already_at_its_tag_is_noticed_and_re_planned_around(parameters, 
 
 def test_a_fallen_tube_is_given_up_on_the_rest_is_placed_and_the_mission_says_why(parameters, q_matrix):
     scene = _scene()
-    scene.tube("pink").standing = False
     mission = Mission(parameters, q_matrix, scene)
+    mission.blackboard.register_key(key=keys.WORLD_SIGHTINGS, access=py_trees.common.Access.READ)
+    # Knocked over once seen standing: the camera then sees it lying where it stood.
+    mission.run_until(lambda: ("tube", "pink") in mission.blackboard.get(keys.WORLD_SIGHTINGS).landmarks)
+    scene.tube("pink").standing = False
 
     mission.run_until(lambda: False)
 
