@@ -10,11 +10,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.mission.base_control import BaseObservation, ControlStep, Outcome, drive_speed, turn_rate
+from bt_executor.mission.floor_obstacles import FloorObstacles
 from bt_executor.mission.hazards import recent_hazard
 from bt_executor.mission.parameters import Parameters
 from bt_executor.motion.base_velocity import BaseVelocityShaper
@@ -55,7 +57,7 @@ class BaseMotionBehaviour(MissionBehaviour):
 
     def __init__(self, name: str, parameters: Parameters, reads: tuple[str, ...] = (),
                  writes: tuple[str, ...] = (), close_approach: bool = False) -> None:
-        super().__init__(name=name, reads=(keys.ODOMETRY_HISTORY, keys.SCAN, *reads),
+        super().__init__(name=name, reads=(keys.ODOMETRY_HISTORY, keys.SCAN, keys.FLOOR_OBSTACLES, *reads),
                          writes=(keys.BASE_COMMAND, *writes), needs_robot=True)
         self.parameters = parameters
         self.close_approach = close_approach
@@ -130,7 +132,12 @@ class BaseMotionBehaviour(MissionBehaviour):
             last_linear=self.shaper.last_command[0], at_rest=self.at_rest(),
             scan_front_angle=self.parameters.geometry.scan_front_angle,
             detections=self.read(keys.DETECTIONS) if detections else None,
-            backup_limit=self.backup_limit_reported() if hazards else False)
+            backup_limit=self.backup_limit_reported() if hazards else False,
+            floor_points=self._floor_points(pose))
+
+    def _floor_points(self, pose: Pose2D) -> np.ndarray:
+        obstacles: FloorObstacles | None = self.read(keys.FLOOR_OBSTACLES)
+        return np.empty((0, 2)) if obstacles is None else obstacles.points(pose, self.now())
 
     def act(self, step: ControlStep) -> py_trees.common.Status:
         """Sends what a controller asked for and returns the leaf's status."""

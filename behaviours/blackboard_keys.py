@@ -20,6 +20,7 @@ HAZARDS = "/sensors/hazards"
 
 DETECTIONS = "/perception/detections"
 WORLD_SIGHTINGS = "/perception/world_sightings"
+FLOOR_OBSTACLES = "/perception/floor_obstacles"
 
 BASE_COMMAND = "/command/base"
 

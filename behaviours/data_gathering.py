@@ -11,11 +11,12 @@ import py_trees
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.mission.detections import FrameDetections
+from bt_executor.mission.floor_obstacles import FloorObstacles
 from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.world_sightings import WorldSightings
 from bt_executor.perception.aruco_tags import TagDetector
 from bt_executor.perception.colour_blobs import detect_tubes
-from bt_executor.robot.pose_history import OdometryHistory
+from bt_executor.robot.pose_history import OdometryHistory, pose_of
 from bt_executor.robot.types import CameraFrame
 
 
@@ -107,4 +108,39 @@ class ObserveWorld(MissionBehaviour):
         if detections is not None and detections.stamp != self._last_stamp:
             self._last_stamp = detections.stamp
             self.sightings.update(detections)
+        return py_trees.common.Status.SUCCESS
+
+
+class RememberFloorObstacles(MissionBehaviour):
+    """Adds each new bump and each new frame's lying blobs to the memory of what is in
+    the way below the lidar (``mission.floor_obstacles``).
+
+    Args:
+        name: the behaviour's name.
+        parameters: the memory's parameters, the tubes' and the camera mount.
+    """
+
+    def __init__(self, name: str, parameters: Parameters) -> None:
+        super().__init__(name=name, reads=(keys.DETECTIONS, keys.HAZARDS, keys.ODOMETRY_HISTORY),
+                         writes=(keys.FLOOR_OBSTACLES,))
+        self.obstacles = FloorObstacles(parameters.mission.floor_obstacles, parameters.mission.tubes,
+                                        parameters.geometry.camera)
+        self._last_frame: float | None = None
+        self._last_hazards: float | None = None
+
+    def setup(self, **kwargs) -> None:
+        super().setup(**kwargs)
+        self.write(keys.FLOOR_OBSTACLES, self.obstacles)
+
+    def update(self) -> py_trees.common.Status:
+        detections: FrameDetections | None = self.read(keys.DETECTIONS)
+        if detections is not None and detections.stamp != self._last_frame:
+            self._last_frame = detections.stamp
+            self.obstacles.add_frame(detections)
+        hazards = self.read(keys.HAZARDS)
+        if hazards is not None and hazards.stamp != self._last_hazards:
+            self._last_hazards = hazards.stamp
+            history: OdometryHistory | None = self.read(keys.ODOMETRY_HISTORY)
+            latest = None if history is None else history.latest()
+            self.obstacles.add_bump(hazards, None if latest is None else pose_of(latest))
         return py_trees.common.Status.SUCCESS

@@ -187,6 +187,20 @@ avoidance:
   stuck_after_s: 2.0
   stuck_distance: 0.02
 
+# What the lidar does not see (it scans above flat things on the floor): spots the
+# bumper touched and the near edges of lying blobs of a tube's colour (a folder, a
+# book, a fallen tube; in the randomized world the decoy, 3-8 cm high, which the
+# body hit again and again on the way to a board) are remembered in the odometry
+# frame for memory_s, at most max_points of them, and join the scan's points in
+# every path check. A bump is put bump_distance ahead of the centre in its frame's
+# direction (the Create 3's bumper arc, radius about 0.17 m); a blob's near edge is
+# sampled at edge_points columns.
+floor_obstacles:
+  memory_s: 30.0
+  max_points: 400
+  bump_distance: 0.2
+  edge_points: 5
+
 arm:
   # The named pose (arm.yaml) a tube is carried in between grasp and place.
   carry_pose: stow

@@ -186,9 +186,11 @@ class ApproachController:
         # Once passing, the corridor must stay clear a while (and narrower) before the
         # detour ends, so an obstacle at its edge does not switch it on and off.
         half_width = avoidance.corridor_half_width - (avoidance.exit_narrowing if self._side else 0.0)
+        # The board's face is fitted to the scan alone; the path is checked against
+        # what lies below the lidar too.
         points = scan_points(seen.scan, seen.scan_front_angle, avoidance.spike_gap)
-        self._obstacle = corridor_obstacle(points, distance - avoidance.target_margin, avoidance, half_width,
-                                           surface=self._target_surface(points, pose))
+        self._obstacle = corridor_obstacle(seen.obstacle_points(avoidance.spike_gap), distance - avoidance.target_margin,
+                                           avoidance, half_width, surface=self._target_surface(points, pose))
         if self._obstacle is None:
             if self._side is not None and seen.now - self._clear_since < avoidance.clear_for_s:
                 return wrap_angle(self._detour_heading - pose.yaw)

@@ -11,10 +11,13 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+import numpy as np
 
 from bt_executor.mission.detections import FrameDetections
 from bt_executor.mission.mission_config import MotionControlConfig
+from bt_executor.mission.path_check import scan_points
 from bt_executor.motion.loop_latency import LoopLatency
 from bt_executor.perception.lidar_range import range_at_bearing
 from bt_executor.robot.pose_history import OdometryHistory, Pose2D, forward_travel
@@ -81,6 +84,7 @@ class BaseObservation:
         scan_front_angle: the scan-frame angle of the robot's front.
         detections: the newest frame's detections, for controllers that read them.
         backup_limit: whether the base reports its backup limit, for those that read hazards.
+        floor_points: what is in the way below the lidar (``FloorObstacles``), robot frame, Nx2.
     """
 
     now: float
@@ -92,6 +96,14 @@ class BaseObservation:
     scan_front_angle: float
     detections: FrameDetections | None = None
     backup_limit: bool = False
+    floor_points: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+
+    def obstacle_points(self, spike_gap: float) -> np.ndarray:
+        """The scan's points without lone spikes (``scan_points``) and the remembered
+        floor obstacles, robot frame, Nx2; only the latter without a scan."""
+        if self.scan is None:
+            return self.floor_points
+        return np.vstack((scan_points(self.scan, self.scan_front_angle, spike_gap), self.floor_points))
 
     def range_towards(self, bearing_rad: float, window_rad: float) -> float:
         """The lidar range at a robot-frame bearing, corrected for the distance driven

@@ -98,9 +98,8 @@ class LineUpController:
                                                     self.latency),
                                      f"turning towards the spot in front of tag {self.tag_id}")
         avoidance = self.parameters.mission.avoidance
-        blocked = seen.scan is not None and corridor_obstacle(
-            scan_points(seen.scan, seen.scan_front_angle, avoidance.spike_gap),
-            distance + avoidance.pass_clearance, avoidance) is not None
+        blocked = corridor_obstacle(seen.obstacle_points(avoidance.spike_gap), distance + avoidance.pass_clearance,
+                                    avoidance) is not None
         if blocked:
             self._arrived = True
             return self._face_tag(pose)

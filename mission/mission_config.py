@@ -58,6 +58,9 @@ _DIRECTIONS = Bounds(low=1, high=360, whole=True, unit="directions")
 # A line fit needs two points.
 _FIT_POINTS = Bounds(low=2, high=1000, whole=True, unit="points")
 _ATTEMPTS = Bounds(low=1, high=100, whole=True, unit="starts")
+# Remembered points are checked on every tick by every base controller: beyond ten
+# thousand they would cost more than the scan's few hundred.
+_MEMORY_POINTS = Bounds(low=1, high=10000, whole=True, unit="points")
 # The gripper's travel (arm.yaml: -0.011 to 0.02 m).
 _GRIPPER_POSITION = Bounds(low=-0.011, high=0.02, unit="m", why="the gripper's travel")
 _GRIPPER_TRAVEL = Bounds(low=0.0, high=0.031, low_open=True, unit="m", why="the gripper's travel")
@@ -237,6 +240,14 @@ class TimeoutConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class FloorObstacleConfig:
+    memory_s: float = bounded(_HISTORY)
+    max_points: int = bounded(_MEMORY_POINTS)
+    bump_distance: float = bounded(_DISTANCE)
+    edge_points: int = bounded(_FIT_POINTS)
+
+
+@dataclasses.dataclass(frozen=True)
 class MissionConfig:
     """All of ``mission.yaml``; see the comments in that file for each value."""
 
@@ -249,6 +260,7 @@ class MissionConfig:
     approach_tag: ApproachConfig
     line_up: LineUpConfig
     avoidance: AvoidanceConfig
+    floor_obstacles: FloorObstacleConfig
     arm: ArmStepConfig
     gripper: GripperStepConfig
     place: PlaceConfig

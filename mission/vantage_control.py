@@ -12,7 +12,7 @@ import numpy as np
 
 from bt_executor.mission.base_control import BaseObservation, ControlStep, drive_speed, turn_rate
 from bt_executor.mission.parameters import Parameters
-from bt_executor.mission.path_check import corridor_obstacle, scan_points
+from bt_executor.mission.path_check import corridor_obstacle
 from bt_executor.motion.loop_latency import LoopLatency
 from bt_executor.robot.pose_history import Pose2D, forward_travel, wrap_angle
 
@@ -97,7 +97,7 @@ class VantageController:
         if seen.scan is None:
             return math.inf
         avoidance = self.parameters.mission.avoidance
-        points = scan_points(seen.scan, seen.scan_front_angle, avoidance.spike_gap)
+        points = seen.obstacle_points(avoidance.spike_gap)
         c, s = math.cos(bearing), math.sin(bearing)
         along = np.column_stack((points[:, 0] * c + points[:, 1] * s, points[:, 1] * c - points[:, 0] * s))
         obstacle = corridor_obstacle(along, self.search.vantage_distance + self.search.vantage_clearance, avoidance)

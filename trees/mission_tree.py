@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import py_trees
 
-from bt_executor.behaviours.data_gathering import DetectObjects, ObserveWorld, SensorsToBlackboard
+from bt_executor.behaviours.data_gathering import (
+    DetectObjects, ObserveWorld, RememberFloorObstacles, SensorsToBlackboard,
+)
 from bt_executor.behaviours.mission_steps import IsMissionComplete, IsNextAction, NoSubtreeFor, StartMission
 from bt_executor.behaviours.safety import SafeStop, SafetyHazard, SensorsAlive
 from bt_executor.mission.mission_state import describe_action
@@ -37,11 +39,12 @@ from bt_executor.trees.clock_timeout import ClockTimeout
 
 def create_data_gathering(parameters: Parameters) -> py_trees.behaviour.Behaviour:
     """The first branch of every tick: sensors to the blackboard, perception on each
-    new frame, and the camera's memory of the world."""
+    new frame, the camera's memory of the world, and what is in the way below the lidar."""
     return py_trees.composites.Sequence(name="Gather data", memory=False, children=[
         SensorsToBlackboard(name="Sensors to blackboard", parameters=parameters),
         DetectObjects(name="Detect tubes and tags", parameters=parameters),
         ObserveWorld(name="Remember what is seen", parameters=parameters),
+        RememberFloorObstacles(name="Remember what is in the way below the lidar", parameters=parameters),
     ])
 
 
