@@ -17,9 +17,10 @@ from bt_executor.robot.geometry import CameraMount
 from bt_executor.robot.pose_history import Pose2D
 from bt_executor.robot.types import Hazards
 
-# Where on the Create 3's bumper each of its bump frames sits, as a bearing from the
-# robot's front (create3_docs, hazards: bump_left, bump_front_left, bump_front_center,
-# bump_front_right, bump_right).
+# Where on the Create 3's bumper each bump frame sits, as a bearing from the robot's
+# front. A hazard's frame id is the location of the sensor that detected it
+# (create3_docs, api/hazards); the angles of the five bumper zones are not published
+# there, so they are taken as about 30 and 60 degrees either side of the front.
 BUMP_BEARINGS = {"bump_left": 1.0, "bump_front_left": 0.5, "bump_front_center": 0.0,
                  "bump_front_right": -0.5, "bump_right": -1.0}
 
