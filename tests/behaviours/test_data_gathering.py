@@ -6,8 +6,10 @@ import py_trees
 import pytest
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.data_gathering import DetectObjects, ObserveWorld, SensorsToBlackboard
-from bt_executor.robot.types import CameraFrame
+from bt_executor.behaviours.data_gathering import (
+    DetectObjects, ObserveWorld, RememberFloorObstacles, SensorsToBlackboard,
+)
+from bt_executor.robot.types import CameraFrame, Hazard
 from scripted_robot import CAMERA_MATRIX, FakeClock, ScriptedRobot
 
 
@@ -86,3 +88,25 @@ def test_the_camera_memory_remembers_where_the_tag_was_seen(gathering):
 
     seen = reader.get(keys.WORLD_SIGHTINGS).landmarks[("tag", 2)]
     assert seen.stamp == 1.0 and seen.x > 0.0 and seen.y < 0.0
+
+
+def test_a_bump_is_remembered_as_in_the_way_once_per_hazard_vector(parameters):
+    clock = FakeClock(1.0)
+    robot = ScriptedRobot(clock, parameters)
+    root = py_trees.composites.Sequence(name="Gather data", memory=False, children=[
+        SensorsToBlackboard(name="Sensors to blackboard", parameters=parameters),
+        RememberFloorObstacles(name="Remember what is in the way below the lidar", parameters=parameters),
+    ])
+    py_trees.trees.setup(root, robot=robot, clock=clock)
+    reader = py_trees.blackboard.Client(name="reader")
+    reader.register_key(key=keys.FLOOR_OBSTACLES, access=py_trees.common.Access.READ)
+    root.tick_once()
+    assert len(reader.get(keys.FLOOR_OBSTACLES).points(robot.pose, clock())) == 0
+
+    robot.hazards = [Hazard("bump", "bump_front_center")]
+    robot.stamps["hazards"] = 1.05  # a new hazard vector
+    root.tick_once()
+    root.tick_once()  # the same hazard vector again: no second point
+
+    points = reader.get(keys.FLOOR_OBSTACLES).points(robot.pose, clock())
+    assert points.tolist() == [[pytest.approx(parameters.mission.floor_obstacles.bump_distance), pytest.approx(0.0)]]
