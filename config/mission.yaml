@@ -37,6 +37,12 @@ tubes:
   # Seen lying in this many frames since last seen standing, a tube counts as fallen
   # over (it cannot be grasped, so its action is given up on and the rest goes on).
   fallen_frames: 5
+  # ... where it was last seen standing: a lying blob of the colour counts only when
+  # its foot is within this distance of that spot (a tube falls about its own height,
+  # 0.23-0.27 m, from its base), so that a flat object of nearly the tube's colour
+  # elsewhere (the randomized world's decoy, at least 0.35 m from every tube; seen
+  # lying, it had the tube given up on) is not taken for the fallen tube.
+  fallen_radius: 0.32
   # Placement is judged from the camera: a standing tube of the colour whose foot
   # lies within this distance of the tag's spot on the floor is "at the tag". A tube
   # the robot sets down stands about 0.12 m out from the board; kept well short of
@@ -187,6 +193,20 @@ avoidance:
   # Commanded forward this long without moving this far: blocked.
   stuck_after_s: 2.0
   stuck_distance: 0.02
+
+# What the lidar does not see (it scans above flat things on the floor): spots the
+# bumper touched and the near edges of lying blobs of a tube's colour (a folder, a
+# book, a fallen tube; in the randomized world the decoy, 3-8 cm high, which the
+# body hit again and again on the way to a board) are remembered in the odometry
+# frame for memory_s, at most max_points of them, and join the scan's points in
+# every path check. A bump is put bump_distance ahead of the centre in its frame's
+# direction (the Create 3's bumper arc, radius about 0.17 m); a blob's near edge is
+# sampled at edge_points columns.
+floor_obstacles:
+  memory_s: 30.0
+  max_points: 400
+  bump_distance: 0.2
+  edge_points: 5
 
 arm:
   # The named pose (arm.yaml) a tube is carried in between grasp and place.

@@ -52,12 +52,15 @@ def test_a_fallen_tube_is_asked_about_and_fetched_once_stood_up(parameters, poli
     ask = asking(parameters)
     made = {}
     desk = OperatorDesk(lambda: made["harness"].clock())
-    scene = Scene(tubes=[SceneTube("pink", 0.8, 0.0, standing=False)])
+    scene = Scene(tubes=[SceneTube("pink", 0.8, 0.0)])
     fetch = create_fetch_subtree(ask, "pink", OperatorAsks(ask, policy, ("pink", 3)))
     harness = made["harness"] = Harness(fetch, ask, scene, operator=desk,
                                         state=MissionState(active_action=("pink", 3), next_action=("pink", 3)))
-    # The search finds no standing tube; the fetch starts over (re-search), and the
-    # camera having seen the tube lying, the person is asked to stand it up.
+    # Seen standing, the tube falls where it stood (a lying blob elsewhere could be
+    # anything of its colour): the approach loses it, the fetch starts over, and the
+    # camera having seen it lying there, the person is asked to stand it up.
+    harness.tick(2)
+    scene.tubes[0].standing = False
     harness.tick_until(lambda: desk.open_request is not None, max_ticks=20000)
     waited = harness.robot.velocity_commands[-1]
     harness.tick(20)
