@@ -22,7 +22,7 @@ def runs(monkeypatch, tmp_path):
     held when they started."""
     ran, seen_on_disk = [], []
 
-    def stand_in(q_matrix, faults, config, world="nominal"):
+    def stand_in(q_matrix, faults, config, world="nominal", operator="none"):
         def mission(seed):
             path = tmp_path / "out" / "campaign.json"
             seen_on_disk.append(len(json.loads(path.read_text())["reports"]) if path.exists() else 0)

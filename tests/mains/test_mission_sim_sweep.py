@@ -24,7 +24,7 @@ def ran(monkeypatch):
     """Stand-in missions: their sim seconds come from the cruise speed they were shipped."""
     seen = []
 
-    def stand_in(q_matrix, faults, config, world="nominal"):
+    def stand_in(q_matrix, faults, config, world="nominal", operator="none"):
         def mission(seed):
             with config.in_use():
                 speed = load_mission_config().approach_tag.cruise_speed
