@@ -23,6 +23,8 @@ WORLD_SIGHTINGS = "/perception/world_sightings"
 FLOOR_OBSTACLES = "/perception/floor_obstacles"
 
 BASE_COMMAND = "/command/base"
+# When the last close of the gripper ended (stalled on a tube, or closed).
+GRIPPER_CLOSED_AT = "/command/gripper_closed_at"
 
 MISSION_STATE = "/mission/state"
 RECOVERIES = "/mission/recoveries"

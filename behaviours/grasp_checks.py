@@ -105,18 +105,30 @@ class VerifyGrasp(TubeInGripperCheck):
 
 
 class HoldGrasp(TubeInGripperCheck):
-    """Holds the just-lifted tube still for ``hold_s`` and fails, with the reason, when
-    the gripper closes past the holding minimum meanwhile.
+    """Holds the just-lifted tube still until ``hold_s`` after the gripper closed on it
+    and fails, with the reason, when the gripper closes past the holding minimum
+    meanwhile.
 
-    A grasp that is going to slip tends to do so soon after the lift; held just off
+    A grasp that is going to slip tends to do so soon after closing; held just off
     the floor, a slipping tube lands standing and can be grasped again, where from
-    the carry pose it would fall over. On a slip the mission state drops the tube.
+    the carry pose it would fall over. The lift and the check already held it that
+    low, so they count (without a close on record, the hold counts from its own
+    start). On a slip the mission state drops the tube.
 
     Args:
         name: the behaviour's name.
         parameters: the mission's parameters.
         colour: the tube's colour.
     """
+
+    def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
+        super().__init__(name=name, parameters=parameters, colour=colour, reads=(keys.GRIPPER_CLOSED_AT,))
+        self.since = 0.0
+
+    def initialise(self) -> None:
+        super().initialise()
+        closed_at = self.read(keys.GRIPPER_CLOSED_AT)
+        self.since = self.started if closed_at is None else min(closed_at, self.started)
 
     def update(self) -> py_trees.common.Status:
         opening = self.opening()
@@ -125,7 +137,7 @@ class HoldGrasp(TubeInGripperCheck):
         if not self.stalls_on_tube(opening):
             return self.slipped(gripped=None)
         hold_s = self.parameters.mission.gripper.hold_s
-        held_for = self.now() - self.started
+        held_for = self.now() - self.since
         if held_for >= hold_s:
             self.feedback_message = f"the {self.colour} tube held for {hold_s:.1f} s"
             return py_trees.common.Status.SUCCESS

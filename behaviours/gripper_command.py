@@ -23,7 +23,8 @@ class CommandGripper(MissionBehaviour):
     Succeeds when the opening reaches the goal, or when the gripper has stopped
     moving after the time ruckig says the motion takes (closing on a tube stalls it;
     whether it holds the tube is for ``VerifyGrasp`` to judge). Opening fails when
-    the goal is not reached within that time plus a margin.
+    the goal is not reached within that time plus a margin. A close that ends
+    writes when it did, from which ``HoldGrasp`` counts.
 
     Args:
         name: the behaviour's name.
@@ -34,7 +35,8 @@ class CommandGripper(MissionBehaviour):
     def __init__(self, name: str, parameters: Parameters, goal: str, writes: tuple[str, ...] = ()) -> None:
         if goal not in ("open", "close"):
             raise ValueError(f"gripper goal must be 'open' or 'close', not {goal!r}")
-        super().__init__(name=name, reads=(keys.JOINT_STATES,), writes=writes, needs_robot=True)
+        closes = (keys.GRIPPER_CLOSED_AT,) if goal == "close" else ()
+        super().__init__(name=name, reads=(keys.JOINT_STATES,), writes=(*writes, *closes), needs_robot=True)
         self.parameters = parameters
         self.goal = goal
         gripper = parameters.arm.gripper
@@ -60,7 +62,7 @@ class CommandGripper(MissionBehaviour):
         now = self.now()
         if opening is not None and abs(opening - self.target) <= self.parameters.mission.gripper.position_tolerance:
             self.feedback_message = f"{self.goal}ed at {opening:.4f} m"
-            return py_trees.common.Status.SUCCESS
+            return self._done(now)
         still = False
         if opening is not None and joint_states is not None:
             if self._previous is not None and joint_states.stamp != self._previous[0]:
@@ -69,9 +71,14 @@ class CommandGripper(MissionBehaviour):
                 self._previous = (joint_states.stamp, opening)
         if self.goal == "close" and now >= self._expected_end and still:
             self.feedback_message = f"stopped closing at {opening:.4f} m"
-            return py_trees.common.Status.SUCCESS
+            return self._done(now)
         if now > self._deadline:
             if self.goal == "close":
-                return py_trees.common.Status.SUCCESS
+                return self._done(now)
             return self.fail(f"the gripper did not open (opening {opening} m)")
         return py_trees.common.Status.RUNNING
+
+    def _done(self, now: float) -> py_trees.common.Status:
+        if self.goal == "close":
+            self.write(keys.GRIPPER_CLOSED_AT, now)
+        return py_trees.common.Status.SUCCESS

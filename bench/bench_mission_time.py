@@ -10,7 +10,8 @@ recovery branch, the safety guard, giving up), other. Then the median and p95 of
 ratio and the median of each phase, and a PNG: ratio per seed, and the phase split
 per seed beside the oracle's.
 
-Usage: .venv/bin/python bench/bench_mission_time.py [--seeds N] [--first-seed K] [--faults none|all|...] [--png PATH]
+Usage: .venv/bin/python bench/bench_mission_time.py [--seeds N] [--first-seed K] [--faults none|all|...]
+       [--world nominal|randomized] [--png PATH]
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from matplotlib.figure import Figure
 from bt_executor.harness.mission_runner import run_mission
 from bt_executor.qtable.planner import plan
 from bt_executor.qtable.training import train_offline
+from bt_executor.sim.config import load_randomized_ranges
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.oracle import OracleBound, oracle_bound
 from bt_executor.sim.world import SimWorld
@@ -93,11 +95,12 @@ class SeedResult:
         return self.mission_seconds / self.bound.seconds
 
 
-def measure(seed: int, q_matrix, faults: FaultSet) -> SeedResult:
+def measure(seed: int, q_matrix, faults: FaultSet, world: str = "nominal") -> SeedResult:
     """One mission and its world's oracle bound (from the world as it starts)."""
-    bound = oracle_bound(SimWorld(seed=seed, faults=faults), plan(q_matrix))
+    randomized = load_randomized_ranges() if world == "randomized" else None
+    bound = oracle_bound(SimWorld(seed=seed, faults=faults, randomized=randomized), plan(q_matrix))
     clock = PhaseClock()
-    report = run_mission(seed, q_matrix, faults, on_tick=clock).report
+    report = run_mission(seed, q_matrix, faults, on_tick=clock, world=world).report
     return SeedResult(seed, report.success, report.sim_seconds, bound, clock.seconds)
 
 
@@ -145,15 +148,16 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10, help="missions (default 10)")
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--faults", default="none", help="none (default), all, or a comma-separated list")
+    parser.add_argument("--world", choices=("nominal", "randomized"), default="nominal")
     parser.add_argument("--png", default="bench_mission_time.png", help="where the plot goes")
     args = parser.parse_args()
     faults = FaultSet.parse(args.faults)
     q_matrix = train_offline().q
-    print(f"plan {', '.join(f'{s.colour}->{s.tag}' for s in plan(q_matrix))}, faults {faults}")
+    print(f"plan {', '.join(f'{s.colour}->{s.tag}' for s in plan(q_matrix))}, faults {faults}, world {args.world}")
     print("seed  ok   mission  oracle  ratio  " + "  ".join(f"{p:>8}" for p in PHASES))
     results = []
     for seed in range(args.first_seed, args.first_seed + args.seeds):
-        result = measure(seed, q_matrix, faults)
+        result = measure(seed, q_matrix, faults, args.world)
         results.append(result)
         print(f"{seed:4d}  {'yes' if result.success else 'NO '}  {result.mission_seconds:7.1f}  "
               f"{result.bound.seconds:6.1f}  {result.ratio:5.2f}  "
@@ -166,7 +170,7 @@ def main() -> None:
     print("phase medians, oracle s:      "
           + ", ".join(f"{p} {statistics.median(r.bound.phases[p] for r in results):.1f}"
                       for p in ("approach", "grasp", "carry", "place")))
-    write_png(results, args.png, f"mission time vs oracle bound, faults {faults}")
+    write_png(results, args.png, f"mission time vs oracle bound, {args.world} world, faults {faults}")
     print(f"wrote {args.png}")
 
 

@@ -233,10 +233,11 @@ gripper:
   held_min_rise_px: 15.0
   # Frames to wait for that view after the lift, seconds.
   held_check_s: 1.0
-  # The verified tube is held just off the floor (arm.yaml's low_lift) this long
-  # before it is carried: a grasp that slips soon after the lift (the simulator's
-  # grasp_slip does within 5 s of closing) sets the tube down standing there, where
-  # it can be grasped again, rather than dropping it from the carry pose.
+  # The verified tube is held just off the floor (arm.yaml's low_lift) until this
+  # long after the gripper closed on it (the lift and the check count) before it is
+  # carried: a grasp that slips soon after closing (the simulator's grasp_slip does
+  # within 5 s) sets the tube down standing there, where it can be grasped again,
+  # rather than dropping it from the carry pose.
   hold_s: 5.0
 
 place:

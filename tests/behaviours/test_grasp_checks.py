@@ -5,6 +5,7 @@ from dataclasses import replace
 
 import pytest
 
+from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.grasp_checks import (
     HoldGrasp, IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
 )
@@ -69,6 +70,21 @@ def test_a_held_tube_that_keeps_the_fingers_stalled_for_hold_s_is_sure(parameter
     assert harness.subject.status == Status.SUCCESS
     assert harness.clock() - started == pytest.approx(hold_s, abs=0.06)
     assert harness.state.gripped == "pink"
+
+
+def test_the_hold_counts_from_when_the_gripper_closed_on_the_tube(parameters):
+    # The lift and the check after the close held the tube low already: a close that
+    # ended 3 s ago leaves hold_s - 3 s to hold.
+    harness = _holding_low(parameters)
+    harness.blackboard.set(keys.GRIPPER_CLOSED_AT, harness.clock() - 3.0)
+    hold_s = parameters.mission.gripper.hold_s
+
+    assert harness.tick() == Status.RUNNING
+    started = harness.clock()
+    harness.tick_until(lambda: harness.subject.status != Status.RUNNING)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert harness.clock() - started == pytest.approx(hold_s - 3.0, abs=0.06)
 
 
 def test_a_tube_slipping_out_during_the_hold_fails_it_and_leaves_the_gripper_empty(parameters):

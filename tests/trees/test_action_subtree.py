@@ -90,17 +90,21 @@ def test_grasp_success_path(parameters):
     assert harness.robot.joints["joint2"] == pytest.approx(parameters.arm.pose("low_lift")[1])
 
 
-def test_grasp_hold_ends_after_hold_s(parameters):
+def test_grasp_hold_ends_hold_s_after_the_gripper_closed(parameters):
+    # The lift and the check count towards the hold: it ends hold_s after the close.
     harness = _in_front_of_pink(parameters, create_grasp_subtree(parameters, "pink"))
-    started = []
+    closed, hold_started = [], []
 
-    def note_the_hold_start():
-        if harness.status("Hold the pink tube low until the grasp is sure") == R and not started:
-            started.append(harness.clock())
+    def note_the_close_and_the_hold_start():
+        if harness.status("Close the gripper") == S and not closed:
+            closed.append(harness.clock())
+        if harness.status("Hold the pink tube low until the grasp is sure") == R and not hold_started:
+            hold_started.append(harness.clock())
 
-    harness.trace(*GRASP, each_tick=note_the_hold_start)
+    harness.trace(*GRASP, each_tick=note_the_close_and_the_hold_start)
 
-    assert harness.clock() - started[0] == pytest.approx(parameters.mission.gripper.hold_s, abs=0.06)
+    assert hold_started[0] >= closed[0] + 0.4, "the lift takes time, which the hold need not repeat"
+    assert harness.clock() - closed[0] == pytest.approx(parameters.mission.gripper.hold_s, abs=0.06)
 
 
 def test_grasp_retry_path_re_grasps_after_a_slip_during_the_hold(parameters):
