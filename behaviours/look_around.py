@@ -7,7 +7,7 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
-from bt_executor.mission.detections import FrameDetections, Target, TubeTarget, sight_target
+from bt_executor.mission.detections import FrameDetections, Target, sight_target
 from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.world_sightings import WorldSightings
 from bt_executor.robot.pose_history import wrap_angle
@@ -77,8 +77,7 @@ class LookAround(BaseMotionBehaviour):
         pose = self.pose_now()
         if sightings is None or pose is None:
             return 1.0
-        landmark = ("tube", self.target.colour) if isinstance(self.target, TubeTarget) else ("tag", self.target.tag_id)
-        seen = sightings.landmarks.get(landmark)
+        seen = sightings.last_seen(self.target)
         if seen is None:
             return 1.0
         bearing = wrap_angle(math.atan2(seen.y - pose.y, seen.x - pose.x) - pose.yaw)

@@ -84,7 +84,7 @@ motion_control:
   max_gain_latency: 0.6
 
 search:
-  turn_speed: 0.9
+  turn_speed: 1.5
   # A look-around gives up after turning this far (a full turn and a little).
   turn_angle: 6.6
   # Consecutive frames with the target in view before it counts as found; while it
@@ -116,8 +116,8 @@ approach_tube:
   range_tolerance: 0.004
   # Speed ramps down to final_speed over the last slowdown_distance, so the
   # lidar's rate does not make the robot overshoot the stop.
-  slowdown_distance: 0.5
-  cruise_speed: 0.25
+  slowdown_distance: 0.35
+  cruise_speed: 0.30
   final_speed: 0.03
   bearing_gain: 1.6
   # Centred enough to grasp: the gripper's envelope is +-18 mm at 0.34 m.
@@ -130,8 +130,8 @@ approach_tube:
 approach_tag:
   stop_range: 0.46
   range_tolerance: 0.01
-  slowdown_distance: 0.5
-  cruise_speed: 0.25
+  slowdown_distance: 0.35
+  cruise_speed: 0.30
   final_speed: 0.05
   bearing_gain: 1.6
   bearing_tolerance: 0.04
@@ -153,7 +153,7 @@ line_up:
   # degrees off) the tag counts as seen from the side and the line-up fails, so a
   # recovery looks from elsewhere.
   min_face_ratio: 0.5
-  speed: 0.25
+  speed: 0.30
   goal_tolerance: 0.05
   facing_tolerance: 0.08
 
@@ -239,6 +239,19 @@ gripper:
   # within 5 s) sets the tube down standing there, where it can be grasped again,
   # rather than dropping it from the carry pose.
   hold_s: 5.0
+
+face_while_holding:
+  # During that hold the robot turns towards where it last saw the tag the tube goes
+  # to, so the search after the lift starts facing it. The low gripper and tube then
+  # sweep an arc out to sweep_reach from the centre (they reach 0.36 m): the turn goes
+  # on only while nothing the lidar or the floor memory holds lies within that reach
+  # over the angle still to turn and sweep_margin either side, other than the held
+  # tube itself (the lidar sees it within held_tube_radius of held_tube_ahead
+  # straight ahead); else the robot stays as it is and the search turns later.
+  sweep_reach: 0.5
+  sweep_margin: 0.3
+  held_tube_ahead: 0.34
+  held_tube_radius: 0.08
 
 place:
   back_away_distance: 0.14

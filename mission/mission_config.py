@@ -200,6 +200,14 @@ class GripperStepConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class FaceWhileHoldingConfig:
+    sweep_reach: float = bounded(_DISTANCE)
+    sweep_margin: float = bounded(_BEARING)
+    held_tube_ahead: float = bounded(_DISTANCE)
+    held_tube_radius: float = bounded(_DISTANCE)
+
+
+@dataclasses.dataclass(frozen=True)
 class PlaceConfig:
     back_away_distance: float = bounded(_DISTANCE)
     back_away_speed: float = bounded(LINEAR_SPEED)
@@ -264,6 +272,7 @@ class MissionConfig:
     floor_obstacles: FloorObstacleConfig
     arm: ArmStepConfig
     gripper: GripperStepConfig
+    face_while_holding: FaceWhileHoldingConfig
     place: PlaceConfig
     recovery: RecoveryConfig
     safety: SafetyConfig

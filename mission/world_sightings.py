@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, replace
 
 from bt_executor.mission.detections import (
-    FrameDetections, is_standing, tag_floor_position, tube_foot_position,
+    FrameDetections, Target, TubeTarget, is_standing, tag_floor_position, tube_foot_position,
 )
 from bt_executor.mission.mission_config import TubeConfig
 from bt_executor.mission.mission_state import MissionState
@@ -92,6 +92,11 @@ class WorldSightings:
                     if colour not in here:
                         self._count(self._absent_streak, self._present_streak, self.absent,
                                     (colour, tag.tag_id), config.absent_frames, stamp)
+
+    def last_seen(self, target: Target) -> Seen | None:
+        """Where ``target`` (a standing tube, a tag) was last seen, or ``None``."""
+        landmark = ("tube", target.colour) if isinstance(target, TubeTarget) else ("tag", target.tag_id)
+        return self.landmarks.get(landmark)
 
     def seen_fallen(self, colour: str, frames: int) -> bool:
         """True when ``colour`` was seen lying in at least ``frames`` frames since it was

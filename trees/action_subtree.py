@@ -22,6 +22,7 @@ import py_trees
 from bt_executor.behaviours.approach_target import ApproachTarget
 from bt_executor.behaviours.arm_motion import MoveArmToPose
 from bt_executor.behaviours.drive_straight import DriveStraight
+from bt_executor.behaviours.face_remembered import FaceWhereSeen
 from bt_executor.behaviours.grasp_checks import (
     HoldGrasp, IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
 )
@@ -113,10 +114,11 @@ def _approach(parameters: Parameters, target: Target, name: str) -> Behaviour:
         name=name, parameters=parameters, target=target, approach=approach))
 
 
-def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
+def create_grasp_subtree(parameters: Parameters, colour: str, then: Optional[Target] = None) -> Behaviour:
     """Opens, reaches down, closes, lifts the tube just off the floor, checks the grasp
-    and holds it there until it is sure; re-grasps once (open, stow the arm,
-    re-centre) before giving up.
+    and holds it there until it is sure, meanwhile turning towards where ``then``
+    (the tag it goes to) was seen if the low arm's sweep is clear; re-grasps once
+    (open, stow the arm, re-centre) before giving up.
 
     ::
 
@@ -126,10 +128,22 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
         │       ├── Open the gripper, Arm to pre-grasp, Arm down to grasp
         │       ├── Close the gripper, Lift just off the floor
         │       ├── Check the pink tube is held
-        │       └── Hold the pink tube low until the grasp is sure
+        │       └── Hold low, facing tag 3      Parallel: succeeds with the hold
+        │           ├── Hold the pink tube low until the grasp is sure
+        │           └── Face tag 3 where it was seen
         └── Re-grasp                            Sequence: open, stow, re-centre
     """
     timeout = parameters.mission.timeouts.grasp_s
+    hold: Behaviour = HoldGrasp(name=f"Hold the {colour} tube low until the grasp is sure", parameters=parameters,
+                                colour=colour)
+    if then is not None:
+        # The turn only saves the search after the lift its turn: it never outlasts
+        # the hold, and a slip during it ends both.
+        hold = py_trees.composites.Parallel(
+            name=f"Hold low, facing {then.describe()}",
+            policy=py_trees.common.ParallelPolicy.SuccessOnSelected(children=[hold], synchronise=True),
+            children=[hold, FaceWhereSeen(name=f"Face {then.describe()} where it was seen", parameters=parameters,
+                                          target=then)])
     grasp = _sequence("Open, reach, close and lift", [
         CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
         MoveArmToPose(name="Arm to pre-grasp", parameters=parameters, pose="pre_grasp"),
@@ -137,7 +151,7 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
         CommandGripper(name="Close the gripper", parameters=parameters, goal="close"),
         MoveArmToPose(name="Lift just off the floor", parameters=parameters, pose="low_lift"),
         VerifyGrasp(name=f"Check the {colour} tube is held", parameters=parameters, colour=colour),
-        HoldGrasp(name=f"Hold the {colour} tube low until the grasp is sure", parameters=parameters, colour=colour),
+        hold,
     ])
     # A tube that slipped out stands just beyond the open fingertips, level with them:
     # re-centring with the arm down would sweep the fingers into it as the base turns,
@@ -153,7 +167,8 @@ def create_grasp_subtree(parameters: Parameters, colour: str) -> Behaviour:
         BlackBoxLevel.DETAIL)
 
 
-def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[OperatorAsks] = None) -> Behaviour:
+def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[OperatorAsks] = None,
+                         then: Optional[Target] = None) -> Behaviour:
     """Finds, approaches, grasps and lifts the ``colour`` tube into the carry pose;
     escalates (each time with the gripper emptied and the arm stowed first): re-search,
     back up and turn, a new vantage point, then gives up.
@@ -176,7 +191,8 @@ def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[Ope
         └── Move to a new vantage point         open, stow, drive there
 
     With ``asks`` (``operator: ask``) a tube seen fallen asks a person to stand it up
-    first (``trees.operator_asks``).
+    first (``trees.operator_asks``). With ``then`` (the tag it goes to), the grasp's
+    low hold turns towards it (``create_grasp_subtree``).
     """
     target = TubeTarget(colour)
     task = _sequence(f"Find, reach and pick up the {colour} tube", [
@@ -188,7 +204,7 @@ def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[Ope
                 MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
                 create_find_subtree(parameters, target),
                 _approach(parameters, target, f"Approach the {colour} tube"),
-                create_grasp_subtree(parameters, colour),
+                create_grasp_subtree(parameters, colour, then),
             ]),
         ]),
         MoveArmToPose(name="Arm to carry", parameters=parameters, pose=parameters.mission.arm.carry_pose),
@@ -327,7 +343,7 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         _selector(f"Have the {colour} tube", memory=False, children=[
             HasTubeFor(name=f"Carrying or placed the {colour} tube?", action=action),
             IsSeenAtTag(name=f"The {colour} tube already at tag {tag}?", action=action),
-            create_fetch_subtree(parameters, colour, asks),
+            create_fetch_subtree(parameters, colour, asks, then=TagTarget(tag)),
         ]),
         _selector(f"The {colour} tube released at tag {tag}", [
             IsReleasedAt(name=f"Released at tag {tag}?", action=action),

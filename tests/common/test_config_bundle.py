@@ -22,13 +22,13 @@ def test_in_use_the_loaders_read_the_bundle_not_the_disk(tmp_path):
         assert config_file("mission.yaml") == folder / "mission.yaml" != shipped
         assert load_mission_config().approach_tag.cruise_speed == pytest.approx(0.2)
     assert config_file("mission.yaml") == shipped
-    assert load_mission_config().approach_tag.cruise_speed == pytest.approx(0.25)
+    assert load_mission_config().approach_tag.cruise_speed == pytest.approx(0.30)
     assert not folder.exists(), "the extracted files go with the block"
 
 
 def test_a_setting_changes_one_file_and_its_hash_only():
     shipped = ConfigBundle.shipped()
-    changed = shipped.with_setting("mission.approach_tag.cruise_speed", 0.3)
+    changed = shipped.with_setting("mission.approach_tag.cruise_speed", 0.2)
     differing = {name for name, digest in changed.sha256().items() if shipped.sha256()[name] != digest}
     assert differing == {"mission.yaml"}
 

@@ -7,7 +7,7 @@ kept once, so a row is one change in what the subtree is doing.
 import py_trees
 import pytest
 
-from bt_executor.mission.detections import TubeTarget
+from bt_executor.mission.detections import TagTarget, TubeTarget
 from bt_executor.mission.mission_state import MissionState
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
@@ -107,6 +107,25 @@ def test_grasp_hold_ends_hold_s_after_the_gripper_closed(parameters):
     assert harness.clock() - closed[0] == pytest.approx(parameters.mission.gripper.hold_s, abs=0.06)
 
 
+def test_the_low_hold_turns_to_face_the_tag_seen_before_and_ends_with_the_hold(parameters):
+    # Tag 3 is in view at the start, 0.46 rad to the right; the hold turns there and
+    # still ends hold_s after the close, the base stopped.
+    harness = Harness(create_grasp_subtree(parameters, "pink", then=TagTarget(3)), parameters,
+                      Scene(tubes=[SceneTube("pink", GRIPPER_AHEAD, 0.0)], tags=[SceneTag(3, 1.0, -0.5)]))
+    closed = []
+
+    def note_the_close():
+        if harness.status("Close the gripper") == S and not closed:
+            closed.append(harness.clock())
+
+    harness.trace("Grasp the pink tube", "Face tag 3 where it was seen", each_tick=note_the_close)
+
+    assert harness.status("Grasp the pink tube") == S and harness.state.gripped == "pink"
+    assert harness.robot.pose.yaw == pytest.approx(-0.46, abs=0.08)
+    assert harness.clock() - closed[0] == pytest.approx(parameters.mission.gripper.hold_s, abs=0.06)
+    assert harness.robot.last_velocity() == (0.0, 0.0)
+
+
 def test_grasp_retry_path_re_grasps_after_a_slip_during_the_hold(parameters):
     harness = _in_front_of_pink(parameters, create_grasp_subtree(parameters, "pink"))
     slipped = []
@@ -127,7 +146,7 @@ def test_grasp_retry_path_re_grasps_after_a_slip_during_the_hold(parameters):
         (R, S, S, S, S, S, S, F, R), (R, S, S, S, S, S, S, F, S),
         # Re-grasped with the arm stowed: it comes down to pre-grasp again.
         (R, S, R, I, I, I, I, I, S), (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S),
-        (R, S, S, S, S, R, I, I, S), (R, S, S, S, S, S, R, I, S), (R, S, S, S, S, S, S, R, S),
+        (R, S, S, S, S, R, I, I, S), (R, S, S, S, S, S, S, R, S),
         (S, S, S, S, S, S, S, S, S)]
     (record,) = harness.recoveries
     assert record.kind == "Re-grasp"
@@ -152,7 +171,7 @@ def test_grasp_retry_path_re_grasps_after_closing_empty(parameters):
         (R, S, S, S, S, S, F, I, R), (R, S, S, S, S, S, F, I, S),
         # Re-grasped with the arm stowed: it comes down to pre-grasp again.
         (R, S, R, I, I, I, I, I, S), (R, S, S, R, I, I, I, I, S), (R, S, S, S, R, I, I, I, S),
-        (R, S, S, S, S, R, I, I, S), (R, S, S, S, S, S, R, I, S), (R, S, S, S, S, S, S, R, S),
+        (R, S, S, S, S, R, I, I, S), (R, S, S, S, S, S, S, R, S),
         (S, S, S, S, S, S, S, S, S)]
     (record,) = harness.recoveries
     assert record.kind == "Re-grasp"
