@@ -29,6 +29,8 @@ GRIPPER_CLOSED_AT = "/command/gripper_closed_at"
 MISSION_STATE = "/mission/state"
 RECOVERIES = "/mission/recoveries"
 LAST_FAILURE = "/mission/last_failure"
+# The top row of the tube's blob in view as the gripper closed on it (before the lift).
+GRASP_VIEW = "/mission/grasp_view"
 # Set, to why, when an operator answered abort: the mission fails on the next tick.
 OPERATOR_ABORT = "/mission/operator_abort"
 

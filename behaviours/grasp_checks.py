@@ -12,6 +12,7 @@ from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.mission.detections import FrameDetections
 from bt_executor.mission.mission_state import MissionState
 from bt_executor.mission.parameters import Parameters
+from bt_executor.perception.colour_blobs import TubeDetection
 
 
 class TubeInGripperCheck(MissionBehaviour):
@@ -60,14 +61,18 @@ class TubeInGripperCheck(MissionBehaviour):
         return self.fail(f"the {self.colour} tube slipped from the gripper")
 
 
-class VerifyGrasp(TubeInGripperCheck):
-    """Checks that the lifted gripper holds the tube of ``colour``.
+def _tube_in_gripper(parameters: Parameters, colour: str, detections: FrameDetections) -> list[TubeDetection]:
+    """The blobs of ``colour`` large and central enough to be the tube in the gripper."""
+    check = parameters.mission.gripper
+    return [tube for tube in detections.tubes
+            if tube.colour == colour and tube.area >= check.held_min_area_px
+            and abs(tube.bearing_rad) <= check.held_max_bearing]
 
-    The closed gripper must have stalled on the tube (opening above the holding
-    minimum instead of at its closed position), and a frame taken after the lift must
-    show a large blob of the colour near the image centre reaching above the horizon
-    (a tube still standing on the floor reaches only up to it). On success the
-    mission state records the tube as gripped.
+
+class NoteGraspView(MissionBehaviour):
+    """Notes where the top of the ``colour`` tube in the closed gripper shows in the
+    newest frame, before the lift, for ``VerifyGrasp`` to see it rise; notes nothing
+    (``None``) when it is not in view. Always succeeds.
 
     Args:
         name: the behaviour's name.
@@ -76,7 +81,46 @@ class VerifyGrasp(TubeInGripperCheck):
     """
 
     def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
-        super().__init__(name=name, parameters=parameters, colour=colour, reads=(keys.DETECTIONS,))
+        super().__init__(name=name, reads=(keys.DETECTIONS,), writes=(keys.GRASP_VIEW,))
+        self.parameters = parameters
+        self.colour = colour
+
+    def update(self) -> py_trees.common.Status:
+        detections: FrameDetections | None = self.read(keys.DETECTIONS)
+        tubes = [] if detections is None else _tube_in_gripper(self.parameters, self.colour, detections)
+        top = min((tube.bbox[1] for tube in tubes), default=None)
+        self.write(keys.GRASP_VIEW, top)
+        self.feedback_message = (f"the {self.colour} tube is not in view" if top is None
+                                 else f"the {self.colour} tube's top at row {top}")
+        return py_trees.common.Status.SUCCESS
+
+
+class VerifyGrasp(TubeInGripperCheck):
+    """Checks that the lifted gripper holds the tube of ``colour``.
+
+    The closed gripper must have stalled on the tube (opening above the holding
+    minimum instead of at its closed position), and a frame taken after the lift must
+    show a large blob of the colour near the image centre whose top rose with the
+    lift: by ``held_min_lift_px`` from where ``NoteGraspView`` saw it before the
+    lift, or, without that view, to ``held_min_rise_px`` above the horizon (a tube
+    still standing on the floor reaches only up to it when the tube is as tall as
+    the camera is high and the camera level; a shorter tube or a camera pitched up
+    leaves even a lifted tube below it, which the rise from before sees through).
+    On success the mission state records the tube as gripped.
+
+    Args:
+        name: the behaviour's name.
+        parameters: the mission's parameters.
+        colour: the tube's colour.
+    """
+
+    def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
+        super().__init__(name=name, parameters=parameters, colour=colour, reads=(keys.DETECTIONS, keys.GRASP_VIEW))
+        self.top_before: int | None = None
+
+    def initialise(self) -> None:
+        super().initialise()
+        self.top_before = self.read(keys.GRASP_VIEW)
 
     def update(self) -> py_trees.common.Status:
         opening = self.opening()
@@ -96,10 +140,11 @@ class VerifyGrasp(TubeInGripperCheck):
     def _held_in_view(self, detections: FrameDetections) -> bool:
         check = self.parameters.mission.gripper
         horizon = float(detections.camera_matrix[1, 2])
-        for tube in detections.tubes:
-            if (tube.colour == self.colour and tube.area >= check.held_min_area_px
-                    and abs(tube.bearing_rad) <= check.held_max_bearing
-                    and horizon - tube.bbox[1] >= check.held_min_rise_px):
+        for tube in _tube_in_gripper(self.parameters, self.colour, detections):
+            if self.top_before is not None:
+                if self.top_before - tube.bbox[1] >= check.held_min_lift_px:
+                    return True
+            elif horizon - tube.bbox[1] >= check.held_min_rise_px:
                 return True
         return False
 

@@ -231,6 +231,10 @@ gripper:
   held_min_area_px: 1500.0
   held_max_bearing: 0.25
   held_min_rise_px: 15.0
+  # Better, where the tube was in view as the gripper closed: the lift (arm.yaml's
+  # grasp to low_lift) raises its top by about 20 px at the grasp's 0.34 m, whatever
+  # the tube's height and the camera's pitch; a tube left standing does not rise.
+  held_min_lift_px: 10.0
   # Frames to wait for that view after the lift, seconds.
   held_check_s: 1.0
   # The verified tube is held just off the floor (arm.yaml's low_lift) until this

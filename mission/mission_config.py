@@ -195,6 +195,7 @@ class GripperStepConfig:
     held_min_area_px: float = bounded(_AREA)
     held_max_bearing: float = bounded(_BEARING)
     held_min_rise_px: float = bounded(_PIXELS)
+    held_min_lift_px: float = bounded(_PIXELS)
     held_check_s: float = bounded(_STEP_TIME)
     hold_s: float = bounded(_STEP_TIME)
 

@@ -24,7 +24,7 @@ from bt_executor.behaviours.arm_motion import MoveArmToPose
 from bt_executor.behaviours.drive_straight import DriveStraight
 from bt_executor.behaviours.face_remembered import FaceWhereSeen
 from bt_executor.behaviours.grasp_checks import (
-    HoldGrasp, IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
+    HoldGrasp, IsGripping, IsNotFallen, NoteGraspView, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
 )
 from bt_executor.behaviours.gripper_command import CommandGripper
 from bt_executor.behaviours.line_up import LineUpWithTag
@@ -126,7 +126,7 @@ def create_grasp_subtree(parameters: Parameters, colour: str, then: Optional[Tar
         ├── Grasp within N s                    ClockTimeout
         │   └── Open, reach, close and lift     Sequence
         │       ├── Open the gripper, Arm to pre-grasp, Arm down to grasp
-        │       ├── Close the gripper, Lift just off the floor
+        │       ├── Close the gripper, Note where the pink tube shows, Lift just off the floor
         │       ├── Check the pink tube is held
         │       └── Hold low, facing tag 3      Parallel: succeeds with the hold
         │           ├── Hold the pink tube low until the grasp is sure
@@ -149,6 +149,7 @@ def create_grasp_subtree(parameters: Parameters, colour: str, then: Optional[Tar
         MoveArmToPose(name="Arm to pre-grasp", parameters=parameters, pose="pre_grasp"),
         MoveArmToPose(name="Arm down to grasp", parameters=parameters, pose="grasp"),
         CommandGripper(name="Close the gripper", parameters=parameters, goal="close"),
+        NoteGraspView(name=f"Note where the {colour} tube shows", parameters=parameters, colour=colour),
         MoveArmToPose(name="Lift just off the floor", parameters=parameters, pose="low_lift"),
         VerifyGrasp(name=f"Check the {colour} tube is held", parameters=parameters, colour=colour),
         hold,

@@ -332,10 +332,12 @@ class FakeEyes(py_trees.behaviour.Behaviour):
     def see(self) -> FrameDetections:
         robot = self.robot
         tubes = []
+        # A held tube stays on the floor until the arm rises from the grasp pose.
+        lifted = 0.07 if robot.joints["joint2"] < robot.parameters.arm.pose("grasp")[1] - 0.05 else 0.0
         for tube in robot.scene.tubes:
             if tube.colour == robot.holding:
                 if abs(robot.joints["joint1"]) < 0.3:
-                    seen = tube_detection(tube.colour, GRIPPER_AHEAD, 0.0, lifted=0.07)
+                    seen = tube_detection(tube.colour, GRIPPER_AHEAD, 0.0, lifted=lifted)
                     tubes.append(seen)
                 continue
             tubes.append(tube_detection(tube.colour, *robot.robot_frame(tube.x, tube.y), standing=tube.standing))

@@ -7,7 +7,7 @@ import pytest
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.grasp_checks import (
-    HoldGrasp, IsGripping, IsNotFallen, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
+    HoldGrasp, IsGripping, IsNotFallen, NoteGraspView, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
 )
 from bt_executor.mission.mission_state import MissionState
 from bt_executor.robot.types import GRIPPER_JOINT
@@ -49,6 +49,42 @@ def test_a_tube_still_standing_on_the_floor_is_not_held(parameters):
 
     assert harness.subject.status == Status.FAILURE
     assert harness.last_failure == "Check pink held: the pink tube is not seen in the gripper"
+
+
+def _top_in_view(harness):
+    (tube,) = harness.eyes.see().tubes
+    return tube.bbox[1]
+
+
+def test_a_tube_whose_top_rose_with_the_lift_is_held(parameters):
+    # Seen before the lift 20 px lower: it rose, whatever the horizon says.
+    harness = _holding(parameters)
+    harness.blackboard.set(keys.GRASP_VIEW, _top_in_view(harness) + 20)
+
+    assert harness.tick() == Status.SUCCESS
+
+
+def test_a_tube_that_did_not_rise_with_the_lift_is_not_held_even_above_the_horizon(parameters):
+    # The fingers slid up the tube: its top shows where it showed before the lift.
+    harness = _holding(parameters)
+    harness.blackboard.set(keys.GRASP_VIEW, _top_in_view(harness) + 2)
+
+    harness.tick_until(lambda: False)
+
+    assert harness.subject.status == Status.FAILURE
+    assert harness.last_failure == "Check pink held: the pink tube is not seen in the gripper"
+
+
+def test_the_view_before_the_lift_notes_the_tubes_top_row_or_nothing(parameters):
+    scene = Scene(tubes=[SceneTube("pink", GRIPPER_AHEAD, 0.0)])
+    harness = Harness(NoteGraspView(name="Note pink", parameters=parameters, colour="pink"), parameters, scene)
+
+    assert harness.tick() == Status.SUCCESS
+    assert harness.blackboard.get(keys.GRASP_VIEW) == _top_in_view(harness)
+
+    harness.robot.scene.tubes.clear()
+    harness.tick(2)
+    assert harness.blackboard.get(keys.GRASP_VIEW) is None
 
 
 def _holding_low(parameters):

@@ -45,7 +45,7 @@ class Harness:
         ])
         self.blackboard = py_trees.blackboard.Client(name="test")
         for key in (keys.MISSION_STATE, keys.RECOVERIES, keys.LAST_FAILURE, keys.STOP_REQUESTED,
-                    keys.SAFETY_TRIPS, keys.BASE_COMMAND, keys.GRIPPER_CLOSED_AT):
+                    keys.SAFETY_TRIPS, keys.BASE_COMMAND, keys.GRIPPER_CLOSED_AT, keys.GRASP_VIEW):
             self.blackboard.register_key(key=key, access=py_trees.common.Access.WRITE)
         self.blackboard.set(keys.MISSION_STATE, state or MissionState(next_action=("pink", 3)))
         self.blackboard.set(keys.RECOVERIES, ())
