@@ -56,6 +56,7 @@ class ApproachController:
         self._last_seen = now
         self._last_frame: float | None = None
         self._progress: tuple[float, Pose2D] | None = None
+        self._held_back_since: float | None = None
         self._side: float | None = None
         self._passed_since_seen = False
         self._stop_scan: float | None = None
@@ -80,6 +81,10 @@ class ApproachController:
             return ControlStep.hold()
         if self._stuck(seen):
             return ControlStep.failed(f"blocked on the way to {what}: commanded forward but not moving")
+        if self._held_back(seen):
+            # Only forward travel gives the Create 3 its backup room back: a recovery
+            # that moves off does, backing up here for the rest of the timeout does not.
+            return ControlStep.failed(f"too near {what}, and the base refuses to back up (its backup limit)")
         if steer_by_memory:
             ahead, left = pose.to_robot(self._target_point)
             bearing = math.atan2(left, ahead)
@@ -220,6 +225,17 @@ class ApproachController:
             self._best_remaining = (remaining, now)
             return False
         return now - since > self.avoidance.progress_window_s
+
+    def _held_back(self, seen: BaseObservation) -> bool:
+        """Whether a reverse has stood still for ``backup_blocked_s`` while the base
+        reports its backup limit (the hazard alone is a warning: some room may be left)."""
+        safety = self.parameters.mission.safety
+        if not (seen.backup_limit and seen.at_rest and seen.last_linear < -safety.moving_speed):
+            self._held_back_since = None
+            return False
+        if self._held_back_since is None:
+            self._held_back_since = seen.now
+        return seen.now - self._held_back_since >= safety.backup_blocked_s
 
     def _stuck(self, seen: BaseObservation) -> bool:
         if seen.last_linear <= self.parameters.mission.safety.moving_speed:

@@ -80,6 +80,26 @@ def test_too_close_it_backs_up(parameters):
     assert controller.step(_seen(parameters, robot, 0.1)).velocity[0] < 0.0
 
 
+def test_too_close_with_the_base_refusing_to_back_up_it_gives_up_for_a_recovery(parameters):
+    # The Create 3 backs up at most 0.15 m since it last drove forward; a backing-up
+    # approach it does not follow, with the backup limit reported, ends after
+    # backup_blocked_s instead of backing up against it until the timeout.
+    approach, safety = parameters.mission.approach_tube, parameters.mission.safety
+    controller = _controller(parameters)
+    robot = _robot(parameters, approach.stop_range + TUBE_RADIUS - 0.04)
+    controller.reset(0.0)
+    held = dict(last_linear=-approach.final_speed, backup_limit=True)
+
+    warned = controller.step(_seen(parameters, robot, 0.1, backup_limit=True))
+    first = controller.step(_seen(parameters, robot, 0.2, **held))
+    later = controller.step(_seen(parameters, robot, 0.3 + safety.backup_blocked_s, **held))
+
+    assert warned.velocity[0] < 0.0, "the hazard alone is a warning: some room may be left"
+    assert first.outcome is Outcome.RUNNING
+    assert later.outcome is Outcome.FAILED
+    assert later.message == "too near the pink tube, and the base refuses to back up (its backup limit)"
+
+
 def test_commanded_forward_without_moving_it_fails_as_blocked(parameters):
     avoidance = parameters.mission.avoidance
     controller, robot = _controller(parameters), _robot(parameters, 1.5)
