@@ -7,8 +7,10 @@ from dataclasses import replace
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
+from bt_executor.behaviours.gripper_command import gripper_opening
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.mission.mission_state import MissionState, RecoveryRecord, describe_action
+from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.world_sightings import WorldSightings, observed_state
 from bt_executor.qtable.planner import PlanError
 from bt_executor.qtable.policy import Action, Policy
@@ -111,22 +113,29 @@ class IsSeenAtTag(MissionBehaviour):
     """Succeeds when the camera has seen the action's tube standing at its tag since the
     mission last placed it (someone put it there, or an earlier placement stuck after
     all): the state records the placement, verified, and the re-plan is recorded;
-    fails quietly otherwise.
+    fails quietly otherwise, and while the gripper is not open: closed on the tube in
+    a grasp not yet checked, the tube seen at the tag may be the one in the fingers,
+    which taking it as placed would carry off.
 
     Args:
         name: the behaviour's name.
+        parameters: the mission's parameters (the gripper's open position).
         action: ``(colour, tag)``.
     """
 
-    def __init__(self, name: str, action: Action) -> None:
-        super().__init__(name=name, reads=(keys.WORLD_SIGHTINGS,), writes=(keys.MISSION_STATE, keys.RECOVERIES))
+    def __init__(self, name: str, parameters: Parameters, action: Action) -> None:
+        super().__init__(name=name, reads=(keys.WORLD_SIGHTINGS, keys.JOINT_STATES),
+                         writes=(keys.MISSION_STATE, keys.RECOVERIES))
+        self.parameters = parameters
         self.action = action
 
     def update(self) -> py_trees.common.Status:
         state: MissionState = self.read(keys.MISSION_STATE)
         sightings: WorldSightings = self.read(keys.WORLD_SIGHTINGS)
         colour, tag = self.action
-        if colour in (state.carrying, state.gripped) or not sightings.seen_at(colour, tag, state.changed_since(colour)):
+        if colour in (state.carrying, state.gripped) or not self._gripper_open():
+            return _FAILURE
+        if not sightings.seen_at(colour, tag, state.changed_since(colour)):
             return _FAILURE
         now = self.now()
         placed = state.with_position(colour, tag, now)
@@ -136,6 +145,12 @@ class IsSeenAtTag(MissionBehaviour):
                                                                  f"{colour} is already at tag {tag}")))
         self.feedback_message = f"the {colour} tube already stands at tag {tag}"
         return _SUCCESS
+
+
+    def _gripper_open(self) -> bool:
+        opening = gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
+        gripper = self.parameters.arm.gripper
+        return opening is None or opening >= gripper.open - self.parameters.mission.gripper.position_tolerance
 
 
 class IsReleasedAt(_StateCondition):

@@ -99,7 +99,7 @@ class ApproachController:
         self._stop_scan = None
         heading = self._detour(bearing, seen)
         self._passed_since_seen = self._passed_since_seen or self._side is not None
-        linear = self._forward_speed(heading, remaining, seen.backup_limit)
+        linear = self._forward_speed(heading, remaining, seen.backup_limit, self._rear_clear(seen))
         return ControlStep.drive(
             linear, self.latency.gain(self.approach.bearing_gain) * heading,
             f"{what}: {remaining:+.3f} m to go, bearing {bearing:+.3f} rad"
@@ -121,12 +121,19 @@ class ApproachController:
         self._stop_scan = scan_stamp
         return ControlStep.hold(f"at {what}? confirming on the next scan")
 
-    def _forward_speed(self, heading: float, remaining: float, backup_limit: bool) -> float:
+    def _rear_clear(self, seen: BaseObservation) -> bool:
+        """Whether the lidar shows room to back up (``recovery.rear_clearance`` behind,
+        across the safety guard's window): a tube just set down may stand there."""
+        window = self.parameters.mission.safety.obstacle_window
+        return seen.range_towards(math.pi, window) > self.parameters.mission.recovery.rear_clearance
+
+    def _forward_speed(self, heading: float, remaining: float, backup_limit: bool, rear_clear: bool) -> float:
         approach = self.approach
         if self._obstacle is not None and self._obstacle.ahead < self.avoidance.min_pass_distance:
-            # With its backup limit reached the base refuses to back away: turn onto
-            # the detour first, then creep past (forward travel gives the room back).
-            if not backup_limit:
+            # With its backup limit reached the base refuses to back away, and with
+            # something behind it must not: turn onto the detour first, then creep
+            # past (forward travel gives the backup room back).
+            if not backup_limit and rear_clear:
                 return -approach.final_speed
             return approach.final_speed if abs(heading) <= 0.5 * approach.forward_bearing_limit else 0.0
         if abs(heading) > approach.forward_bearing_limit:
@@ -137,7 +144,7 @@ class ApproachController:
         elif remaining > approach.range_tolerance:
             ramp = min(1.0, remaining / approach.slowdown_distance)
             linear = approach.final_speed + (approach.cruise_speed - approach.final_speed) * ramp
-        elif remaining < -approach.range_tolerance:
+        elif remaining < -approach.range_tolerance and rear_clear:
             linear = -approach.final_speed
         # A slow loop would see the stop only after driving past it.
         return math.copysign(min(abs(linear), self.latency.settle_speed(

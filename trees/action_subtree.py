@@ -343,7 +343,7 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         # Without memory: the camera may see the tube already at its tag while fetching it.
         _selector(f"Have the {colour} tube", memory=False, children=[
             HasTubeFor(name=f"Carrying or placed the {colour} tube?", action=action),
-            IsSeenAtTag(name=f"The {colour} tube already at tag {tag}?", action=action),
+            IsSeenAtTag(name=f"The {colour} tube already at tag {tag}?", parameters=parameters, action=action),
             create_fetch_subtree(parameters, colour, asks, then=TagTarget(tag)),
         ]),
         _selector(f"The {colour} tube released at tag {tag}", [

@@ -4,12 +4,14 @@ import pytest
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.mission_steps import (
-    AbandonAction, AnnounceAction, CheckWorldAndReplan, HasTubeFor, IsActionDone, IsMissionComplete, NoSubtreeFor,
-    StartMission,
+    AbandonAction, AnnounceAction, CheckWorldAndReplan, HasTubeFor, IsActionDone, IsMissionComplete, IsSeenAtTag,
+    NoSubtreeFor, StartMission,
 )
 from bt_executor.mission.mission_state import MissionState
 from bt_executor.qtable.policy import Policy
 from bt_executor.qtable.training import train_offline
+from bt_executor.robot.types import GRIPPER_JOINT
+from scripted_robot import Scene, SceneTag, SceneTube
 from tick_harness import Harness, Status
 
 
@@ -119,3 +121,29 @@ def test_when_only_abandoned_actions_are_left_the_mission_fails_saying_which(par
 
     assert harness.tick() == Status.FAILURE
     assert harness.last_failure == "No subtree: placed what could be placed, but gave up on pink to tag 3 (it fell over)"
+
+
+def _pink_standing_at_tag_3(parameters):
+    scene = Scene(tubes=[SceneTube("pink", 1.08, 0.0)], tags=[SceneTag(3, 1.2, 0.0)])
+    return Harness(IsSeenAtTag(name="Pink at tag 3?", parameters=parameters, action=("pink", 3)), parameters, scene)
+
+
+def test_a_tube_seen_standing_at_its_tag_counts_as_placed_and_is_re_planned_around(parameters):
+    harness = _pink_standing_at_tag_3(parameters)
+    harness.robot.joints[GRIPPER_JOINT] = parameters.arm.gripper.open
+
+    harness.tick(20)
+
+    assert harness.subject.status == Status.SUCCESS
+    assert harness.state.position_of("pink") == 3 and "pink" in harness.state.verified
+
+
+def test_with_the_gripper_closed_a_tube_seen_at_its_tag_may_be_the_one_in_the_fingers(parameters):
+    # Closed on the tube, before the grasp is checked (gripped not yet recorded).
+    harness = _pink_standing_at_tag_3(parameters)
+    harness.robot.joints[GRIPPER_JOINT] = 0.004
+
+    harness.tick(20)
+
+    assert harness.subject.status == Status.FAILURE
+    assert harness.state.position_of("pink") == 0

@@ -80,6 +80,18 @@ def test_too_close_it_backs_up(parameters):
     assert controller.step(_seen(parameters, robot, 0.1)).velocity[0] < 0.0
 
 
+def test_too_close_with_something_just_behind_it_does_not_back_up(parameters):
+    # A tube set down a moment ago may stand behind the robot: backing into it would
+    # knock it over.
+    approach = parameters.mission.approach_tube
+    controller = _controller(parameters)
+    robot = _robot(parameters, approach.stop_range + TUBE_RADIUS - 0.04)
+    robot.range_overrides[math.pi] = parameters.mission.recovery.rear_clearance - 0.05
+    controller.reset(0.0)
+
+    assert controller.step(_seen(parameters, robot, 0.1)).velocity[0] == 0.0
+
+
 def test_too_close_with_the_base_refusing_to_back_up_it_gives_up_for_a_recovery(parameters):
     # The Create 3 backs up at most 0.15 m since it last drove forward; a backing-up
     # approach it does not follow, with the backup limit reported, ends after
