@@ -122,8 +122,9 @@ class ApproachController:
         return ControlStep.hold(f"at {what}? confirming on the next scan")
 
     def _rear_clear(self, seen: BaseObservation) -> bool:
-        """Whether the lidar shows room to back up (``recovery.rear_clearance`` behind,
-        across the safety guard's window): a tube just set down may stand there."""
+        """Whether the lidar shows room to back away from an obstacle
+        (``recovery.rear_clearance`` behind, across the safety guard's window): a
+        tube just set down may stand there."""
         window = self.parameters.mission.safety.obstacle_window
         return seen.range_towards(math.pi, window) > self.parameters.mission.recovery.rear_clearance
 
@@ -144,7 +145,10 @@ class ApproachController:
         elif remaining > approach.range_tolerance:
             ramp = min(1.0, remaining / approach.slowdown_distance)
             linear = approach.final_speed + (approach.cruise_speed - approach.final_speed) * ramp
-        elif remaining < -approach.range_tolerance and rear_clear:
+        elif remaining < -approach.range_tolerance:
+            # A few centimetres back from the target's own stop; the safety guard
+            # still watches what is behind (a wall may stand closer than the room a
+            # recovery's back-up needs).
             linear = -approach.final_speed
         # A slow loop would see the stop only after driving past it.
         return math.copysign(min(abs(linear), self.latency.settle_speed(

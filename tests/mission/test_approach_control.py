@@ -80,16 +80,19 @@ def test_too_close_it_backs_up(parameters):
     assert controller.step(_seen(parameters, robot, 0.1)).velocity[0] < 0.0
 
 
-def test_too_close_with_something_just_behind_it_does_not_back_up(parameters):
+def test_an_obstacle_too_near_to_pass_is_backed_away_from_only_with_room_behind(parameters):
     # A tube set down a moment ago may stand behind the robot: backing into it would
-    # knock it over.
-    approach = parameters.mission.approach_tube
+    # knock it over. Here a tube stands 0.25 m ahead, short of the pink one.
     controller = _controller(parameters)
-    robot = _robot(parameters, approach.stop_range + TUBE_RADIUS - 0.04)
-    robot.range_overrides[math.pi] = parameters.mission.recovery.rear_clearance - 0.05
+    robot = ScriptedRobot(FakeClock(), parameters,
+                          Scene(tubes=[SceneTube("pink", 1.5, 0.0), SceneTube("blue", 0.25, 0.0)]))
     controller.reset(0.0)
+    room = controller.step(_seen(parameters, robot, 0.1))
+    robot.range_overrides[math.pi] = parameters.mission.recovery.rear_clearance - 0.05
+    no_room = controller.step(_seen(parameters, robot, 0.2))
 
-    assert controller.step(_seen(parameters, robot, 0.1)).velocity[0] == 0.0
+    assert room.velocity[0] < 0.0
+    assert no_room.velocity[0] >= 0.0
 
 
 def test_too_close_with_the_base_refusing_to_back_up_it_gives_up_for_a_recovery(parameters):
