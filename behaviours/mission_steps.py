@@ -146,7 +146,6 @@ class IsSeenAtTag(MissionBehaviour):
         self.feedback_message = f"the {colour} tube already stands at tag {tag}"
         return _SUCCESS
 
-
     def _gripper_open(self) -> bool:
         opening = gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
         gripper = self.parameters.arm.gripper

@@ -99,7 +99,7 @@ class ApproachController:
         self._stop_scan = None
         heading = self._detour(bearing, seen)
         self._passed_since_seen = self._passed_since_seen or self._side is not None
-        linear = self._forward_speed(heading, remaining, seen.backup_limit, self._rear_clear(seen))
+        linear = self._forward_speed(heading, remaining, seen)
         return ControlStep.drive(
             linear, self.latency.gain(self.approach.bearing_gain) * heading,
             f"{what}: {remaining:+.3f} m to go, bearing {bearing:+.3f} rad"
@@ -128,13 +128,13 @@ class ApproachController:
         window = self.parameters.mission.safety.obstacle_window
         return seen.range_towards(math.pi, window) > self.parameters.mission.recovery.rear_clearance
 
-    def _forward_speed(self, heading: float, remaining: float, backup_limit: bool, rear_clear: bool) -> float:
+    def _forward_speed(self, heading: float, remaining: float, seen: BaseObservation) -> float:
         approach = self.approach
         if self._obstacle is not None and self._obstacle.ahead < self.avoidance.min_pass_distance:
             # With its backup limit reached the base refuses to back away, and with
             # something behind it must not: turn onto the detour first, then creep
             # past (forward travel gives the backup room back).
-            if not backup_limit and rear_clear:
+            if not seen.backup_limit and self._rear_clear(seen):
                 return -approach.final_speed
             return approach.final_speed if abs(heading) <= 0.5 * approach.forward_bearing_limit else 0.0
         if abs(heading) > approach.forward_bearing_limit:
