@@ -98,7 +98,8 @@ def run_campaign(mission: Mission, seeds: Iterable[int], jobs: int = 1,
 
     Returns:
         The summary: missions, successes, success_rate, sim seconds per mission (median,
-        95th percentile), recoveries by kind, failure reasons by kind, collisions, failed seeds.
+        95th percentile), recoveries by kind, failure reasons by kind, collisions (in all, by seed,
+        by kind and the step that ran), failed seeds.
     """
     reports = list(earlier)
     for report in (backend or local_backend(jobs))(mission, list(seeds)):
@@ -115,6 +116,9 @@ def summarise(reports: list[dict]) -> dict:
     times = [float(r["sim_seconds"]) for r in reports]
     recoveries = Counter(rec["kind"] for r in reports for rec in r.get("recoveries", []))
     failures = Counter(failure_kind(r["failure_reason"]) for r in reports if not r["success"])
+    # Where each collision happened: the kind, and the leaf that ran.
+    contacts = Counter(f'{event["kind"]} during {_generic(event["running"])}'
+                       for r in reports for event in r.get("collision_events", []))
     return {
         "missions": len(reports),
         "successes": successes,
@@ -124,6 +128,8 @@ def summarise(reports: list[dict]) -> dict:
         "recoveries_by_kind": dict(sorted(recoveries.items())),
         "failure_reasons_by_kind": dict(sorted(failures.items())),
         "collisions": sum(int(r.get("collisions", 0)) for r in reports),
+        "collisions_by_seed": {str(r.get("seed")): int(r["collisions"]) for r in reports if r.get("collisions")},
+        "collisions_by_step": dict(sorted(contacts.items())),
         "failed_seeds": [r.get("seed") for r in reports if not r["success"]],
     }
 
@@ -135,8 +141,12 @@ def failure_kind(reason: Optional[str]) -> str:
     if not reason:
         return "unknown"
     cause = _innermost_cause(reason)
-    cause = re.sub(r"\b(?:pink|green|blue)\b", "<colour>", cause)
-    return re.sub(r"\d+(?:\.\d+)?", "<n>", cause)
+    return _generic(cause)
+
+
+def _generic(text: str) -> str:
+    """``text`` with colours and numbers left out, so that like steps count together."""
+    return re.sub(r"\d+(?:\.\d+)?", "<n>", re.sub(r"\b(?:pink|green|blue)\b", "<colour>", text))
 
 
 def _innermost_cause(reason: str) -> str:

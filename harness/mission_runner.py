@@ -24,7 +24,7 @@ from bt_executor.sim.config import SimConfig, check_world, load_randomized_range
 from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.judge import disagreement, tubes_at_goal
 from bt_executor.sim.robot_adapter import SimRobot
-from bt_executor.sim.world import SimWorld
+from bt_executor.sim.world import COLLISION_EVENTS, SimEvent, SimWorld
 from bt_executor.trees.live_snapshot import LiveSnapshot
 from bt_executor.trees.mission_host import MissionHost
 
@@ -59,6 +59,9 @@ class MissionReport:
     plan_why: list[dict] = field(default_factory=list)
     # Every request to a person (operator: ask) and its answer, oldest first.
     operator_requests: list[dict] = field(default_factory=list)
+    # Each collision with its sim time, what was hit and the leaf that was running:
+    # a campaign's collisions are attributed from these.
+    collision_events: list[dict] = field(default_factory=list)
 
     def as_dict(self) -> dict:
         """Returns the report as plain JSON-ready values."""
@@ -78,6 +81,7 @@ class MissionReport:
             "ticks_skipped": self.ticks_skipped,
             "tree_status": self.tree_status,
             "collisions": self.collisions,
+            "collision_events": self.collision_events,
             "real_time_factor": round(self.sim_seconds / self.wall_seconds, 2) if self.wall_seconds > 0 else None,
             "tubes": self.tubes,
             "world": self.world,
@@ -145,11 +149,15 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
                        robot=robot, clock=lambda: world.time, live=live)
     person = None if operator is None or host.operator is None else operator(host.operator, world)
     period = parameters.mission.tick_period
+    contacts = _ContactLog(world)
     started = time.perf_counter()
     try:
         while not host.done:
             world.step(period)
+            contacts.note()
             host.tick()
+            tip = host.root.tip()
+            contacts.running = tip.name if tip is not None else ""
             if person is not None:
                 person.after_tick()
             if on_tick is not None:
@@ -164,8 +172,34 @@ def run_mission(seed: int, q_matrix: np.ndarray, faults: FaultSet | None = None,
         host.tree.shutdown()
     sim_end = world.time
     wall = time.perf_counter() - started
+    contacts.running = "after the mission (the arm settling)"
     world.step(_STOW_SETTLE_S)
-    return MissionRun(report=_report(world, robot, host, seed, faults, sim_end, wall), world=world, robot=robot)
+    contacts.note()
+    report = _report(world, robot, host, seed, faults, sim_end, wall)
+    report.collision_events = contacts.records
+    return MissionRun(report=report, world=world, robot=robot)
+
+
+class _ContactLog:
+    """The world's collision events, each with the leaf that ran when it happened (the
+    tip of the tree after the tick before the step that made it)."""
+
+    def __init__(self, world: SimWorld) -> None:
+        self._world = world
+        self._seen = len(world.events)
+        self.running = "before the first tick"
+        self.records: list[dict] = []
+
+    def note(self) -> None:
+        """Takes the collision events since the last call."""
+        events = self._world.events
+        self.records.extend(_contact_record(event, self.running) for event in events[self._seen:]
+                            if event.kind in COLLISION_EVENTS)
+        self._seen = len(events)
+
+
+def _contact_record(event: SimEvent, running: str) -> dict:
+    return {"sim_s": round(event.time, 2), "kind": event.kind, "detail": event.detail, "running": running}
 
 
 def _report(world: SimWorld, robot: SimRobot, host: MissionHost, seed: int, faults: FaultSet, sim_seconds: float,

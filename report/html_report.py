@@ -35,7 +35,7 @@ WRITTEN_LIST = ".report_files"
 # What the pictures were drawn from, as JSON.
 REPORT_DATA = "report.json"
 # Summary entries the page shows as tables of their own.
-TABLED = frozenset({"recoveries", "tubes", "world", "operator_requests", "plan_why"})
+TABLED = frozenset({"recoveries", "tubes", "world", "operator_requests", "plan_why", "collision_events"})
 
 _TEMPLATES = jinja2.Environment(loader=jinja2.PackageLoader("bt_executor.report", "templates"),
                                 autoescape=True, undefined=jinja2.StrictUndefined)
@@ -120,6 +120,7 @@ def write_report(out_dir: str | Path, summary: dict[str, Any], scene: PathScene,
         recoveries=[{"time": float(r.get("time", 0.0)), "kind": r.get("kind"), "step": r.get("step", ""),
                      "cause": r.get("cause", "")} for r in recoveries],
         operator_requests=[_request_row(entry) for entry in summary.get("operator_requests", [])],
+        collision_events=summary.get("collision_events", []),
         plan_why=[_why_row(entry) for entry in summary.get("plan_why", [])],
         tree_picture="tree.svg" if "tree.svg" in tree_names else None,
         tree_dot="tree.dot" if tree_names else None,

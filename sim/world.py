@@ -42,6 +42,11 @@ _PATH_SPACING = 0.01
 _CONTACT_RELEASE = 0.005
 
 
+# The events that count in ``SimWorld.collisions``: the body against a wall, a board or
+# clutter, and against a tube (pushed or knocked over).
+COLLISION_EVENTS = frozenset({"collision", "tube_pushed", "tube_knocked"})
+
+
 @dataclass(frozen=True)
 class SimEvent:
     """Something notable that happened in the world (for reports and debugging)."""

@@ -11,6 +11,8 @@ def fake_mission(seed):
         "recoveries": [{"kind": "re-search"}] * (seed % 3 == 0),
         "failure_reason": None if seed % 2 == 0 else "Fetch the pink tube: gave up after 4 attempts",
         "collisions": 1 if seed == 5 else 0,
+        "collision_events": [{"sim_s": 12.5, "kind": "tube_pushed", "detail": "blue pushed by the robot body",
+                              "running": "Approach the green tube within 45 s"}] * (seed == 5),
     }
 
 
@@ -22,6 +24,8 @@ def test_summary_counts_successes_times_recoveries_and_failures():
     assert summary["recoveries_by_kind"] == {"re-search": 4}
     assert summary["failure_reasons_by_kind"] == {"Fetch the <colour> tube: gave up after <n> attempts": 5}
     assert summary["collisions"] == 1
+    assert summary["collisions_by_seed"] == {"5": 1}
+    assert summary["collisions_by_step"] == {"tube_pushed during Approach the <colour> tube within <n> s": 1}
     assert summary["failed_seeds"] == [1, 3, 5, 7, 9]
 
 

@@ -160,3 +160,18 @@ def test_timeline_folds_ticks_into_spans():
         recorder.record(root)
     assert running_chain(root) == ("mission", "pink->3")
     assert recorder.intervals(1) == [Span(0.0, 2.0, "pink->3", 1)]
+
+
+def test_each_collision_is_a_row_with_the_step_that_ran(tmp_path):
+    scene = PathScene(half_x=1.5, half_y=1.0, path=[(0.0, 0.0)], robot=(0.0, 0.0, 0.0), boards=[], tubes=[])
+    summary = {**SUMMARY, "collisions": 1, "collision_events": [
+        {"sim_s": 52.04, "kind": "tube_pushed", "detail": "blue pushed by the robot body",
+         "running": "Approach tag 1 within 45 s"}]}
+
+    page = write_report(tmp_path / "hit", summary, scene, [], [], []).read_text()
+    none = write_report(tmp_path / "none", SUMMARY, scene, [], [], []).read_text()
+
+    rows = [re.findall(r"<td[^>]*>(.*?)</td>", row) for row in re.findall(r'<tr class="collision">(.*?)</tr>', page)]
+    assert rows == [["52.0", "tube_pushed", "blue pushed by the robot body", "Approach tag 1 within 45 s"]]
+    assert "collision_events" not in re.search(r'<section id="summary">(.*?)</section>', page, re.S).group(1)
+    assert '<p id="collisions">none</p>' in none

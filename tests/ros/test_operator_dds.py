@@ -29,10 +29,10 @@ pytestmark = pytest.mark.dds
 def _asking_mission_yaml(folder):
     text = config_file("mission.yaml").read_text()
     text = text.replace("\noperator: none\n", "\noperator: ask\n")
-    # Every blob too squat to stand; the search gives up soon on tubes it cannot find standing.
+    # Every blob too squat to stand. The look-around keeps its shipped timeout: a full
+    # turn (search.turn_angle) ends it first, so on a busy host, where the executor
+    # turns in fewer and later ticks, the turn still passes the lying tube.
     text = re.sub(r"\n  standing_min_aspect: [0-9.]+\n", "\n  standing_min_aspect: 20.0\n", text)
-    text = re.sub(r"\n  look_around_s: [0-9.]+\n", "\n  look_around_s: 3.0\n", text)
-    text = re.sub(r"\n  vantage_s: [0-9.]+\n", "\n  vantage_s: 3.0\n", text)
     path = folder / "mission.yaml"
     path.write_text(text)
     return path
