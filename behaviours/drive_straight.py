@@ -8,6 +8,7 @@ import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseMotionBehaviour
+from bt_executor.mission.hazards import BackupLimitWatch
 from bt_executor.mission.parameters import Parameters
 from bt_executor.robot.pose_history import Pose2D, forward_travel
 
@@ -37,13 +38,13 @@ class DriveStraight(BaseMotionBehaviour):
         self.clearance = clearance
         self._start: Pose2D | None = None
         self._started = 0.0
-        self._held_back_since: float | None = None
+        self._backup_limit = BackupLimitWatch(parameters.mission.safety.backup_blocked_s)
 
     def initialise(self) -> None:
         super().initialise()
         self._start = self.pose_now()
         self._started = self.now()
-        self._held_back_since = None
+        self._backup_limit.reset()
 
     def update(self) -> py_trees.common.Status:
         pose = self.pose_now()
@@ -80,13 +81,6 @@ class DriveStraight(BaseMotionBehaviour):
         return py_trees.common.Status.RUNNING
 
     def _held_back_by_backup_limit(self) -> bool:
-        """Whether the base has reported its backup limit and stood still for
-        ``backup_blocked_s`` (the hazard alone is a warning: some room may be left)."""
-        safety, now = self.parameters.mission.safety, self.now()
         odometry = self.odometry_history().latest() if self.odometry_history() else None
-        if not self.backup_limit_reported() or odometry is None or odometry.linear < -safety.moving_speed:
-            self._held_back_since = None
-            return False
-        if self._held_back_since is None:
-            self._held_back_since = now
-        return now - self._held_back_since >= safety.backup_blocked_s
+        unfollowed = odometry is not None and odometry.linear >= -self.parameters.mission.safety.moving_speed
+        return self._backup_limit.held_back(self.now(), self.backup_limit_reported(), unfollowed)

@@ -1,8 +1,6 @@
 """Turn to face where a target was last seen, while the arm holds a tube low."""
 from __future__ import annotations
 
-import math
-
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
@@ -35,10 +33,8 @@ class FaceWhereSeen(BaseMotionBehaviour):
     def initialise(self) -> None:
         super().initialise()
         sightings: WorldSightings | None = self.read(keys.WORLD_SIGHTINGS)
-        seen = None if sightings is None else sightings.last_seen(self.target)
         pose = self.pose_now()
-        heading = None if seen is None or pose is None else math.atan2(seen.y - pose.y, seen.x - pose.x)
-        self.controller.reset(heading)
+        self.controller.reset(None if sightings is None or pose is None else sightings.heading_to(self.target, pose))
 
     def update(self) -> py_trees.common.Status:
         seen = self.observe()

@@ -1,8 +1,6 @@
 """Turn in place until a target (a tube of a colour, a tag) is in view."""
 from __future__ import annotations
 
-import math
-
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
@@ -75,10 +73,7 @@ class LookAround(BaseMotionBehaviour):
     def _direction_to_last_sighting(self) -> float:
         sightings: WorldSightings | None = self.read(keys.WORLD_SIGHTINGS)
         pose = self.pose_now()
-        if sightings is None or pose is None:
+        heading = None if sightings is None or pose is None else sightings.heading_to(self.target, pose)
+        if heading is None:
             return 1.0
-        seen = sightings.last_seen(self.target)
-        if seen is None:
-            return 1.0
-        bearing = wrap_angle(math.atan2(seen.y - pose.y, seen.x - pose.x) - pose.yaw)
-        return 1.0 if bearing >= 0.0 else -1.0
+        return 1.0 if wrap_angle(heading - pose.yaw) >= 0.0 else -1.0

@@ -9,6 +9,7 @@ from bt_executor.mission.base_control import BaseObservation, ControlStep
 from bt_executor.mission.detections import (
     TagTarget, Target, TubeTarget, sight_target, standing_tube, tag_by_id, tag_floor_position, tube_foot_position,
 )
+from bt_executor.mission.hazards import BackupLimitWatch
 from bt_executor.mission.mission_config import ApproachConfig
 from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.path_check import (
@@ -56,7 +57,7 @@ class ApproachController:
         self._last_seen = now
         self._last_frame: float | None = None
         self._progress: tuple[float, Pose2D] | None = None
-        self._held_back_since: float | None = None
+        self._backup_limit = BackupLimitWatch(self.parameters.mission.safety.backup_blocked_s)
         self._side: float | None = None
         self._passed_since_seen = False
         self._stop_scan: float | None = None
@@ -238,15 +239,8 @@ class ApproachController:
         return now - since > self.avoidance.progress_window_s
 
     def _held_back(self, seen: BaseObservation) -> bool:
-        """Whether a reverse has stood still for ``backup_blocked_s`` while the base
-        reports its backup limit (the hazard alone is a warning: some room may be left)."""
-        safety = self.parameters.mission.safety
-        if not (seen.backup_limit and seen.at_rest and seen.last_linear < -safety.moving_speed):
-            self._held_back_since = None
-            return False
-        if self._held_back_since is None:
-            self._held_back_since = seen.now
-        return seen.now - self._held_back_since >= safety.backup_blocked_s
+        reversing = seen.last_linear < -self.parameters.mission.safety.moving_speed
+        return self._backup_limit.held_back(seen.now, seen.backup_limit, reversing and seen.at_rest)
 
     def _stuck(self, seen: BaseObservation) -> bool:
         if seen.last_linear <= self.parameters.mission.safety.moving_speed:

@@ -98,6 +98,11 @@ class WorldSightings:
         landmark = ("tube", target.colour) if isinstance(target, TubeTarget) else ("tag", target.tag_id)
         return self.landmarks.get(landmark)
 
+    def heading_to(self, target: Target, pose: Pose2D) -> float | None:
+        """The world heading from ``pose`` to where ``target`` was last seen, or ``None``."""
+        seen = self.last_seen(target)
+        return None if seen is None else math.atan2(seen.y - pose.y, seen.x - pose.x)
+
     def seen_fallen(self, colour: str, frames: int) -> bool:
         """True when ``colour`` was seen lying in at least ``frames`` frames since it was
         last seen standing."""

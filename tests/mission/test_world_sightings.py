@@ -1,6 +1,10 @@
 """The camera's memory: tubes standing at tags, tags seen without their tube, and the
 belief corrected from it."""
-from bt_executor.mission.detections import FrameDetections
+import math
+
+import pytest
+
+from bt_executor.mission.detections import FrameDetections, TagTarget
 from bt_executor.mission.mission_state import MissionState
 from bt_executor.mission.world_sightings import WorldSightings, observed_state
 from bt_executor.robot.pose_history import Pose2D
@@ -117,3 +121,12 @@ def test_a_lying_blob_away_from_where_the_tube_stood_or_never_seen_standing_is_n
     sightings.update(_frame(2.0, [tube_detection("green", 0.8, -0.3)]))
     _look(sightings, 8, 3.0, [tube_detection("green", 1.2, 0.2, standing=False)])
     assert not sightings.seen_fallen("green", 1)
+
+
+def test_the_heading_to_a_remembered_tag_is_from_where_the_robot_now_stands(parameters):
+    sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
+    _look(sightings, 2, 1.0, tags=[tag_detection(2, 1.0, 0.0)])
+    seen = sightings.last_seen(TagTarget(2))
+
+    assert sightings.heading_to(TagTarget(2), Pose2D(seen.x, seen.y - 1.0, 3.0)) == pytest.approx(math.pi / 2.0)
+    assert sightings.heading_to(TagTarget(3), Pose2D(0.0, 0.0, 0.0)) is None
