@@ -13,7 +13,7 @@ from bt_executor.mission.hazards import BackupLimitWatch
 from bt_executor.mission.mission_config import ApproachConfig
 from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.path_check import (
-    CorridorObstacle, Surface, corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
+    CorridorObstacle, Surface, corridor_obstacle, detour_bearing, pass_side, room_ahead, scan_points, surface_normal,
 )
 from bt_executor.motion.loop_latency import LoopLatency
 from bt_executor.robot.pose_history import Pose2D, wrap_angle
@@ -130,6 +130,15 @@ class ApproachController:
         return seen.range_towards(math.pi, window) > self.parameters.mission.recovery.rear_clearance
 
     def _forward_speed(self, heading: float, remaining: float, seen: BaseObservation) -> float:
+        """The speed to drive at: the one wanted, forward only into the room ahead."""
+        linear = self._wanted_speed(heading, remaining, seen)
+        if linear <= 0.0:
+            return linear
+        room = room_ahead(seen.obstacle_points(self.avoidance.spike_gap), self.avoidance.swept_radius,
+                          self.avoidance.min_reading_ahead)
+        return min(linear, self.avoidance.room_gain * max(0.0, room))
+
+    def _wanted_speed(self, heading: float, remaining: float, seen: BaseObservation) -> float:
         approach = self.approach
         if self._obstacle is not None and self._obstacle.ahead < self.avoidance.min_pass_distance:
             # With its backup limit reached the base refuses to back away, and with

@@ -177,6 +177,8 @@ class AvoidanceConfig:
     progress_window_s: float = bounded(_STEP_TIME)
     stuck_after_s: float = bounded(_STEP_TIME)
     stuck_distance: float = bounded(_DISTANCE)
+    swept_radius: float = bounded(_DISTANCE)
+    room_gain: float = bounded(_GAIN)
 
 
 @dataclasses.dataclass(frozen=True)

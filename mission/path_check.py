@@ -58,6 +58,19 @@ def corridor_obstacle(points: np.ndarray, ahead_max: float, avoidance: Avoidance
     return CorridorObstacle(float(x[inside].min()), float(y[inside].max()), float(y[inside].min()))
 
 
+def room_ahead(points: np.ndarray, radius: float, own_ahead: float) -> float:
+    """Returns how far the robot can drive straight ahead before a circle of ``radius``
+    about its centre (the body and a margin) touches one of ``points`` (robot frame,
+    Nx2), negative when one is inside it already; ``math.inf`` when nothing is in the
+    way. As for the corridor, points nearer than ``own_ahead`` ahead of the centre are
+    the robot's own readings (and a thing beside the body is not in its way)."""
+    x, y = points[:, 0], points[:, 1]
+    ahead = (x > own_ahead) & (np.abs(y) < radius)
+    if not np.any(ahead):
+        return math.inf
+    return float(np.min(x[ahead] - np.sqrt(radius * radius - y[ahead] ** 2)))
+
+
 def scan_points(scan: LaserScan, front_angle_rad: float, spike_gap: float) -> np.ndarray:
     """Returns the valid readings that have a neighbouring beam within ``spike_gap`` of
     their range (lone spikes dropped: real things return several neighbouring beams)

@@ -2,6 +2,7 @@
 drives within its speeds, ends only at rest on a second scan, and gives up with the
 reason when the target stays away or the base does not move."""
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -93,6 +94,24 @@ def test_an_obstacle_too_near_to_pass_is_backed_away_from_only_with_room_behind(
 
     assert room.velocity[0] < 0.0
     assert no_room.velocity[0] >= 0.0
+
+
+def test_forward_it_drives_no_faster_than_the_room_left_before_the_swept_circle_touches(parameters):
+    # A tube 0.35 m aside, out of the corridor, is in the way only of a circle wider than
+    # the body: with a swept radius of 0.5 m the speed is held to the room it leaves.
+    avoidance = parameters.mission.avoidance
+    wide = replace(parameters, mission=replace(parameters.mission, avoidance=replace(avoidance, swept_radius=0.5)))
+    speeds = {}
+    for name, chosen in (("shipped", parameters), ("wide", wide)):
+        controller = _controller(chosen)
+        robot = ScriptedRobot(FakeClock(), chosen,
+                              Scene(tubes=[SceneTube("pink", 1.5, 0.0), SceneTube("blue", 0.5, -0.35)]))
+        controller.reset(0.0)
+        speeds[name] = controller.step(_seen(chosen, robot, 0.1)).velocity[0]
+
+    room = 0.5 - TUBE_RADIUS - math.sqrt(0.5 ** 2 - (0.35 - TUBE_RADIUS) ** 2)
+    assert speeds["shipped"] == pytest.approx(parameters.mission.approach_tube.cruise_speed, abs=0.02)
+    assert speeds["wide"] == pytest.approx(avoidance.room_gain * room, abs=0.02)
 
 
 def test_too_close_with_the_base_refusing_to_back_up_it_gives_up_for_a_recovery(parameters):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bt_executor.mission.path_check import (
-    Surface, corridor_obstacle, detour_bearing, pass_side, scan_points, surface_normal,
+    Surface, corridor_obstacle, detour_bearing, pass_side, room_ahead, scan_points, surface_normal,
 )
 from bt_executor.robot.types import LaserScan
 
@@ -107,3 +107,24 @@ def test_a_tube_before_the_targets_wall_is_still_in_the_way(avoidance):
     obstacle = corridor_obstacle(_points(scan, avoidance), 1.0, avoidance, surface=on_wall)
 
     assert obstacle is not None and obstacle.ahead == pytest.approx(0.4 - 0.0225, abs=0.01)
+
+
+def test_the_room_ahead_is_how_far_the_swept_circle_goes_before_touching_a_point():
+    points = np.array([[0.5, 0.0], [0.4, 0.15], [0.3, 0.25], [-0.1, 0.0], [0.05, 0.02]])
+
+    # The point 0.15 m aside touches a 0.19 m circle 0.117 m before the centre is level
+    # with it; the one 0.25 m aside is never touched, the one behind is left behind,
+    # and the reading 5 cm ahead of the centre is the robot's own.
+    assert room_ahead(points, 0.19, own_ahead=0.12) == pytest.approx(0.4 - math.sqrt(0.19 ** 2 - 0.15 ** 2))
+    assert room_ahead(points[2:], 0.19, own_ahead=0.12) == math.inf
+
+
+def test_a_wall_met_at_a_slant_leaves_less_room_than_its_range_ahead():
+    direction, distance = -0.7, 0.25
+    points = scan_points(_scan(_wall(direction, distance)), FRONT, 0.05)
+
+    room = room_ahead(points, 0.19, own_ahead=0.12)
+
+    # The body reaches the wall when its centre is 0.19 m off it: after
+    # (0.25 - 0.19) / cos(0.7) of forward travel.
+    assert room == pytest.approx((distance - 0.19) / math.cos(direction), abs=0.01)
