@@ -25,6 +25,11 @@ from dds_test_peer import Peer
 
 pytestmark = pytest.mark.dds
 
+# At the robot's own speed: on a busy host a frame late by 0.2 wall s is late by
+# 0.2 s of the tree's time, as on a real laptop, where at 3x a look-around turned
+# past the lying tube before its frames came (failed twice with two busy processes).
+MISSION_RATE = 1.0
+
 
 def _asking_mission_yaml(folder):
     text = config_file("mission.yaml").read_text()
@@ -57,7 +62,8 @@ def test_a_request_over_dds_is_answered_through_the_service_and_the_cli_and_the_
         return future.result()
 
     try:
-        processes.start("world_sim", world_sim_command(namespace, 1, FaultSet(), 3.0, tmp_path / "truth.json"), env)
+        processes.start("world_sim", world_sim_command(namespace, 1, FaultSet(), MISSION_RATE, tmp_path / "truth.json"),
+                        env)
         executor = processes.start("bt_executor", executor_command(
             namespace, q_matrix_file, report_path, ("-p", f"mission_config:={_asking_mission_yaml(tmp_path)}")), env)
         assert peer.spin_until(lambda: pending(1) is not None, 400), processes.log("bt_executor")
