@@ -31,6 +31,8 @@ RECOVERIES = "/mission/recoveries"
 LAST_FAILURE = "/mission/last_failure"
 # The top row of the tube's blob in view as the gripper closed on it (before the lift).
 GRASP_VIEW = "/mission/grasp_view"
+# Where look-arounds turned (odometry x, y), oldest first: the arena search moves away.
+LOOKED_FROM = "/mission/looked_from"
 # Set, to why, when an operator answered abort: the mission fails on the next tick.
 OPERATOR_ABORT = "/mission/operator_abort"
 

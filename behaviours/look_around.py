@@ -10,6 +10,9 @@ from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.world_sightings import WorldSightings
 from bt_executor.robot.pose_history import wrap_angle
 
+# Places looked from that the arena search keeps: more than it could ever move between.
+_LOOKED_FROM_KEPT = 64
+
 
 class LookAround(BaseMotionBehaviour):
     """Turns in place until ``target`` shows in a few frames in a row.
@@ -24,7 +27,8 @@ class LookAround(BaseMotionBehaviour):
     """
 
     def __init__(self, name: str, parameters: Parameters, target: Target) -> None:
-        super().__init__(name=name, parameters=parameters, reads=(keys.DETECTIONS, keys.WORLD_SIGHTINGS))
+        super().__init__(name=name, parameters=parameters, reads=(keys.DETECTIONS, keys.WORLD_SIGHTINGS),
+                         writes=(keys.LOOKED_FROM,))
         self.target = target
         self.search = parameters.mission.search
         self._direction = 1.0
@@ -41,6 +45,9 @@ class LookAround(BaseMotionBehaviour):
         pose = self.pose_now()
         self._last_yaw = None if pose is None else pose.yaw
         self._direction = self._direction_to_last_sighting()
+        if pose is not None:
+            looked_from = self.read(keys.LOOKED_FROM) or ()
+            self.write(keys.LOOKED_FROM, (*looked_from[-(_LOOKED_FROM_KEPT - 1):], (pose.x, pose.y)))
 
     def update(self) -> py_trees.common.Status:
         detections: FrameDetections | None = self.read(keys.DETECTIONS)

@@ -45,10 +45,12 @@ tubes:
   fallen_radius: 0.32
   # Placement is judged from the camera: a standing tube of the colour whose foot
   # lies within this distance of the tag's spot on the floor is "at the tag". A tube
-  # the robot sets down stands about 0.12 m out from the board; kept well short of
-  # the 0.35 m the simulator accepts, so a tube left short of the box is not taken
-  # as placed.
-  at_tag_radius: 0.28
+  # the robot sets down stands about 0.12 m out from the board. The placement box
+  # (sim.yaml tags.place_*) reaches 0.35 m out but only 0.2 m along the board either
+  # side, so a circle of 0.2 m lies within it: a tube taken as at its tag is in its
+  # box. At 0.28 a tube 0.11 m out and 0.21 m along (in no box) was taken as already
+  # at tag 2, and its action skipped (nominal seed 2232 with all faults; tuned on it).
+  at_tag_radius: 0.2
   # A tag's placement box is judged only when the tag is seen this near, this far
   # and this close to the image centre (so the box is in view), over this many
   # frames in a row: present after present_frames, gone after absent_frames.
@@ -105,6 +107,13 @@ search:
   vantage_open_range: 2.0
   vantage_visited_radius: 0.4
   vantage_min_move: 0.15
+  # Not found after those moves, the search covers the arena: up to arena_spots
+  # moves, each to the reachable spot (at most arena_move away, vantage_clearance
+  # left beyond it) farthest from every place a look-around turned at, with a
+  # look-around after each; it ends once no spot is arena_min_gain from them all.
+  arena_spots: 4
+  arena_move: 1.2
+  arena_min_gain: 0.5
 
 approach_tube:
   # Lidar range to the tube's surface to stop at. On its way to pre-grasp the

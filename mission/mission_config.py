@@ -59,6 +59,8 @@ _DIRECTIONS = Bounds(low=1, high=360, whole=True, unit="directions")
 # A line fit needs two points.
 _FIT_POINTS = Bounds(low=2, high=1000, whole=True, unit="points")
 _ATTEMPTS = Bounds(low=1, high=100, whole=True, unit="starts")
+# Moves of the arena search (0: none); each one adds a look-around.
+_SPOTS = Bounds(low=0, high=20, whole=True, unit="spots")
 # Remembered points are checked on every tick by every base controller: beyond ten
 # thousand they would cost more than the scan's few hundred.
 _MEMORY_POINTS = Bounds(low=1, high=10000, whole=True, unit="points")
@@ -131,6 +133,9 @@ class SearchConfig:
     vantage_open_range: float = bounded(_DISTANCE)
     vantage_visited_radius: float = bounded(_DISTANCE)
     vantage_min_move: float = bounded(_DISTANCE)
+    arena_spots: int = bounded(_SPOTS)
+    arena_move: float = bounded(_DISTANCE)
+    arena_min_gain: float = bounded(_DISTANCE)
 
 
 @dataclasses.dataclass(frozen=True)

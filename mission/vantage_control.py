@@ -35,6 +35,8 @@ class VantageController:
         self.search = parameters.mission.search
         self.latency = latency
         self.visited: list[tuple[float, float]] = []
+        # How far along a direction the lidar must show the robot's width free.
+        self.reach = self.search.vantage_distance + self.search.vantage_clearance
         self.reset(0.0)
 
     def reset(self, now: float) -> None:
@@ -50,7 +52,7 @@ class VantageController:
         if self._heading is None:
             choice = self._choose_direction(seen)
             if choice is None:
-                return ControlStep.failed("no open direction to move to")
+                return ControlStep.failed(self._no_choice())
             bearing, self._distance = choice
             self._heading = wrap_angle(pose.yaw + bearing)
             self.visited.append((pose.x, pose.y))
@@ -91,6 +93,9 @@ class VantageController:
                 best = (score, bearing, distance)
         return None if best is None else (best[1], best[2])
 
+    def _no_choice(self) -> str:
+        return "no open direction to move to"
+
     def _free_along(self, bearing: float, seen: BaseObservation) -> float:
         """How far the lidar shows the robot's width free along a robot-frame bearing
         (``math.inf`` without a scan)."""
@@ -100,5 +105,5 @@ class VantageController:
         points = seen.obstacle_points(avoidance.spike_gap)
         c, s = math.cos(bearing), math.sin(bearing)
         along = np.column_stack((points[:, 0] * c + points[:, 1] * s, points[:, 1] * c - points[:, 0] * s))
-        obstacle = corridor_obstacle(along, self.search.vantage_distance + self.search.vantage_clearance, avoidance)
+        obstacle = corridor_obstacle(along, self.reach, avoidance)
         return math.inf if obstacle is None else obstacle.ahead

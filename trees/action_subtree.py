@@ -32,6 +32,7 @@ from bt_executor.behaviours.look_around import LookAround
 from bt_executor.behaviours.mission_steps import (
     AbandonAction, AnnounceAction, CheckWorldAndReplan, HasTubeFor, IsActionDone, IsCarrying, IsReleasedAt, IsSeenAtTag,
 )
+from bt_executor.behaviours.search_spot import MoveToSearchSpot
 from bt_executor.behaviours.turn_in_place import TurnInPlace
 from bt_executor.behaviours.vantage_point import MoveToVantagePoint
 from bt_executor.behaviours.verify_placement import VerifyPlacement
@@ -85,7 +86,8 @@ def create_back_up_and_turn(parameters: Parameters, name: str = "Back up and tur
 
 def create_find_subtree(parameters: Parameters, target: Target) -> Behaviour:
     """Looks around for ``target``; escalates to a new vantage point, backing up and
-    turning, then another vantage point, before giving up.
+    turning, another vantage point, then a systematic search of the arena, before
+    giving up.
 
     ::
 
@@ -94,17 +96,47 @@ def create_find_subtree(parameters: Parameters, target: Target) -> Behaviour:
         │   └── Look around for tag 3
         ├── Move to a new vantage point
         ├── Back up and turn                    Sequence: Back up, Turn away
-        └── Move to another vantage point
+        ├── Move to another vantage point
+        └── Search the arena                    (create_arena_search)
     """
-    what = target.describe()
-    look = LookAround(name=f"Look around for {what}", parameters=parameters, target=target)
-    return _blackbox(EscalatingRecovery(name=f"Find {what}", task=ClockTimeout(
-        name=f"Look around at most {parameters.mission.timeouts.look_around_s:.0f} s", child=look,
-        duration=parameters.mission.timeouts.look_around_s), recoveries=[
+    recoveries: list[Behaviour] = [
         MoveToVantagePoint(name="Move to a new vantage point", parameters=parameters),
         create_back_up_and_turn(parameters),
         MoveToVantagePoint(name="Move to another vantage point", parameters=parameters),
-    ]), BlackBoxLevel.DETAIL)
+    ]
+    if parameters.mission.search.arena_spots:
+        recoveries.append(create_arena_search(parameters, target))
+    return _blackbox(EscalatingRecovery(name=f"Find {target.describe()}", task=_look_around(parameters, target),
+                                        recoveries=recoveries), BlackBoxLevel.DETAIL)
+
+
+def create_arena_search(parameters: Parameters, target: Target) -> Behaviour:
+    """A systematic search of the arena: up to ``search.arena_spots`` times, drives to
+    the reachable spot farthest from every place looked from and looks around there;
+    succeeds with ``target`` in view, fails once the arena is covered or the spots
+    are spent.
+
+    ::
+
+        Search the arena                        Selector
+        ├── Search from spot 1                  Sequence
+        │   ├── Drive to search spot 1
+        │   └── Look around at most N s         ClockTimeout
+        │       └── Look around for tag 3
+        └── ...  Search from spot N
+    """
+    return _selector("Search the arena", [
+        _sequence(f"Search from spot {index}", [
+            MoveToSearchSpot(name=f"Drive to search spot {index}", parameters=parameters),
+            _look_around(parameters, target),
+        ]) for index in range(1, parameters.mission.search.arena_spots + 1)
+    ])
+
+
+def _look_around(parameters: Parameters, target: Target) -> Behaviour:
+    timeout = parameters.mission.timeouts.look_around_s
+    return ClockTimeout(name=f"Look around at most {timeout:.0f} s", duration=timeout, child=LookAround(
+        name=f"Look around for {target.describe()}", parameters=parameters, target=target))
 
 
 def _approach(parameters: Parameters, target: Target, name: str) -> Behaviour:

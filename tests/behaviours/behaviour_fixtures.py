@@ -1,5 +1,6 @@
 """Fixtures of the behaviour and tree tests; each folder's conftest imports them, so
 they apply there alone."""
+from dataclasses import replace
 from typing import Iterator
 
 import py_trees
@@ -24,3 +25,12 @@ def fresh_blackboard() -> Iterator[None]:
 def parameters() -> Parameters:
     """Returns the shipped parameters, read from their four files once per session rather than per test."""
     return load_parameters()
+
+
+@pytest.fixture(scope="session")
+def parameters_without_arena_search(parameters: Parameters) -> Parameters:
+    """Returns the shipped parameters with no arena search (``search.arena_spots`` 0): the
+    scripted robot's walls stay ``wall_range`` off wherever it drives, so in a test of
+    what follows a failed find an arena search would only wander off."""
+    search = replace(parameters.mission.search, arena_spots=0)
+    return replace(parameters, mission=replace(parameters.mission, search=search))

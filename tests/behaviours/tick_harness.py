@@ -45,7 +45,7 @@ class Harness:
         ])
         self.blackboard = py_trees.blackboard.Client(name="test")
         for key in (keys.MISSION_STATE, keys.RECOVERIES, keys.LAST_FAILURE, keys.STOP_REQUESTED,
-                    keys.SAFETY_TRIPS, keys.BASE_COMMAND, keys.GRIPPER_CLOSED_AT, keys.GRASP_VIEW):
+                    keys.SAFETY_TRIPS, keys.BASE_COMMAND, keys.GRIPPER_CLOSED_AT, keys.GRASP_VIEW, keys.LOOKED_FROM):
             self.blackboard.register_key(key=key, access=py_trees.common.Access.WRITE)
         self.blackboard.set(keys.MISSION_STATE, state or MissionState(next_action=("pink", 3)))
         self.blackboard.set(keys.RECOVERIES, ())
@@ -107,6 +107,15 @@ class Harness:
     @state.setter
     def state(self, value: MissionState) -> None:
         self.blackboard.set(keys.MISSION_STATE, value)
+
+    @property
+    def looked_from(self) -> tuple | None:
+        """Where look-arounds turned (``/mission/looked_from``)."""
+        return self.blackboard.get(keys.LOOKED_FROM) if self.blackboard.exists(keys.LOOKED_FROM) else None
+
+    @looked_from.setter
+    def looked_from(self, value: tuple) -> None:
+        self.blackboard.set(keys.LOOKED_FROM, value)
 
     @property
     def last_failure(self) -> str | None:

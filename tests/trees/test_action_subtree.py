@@ -19,6 +19,7 @@ from bt_executor.trees.action_subtree import (
 from scripted_robot import GRIPPER_AHEAD, Scene, SceneTag, SceneTube
 from tick_harness import Harness
 
+
 Status = py_trees.common.Status
 R, S, F, I = Status.RUNNING, Status.SUCCESS, Status.FAILURE, Status.INVALID
 
@@ -59,13 +60,16 @@ def test_find_timeout_path_stops_the_look_and_recovers(parameters):
     harness = Harness(create_find_subtree(parameters, TubeTarget("pink")), parameters, Scene())
     harness.robot.send_velocity = lambda linear, angular: None  # the base is stuck: the turn never ends
 
-    trace = harness.trace(*FIND, max_ticks=2000)
+    trace = harness.trace(*FIND, max_ticks=6000)
 
     assert trace[:3] == [(R, R, R, I), (R, F, I, I), (R, F, I, R)]
     assert harness.recoveries[0].cause == "Look around at most 15 s: timed out after 15 s"
     assert harness.recoveries[0].time == pytest.approx(parameters.mission.timeouts.look_around_s + 0.1, abs=0.06)
     assert trace[-1][0] == F
-    assert harness.last_failure.startswith("Find the pink tube: gave up after 4 attempts")
+    # Two vantage moves, back up and turn, then the arena search (its moves time out too).
+    assert harness.last_failure.startswith("Find the pink tube: gave up after 5 attempts")
+    assert [record.kind for record in harness.recoveries] == [
+        "Move to a new vantage point", "Back up and turn", "Move to another vantage point", "Search the arena"]
 
 
 GRASP = ("Grasp the pink tube", "Open the gripper", "Arm to pre-grasp", "Arm down to grasp", "Close the gripper",
@@ -248,7 +252,8 @@ def test_fetch_recovery_path_re_searches_when_the_base_does_not_move(parameters)
     assert record.time < parameters.mission.timeouts.approach_s
 
 
-def test_fetch_escalates_re_search_back_up_and_turn_a_new_vantage_point_then_gives_up(parameters):
+def test_fetch_escalates_re_search_back_up_and_turn_a_new_vantage_point_then_gives_up(parameters_without_arena_search):
+    parameters = parameters_without_arena_search
     harness = Harness(create_fetch_subtree(parameters, "pink"), parameters, Scene())
 
     trace = harness.trace("Fetch the pink tube", "Find the pink tube", max_ticks=40000)
@@ -257,9 +262,9 @@ def test_fetch_escalates_re_search_back_up_and_turn_a_new_vantage_point_then_giv
     fetch_level = [record for record in harness.recoveries if record.step == "Fetch the pink tube"]
     assert [record.kind for record in fetch_level] == ["Re-search", "Back up and turn", "Move to a new vantage point"]
     not_seen = "Look around for the pink tube: the pink tube not seen in a full turn"
-    assert all(record.cause == f"Find the pink tube: gave up after 4 attempts ({not_seen})" for record in fetch_level)
-    assert harness.last_failure == ("Fetch the pink tube: gave up after 4 attempts "
-                                    f"(Find the pink tube: gave up after 4 attempts ({not_seen}))")
+    finds = f"Find the pink tube: gave up after 4 attempts ({not_seen})"
+    assert all(record.cause == finds for record in fetch_level)
+    assert harness.last_failure == f"Fetch the pink tube: gave up after 4 attempts ({finds})"
     assert harness.robot.joints["joint2"] == pytest.approx(parameters.arm.pose("stow")[1])
     assert harness.robot.last_velocity() == (0.0, 0.0)
 
@@ -399,9 +404,10 @@ GIVE_UP = ("pink to tag 3", "Put the pink tube at tag 3", "Set the pink tube dow
            "Give up on pink to tag 3, go on with the rest")
 
 
-def test_giving_up_while_carrying_sets_the_tube_down_first(parameters, q_matrix):
+def test_giving_up_while_carrying_sets_the_tube_down_first(parameters_without_arena_search, q_matrix):
     # Tag 3 is nowhere to be seen: delivering fails, the action is started over once,
     # fails again and is given up on, with the tube set down rather than dropped.
+    parameters = parameters_without_arena_search
     harness = Harness(create_action_subtree(parameters, Policy(q_matrix), ("pink", 3)), parameters,
                       Scene(tubes=[SceneTube("pink", GRIPPER_AHEAD, 0.0)]), state=MissionState(carrying="pink"))
     harness.robot.holding = "pink"

@@ -159,7 +159,8 @@ def test_a_tube_already_at_its_tag_is_noticed_and_re_planned_around(parameters, 
     assert "green is already at tag 1" in [record.cause for record in mission.blackboard.get(keys.RECOVERIES)]
 
 
-def test_a_fallen_tube_is_given_up_on_the_rest_is_placed_and_the_mission_says_why(parameters, q_matrix):
+def test_a_fallen_tube_is_given_up_on_the_rest_is_placed_and_the_mission_says_why(parameters_without_arena_search, q_matrix):
+    parameters = parameters_without_arena_search
     scene = _scene()
     mission = Mission(parameters, q_matrix, scene)
     mission.blackboard.register_key(key=keys.WORLD_SIGHTINGS, access=py_trees.common.Access.READ)

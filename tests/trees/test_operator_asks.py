@@ -48,8 +48,8 @@ def test_with_an_operator_each_action_asks_at_two_places_and_the_mission_checks_
     assert "Not aborted by the operator?" in _names(create_mission_tree(ask, policy))
 
 
-def test_a_fallen_tube_is_asked_about_and_fetched_once_stood_up(parameters, policy):
-    ask = asking(parameters)
+def test_a_fallen_tube_is_asked_about_and_fetched_once_stood_up(parameters_without_arena_search, policy):
+    ask = asking(parameters_without_arena_search)
     made = {}
     desk = OperatorDesk(lambda: made["harness"].clock())
     scene = Scene(tubes=[SceneTube("pink", 0.8, 0.0)])

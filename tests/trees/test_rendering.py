@@ -38,7 +38,10 @@ def test_a_subtree_picture_draws_its_own_behaviours_and_collapses_the_ones_insid
     deliver = _labels(pictures["tree_deliver"])
     assert "Line up in front of tag 3" in deliver and "Look around for tag 3" not in deliver
     [find_box] = [label for label in deliver if label.startswith("Find tag 3")]
-    assert find_box.endswith("[7 behaviours: see tree_find]")
+    # Look (and its timeout), two vantage moves, back up and turn (three), and the arena
+    # search: its selector and, per spot, a sequence of a move and a timed look.
+    spots = parameters.mission.search.arena_spots
+    assert find_box.endswith(f"[{8 + 4 * spots} behaviours: see tree_find]")
     assert "Look around for tag 3" in _labels(tree_graph(action))  # the full picture has every behaviour
 
 
