@@ -205,11 +205,13 @@ avoidance:
   # Whatever an approach steers for (the target, a detour, a heading kept after one),
   # it drives forward only into room: the speed is at most room_gain times the
   # distance left before a circle of swept_radius (the body's 0.17 m and a margin)
-  # touches anything the lidar or the floor memory holds beyond min_reading_ahead.
-  # The lidar guard is off on an approach, which ends near its target, and a detour
-  # kept on past an obstacle has driven the body into the wall beside a board
-  # (nominal seeds 2250, 2272, 2274 with all faults). Both kinds of target end
-  # farther off than this (stop ranges 0.30 and 0.46).
+  # touches anything the lidar or the floor memory holds (beyond min_reading_ahead
+  # of the centre), beside the front of the body too; a detour goes on while that
+  # room would hold the robot still. The lidar guard is off on an approach, which
+  # ends near its target, and a detour kept on past an obstacle has driven the body
+  # into the wall beside a board (nominal seeds 2250, 2272, 2274 with all faults), or
+  # ended with the tube it passed beside the front of the body, which then knocked
+  # it over (2454). Both kinds of target end farther off (stop ranges 0.30, 0.46).
   swept_radius: 0.19
   room_gain: 1.0
 

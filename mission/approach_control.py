@@ -13,7 +13,8 @@ from bt_executor.mission.hazards import BackupLimitWatch
 from bt_executor.mission.mission_config import ApproachConfig
 from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.path_check import (
-    CorridorObstacle, Surface, corridor_obstacle, detour_bearing, pass_side, room_ahead, scan_points, surface_normal,
+    CorridorObstacle, Room, Surface, corridor_obstacle, detour_bearing, pass_side, room_ahead, scan_points,
+    surface_normal,
 )
 from bt_executor.motion.loop_latency import LoopLatency
 from bt_executor.robot.pose_history import Pose2D, wrap_angle
@@ -98,9 +99,11 @@ class ApproachController:
         if abs(remaining) <= self.approach.range_tolerance and abs(bearing) <= self.approach.bearing_tolerance:
             return self._arrive(seen, what)
         self._stop_scan = None
-        heading = self._detour(bearing, seen)
+        avoidance = self.avoidance
+        room = room_ahead(seen.obstacle_points(avoidance.spike_gap), avoidance.swept_radius, avoidance.min_reading_ahead)
+        heading = self._detour(bearing, seen, room)
         self._passed_since_seen = self._passed_since_seen or self._side is not None
-        linear = self._forward_speed(heading, remaining, seen)
+        linear = self._forward_speed(heading, remaining, seen, room)
         return ControlStep.drive(
             linear, self.latency.gain(self.approach.bearing_gain) * heading,
             f"{what}: {remaining:+.3f} m to go, bearing {bearing:+.3f} rad"
@@ -129,14 +132,10 @@ class ApproachController:
         window = self.parameters.mission.safety.obstacle_window
         return seen.range_towards(math.pi, window) > self.parameters.mission.recovery.rear_clearance
 
-    def _forward_speed(self, heading: float, remaining: float, seen: BaseObservation) -> float:
-        """The speed to drive at: the one wanted, forward only into the room ahead."""
+    def _forward_speed(self, heading: float, remaining: float, seen: BaseObservation, room: Room) -> float:
+        """The speed to drive at: the one wanted, forward only into the ``room`` ahead."""
         linear = self._wanted_speed(heading, remaining, seen)
-        if linear <= 0.0:
-            return linear
-        room = room_ahead(seen.obstacle_points(self.avoidance.spike_gap), self.avoidance.swept_radius,
-                          self.avoidance.min_reading_ahead)
-        return min(linear, self.avoidance.room_gain * max(0.0, room))
+        return linear if linear <= 0.0 else min(linear, self.avoidance.room_gain * max(0.0, room.ahead))
 
     def _wanted_speed(self, heading: float, remaining: float, seen: BaseObservation) -> float:
         approach = self.approach
@@ -201,8 +200,10 @@ class ApproachController:
         from_camera = -offset * cosine + math.sqrt(distance * distance - (offset * sine) ** 2)
         return math.atan2(from_camera * sine, offset + from_camera * cosine)
 
-    def _detour(self, bearing: float, seen: BaseObservation) -> float:
-        """The bearing to steer for: the target's, or one passing what is in the way."""
+    def _detour(self, bearing: float, seen: BaseObservation, room: Room) -> float:
+        """The bearing to steer for: the target's, or one passing what is in the way;
+        while the ``room`` ahead would hold the robot still (a thing beside the front
+        of the body, out of the corridor), turned away from what holds it."""
         pose = seen.pose
         if seen.scan is None or self._target_point is None:
             self._obstacle = None
@@ -218,6 +219,12 @@ class ApproachController:
         self._obstacle = corridor_obstacle(seen.obstacle_points(avoidance.spike_gap), distance - avoidance.target_margin,
                                            avoidance, half_width, surface=self._target_surface(points, pose))
         if self._obstacle is None:
+            if avoidance.room_gain * room.ahead < self.approach.final_speed:
+                # A detour away from what holds it: kept on, as any, a while after it
+                # is clear, or turning back to the target would hold it again.
+                self._side = -math.copysign(1.0, room.lateral)
+                self._detour_heading = wrap_angle(pose.yaw + bearing + self._side * avoidance.max_detour)
+                self._clear_since = seen.now
             if self._side is not None and seen.now - self._clear_since < avoidance.clear_for_s:
                 return wrap_angle(self._detour_heading - pose.yaw)
             self._side = None

@@ -58,17 +58,29 @@ def corridor_obstacle(points: np.ndarray, ahead_max: float, avoidance: Avoidance
     return CorridorObstacle(float(x[inside].min()), float(y[inside].max()), float(y[inside].min()))
 
 
-def room_ahead(points: np.ndarray, radius: float, own_ahead: float) -> float:
+@dataclass(frozen=True)
+class Room:
+    """How far the robot can drive straight ahead (``room_ahead``), and the lateral
+    offset of the point that limits it (0 when nothing does)."""
+
+    ahead: float
+    lateral: float = 0.0
+
+
+def room_ahead(points: np.ndarray, radius: float, own_range: float) -> Room:
     """Returns how far the robot can drive straight ahead before a circle of ``radius``
     about its centre (the body and a margin) touches one of ``points`` (robot frame,
-    Nx2), negative when one is inside it already; ``math.inf`` when nothing is in the
-    way. As for the corridor, points nearer than ``own_ahead`` ahead of the centre are
-    the robot's own readings (and a thing beside the body is not in its way)."""
+    Nx2), negative when one is inside it already, ``math.inf`` when nothing is in the
+    way; with the point that limits it. Points nearer the centre than ``own_range`` are
+    the robot's own readings; a point beside the front of the body counts (driving on,
+    the body would clip it)."""
     x, y = points[:, 0], points[:, 1]
-    ahead = (x > own_ahead) & (np.abs(y) < radius)
+    ahead = (x > 0.0) & (np.abs(y) < radius) & (np.hypot(x, y) >= own_range)
     if not np.any(ahead):
-        return math.inf
-    return float(np.min(x[ahead] - np.sqrt(radius * radius - y[ahead] ** 2)))
+        return Room(math.inf)
+    travel = x[ahead] - np.sqrt(radius * radius - y[ahead] ** 2)
+    nearest = int(np.argmin(travel))
+    return Room(float(travel[nearest]), float(y[ahead][nearest]))
 
 
 def scan_points(scan: LaserScan, front_angle_rad: float, spike_gap: float) -> np.ndarray:

@@ -115,16 +115,19 @@ def test_the_room_ahead_is_how_far_the_swept_circle_goes_before_touching_a_point
     # The point 0.15 m aside touches a 0.19 m circle 0.117 m before the centre is level
     # with it; the one 0.25 m aside is never touched, the one behind is left behind,
     # and the reading 5 cm ahead of the centre is the robot's own.
-    assert room_ahead(points, 0.19, own_ahead=0.12) == pytest.approx(0.4 - math.sqrt(0.19 ** 2 - 0.15 ** 2))
-    assert room_ahead(points[2:], 0.19, own_ahead=0.12) == math.inf
+    room = room_ahead(points, 0.19, own_range=0.12)
+    assert (room.ahead, room.lateral) == (pytest.approx(0.4 - math.sqrt(0.19 ** 2 - 0.15 ** 2)), 0.15)
+    assert room_ahead(points[2:], 0.19, own_range=0.12).ahead == math.inf
+    # Beside the front of the body: driving on, the body would clip it.
+    assert room_ahead(np.array([[0.06, 0.15]]), 0.19, own_range=0.12).ahead < 0.0
 
 
 def test_a_wall_met_at_a_slant_leaves_less_room_than_its_range_ahead():
     direction, distance = -0.7, 0.25
     points = scan_points(_scan(_wall(direction, distance)), FRONT, 0.05)
 
-    room = room_ahead(points, 0.19, own_ahead=0.12)
+    room = room_ahead(points, 0.19, own_range=0.12)
 
     # The body reaches the wall when its centre is 0.19 m off it: after
-    # (0.25 - 0.19) / cos(0.7) of forward travel.
-    assert room == pytest.approx((distance - 0.19) / math.cos(direction), abs=0.01)
+    # (0.25 - 0.19) / cos(0.7) of forward travel, at a point on its right.
+    assert room.ahead == pytest.approx((distance - 0.19) / math.cos(direction), abs=0.01) and room.lateral < 0.0
