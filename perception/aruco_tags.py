@@ -204,7 +204,14 @@ def _distance_by_pnp(quad: np.ndarray, camera_matrix: np.ndarray, tag_size_m: fl
         None,
         flags=cv2.SOLVEPNP_IPPE_SQUARE,
     )
-    if not solved or translation[2, 0] <= 0.0:
+    # IPPE has no answer for a square seen exactly head-on (a rendered frame can show
+    # one: nominal seed 2530 with all faults gave a distance of NaN, which steered the
+    # approach by NaN); the iterative solver, started from nothing, has one.
+    if solved and not np.all(np.isfinite(translation)):
+        solved, _rotation, translation = cv2.solvePnP(
+            _tag_model_points(tag_size_m), quad, np.asarray(camera_matrix, dtype=np.float64), None,
+            flags=cv2.SOLVEPNP_ITERATIVE)
+    if not solved or not np.all(np.isfinite(translation)) or translation[2, 0] <= 0.0:
         return None
     return float(np.linalg.norm(translation))
 
