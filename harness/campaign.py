@@ -18,6 +18,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from bt_executor.common.config_bundle import ConfigBundle
+from bt_executor.harness.campaign_errors import MissionCrashed
 from bt_executor.harness.local_pool import pool_results
 
 Mission = Callable[[int], dict]
@@ -75,9 +76,17 @@ def local_backend(jobs: int, retries: int = 2) -> Backend:
     if jobs < 1:
         raise ValueError(f"jobs must be at least 1, got {jobs}")
 
+    def in_this_process(mission: Mission, seeds: list[int]) -> Iterator[dict]:
+        for seed in seeds:
+            try:
+                report = mission(seed)
+            except Exception as error:
+                raise MissionCrashed(seed, error) from error
+            yield report
+
     def results(mission: Mission, seeds: list[int]) -> Iterator[dict]:
         if jobs == 1:
-            return map(mission, seeds)
+            return in_this_process(mission, seeds)
         return pool_results(mission, seeds, jobs, retries)
     return results
 

@@ -9,3 +9,17 @@ class CampaignTaskError(RuntimeError):
 
 class BackendUnavailable(RuntimeError):
     """The backend cannot start or be reached (no Ray cluster at the address given)."""
+
+
+class MissionCrashed(CampaignTaskError):
+    """A mission raised: a defect of the executor or the simulator, named by its seed
+    (the exception it raised is the ``__cause__``).
+
+    Args:
+        seed: the mission's seed.
+        error: what it raised.
+    """
+
+    def __init__(self, seed: int, error: BaseException) -> None:
+        super().__init__(f"the mission of seed {seed} stopped with {type(error).__name__}: {error}")
+        self.seed = seed

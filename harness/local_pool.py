@@ -15,7 +15,7 @@ from multiprocessing.connection import Connection, wait
 from multiprocessing.process import BaseProcess
 from typing import Callable, Optional
 
-from bt_executor.harness.campaign_errors import CampaignTaskError
+from bt_executor.harness.campaign_errors import CampaignTaskError, MissionCrashed
 
 Mission = Callable[[int], dict]
 
@@ -36,7 +36,7 @@ def pool_results(mission: Mission, seeds: list[int], jobs: int, retries: int) ->
 
     Raises:
         CampaignTaskError: a seed's worker died ``retries`` + 1 times.
-        Exception: what a mission raised, raised here.
+        MissionCrashed: a mission raised (from what it raised).
     """
     # Workers come from a fresh server process, not forked from this one: a fork of a
     # process that already runs DDS participants (rclpy) can crash.
@@ -80,7 +80,7 @@ def pool_results(mission: Mission, seeds: list[int], jobs: int, retries: int) ->
                     hand_out(workers[index])
                     continue
                 if error is not None:
-                    raise error
+                    raise MissionCrashed(seed, error) from error
                 hand_out(worker)
                 yield report
     finally:

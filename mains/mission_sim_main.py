@@ -52,6 +52,7 @@ import socket
 import sys
 import tempfile
 import time
+import traceback
 from pathlib import Path
 from types import FrameType
 from typing import Callable, NoReturn, Optional
@@ -66,7 +67,7 @@ from bt_executor.common.output_paths import check_writable_file, check_writable_
 from bt_executor.harness.campaign import (
     Backend, in_process_mission, local_backend, mission_line, run_campaign, summarise,
 )
-from bt_executor.harness.campaign_errors import BackendUnavailable, CampaignTaskError
+from bt_executor.harness.campaign_errors import BackendUnavailable, CampaignTaskError, MissionCrashed
 from bt_executor.harness.campaign_progress import CampaignProgress
 from bt_executor.harness.mission_over_dds import DdsMissionError, run_mission_over_dds, save_dds_run
 from bt_executor.harness.mission_recording import MissionRecorder
@@ -289,6 +290,15 @@ def _signal_name(interrupt: KeyboardInterrupt) -> str:
     return signal.Signals(interrupt.signum).name if isinstance(interrupt, Interrupted) else "SIGINT"
 
 
+def _keep_traceback(args: argparse.Namespace, crash: MissionCrashed) -> Optional[Path]:
+    """Writes the traceback of what a mission raised to ``--out``'s ``crash_seed_<S>.txt``."""
+    if not args.out or crash.__cause__ is None:
+        return None
+    path = Path(args.out) / f"crash_seed_{crash.seed}.txt"
+    atomic_write_text(path, "".join(traceback.format_exception(crash.__cause__)))
+    return path
+
+
 def _one_line(error: Exception) -> str:
     # Some loaders quote a YAML parser's multi-line message; one line keeps it greppable.
     return " ".join(line.strip() for line in str(error).splitlines() if line.strip())
@@ -457,8 +467,11 @@ def _one_configuration(args: argparse.Namespace, q_matrix: np.ndarray, config: C
             print(f"wrote {path} ({len(reports)} of {args.campaign} missions)")
         raise
     except CampaignTaskError as error:
-        # A mission lost for good (its retries spent): what finished is in campaign.json.
-        print(f"mission_sim: {_one_line(error)}; {len(reports)} of {args.campaign} missions are done"
+        # A mission lost for good (its retries spent, or it raised): what finished is in
+        # campaign.json; a raise is a defect, its traceback kept to report it by.
+        kept = _keep_traceback(args, error) if isinstance(error, MissionCrashed) else None
+        print(f"mission_sim: {_one_line(error)}{f' (a defect; traceback in {kept})' if kept else ''}; "
+              f"{len(reports)} of {args.campaign} missions are done"
               f"{' (--resume runs the rest)' if args.out else ''}", file=sys.stderr)
         return None
     wall = time.perf_counter() - started

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from bt_executor.harness.campaign_errors import CampaignTaskError
+from bt_executor.harness.campaign_errors import CampaignTaskError, MissionCrashed
 from bt_executor.harness.local_pool import pool_results
 
 
@@ -58,6 +58,8 @@ def test_a_seed_that_kills_every_worker_ends_the_campaign_naming_it(tmp_path):
         list(pool_results(DiesOnce(tmp_path, seed=1, times=99), list(range(4)), jobs=2, retries=2))
 
 
-def test_a_mission_that_raises_raises_here():
-    with pytest.raises(ValueError, match="no tube in this world"):
+def test_a_mission_that_raises_ends_the_campaign_naming_its_seed_and_the_error():
+    with pytest.raises(MissionCrashed, match=r"the mission of seed 2 stopped with ValueError: no tube in this world") \
+            as stopped:
         list(pool_results(Raises(), list(range(4)), jobs=2, retries=2))
+    assert isinstance(stopped.value.__cause__, ValueError)

@@ -109,3 +109,25 @@ def test_ros_runs_each_mission_through_mission_over_dds(campaign, monkeypatch):
     summary = json.loads(lines[-1])
     assert summary["successes"] == 1 and summary["failed_seeds"] == [8]
     assert summary["failure_reasons_by_kind"] == {"Approach tag <n>: lost sight of tag <n> for <n> s": 1}
+
+
+def test_a_mission_that_raises_ends_the_campaign_in_one_line_naming_its_seed_with_the_traceback_kept(
+        campaign, monkeypatch, capsys):
+    folder, q_path = campaign
+    out = folder / "crashed"
+
+    def over_dds(seed, q_matrix_path, faults, serve=None, report_dir=None, world="nominal"):
+        raise ValueError("BaseVelocityShaper: velocities must be finite, got linear=0.0, angular=nan")
+
+    monkeypatch.setattr(mission_sim_main, "run_mission_over_dds", over_dds)
+
+    code = mission_sim_main.main(["--ros", "--campaign", "2", "--first-seed", "7", "--q-matrix", str(q_path),
+                                  "--out", str(out)])
+
+    err = capsys.readouterr().err
+    assert code == 1 and "Traceback" not in err
+    assert (f"mission_sim: the mission of seed 7 stopped with ValueError: BaseVelocityShaper: velocities must be "
+            f"finite, got linear=0.0, angular=nan (a defect; traceback in {out / 'crash_seed_7.txt'}); 0 of 2 "
+            "missions are done (--resume runs the rest)") in err
+    kept = (out / "crash_seed_7.txt").read_text()
+    assert kept.startswith("Traceback") and "in over_dds" in kept
