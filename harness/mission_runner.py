@@ -59,8 +59,9 @@ class MissionReport:
     plan_why: list[dict] = field(default_factory=list)
     # Every request to a person (operator: ask) and its answer, oldest first.
     operator_requests: list[dict] = field(default_factory=list)
-    # Each collision with its sim time, what was hit and the leaf that was running:
-    # a campaign's collisions are attributed from these.
+    # Each collision (and each strike of the gripper on a tube, which ``collisions``
+    # does not count) with its sim time, what was hit and the leaf that was running: a
+    # campaign's collisions are attributed from these.
     collision_events: list[dict] = field(default_factory=list)
 
     def as_dict(self) -> dict:

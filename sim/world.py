@@ -42,8 +42,8 @@ _PATH_SPACING = 0.01
 _CONTACT_RELEASE = 0.005
 
 
-# The events that count in ``SimWorld.collisions``: the body against a wall, a board or
-# clutter, and against a tube (pushed or knocked over).
+# The events of contact: the body against a wall, a board or clutter, and a tube pushed
+# or knocked over (by the body, which ``SimWorld.collisions`` counts, or the gripper).
 COLLISION_EVENTS = frozenset({"collision", "tube_pushed", "tube_knocked"})
 
 
