@@ -17,6 +17,8 @@ import numpy as np
 
 from bt_executor.perception.bgr_image import require_bgr_image
 from bt_executor.perception.camera_model import bearing_from_pixel
+from bt_executor.perception.motion_streak import sharpen_streak, sharpening_kernel, streak_length_px
+from bt_executor.perception.smeared_tags import SmearLimits, dark_quads, read_smeared_tag
 
 ARUCO_DETECTOR_API = "ArucoDetector"
 LEGACY_API = "detectMarkers"
@@ -25,6 +27,17 @@ LEGACY_API = "detectMarkers"
 # through the centres of its outermost pixels: half a pixel inside its true edges.
 # Left alone, that shrinks a 20-pixel tag by 5 % and puts it 5 % too far away.
 EDGE_OFFSET_PX = 0.5
+# The smeared look's streak lengths in the tuning are pixels of a frame this wide (the
+# OAK-D's preview); a wider frame scales them with its width, as a turn's streak and a
+# tag's cells both scale with the focal length. (The second look's blur_min_streak_px
+# is not scaled: it is about the first look's window, which is a fixed number of pixels.)
+STREAK_REFERENCE_WIDTH_PX = 250
+# The smallest dark region the smeared look fits, pixels across at that width: two
+# pixels a cell, where the shortest streak it runs behind (3 to 4 px) already spans two
+# cells; smaller tags hold too little of their 16 bits to read.
+MIN_FIT_SIDE_PX = 12.0
+# The fit tries streaks this far apart (at the reference width) across its range.
+FIT_STREAK_STEP_PX = 1.5
 
 
 @dataclass(frozen=True)
@@ -37,12 +50,28 @@ class DetectorTuning:
             (``adaptiveThreshWinSizeMin`` and ``adaptiveThreshWinSizeMax``).
         min_marker_distance_rate: ``minMarkerDistanceRate``, a share of the marker's perimeter.
         min_marker_perimeter_rate: ``minMarkerPerimeterRate``, a share of the frame's larger side.
-        blur_window_px: the window of a second look at every frame, odd, for the tags
-            the first missed; 0 for none.
+        blur_window_px: the window of a second look, odd, for the tags the first missed;
+            0 for none.
         blur_cell_margin_rate: the second look's ``perspectiveRemoveIgnoredMarginPerCell``,
             the share of each cell's side left out around it when its bit is read.
         blur_border_error_rate: the second look's ``maxErroneousBitsInBorderRate``, the
             share of the black border's bits that may read white.
+        blur_min_streak_px: the second look runs from this horizontal motion streak
+            (estimated per frame, pixels) on; 0 for every frame.
+        smear_min_streak_px: from this streak on, the second look reads a sharpened copy
+            of the frame and fits smeared tags instead; 0 for never.
+        smear_sharpen_streaks_px: the shortest and longest streak the sharpening undoes, pixels.
+        smear_window_px: the adaptive-threshold window, odd, of ArUco's look at the
+            sharpened copy (otherwise the second look's) and of the dark quads to fit.
+        smear_noise_ratio: the sharpening's noise-to-signal power ratio.
+        smear_quad_constant: how much darker than its neighbourhood a pixel of a dark
+            quad to fit is, grey levels.
+        smear_fit_streaks_px: the shortest and longest streak the fit tries, pixels.
+        smear_max_fits: at most this many quads are fitted per frame.
+        smear_max_bit_error: a fit reads when its cells are within this mean share of the
+            contrast of the code's bits ...
+        smear_max_fit_error: ... its RMS residual is within this share of the contrast ...
+        smear_min_contrast: ... and its paper is at least this many grey levels above its ink.
     """
 
     adaptive_threshold_window_px: int
@@ -51,6 +80,17 @@ class DetectorTuning:
     blur_window_px: int
     blur_cell_margin_rate: float
     blur_border_error_rate: float
+    blur_min_streak_px: float
+    smear_min_streak_px: float
+    smear_sharpen_streaks_px: tuple[float, float]
+    smear_window_px: int
+    smear_noise_ratio: float
+    smear_quad_constant: float
+    smear_fit_streaks_px: tuple[float, float]
+    smear_max_fits: int
+    smear_max_bit_error: float
+    smear_max_fit_error: float
+    smear_min_contrast: float
 
 
 @dataclass(frozen=True)
@@ -90,6 +130,7 @@ class TagDetector:
     def __init__(self, accepted_ids: Iterable[int] = (1, 2, 3), *, tuning: DetectorTuning) -> None:
         self.accepted_ids = frozenset(int(tag_id) for tag_id in accepted_ids)
         self.api = aruco_api()
+        self.tuning = tuning
         self._detect = self._detector(tuning, tuning.adaptive_threshold_window_px)
         # A motion streak smears a small tag's edges over several pixels: the first
         # look's small window does not outline it at all, a larger window that reads
@@ -97,6 +138,10 @@ class TagDetector:
         # exact (distance within 5 %), so the second adds only the ids it missed.
         self._detect_blurred = self._detector(tuning, tuning.blur_window_px, tuning.blur_cell_margin_rate,
                                               tuning.blur_border_error_rate) if tuning.blur_window_px else None
+        # Sharpening restores edges the second look's larger window was there to bridge.
+        self._detect_sharpened = self._detector(tuning, tuning.smear_window_px, tuning.blur_cell_margin_rate,
+                                                tuning.blur_border_error_rate) if tuning.smear_min_streak_px else None
+        self._smear_limits: dict[int, SmearLimits] = {}
 
     def _detector(self, tuning: DetectorTuning, window_px: int, cell_margin_rate: float | None = None,
                   border_error_rate: float | None = None):
@@ -136,26 +181,110 @@ class TagDetector:
         if not tag_size_m > 0.0:
             raise ValueError(f"tag side length must be positive, got {tag_size_m} m")
         gray = cv2.cvtColor(image_bgr, cv2.COLOR_BGR2GRAY)
-        corner_sets, ids, _rejected = self._detect(gray)
-        read = [] if ids is None else list(zip(corner_sets, ids.ravel()))
+        read = _aruco_reads(self._detect(gray))
         if self._detect_blurred is not None:
-            seen = {int(tag_id) for _, tag_id in read}
-            more_corners, more_ids, _ = self._detect_blurred(gray)
-            if more_ids is not None:
-                read += [(corners, tag_id) for corners, tag_id in zip(more_corners, more_ids.ravel())
-                         if int(tag_id) not in seen]
+            read += self._second_look(gray, read)
         found = []
-        for corners, tag_id in read:
-            if int(tag_id) not in self.accepted_ids:
+        for read_one in read:
+            if read_one.tag_id not in self.accepted_ids:
                 continue
-            quad = _offset_edges(corners.reshape(4, 2).astype(np.float64), EDGE_OFFSET_PX)
+            # ArUco's corners lie half a pixel inside the tag; the fit's lie on its edges.
+            quad = read_one.corners if read_one.on_edges else _offset_edges(read_one.corners, EDGE_OFFSET_PX)
             distance = _distance_by_pnp(quad, camera_matrix, tag_size_m)
             if distance is None:
                 continue
             cx, cy = _diagonal_crossing(quad)
-            found.append(TagDetection(int(tag_id), cx, cy, quad, bearing_from_pixel(cx, camera_matrix), distance))
+            found.append(TagDetection(read_one.tag_id, cx, cy, quad, bearing_from_pixel(cx, camera_matrix),
+                                      distance))
         found.sort(key=lambda detection: detection.distance_m)
         return found
+
+    def _second_look(self, gray: np.ndarray, read: list[_Read]) -> list[_Read]:
+        """The ids the first look missed: from the frame as it is, or, behind a long
+        horizontal streak, from a sharpened copy and from fitting the smeared-tag model."""
+        seen = {one.tag_id for one in read}
+        tuning = self.tuning
+        if self.accepted_ids <= seen:
+            return []
+        scale = gray.shape[1] / STREAK_REFERENCE_WIDTH_PX
+        # None where the frame has too few edges to tell: then the second look as it is.
+        streak = streak_length_px(gray) if tuning.blur_min_streak_px or tuning.smear_min_streak_px else None
+        if streak is not None and streak < tuning.blur_min_streak_px:
+            return []  # a sharp frame: the first look has seen all there is
+        if self._detect_sharpened is None or streak is None or streak < tuning.smear_min_streak_px * scale:
+            return [one for one in _aruco_reads(self._detect_blurred(gray)) if one.tag_id not in seen]
+        shortest, longest = tuning.smear_sharpen_streaks_px
+        sharp = sharpen_streak(gray, sharpening_kernel(shortest * scale, longest * scale, tuning.smear_noise_ratio))
+        more = [one for one in _aruco_reads(self._detect_sharpened(sharp)) if one.tag_id not in seen]
+        seen |= {one.tag_id for one in more}
+        if self.accepted_ids <= seen:
+            return more
+        return more + self._fitted(gray, sharp, read + more, scale)
+
+    def _fitted(self, gray: np.ndarray, sharp: np.ndarray, read: list[_Read], scale: float) -> list[_Read]:
+        """Accepted ids read by fitting the smeared-tag model to the sharpened frame's dark
+        quads that no look has read (at most ``smear_max_fits`` of them)."""
+        tuning = self.tuning
+        height, width = gray.shape
+        quads = dark_quads(sharp, tuning.smear_window_px, tuning.smear_quad_constant, MIN_FIT_SIDE_PX * scale,
+                           max(height, width) / 3.0)
+        limits = self._limits(scale)
+        image = gray.astype(np.float32)
+        known = [one.corners for one in read]  # tags read, of any id
+        seen = {one.tag_id for one in read}
+        fitted: list[_Read] = []
+        tries = 0
+        for quad in quads:
+            if tries == tuning.smear_max_fits:
+                break
+            if any(_overlaps(quad, corners) for corners in known):
+                continue
+            tries += 1
+            smeared = read_smeared_tag(image, quad, limits)
+            if smeared is None:
+                continue
+            known.append(smeared.corners)
+            if smeared.tag_id in self.accepted_ids and smeared.tag_id not in seen:
+                seen.add(smeared.tag_id)
+                fitted.append(_Read(smeared.tag_id, smeared.corners, on_edges=True))
+        return fitted
+
+    def _limits(self, scale: float) -> SmearLimits:
+        """The fit's limits for frames ``scale`` times the reference width."""
+        key = round(scale * 1000)
+        if key not in self._smear_limits:
+            tuning = self.tuning
+            shortest, longest = (end * scale for end in tuning.smear_fit_streaks_px)
+            count = max(2, int(np.ceil((longest - shortest) / (FIT_STREAK_STEP_PX * scale))) + 1)
+            self._smear_limits[key] = SmearLimits(tuple(float(x) for x in np.linspace(shortest, longest, count)),
+                                                  tuning.smear_max_bit_error, tuning.smear_max_fit_error,
+                                                  tuning.smear_min_contrast)
+        return self._smear_limits[key]
+
+
+@dataclass(frozen=True)
+class _Read:
+    """A tag id read at some corners (ArUco's order)."""
+
+    tag_id: int
+    corners: np.ndarray
+    on_edges: bool = False    # True when the corners are on the tag's edges, not half a pixel inside
+
+
+def _aruco_reads(result: tuple) -> list[_Read]:
+    """The reads of one ``detectMarkers`` call."""
+    corner_sets, ids, _rejected = result
+    if ids is None:
+        return []
+    return [_Read(int(tag_id), corners.reshape(4, 2).astype(np.float64)) for corners, tag_id in
+            zip(corner_sets, ids.ravel())]
+
+
+def _overlaps(quad: np.ndarray, other: np.ndarray) -> bool:
+    """Whether two quads are the same tag: each one's centre inside the other's extent."""
+    centre, other_centre = quad.mean(axis=0), other.mean(axis=0)
+    reach = max(np.ptp(quad, axis=0).max(), np.ptp(other, axis=0).max()) / 2.0
+    return bool(np.hypot(*(centre - other_centre)) < reach)
 
 
 @functools.lru_cache(maxsize=8)

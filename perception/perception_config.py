@@ -19,7 +19,10 @@ from bt_executor.perception.config_fields import Fields
 SECTIONS: tuple[str, ...] = ("colours", "blobs", "tags", "camera", "lidar", "calibration")
 DETECTOR_KEYS: tuple[str, ...] = ("adaptive_threshold_window_px", "min_marker_distance_rate",
                                   "min_marker_perimeter_rate", "blur_window_px", "blur_cell_margin_rate",
-                                  "blur_border_error_rate")
+                                  "blur_border_error_rate", "blur_min_streak_px", "smear_min_streak_px",
+                                  "smear_sharpen_streaks_px", "smear_noise_ratio", "smear_window_px",
+                                  "smear_quad_constant", "smear_fit_streaks_px", "smear_max_fits",
+                                  "smear_max_bit_error", "smear_max_fit_error", "smear_min_contrast")
 # Every tag distance scales with the side: from a millimetre (a typo still refused at
 # zero) to 10 m, wider than any board the course could hang, as the file always allowed.
 TAG_SIDE = Bounds(low=0.001, high=10.0, unit="m")
@@ -165,7 +168,27 @@ def _detector_tuning(detector: Fields) -> DetectorTuning:
         blur_window_px=_odd_window(detector, "blur_window_px", 0),
         blur_cell_margin_rate=detector.number("blur_cell_margin_rate", 0.0, 0.5),
         blur_border_error_rate=detector.number("blur_border_error_rate", 0.0, 1.0),
+        blur_min_streak_px=detector.number("blur_min_streak_px", 0.0, 20.0),
+        smear_min_streak_px=detector.number("smear_min_streak_px", 0.0, 20.0),
+        smear_sharpen_streaks_px=_span(detector, "smear_sharpen_streaks_px", 1.0, 20.0),
+        smear_window_px=_odd_window(detector, "smear_window_px", 3),
+        smear_noise_ratio=detector.number("smear_noise_ratio", 0.0, 1.0, positive=True),
+        smear_quad_constant=detector.number("smear_quad_constant", 0.0, 50.0),
+        smear_fit_streaks_px=_span(detector, "smear_fit_streaks_px", 0.5, 20.0),
+        smear_max_fits=detector.integer("smear_max_fits", 0, 20),
+        smear_max_bit_error=detector.number("smear_max_bit_error", 0.0, 0.5),
+        smear_max_fit_error=detector.number("smear_max_fit_error", 0.0, 1.0),
+        smear_min_contrast=detector.number("smear_min_contrast", 0.0, 255.0),
     )
+
+
+def _span(detector: Fields, key: str, lowest: float, highest: float) -> tuple[float, float]:
+    """A [low, high] pair of numbers within ``lowest``..``highest``, low not above high."""
+    low, high = detector.range(key)
+    for end in (low, high):
+        if not lowest <= end <= highest:
+            raise detector.error(key, f"{end:g} is outside {lowest:g}..{highest:g}")
+    return low, high
 
 
 def _odd_window(detector: Fields, key: str, least: int) -> int:

@@ -43,7 +43,8 @@ def test_a_tag_is_found_with_its_pose_within_ten_percent(detector, width, height
 
 @pytest.mark.parametrize("width, height, fov_rad, seed, least", [
     (640, 480, CAMERA_FOV_RAD, 3, 0.85),
-    (250, 250, math.radians(42.0), 4, 0.78),
+    # 0.81 before the smeared look (issue 13), 0.97 with it.
+    (250, 250, math.radians(42.0), 4, 0.92),
 ])
 def test_small_tags_behind_a_motion_streak_are_mostly_found_and_never_misread(detector, width, height, fov_rad, seed,
                                                                               least):

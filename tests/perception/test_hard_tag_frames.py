@@ -51,9 +51,10 @@ def test_a_tag_with_little_blur_is_found_where_the_generator_put_it(detector):
 
 @pytest.mark.slow
 def test_recall_on_hard_frames_of_an_unseen_seed_and_no_false_id(detector):
-    # Seed 2026 was never used while choosing the detector's settings (tuned on 1 and 7).
-    # Figures (bench/bench_hard_tags.py, seed 2026, 150 frames): recall 1.0 up to 3 px of streak, falling to
-    # about 0.5 at 6-7 px on 20-40 px tags; the issue's 0.98 is not reached.
+    # Seed 2026 was never used while choosing the detector's settings (tuned on 1, 3, 5, 7, 11, 13, 17,
+    # 19, 23 and 99). Figures (bench/bench_hard_tags.py, seed 2026, 150 frames): recall 1.0 up to 3 px of
+    # streak; before the smeared look (issue 13) about 0.5 at 6-7 px on 20-40 px tags (0.873 overall),
+    # with it 0.95-1.0 at 4-7 px (0.987 overall, the issue's 0.98 reached).
     rng = np.random.default_rng(2026)
     score = TagScore()
     for index in range(150):
@@ -61,4 +62,4 @@ def test_recall_on_hard_frames_of_an_unseen_seed_and_no_false_id(detector):
         image = decode_compressed(frame.jpeg, source=f"hard frame {index}")
         score_tags(frame, detector.detect(image, frame.camera_matrix, 0.2), score, f"hard frame {index}")
     assert score.false_ids == []
-    assert score.recall >= 0.83  # 0.873 measured
+    assert score.recall >= 0.97  # 0.987 measured

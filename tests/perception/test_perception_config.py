@@ -25,7 +25,10 @@ def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_a_second_look_an
         perception_config):
     assert perception_config.tags.detector == DetectorTuning(
         adaptive_threshold_window_px=7, min_marker_distance_rate=0.05, min_marker_perimeter_rate=0.1,
-        blur_window_px=17, blur_cell_margin_rate=0.3, blur_border_error_rate=0.5,
+        blur_window_px=17, blur_cell_margin_rate=0.3, blur_border_error_rate=0.5, blur_min_streak_px=2.5,
+        smear_min_streak_px=3.0, smear_sharpen_streaks_px=(5.0, 8.0), smear_noise_ratio=0.02, smear_window_px=13,
+        smear_quad_constant=3.0, smear_fit_streaks_px=(3.0, 7.5), smear_max_fits=3, smear_max_bit_error=0.15,
+        smear_max_fit_error=0.15, smear_min_contrast=20.0,
     )
 
 
@@ -48,6 +51,26 @@ def test_the_shipped_file_tunes_the_detector_to_one_7_px_window_a_second_look_an
          r"tags\.detector\.blur_window_px: expected an odd number of pixels, got 16"),
         ("    blur_cell_margin_rate: 0.3", "    blur_cell_margin_rate: 0.6",
          r"tags\.detector\.blur_cell_margin_rate: 0\.6 is outside 0\.\.0\.5"),
+        ("    blur_min_streak_px: 2.5", "    blur_min_streak_px: -1",
+         r"tags\.detector\.blur_min_streak_px: -1 is outside 0\.\.20"),
+        ("    smear_min_streak_px: 3.0", "    smear_min_streak_px: 30",
+         r"tags\.detector\.smear_min_streak_px: 30 is outside 0\.\.20"),
+        ("    smear_sharpen_streaks_px: [5.0, 8.0]", "    smear_sharpen_streaks_px: [8.0, 5.0]",
+         r"tags\.detector\.smear_sharpen_streaks_px: must be \[low, high\] with low <= high"),
+        ("    smear_sharpen_streaks_px: [5.0, 8.0]", "    smear_sharpen_streaks_px: [0.0, 8.0]",
+         r"tags\.detector\.smear_sharpen_streaks_px: 0 is outside 1\.\.20"),
+        ("    smear_noise_ratio: 0.02", "    smear_noise_ratio: 0",
+         r"tags\.detector\.smear_noise_ratio: must be positive, got 0"),
+        ("    smear_window_px: 13", "    smear_window_px: 12",
+         r"tags\.detector\.smear_window_px: expected an odd number of pixels, got 12"),
+        ("    smear_fit_streaks_px: [3.0, 7.5]", "    smear_fit_streaks_px: [3.0]",
+         r"tags\.detector\.smear_fit_streaks_px: expected 2 numbers, got 1"),
+        ("    smear_max_fits: 3", "    smear_max_fits: 2.5",
+         r"tags\.detector\.smear_max_fits: expected an integer, got 2\.5"),
+        ("    smear_max_bit_error: 0.15", "    smear_max_bit_error: 0.6",
+         r"tags\.detector\.smear_max_bit_error: 0\.6 is outside 0\.\.0\.5"),
+        ("    smear_min_contrast: 20", "    smear_min_contrast: 300",
+         r"tags\.detector\.smear_min_contrast: 300 is outside 0\.\.255"),
         ("    min_marker_distance_rate: 0.05", "    min_marker_distance_rate: 0",
          r"tags\.detector\.min_marker_distance_rate: must be positive, got 0"),
         ("    min_marker_perimeter_rate: 0.1", "    min_marker_perimeter_rate: 5",
