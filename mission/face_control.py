@@ -69,5 +69,9 @@ class FaceController:
     def _beside_the_held_tube(self, seen: BaseObservation) -> np.ndarray:
         face = self.parameters.mission.face_while_holding
         points = seen.obstacle_points(self.parameters.mission.avoidance.spike_gap)
-        held = np.hypot(points[:, 0] - face.held_tube_ahead, points[:, 1]) < face.held_tube_radius
+        # The lidar sees the near side of the held tube only: a point beyond its axis is
+        # something standing behind it (nominal seed 2528: blue 4 cm behind the green
+        # tube just grasped, which the gripper then knocked over in the turn).
+        held = ((np.hypot(points[:, 0] - face.held_tube_ahead, points[:, 1]) < face.held_tube_radius)
+                & (points[:, 0] <= face.held_tube_ahead))
         return points[~held]

@@ -60,11 +60,21 @@ def test_with_the_sweep_clear_it_turns_towards_the_heading(parameters):
 
 
 def test_the_held_tube_itself_does_not_block_the_turn(parameters):
+    # The lidar sees the near side of the held tube (radius 0.0225 m about its axis).
     ahead = parameters.mission.face_while_holding.held_tube_ahead
 
-    step = _controller(parameters, heading=2.0).step(_seen(parameters, (ahead, 0.0), (ahead + 0.02, 0.01)))
+    step = _controller(parameters, heading=2.0).step(_seen(parameters, (ahead - 0.0225, 0.0), (ahead - 0.01, 0.02)))
 
     assert step.outcome is Outcome.RUNNING
+
+
+def test_a_tube_standing_just_behind_the_held_one_blocks_the_turn(parameters):
+    # Nominal seed 2528: a tube 4 cm behind the one just grasped, a little to the side.
+    ahead = parameters.mission.face_while_holding.held_tube_ahead
+
+    step = _controller(parameters, heading=2.0).step(_seen(parameters, (ahead - 0.0225, 0.0), (ahead + 0.018, 0.027)))
+
+    assert step.outcome is Outcome.SUCCEEDED and step.stop
 
 
 def test_something_in_the_arms_reach_ends_it_stopped_without_failing(parameters):
