@@ -33,5 +33,5 @@ def test_without_an_executor_it_exits_1_naming_the_service(capsys, monkeypatch):
         assert operator_main.main(["answer", "done", "--wait", "1"]) == 1
 
     error = capsys.readouterr().err
-    assert error == (f"bt_operator: no executor serves /tb{domain}/bt_executor/answer_operator (waited 1 s): is "
+    assert error == (f"bt_operator: no executor serves /tb{domain:02d}/bt_executor/answer_operator (waited 1 s): is "
                      f"bt_executor running in this ROS_DOMAIN_ID, under this --namespace?\n")
