@@ -100,8 +100,10 @@ class ApproachController:
             return self._arrive(seen, what)
         self._stop_scan = None
         avoidance = self.avoidance
-        room = room_ahead(seen.obstacle_points(avoidance.spike_gap), avoidance.swept_radius, avoidance.min_reading_ahead)
-        heading = self._detour(bearing, seen, room)
+        # What the lidar and the floor memory hold, once per tick: the corridor check and the room ahead read it.
+        obstacles = seen.obstacle_points(avoidance.spike_gap)
+        room = room_ahead(obstacles, avoidance.swept_radius, avoidance.min_reading_ahead)
+        heading = self._detour(bearing, seen, obstacles, room)
         self._passed_since_seen = self._passed_since_seen or self._side is not None
         linear = self._forward_speed(heading, remaining, seen, room)
         return ControlStep.drive(
@@ -200,7 +202,7 @@ class ApproachController:
         from_camera = -offset * cosine + math.sqrt(distance * distance - (offset * sine) ** 2)
         return math.atan2(from_camera * sine, offset + from_camera * cosine)
 
-    def _detour(self, bearing: float, seen: BaseObservation, room: Room) -> float:
+    def _detour(self, bearing: float, seen: BaseObservation, obstacles: np.ndarray, room: Room) -> float:
         """The bearing to steer for: the target's, or one passing what is in the way;
         while the ``room`` ahead would hold the robot still (a thing beside the front
         of the body, out of the corridor), turned away from what holds it."""
@@ -216,7 +218,7 @@ class ApproachController:
         # The board's face is fitted to the scan alone; the path is checked against
         # what lies below the lidar too.
         points = scan_points(seen.scan, seen.scan_front_angle, avoidance.spike_gap)
-        self._obstacle = corridor_obstacle(seen.obstacle_points(avoidance.spike_gap), distance - avoidance.target_margin,
+        self._obstacle = corridor_obstacle(obstacles, distance - avoidance.target_margin,
                                            avoidance, half_width, surface=self._target_surface(points, pose))
         if self._obstacle is None:
             if avoidance.room_gain * room.ahead < self.approach.final_speed:
