@@ -100,8 +100,10 @@ def test_over_dds_all_is_ok_beside_world_sim_and_the_sensors_turn_error_when_it_
                 if heard else processes.log("bt_executor")
             ok_array = heard[-1][1]
             world.kill()
-            assert peer.spin_until(lambda: newest("sensors").level == DiagnosticStatus.ERROR, 30), \
-                newest("sensors")
+            # Each sensor turns silent when its own last message ages past the limit: odom's may
+            # come a few milliseconds before the scan's, so wait for the scan to be named.
+            assert peer.spin_until(lambda: newest("sensors").level == DiagnosticStatus.ERROR
+                                   and f"/{namespace}/scan" in newest("sensors").message, 30), newest("sensors")
             silent = newest("sensors")
         finally:
             processes.stop_all()
