@@ -211,7 +211,7 @@ def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[Ope
         Fetch the pink tube                     EscalatingRecovery
         ├── Find, reach and pick up the pink tube       Sequence
         │   ├── Grip the pink tube                      Selector
-        │   │   ├── Gripping the pink tube already?
+        │   │   ├── Already gripping the pink tube      Sequence: gripping already?, hold the rest
         │   │   └── Find, reach and grasp the pink tube Sequence
         │   │       ├── The pink tube not seen fallen over?, Stow the arm
         │   │       ├── Find the pink tube              (create_find_subtree)
@@ -230,7 +230,13 @@ def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[Ope
     target = TubeTarget(colour)
     task = _sequence(f"Find, reach and pick up the {colour} tube", [
         _selector(f"Grip the {colour} tube", [
-            IsGripping(name=f"Gripping the {colour} tube already?", parameters=parameters, colour=colour),
+            # A pick-up interrupted during the low hold (the safety guard stopped it,
+            # say) holds low for what is left of it before the carry pose lifts the tube.
+            _sequence(f"Already gripping the {colour} tube", [
+                IsGripping(name=f"Gripping the {colour} tube already?", parameters=parameters, colour=colour),
+                HoldGrasp(name=f"Hold the {colour} tube low for the rest of the hold", parameters=parameters,
+                          colour=colour),
+            ]),
             _sequence(f"Find, reach and grasp the {colour} tube", [
                 stood_up_or(asks, IsNotFallen(name=f"The {colour} tube not seen fallen over?",
                                               parameters=parameters, colour=colour)),

@@ -212,6 +212,28 @@ def test_fetch_success_path(parameters):
     assert harness.recoveries == ()
 
 
+def test_a_fetch_interrupted_during_the_low_hold_holds_low_for_the_rest_before_the_carry(parameters):
+    # The safety guard takes over mid-hold (its Selector invalidates the mission
+    # branch); ticked again, the fetch keeps the tube low until hold_s after the close.
+    harness = Harness(create_fetch_subtree(parameters, "pink"), parameters, Scene(tubes=[SceneTube("pink", 0.8, 0.8)]))
+    closed = []
+
+    def note_the_close():
+        if harness.status("Close the gripper") == S and not closed:
+            closed.append(harness.clock())
+
+    harness.tick_until(lambda: note_the_close() or harness.status(
+        "Hold the pink tube low until the grasp is sure") == R)
+    harness.tick(10)
+    harness.subject.stop(I)
+    harness.tick_until(lambda: harness.status("Arm to carry") == R)
+
+    assert harness.clock() - closed[0] == pytest.approx(parameters.mission.gripper.hold_s, abs=0.11)
+    assert harness.status("Find the pink tube") == I, "the pick-up did not start again"
+    harness.tick_until(lambda: False)
+    assert harness.subject.status == S and harness.state.carrying == "pink"
+
+
 def test_fetch_recovery_path_re_searches_when_sight_is_lost(parameters):
     harness = Harness(create_fetch_subtree(parameters, "pink"), parameters, Scene(tubes=[SceneTube("pink", 1.5, 0.0)]))
 
