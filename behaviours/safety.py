@@ -117,7 +117,10 @@ class SafetyHazard(MissionBehaviour):
 
 
 class SafeStop(MissionBehaviour):
-    """Stops the base at once and on every tick, stops the arm and sends it to stow.
+    """Stops the base at once and on every tick, stops the arm and sends it to stow,
+    unless the gripper holds a tube: then the arm stays where it stopped, since
+    stowing lifts the tube, and a grasp that slips from high up drops it fallen where
+    one held low lands it standing.
 
     Keeps running for as long as the guard above it holds the tree.
 
@@ -127,14 +130,19 @@ class SafeStop(MissionBehaviour):
     """
 
     def __init__(self, name: str, parameters: Parameters) -> None:
-        super().__init__(name=name, reads=(keys.JOINT_STATES,), writes=(keys.BASE_COMMAND,), needs_robot=True)
+        super().__init__(name=name, reads=(keys.JOINT_STATES, keys.MISSION_STATE), writes=(keys.BASE_COMMAND,),
+                         needs_robot=True)
         self.parameters = parameters
 
     def initialise(self) -> None:
         self._stop_base()
         joint_states = self.read(keys.JOINT_STATES)
         hold_arm(self.robot, self.parameters, joint_states)
-        if joint_states is not None:
+        state = self.read(keys.MISSION_STATE)
+        holding = state is not None and (state.gripped or state.carrying)
+        if holding:
+            self.feedback_message = f"arm held where it stopped: it holds the {holding} tube"
+        elif joint_states is not None:
             try:
                 self.robot.send_arm_trajectory(plan_to_pose(self.parameters, joint_states, "stow").to_joint_trajectory())
             except ValueError as error:

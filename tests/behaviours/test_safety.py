@@ -8,6 +8,7 @@ import pytest
 from bt_executor.behaviours import blackboard_keys as keys
 from bt_executor.behaviours.base_motion import BaseCommand
 from bt_executor.behaviours.safety import SafeStop, SafetyHazard, SensorsAlive
+from bt_executor.mission.mission_state import MissionState
 from bt_executor.robot.types import Hazard
 from tick_harness import Harness, Status
 
@@ -112,6 +113,20 @@ def test_the_safe_stop_zeroes_the_base_at_once_stops_the_arm_and_stows_it(parame
     harness.tick(3)
     assert [linear for _t, linear, _a in harness.robot.velocity_commands[-3:]] == [0.0, 0.0, 0.0]
     assert len(harness.robot.arm_trajectories) == 2
+
+
+@pytest.mark.parametrize("state", [MissionState(next_action=("pink", 3), gripped="pink"),
+                                   MissionState(next_action=("pink", 3), carrying="pink")])
+def test_the_safe_stop_holds_the_arm_where_it_stopped_while_the_gripper_holds_a_tube(parameters, state):
+    # Stowing would lift the tube: a grasp slipping up there drops it fallen over.
+    harness = Harness(SafeStop(name="Stop safely", parameters=parameters), parameters, state=state)
+    harness.robot.joints.update(dict(zip(("joint1", "joint2", "joint3", "joint4"), parameters.arm.pose("low_lift"))))
+
+    assert harness.tick() == Status.RUNNING
+    harness.tick(3)
+    (_t, hold), = harness.robot.arm_trajectories
+    assert [point.positions for point in hold.points] == [pytest.approx(parameters.arm.pose("low_lift"))]
+    assert harness.node("Stop safely").feedback_message == "arm held where it stopped: it holds the pink tube"
 
 
 def test_a_sensor_silent_too_long_fails_the_mission_with_its_name(parameters):
