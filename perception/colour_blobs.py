@@ -5,12 +5,14 @@ Each colour is a box in HSV (OpenCV scale: hue 0..180, saturation and value
 its high end wraps through 180/0, as a pink that leans towards red needs. All
 three colours are classified in one pass of lookup tables; each colour's mask is
 cleaned by a morphological opening (speckles, JPEG colour fringes) and closing
-(small holes), the halves of a near tube split by its highlight are joined, and
-blobs under a minimum share of the frame are dropped.
+(small holes), the halves of a near tube split by its highlight are joined, so are
+the pieces of a thing a nearer thing of another colour splits (a folder lying behind
+a tube), and blobs under a minimum share of the frame are dropped.
 """
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,6 +27,11 @@ TUBE_COLOURS: tuple[str, ...] = ("pink", "green", "blue")
 # A specular highlight splitting a near tube's mask spans at most this share of the
 # tube's width; two tubes standing closer than that are taken for one.
 HIGHLIGHT_GAP_SHARE = 0.3
+# Two pieces of one colour either side of a nearer blob of another colour are one thing
+# when their rows overlap by at least this share of the rows either spans: a folder's
+# pieces behind a tube do, while a tube and a flat thing of its colour beside it differ
+# in rows (a tube reaches the horizon, a thing lying on the floor stays below it).
+OCCLUDED_ROWS_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -149,7 +156,11 @@ def detect_tubes(image_bgr: np.ndarray, camera_matrix: np.ndarray, config: HsvCo
     Blobs of one colour standing side by side with the same top and bottom (to a
     tenth of their height), a gap under ``HIGHLIGHT_GAP_SHARE`` of their joint
     width, and each at least as wide as the closing kernel are taken as one near
-    tube split by a specular highlight too wide for the closing to bridge.
+    tube split by a specular highlight too wide for the closing to bridge. Blobs of
+    one colour whose rows overlap (``OCCLUDED_ROWS_SHARE``) on either side of a blob
+    of another colour that fills the gap between them are taken as one thing it
+    hides the middle of: a tube cannot, the pieces of a folder behind it would each
+    look like a standing tube.
 
     Args:
         image_bgr: HxWx3 uint8 BGR image.
@@ -161,9 +172,14 @@ def detect_tubes(image_bgr: np.ndarray, camera_matrix: np.ndarray, config: HsvCo
     """
     classes = _classify(image_bgr, config)
     min_area = config.min_area_fraction * classes.shape[0] * classes.shape[1]
+    per_colour = [_joined(_blobs(classes, index, config), lambda a, b: a.beside(b, config.close_kernel_px))
+                  for index in range(len(config.ranges))]
+    # An occluder's blurred edge, of neither colour, is about as wide as the closing bridges.
+    slack = config.close_kernel_px
     found = []
     for index, hsv_range in enumerate(config.ranges):
-        for blob in _join_split_tubes(_blobs(classes, index, config), config.close_kernel_px):
+        nearer = [blob for other, blobs in enumerate(per_colour) if other != index for blob in blobs]
+        for blob in _joined(per_colour[index], lambda a, b: any(a.hidden_apart_by(b, c, slack) for c in nearer)):
             if blob.area < min_area:
                 continue
             cx, cy = blob.centroid
@@ -263,6 +279,21 @@ class _Blob:
         gap = max(ax0, bx0) - min(ax1, bx1)
         return same_rows and gap <= HIGHLIGHT_GAP_SHARE * (max(ax1, bx1) - min(ax0, bx0))
 
+    def hidden_apart_by(self, other: _Blob, occluder: _Blob, slack: int) -> bool:
+        """True when this blob and ``other`` (of one colour) look like the two sides of one
+        thing ``occluder`` hides the middle of: it fills the columns between them (to
+        ``slack`` pixels, a blurred edge of neither colour) over the rows they share."""
+        left, right = (self, other) if self.box[0] <= other.box[0] else (other, self)
+        if right.box[0] < left.box[2]:
+            return False
+        top, bottom = max(left.box[1], right.box[1]), min(left.box[3], right.box[3])
+        rows = max(left.box[3], right.box[3]) - min(left.box[1], right.box[1])
+        if bottom - top < OCCLUDED_ROWS_SHARE * rows:
+            return False
+        ox0, oy0, ox1, oy1 = occluder.box
+        return ox0 <= left.box[2] + slack and ox1 >= right.box[0] - slack and oy0 <= top + slack \
+            and oy1 >= bottom - slack
+
     def joined(self, other: _Blob) -> _Blob:
         area = self.area + other.area
         centroid = tuple((a * self.area + b * other.area) / area for a, b in zip(self.centroid, other.centroid))
@@ -271,15 +302,15 @@ class _Blob:
         return _Blob(area, centroid, box)
 
 
-def _join_split_tubes(blobs: list[_Blob], min_width: int) -> list[_Blob]:
-    """Joins blobs pairwise until no two are beside each other (a handful per frame)."""
+def _joined(blobs: list[_Blob], together: Callable[[_Blob, _Blob], bool]) -> list[_Blob]:
+    """Joins blobs pairwise until no two are ``together`` (a handful per frame)."""
     blobs = list(blobs)
     joined = True
     while joined:
         joined = False
         for i in range(len(blobs)):
             for j in range(i + 1, len(blobs)):
-                if blobs[i].beside(blobs[j], min_width):
+                if together(blobs[i], blobs[j]):
                     blobs[i] = blobs[i].joined(blobs.pop(j))
                     joined = True
                     break

@@ -107,6 +107,9 @@ def test_the_scoring_excuses_only_an_undetectable_tube_and_a_lying_decoy(standin
 
 def test_recall_on_hard_tube_frames_of_an_unseen_seed_and_no_false_tube(perception_config, standing):
     # Seed 2026 was never used while choosing the detector's settings (tuned on seeds 1-20).
+    # Figures (bench/bench_hard_tubes.py, 300 frames): seed 2026 recall 0.994, no false tube;
+    # seed 4242 recall 0.994, and of the 3 standing blobs on decoys before the pieces of a
+    # folder split by a nearer tube were joined (issue 13), 1 left: a dusty pink poster.
     rng = np.random.default_rng(2026)
     score = TubeScore()
     for index in range(120):
