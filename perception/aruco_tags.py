@@ -9,6 +9,7 @@ with the tag's side length: the camera-to-tag-centre distance, in metres.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -38,6 +39,26 @@ STREAK_REFERENCE_WIDTH_PX = 250
 MIN_FIT_SIDE_PX = 12.0
 # The fit tries streaks this far apart (at the reference width) across its range.
 FIT_STREAK_STEP_PX = 1.5
+# A frame at least twice the reference width (640x480) is first looked at in a copy
+# reduced by a power of two to no less than that width (its tags are then at least as
+# many pixels as the preview's), with the second look's bit rules: most of a look's cost
+# is thresholding and tracing every pixel, and the copy has a quarter of them. The first
+# look then reads only crops around the quads the copy outlines, at full size (its
+# corners stay as exact); the second takes the copy's reads (their streak halved with
+# it) and reads crops around the quads the copy outlined but could not read (a small
+# tag's cells may be too few pixels there). The copy's threshold window and polygon
+# accuracy (OpenCV's 0.03 drops a small tag's rounded outline there): on 600 small
+# blurred 640x480 frames (test_aruco_tags' kind, seeds 1-3 and 5-7) the looks read 534
+# tags at full size, 539 so (520 with OpenCV's 0.03; a 5 px window 540, but distance
+# errors up to 5.3 % instead of 2.7 % on the 640x480 suite), with the same recall on
+# bench_perception's and the suite's 640x480 frames, at 0.70-0.75x bare detectMarkers
+# instead of 0.94-0.96x on bench_perception's.
+REDUCED_WINDOW_PX = 7
+REDUCED_POLYGON_ACCURACY_RATE = 0.05
+# A crop reaches this far past half the threshold window beyond its quad: the
+# threshold at the tag's outline then sees only pixels of the crop, as in the whole
+# frame, with a few pixels for the copy's coarser outline.
+CROP_SLACK_PX = 4
 
 
 @dataclass(frozen=True)
@@ -138,13 +159,17 @@ class TagDetector:
         # exact (distance within 5 %), so the second adds only the ids it missed.
         self._detect_blurred = self._detector(tuning, tuning.blur_window_px, tuning.blur_cell_margin_rate,
                                               tuning.blur_border_error_rate) if tuning.blur_window_px else None
+        # A wide frame's whole is looked at only in a reduced copy (REDUCED_WINDOW_PX); its
+        # reads, by the second look's bit rules, are the second look's there.
+        self._detect_reduced = self._detector(tuning, REDUCED_WINDOW_PX, tuning.blur_cell_margin_rate,
+                                              tuning.blur_border_error_rate, REDUCED_POLYGON_ACCURACY_RATE)
         # Sharpening restores edges the second look's larger window was there to bridge.
         self._detect_sharpened = self._detector(tuning, tuning.smear_window_px, tuning.blur_cell_margin_rate,
                                                 tuning.blur_border_error_rate) if tuning.smear_min_streak_px else None
         self._smear_limits: dict[int, SmearLimits] = {}
 
     def _detector(self, tuning: DetectorTuning, window_px: int, cell_margin_rate: float | None = None,
-                  border_error_rate: float | None = None):
+                  border_error_rate: float | None = None, polygon_accuracy_rate: float | None = None):
         """One ``detectMarkers`` of this OpenCV's API, with one adaptive-threshold window."""
         dictionary = cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50)
         if self.api == ARUCO_DETECTOR_API:
@@ -157,6 +182,8 @@ class TagDetector:
         parameters.minMarkerPerimeterRate = tuning.min_marker_perimeter_rate
         if cell_margin_rate is not None:
             parameters.perspectiveRemoveIgnoredMarginPerCell = cell_margin_rate
+        if polygon_accuracy_rate is not None:
+            parameters.polygonalApproxAccuracyRate = polygon_accuracy_rate
         if border_error_rate is not None:
             parameters.maxErroneousBitsInBorderRate = border_error_rate
             # Its corners, from the larger window's smeared outline, are fitted to
@@ -181,9 +208,16 @@ class TagDetector:
         if not tag_size_m > 0.0:
             raise ValueError(f"tag side length must be positive, got {tag_size_m} m")
         gray = cv2.cvtColor(image_bgr, cv2.COLOR_BGR2GRAY)
-        read = _aruco_reads(self._detect(gray))
+        factor = _reduction(gray.shape[1])
+        if factor == 1:
+            reduced = None
+            read = _aruco_reads(self._detect(gray))
+        else:
+            reduced = self._reduced_look(gray, factor)
+            read = self._cropped_reads(gray, self._detect, reduced.outlines,
+                                       self.tuning.adaptive_threshold_window_px, [])
         if self._detect_blurred is not None:
-            read += self._second_look(gray, read)
+            read += self._second_look(gray, read, reduced)
         found = []
         for read_one in read:
             if read_one.tag_id not in self.accepted_ids:
@@ -199,7 +233,7 @@ class TagDetector:
         found.sort(key=lambda detection: detection.distance_m)
         return found
 
-    def _second_look(self, gray: np.ndarray, read: list[_Read]) -> list[_Read]:
+    def _second_look(self, gray: np.ndarray, read: list[_Read], reduced: _Reduced | None) -> list[_Read]:
         """The ids the first look missed: from the frame as it is, or, behind a long
         horizontal streak, from a sharpened copy and from fitting the smeared-tag model."""
         seen = {one.tag_id for one in read}
@@ -212,7 +246,7 @@ class TagDetector:
         if streak is not None and streak < tuning.blur_min_streak_px:
             return []  # a sharp frame: the first look has seen all there is
         if self._detect_sharpened is None or streak is None or streak < tuning.smear_min_streak_px * scale:
-            return [one for one in _aruco_reads(self._detect_blurred(gray)) if one.tag_id not in seen]
+            return [one for one in self._blurred_reads(gray, reduced) if one.tag_id not in seen]
         shortest, longest = tuning.smear_sharpen_streaks_px
         sharp = sharpen_streak(gray, sharpening_kernel(shortest * scale, longest * scale, tuning.smear_noise_ratio))
         more = [one for one in _aruco_reads(self._detect_sharpened(sharp)) if one.tag_id not in seen]
@@ -220,6 +254,41 @@ class TagDetector:
         if self.accepted_ids <= seen:
             return more
         return more + self._fitted(gray, sharp, read + more, scale)
+
+    def _blurred_reads(self, gray: np.ndarray, reduced: _Reduced | None) -> list[_Read]:
+        """The second look's reads: of the whole frame, or those of the reduced copy and
+        of full-size crops around the quads it outlined but could not read."""
+        if reduced is None:
+            return _aruco_reads(self._detect_blurred(gray))
+        return reduced.reads + self._cropped_reads(gray, self._detect_blurred, reduced.unread,
+                                                   self.tuning.blur_window_px, reduced.reads)
+
+    def _reduced_look(self, gray: np.ndarray, factor: int) -> _Reduced:
+        """The look at a copy of the frame reduced ``factor`` times, in full-size coordinates."""
+        height, width = gray.shape
+        copy = cv2.resize(gray, (width // factor, height // factor), interpolation=cv2.INTER_AREA)
+        corner_sets, ids, rejected = self._detect_reduced(copy)
+        # The edges move out half a pixel of the copy (ArUco's corners lie inside), then to full size.
+        reads = [_Read(one.tag_id, _enlarged(_offset_edges(one.corners, EDGE_OFFSET_PX), factor), on_edges=True)
+                 for one in _aruco_reads((corner_sets, ids, rejected))]
+        unread = [_enlarged(quad.reshape(4, 2), factor) for quad in rejected]
+        return _Reduced(reads, [one.corners for one in reads] + unread, unread)
+
+    def _cropped_reads(self, gray: np.ndarray, look, quads: list[np.ndarray], window_px: int,
+                       known: list[_Read]) -> list[_Read]:
+        """The reads of ``look`` (a ``detectMarkers`` thresholding with ``window_px``) in a
+        crop around each quad, but for tags ``known`` already."""
+        height, width = gray.shape
+        # In a crop ArUco's smallest outline is a share of the crop: the frame's applies.
+        least_perimeter = self.tuning.min_marker_perimeter_rate * max(height, width)
+        reads: list[_Read] = []
+        for left, top, right, bottom in _crops(quads, window_px // 2 + CROP_SLACK_PX, width, height):
+            for one in _aruco_reads(look(gray[top:bottom, left:right])):
+                corners = one.corners + (left, top)
+                if cv2.arcLength(corners.astype(np.float32), True) >= least_perimeter and \
+                        not any(_overlaps(corners, other.corners) for other in known + reads):
+                    reads.append(_Read(one.tag_id, corners))
+        return reads
 
     def _fitted(self, gray: np.ndarray, sharp: np.ndarray, read: list[_Read], scale: float) -> list[_Read]:
         """Accepted ids read by fitting the smeared-tag model to the sharpened frame's dark
@@ -271,6 +340,15 @@ class _Read:
     on_edges: bool = False    # True when the corners are on the tag's edges, not half a pixel inside
 
 
+@dataclass(frozen=True)
+class _Reduced:
+    """What the look at a reduced copy of a wide frame found, in full-size coordinates."""
+
+    reads: list[_Read]             # read with the second look's bit rules; corners on the edges
+    outlines: list[np.ndarray]     # every quad it outlined, read or not
+    unread: list[np.ndarray]       # the quads it outlined but could not read
+
+
 def _aruco_reads(result: tuple) -> list[_Read]:
     """The reads of one ``detectMarkers`` call."""
     corner_sets, ids, _rejected = result
@@ -278,6 +356,38 @@ def _aruco_reads(result: tuple) -> list[_Read]:
         return []
     return [_Read(int(tag_id), corners.reshape(4, 2).astype(np.float64)) for corners, tag_id in
             zip(corner_sets, ids.ravel())]
+
+
+def _reduction(width_px: int) -> int:
+    """The power of two by which a frame ``width_px`` wide is reduced for its first look
+    at the whole: the largest that leaves it at least ``STREAK_REFERENCE_WIDTH_PX`` wide
+    (1 for the preview, which is looked at as it is)."""
+    factor = 1
+    while width_px // (2 * factor) >= STREAK_REFERENCE_WIDTH_PX:
+        factor *= 2
+    return factor
+
+
+def _enlarged(points: np.ndarray, factor: int) -> np.ndarray:
+    """Points of a copy reduced ``factor`` times, in the full-size frame (pixel centres at
+    whole coordinates in both: a copy's pixel covers ``factor`` of the frame's)."""
+    return (np.asarray(points, np.float64) + 0.5) * factor - 0.5
+
+
+def _crops(quads: list[np.ndarray], margin_px: int, width: int, height: int) -> list[tuple[int, int, int, int]]:
+    """Boxes (left, top, right, bottom; right and bottom exclusive) ``margin_px`` around each
+    quad, within the frame, leaving out a box inside another (a tag's inner and outer outline)."""
+    if not quads:
+        return []
+    corners = np.array(quads)
+    low = np.maximum(np.floor(corners.min(axis=1) - margin_px), 0).astype(int)
+    high = np.minimum(np.ceil(corners.max(axis=1) + margin_px) + 1, (width, height)).astype(int)
+    boxes = [tuple(box) for box in np.column_stack([low, high]).tolist()]
+    kept: list[tuple[int, int, int, int]] = []
+    for box in sorted(boxes, key=lambda b: (b[2] - b[0]) * (b[3] - b[1]), reverse=True):
+        if not any(k[0] <= box[0] and k[1] <= box[1] and box[2] <= k[2] and box[3] <= k[3] for k in kept):
+            kept.append(box)
+    return kept
 
 
 def _overlaps(quad: np.ndarray, other: np.ndarray) -> bool:
@@ -347,19 +457,29 @@ def _distance_by_pnp(quad: np.ndarray, camera_matrix: np.ndarray, tag_size_m: fl
 
 def _offset_edges(quad: np.ndarray, offset_px: float) -> np.ndarray:
     """Moves each edge of a convex quad outward by ``offset_px`` and returns the new corners."""
-    directions = np.roll(quad, -1, axis=0) - quad  # edge i runs from corner i to corner i + 1
-    normals = np.column_stack([directions[:, 1], -directions[:, 0]]) / np.hypot(directions[:, 0],
-                                                                                directions[:, 1])[:, None]
-    inward = np.einsum("ij,ij->i", normals, quad - quad.mean(axis=0)) < 0.0
-    normals[inward] *= -1.0
-    anchors = quad + offset_px * normals
-    # Corner i is where edge i - 1 (through p along d, ending at it) meets edge i (through q
-    # along e): p + a d = q + b e, solved for a by Cramer's rule.
-    p, d = np.roll(anchors, 1, axis=0), np.roll(directions, 1, axis=0)
-    q, e = anchors, directions
-    r = q - p
-    a = (e[:, 0] * r[:, 1] - e[:, 1] * r[:, 0]) / (e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0])
-    return p + a[:, None] * d
+    # In plain floats: numpy's cost per call on four points made this 0.1-0.15 ms a tag
+    # (about 10 us so), as much as a third of a 250x250 frame's first look.
+    points = quad.tolist()
+    centre_x, centre_y = sum(x for x, _ in points) / 4.0, sum(y for _, y in points) / 4.0
+    anchors, directions = [], []
+    for index, (x, y) in enumerate(points):
+        next_x, next_y = points[(index + 1) % 4]
+        dx, dy = next_x - x, next_y - y  # edge i runs from corner i to corner i + 1
+        length = math.hypot(dx, dy)
+        normal_x, normal_y = dy / length, -dx / length
+        if normal_x * (x - centre_x) + normal_y * (y - centre_y) < 0.0:
+            normal_x, normal_y = -normal_x, -normal_y
+        anchors.append((x + offset_px * normal_x, y + offset_px * normal_y))
+        directions.append((dx, dy))
+    corners = []
+    for index in range(4):
+        # Corner i is where edge i - 1 (through p along d, ending at it) meets edge i
+        # (through q along e): p + a d = q + b e, solved for a by Cramer's rule.
+        (px, py), (dx, dy) = anchors[index - 1], directions[index - 1]
+        (qx, qy), (ex, ey) = anchors[index], directions[index]
+        a = (ex * (qy - py) - ey * (qx - px)) / (ex * dy - ey * dx)
+        corners.append((px + a * dx, py + a * dy))
+    return np.array(corners)
 
 
 def _diagonal_crossing(quad: np.ndarray) -> tuple[float, float]:

@@ -58,6 +58,31 @@ def test_small_tags_behind_a_motion_streak_are_mostly_found_and_never_misread(de
     assert found >= least * 100 and misread == 0
 
 
+def test_a_640x480_frame_is_looked_at_whole_only_in_a_reduced_copy_and_its_streaked_tags_are_still_found(
+        perception_config, monkeypatch):
+    # Thresholding and tracing every pixel is most of a look's cost: at 640x480 only a
+    # copy of half the size is looked at whole, the full-size looks read crops of it.
+    looked = TagDetector(tuning=perception_config.tags.detector)
+    shapes = []
+    for name in ("_detect", "_detect_blurred", "_detect_reduced"):
+        def recording(image, look=getattr(looked, name)):
+            shapes.append(image.shape)
+            return look(image)
+        monkeypatch.setattr(looked, name, recording)
+    rng = np.random.default_rng(8)  # not a seed the tuning was chosen on
+    found = 0
+    for _ in range(40):
+        frame = ff.small_blurred_tag_frame(rng, 640, 480, CAMERA_FOV_RAD)
+        (truth,) = frame.tags
+        tags = looked.detect(frame.image, frame.camera_matrix, 0.2)
+        assert {tag.tag_id for tag in tags} <= {truth.tag_id}
+        for tag in tags:
+            found += 1
+            assert tag.distance_m == pytest.approx(truth.distance_m, rel=0.10)
+    assert (240, 320) in shapes and (480, 640) not in shapes
+    assert found >= 35  # 37 of the 40 with full-size looks at the whole frame, 38 so
+
+
 def test_the_distance_scales_with_the_tag_side_given(detector):
     frame = ff.single_tag_frame(3, 1.0, 0.0, 250, 250, CAMERA_FOV_RAD, np.random.default_rng(1), tag_side_m=0.10,
                                 nuisance=CLEAN)
