@@ -17,16 +17,17 @@ from bt_executor.mission.path_check import (
     surface_normal,
 )
 from bt_executor.motion.loop_latency import LoopLatency
-from bt_executor.robot.pose_history import Pose2D, wrap_angle
+from bt_executor.robot.pose_history import Pose2D, forward_travel, wrap_angle
 
 
 class ApproachController:
     """Drives towards ``target`` until the lidar reads ``stop_range`` to it with the
     target centred in the image, on two scans in a row with the base at rest.
 
-    The bearing seen in a frame is corrected by the turn made since the frame was
-    taken, and the lidar range by the distance driven since the scan, so camera and
-    lidar lag do not make the robot overshoot. Forward speed ramps down near the stop;
+    The bearing seen in a frame is corrected by the turn and the travel made since
+    the frame was taken (the target put at the lidar's range along it), and the lidar
+    range by the distance driven since the scan, so camera and lidar lag do not make
+    the robot overshoot or pass a near target on one side. Forward speed ramps down near the stop;
     the robot only turns while the target is far off-centre, and backs up slowly if
     it ends up too close. Something in the way (nearer than the camera puts the
     target) is passed on the side nearer the target; a detour may take the target
@@ -54,6 +55,7 @@ class ApproachController:
         """Forgets the last approach: a new one starts at ``now`` with nothing seen."""
         self._bearing_at_frame: float | None = None
         self._yaw_at_frame = 0.0
+        self._seen_at: tuple[float, float] | None = None
         self._target_point: tuple[float, float] | None = None
         self._last_seen = now
         self._last_frame: float | None = None
@@ -89,6 +91,9 @@ class ApproachController:
             return ControlStep.failed(f"too near {what}, and the base refuses to back up (its backup limit)")
         if steer_by_memory:
             ahead, left = pose.to_robot(self._target_point)
+            bearing = math.atan2(left, ahead)
+        elif self._seen_at is not None:
+            ahead, left = pose.to_robot(self._seen_at)
             bearing = math.atan2(left, ahead)
         else:
             bearing = wrap_angle(self._bearing_at_frame - (pose.yaw - self._yaw_at_frame))
@@ -177,6 +182,7 @@ class ApproachController:
         frame_pose = detections.pose if detections.pose is not None else seen.pose
         self._bearing_at_frame = self._centre_bearing(sighting.bearing_rad)
         self._yaw_at_frame = frame_pose.yaw
+        self._seen_at = self._along_bearing(frame_pose, seen.pose, self._bearing_at_frame)
         self._last_seen = seen.now
         self._passed_since_seen = False
         if isinstance(self.target, TubeTarget):
@@ -186,6 +192,19 @@ class ApproachController:
             point = tag_floor_position(tag_by_id(detections, self.target.tag_id), detections,
                                        self.parameters.geometry.camera)
         self._target_point = None if point is None else frame_pose.to_odometry(point)
+
+    def _along_bearing(self, frame_pose: Pose2D, pose: Pose2D, bearing: float) -> tuple[float, float] | None:
+        """The odometry-frame point ``bearing`` from ``frame_pose`` at the last lidar range
+        (taken at ``pose``, so lengthened by the travel since the frame): driving
+        half a second towards a tube 0.6 m off turns its bearing by as much as the
+        lidar window, which a correction for the turn alone misses. ``None`` without
+        a range."""
+        if not math.isfinite(self._range):
+            return None
+        distance = self._range + forward_travel(frame_pose, pose) * math.cos(bearing)
+        if distance <= 0.0:
+            return None
+        return frame_pose.to_odometry((distance * math.cos(bearing), distance * math.sin(bearing)))
 
     def _centre_bearing(self, camera_bearing: float) -> float:
         """The bearing from the robot's centre (about which it turns) of a target seen at
