@@ -70,7 +70,7 @@ def main() -> None:
         bare(grey)
         bare_costs.append((time.perf_counter_ns() - start) / 1e6)
         seen = TubeScore()
-        kinds.update(score_hard_tubes(frame, tubes, seen, lambda d: is_standing(d, tubes_config), f"frame {index}"))
+        kinds.update(score_hard_tubes(frame, tubes, seen, lambda d: is_standing(d, tubes_config, float(frame.camera_matrix[1, 2])), f"frame {index}"))
         total.found += seen.found
         total.missed += seen.missed
         total.false_tubes += seen.false_tubes

@@ -34,6 +34,12 @@ tubes:
   min_area_px: 40.0
   # A standing tube (25 cm tall, 4.5 cm across) is a tall blob; a fallen one is not.
   standing_min_aspect: 2.0
+  # ... with its top near the horizon row (a tube about as tall as the camera sits):
+  # at most this fraction of the way from the horizon down to the blob's bottom. The
+  # randomized world's tube heights and camera height and tilt errors put a standing
+  # tube's top within 0.3 of the way even 2.5 m off; something 5-8 cm high (the decoy)
+  # shows its top over 0.65 of the way down.
+  standing_top_ratio: 0.4
   # Seen lying in this many frames since last seen standing, a tube counts as fallen
   # over (it cannot be grasped, so its action is given up on and the rest goes on).
   fallen_frames: 5

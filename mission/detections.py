@@ -39,6 +39,11 @@ class FrameDetections:
     image_height: int
     pose: Pose2D | None
 
+    @property
+    def horizon_row(self) -> float:
+        """The row of the horizon: the principal point's, the camera being level."""
+        return float(self.camera_matrix[1, 2])
+
 
 @dataclass(frozen=True)
 class TubeTarget:
@@ -71,16 +76,22 @@ class TargetSighting:
     area_px: float
 
 
-def is_standing(tube: TubeDetection, config: TubeConfig) -> bool:
-    """True when the blob is tall and narrow, as a standing tube is."""
-    _x, _y, width, height = tube.bbox
-    return height >= config.standing_min_aspect * max(width, 1)
+def is_standing(tube: TubeDetection, config: TubeConfig, horizon_row: float) -> bool:
+    """True when the blob is tall and narrow, as a standing tube is, and its top is
+    near the horizon: a tube stands about as tall as the level camera sits, so at any
+    distance its top shows near the horizon row, where the top of something low (a
+    slice of a flat decoy at the frame's edge, the foot of a chair leg that a colour
+    cast tints) shows far below it, much nearer its bottom row."""
+    _x, top, width, height = tube.bbox
+    tall = height >= config.standing_min_aspect * max(width, 1)
+    return tall and top - horizon_row <= config.standing_top_ratio * (top + height - horizon_row)
 
 
 def standing_tube(detections: FrameDetections, colour: str, config: TubeConfig) -> TubeDetection | None:
     """Returns the largest standing blob of ``colour`` big enough to trust, or ``None``."""
     for tube in detections.tubes:
-        if tube.colour == colour and tube.area >= config.min_area_px and is_standing(tube, config):
+        if (tube.colour == colour and tube.area >= config.min_area_px
+                and is_standing(tube, config, detections.horizon_row)):
             return tube
     return None
 

@@ -61,7 +61,7 @@ class FloorObstacles:
         k = detections.camera_matrix
         fx, cx, fy, cy = float(k[0, 0]), float(k[0, 2]), float(k[1, 1]), float(k[1, 2])
         for blob in detections.tubes:
-            if blob.area < self.tubes.min_area_px or is_standing(blob, self.tubes):
+            if blob.area < self.tubes.min_area_px or is_standing(blob, self.tubes, cy):
                 continue
             left, top, width, height = blob.bbox
             foot_row = top + height

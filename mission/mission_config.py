@@ -94,6 +94,7 @@ class TubeConfig:
     diameter: float = bounded(_TUBE_SIZE)
     min_area_px: float = bounded(_AREA)
     standing_min_aspect: float = bounded(_ASPECT)
+    standing_top_ratio: float = bounded(_FRACTION)
     fallen_frames: int = bounded(_FRAMES)
     fallen_radius: float = bounded(_DISTANCE)
     at_tag_radius: float = bounded(_DISTANCE)

@@ -64,7 +64,7 @@ class WorldSightings:
         for tube in detections.tubes:
             if tube.area < config.min_area_px:
                 continue
-            if not is_standing(tube, config):
+            if not is_standing(tube, config, detections.horizon_row):
                 if self._where_it_stood(tube, detections):
                     self.lying[tube.colour] = stamp
                     self.lying_frames[tube.colour] = self.lying_frames.get(tube.colour, 0) + 1

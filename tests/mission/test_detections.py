@@ -6,6 +6,7 @@ import pytest
 from bt_executor.mission.detections import (
     FrameDetections, TagTarget, TubeTarget, is_standing, sight_target, tag_floor_position, tube_foot_position,
 )
+from bt_executor.perception.colour_blobs import TubeDetection
 from scripted_robot import CAMERA_AHEAD, CAMERA_MATRIX, tag_detection, tube_detection
 
 
@@ -17,7 +18,7 @@ def _frame(tubes=(), tags=()):
 @pytest.mark.parametrize("x, y", [(1.0, 0.2), (2.0, -0.5), (0.6, 0.0)])
 def test_the_foot_of_a_standing_tube_gives_its_floor_position(parameters, x, y):
     tube = tube_detection("green", x, y)
-    assert is_standing(tube, parameters.mission.tubes)
+    assert is_standing(tube, parameters.mission.tubes, _frame([tube]).horizon_row)
 
     foot = tube_foot_position(tube, _frame([tube]), parameters.geometry.camera)
 
@@ -32,8 +33,24 @@ def test_a_tube_too_near_for_its_foot_to_show_has_no_floor_position(parameters):
 
 def test_a_lying_tube_is_not_a_target(parameters):
     lying = tube_detection("pink", 1.0, 0.0, standing=False)
-    assert not is_standing(lying, parameters.mission.tubes)
+    assert not is_standing(lying, parameters.mission.tubes, _frame([lying]).horizon_row)
     assert sight_target(_frame([lying]), TubeTarget("pink"), parameters.mission.tubes) is None
+
+
+@pytest.mark.parametrize("distance", [0.35, 1.0, 2.5])
+def test_a_standing_tube_has_its_top_near_the_horizon_at_any_distance(parameters, distance):
+    tube = tube_detection("blue", distance, 0.0)
+    assert is_standing(tube, parameters.mission.tubes, _frame([tube]).horizon_row)
+
+
+def test_a_tall_blob_whose_top_is_far_below_the_horizon_is_not_a_standing_tube(parameters):
+    # Randomized seed 3025: the foot of a chair leg, tinted green by the colour cast,
+    # 6 px wide and 15 tall, its top 47 px below the horizon and 15 above its bottom.
+    leg = TubeDetection("green", 124.0, 179.5, 90.0, (121, 172, 6, 15), -0.02)
+    frame = _frame([leg])
+    assert leg.bbox[3] >= parameters.mission.tubes.standing_min_aspect * leg.bbox[2]
+    assert not is_standing(leg, parameters.mission.tubes, frame.horizon_row)
+    assert sight_target(frame, TubeTarget("green"), parameters.mission.tubes) is None
 
 
 def test_a_tag_gives_the_spot_on_its_board(parameters):

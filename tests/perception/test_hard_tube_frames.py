@@ -11,6 +11,7 @@ import hard_tube_frames as hf
 from detection_scoring import LYING_DECOY, STANDING_DECOY, UNDETECTABLE_TUBE, TubeScore, score_hard_tubes
 from bt_executor.mission.detections import is_standing
 from bt_executor.mission.mission_config import load_mission_config
+from bt_executor.perception.camera_model import camera_matrix_from_fov
 from bt_executor.perception.colour_blobs import TubeDetection, detect_tubes
 from bt_executor.perception.image_decode import decode_compressed
 
@@ -28,7 +29,8 @@ def frames() -> list[hf.HardTubeFrame]:
 @pytest.fixture(scope="module")
 def standing():
     tubes = load_mission_config().tubes
-    return lambda detection: is_standing(detection, tubes)
+    horizon_row = float(camera_matrix_from_fov(hf.WIDTH, hf.HEIGHT, hf.FOV_RAD)[1, 2])  # the camera is level
+    return lambda detection: is_standing(detection, tubes, horizon_row)
 
 
 def test_every_draw_is_within_its_range(frames):
@@ -95,14 +97,18 @@ def test_the_scoring_excuses_only_an_undetectable_tube_and_a_lying_decoy(standin
     hidden = hf.HardTubeTruth("blue", "cobalt", (150.0, 125.0, 151.0, 160.0), 150.5, 155.0, 1.5, 7.0, 70.0, 2, 0.8,
                               0.0)
     box = hf.HardDecoy("flat box", "green", (20.0, 190.0, 80.0, 230.0))
-    frame = hf.HardTubeFrame(b"", np.eye(3), (seen, hidden), (box,), {})
+    poster = hf.HardDecoy("pink poster", "pink", (200.0, 100.0, 240.0, 170.0))
+    frame = hf.HardTubeFrame(b"", np.eye(3), (seen, hidden), (box, poster), {})
     score = TubeScore()
+    # On the box: a squat blob, and a tall slice of it whose top lies far below the
+    # horizon (row 125), neither a standing tube; on the poster, a tall one reaching it.
     kinds = score_hard_tubes(frame, [_detection("pink", 105, 150, 10, 60), _detection("blue", 150, 142, 2, 35),
-                                     _detection("green", 50, 210, 60, 40), _detection("green", 30, 210, 8, 40)],
+                                     _detection("green", 50, 210, 60, 40), _detection("green", 30, 210, 8, 40),
+                                     _detection("pink", 220, 140, 8, 40)],
                              score, standing)
     assert score.found == [seen] and score.missed == []
-    assert sorted(kinds) == sorted([UNDETECTABLE_TUBE, LYING_DECOY, STANDING_DECOY])
-    assert len(score.false_tubes) == 1 and "green at (30, 210)" in score.false_tubes[0]
+    assert sorted(kinds) == sorted([UNDETECTABLE_TUBE, LYING_DECOY, LYING_DECOY, STANDING_DECOY])
+    assert len(score.false_tubes) == 1 and "pink at (220, 140)" in score.false_tubes[0]
 
 
 def test_recall_on_hard_tube_frames_of_an_unseen_seed_and_no_false_tube(perception_config, standing):
