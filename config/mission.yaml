@@ -69,6 +69,10 @@ tubes:
   # bearing, stands at the tag when its distance (from its width) is within
   # at_tag_radius short of the tag's spot.
   near_tag_bearing: 0.15
+  # A tag seen within this many seconds but hidden in a frame (a tube set down in
+  # front of it can hide the marker's lower edge from any distance) is judged at its
+  # remembered spot: a tube standing there is present (never absent: it is not seen).
+  hidden_tag_memory_s: 20.0
   # Distances from the camera use its mount in robot_geometry.yaml.
 
 motion_control:

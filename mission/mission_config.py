@@ -104,6 +104,7 @@ class TubeConfig:
     present_frames: int = bounded(_FRAMES)
     absent_frames: int = bounded(_FRAMES)
     near_tag_bearing: float = bounded(_BEARING)
+    hidden_tag_memory_s: float = bounded(_HISTORY)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -15,7 +15,6 @@ from bt_executor.mission.detections import (
 )
 from bt_executor.mission.mission_config import TubeConfig
 from bt_executor.mission.mission_state import MissionState
-from bt_executor.perception.aruco_tags import TagDetection
 from bt_executor.perception.colour_blobs import TubeDetection
 from bt_executor.qtable.world_model import COLOURS
 from bt_executor.robot.geometry import CameraMount
@@ -80,7 +79,8 @@ class WorldSightings:
         for tag in detections.tags:
             spot = tag_floor_position(tag, detections, self.camera)
             self._remember(("tag", tag.tag_id), spot, detections.pose, stamp)
-            here = self._colours_at(spot, standing) | self._colours_just_below(tag, spot, near, detections)
+            here = self._colours_at(spot, standing) | self._colours_just_below(tag.bearing_rad, spot, near,
+                                                                               detections)
             for colour in here:
                 self._count(self._present_streak, self._absent_streak, self.present,
                             (colour, tag.tag_id), config.present_frames, stamp)
@@ -92,6 +92,31 @@ class WorldSightings:
                     if colour not in here:
                         self._count(self._absent_streak, self._present_streak, self.absent,
                                     (colour, tag.tag_id), config.absent_frames, stamp)
+        self._judge_hidden_tags(detections, standing, near)
+
+    def _judge_hidden_tags(self, detections: FrameDetections, standing: list[tuple[str, tuple[float, float]]],
+                           near: list[TubeDetection]) -> None:
+        """Judges the placement boxes of tags seen lately but not in this frame, at
+        their remembered spots: a tube set down in front of a tag may hide the marker's
+        lower edge from the camera at any distance (a tube taller than the camera sits
+        and a tag whose lower edge is not much higher, as the randomized world draws
+        them), so the tag shows only once the tube is gone. Only presence is judged:
+        a tag not seen is not seen without its tube."""
+        if detections.pose is None:
+            return
+        k = detections.camera_matrix
+        half_view = math.atan2(float(k[0, 2]), float(k[0, 0]))
+        shown = {tag.tag_id for tag in detections.tags}
+        for (kind, tag_id), seen in self.landmarks.items():
+            if kind != "tag" or tag_id in shown or detections.stamp - seen.stamp > self.config.hidden_tag_memory_s:
+                continue
+            spot = detections.pose.to_robot((seen.x, seen.y))
+            bearing = math.atan2(spot[1], spot[0])
+            if spot[0] <= 0.0 or abs(bearing) > half_view:
+                continue
+            for colour in self._colours_at(spot, standing) | self._colours_just_below(bearing, spot, near, detections):
+                self._count(self._present_streak, self._absent_streak, self.present, (colour, tag_id),
+                            self.config.present_frames, detections.stamp)
 
     def last_seen(self, target: Target) -> Seen | None:
         """Where ``target`` (a standing tube, a tag) was last seen, or ``None``."""
@@ -126,7 +151,7 @@ class WorldSightings:
             and math.hypot(*foot) < board_distance
         }
 
-    def _colours_just_below(self, tag: TagDetection, spot: tuple[float, float], near: list[TubeDetection],
+    def _colours_just_below(self, tag_bearing: float, spot: tuple[float, float], near: list[TubeDetection],
                             detections: FrameDetections) -> set[str]:
         # Right after a release the tube stands too near for its foot to be in view; its
         # distance then comes from its width, and a blob under the tag that stands
@@ -135,7 +160,7 @@ class WorldSightings:
         fx = float(detections.camera_matrix[0, 0])
         here = set()
         for tube in near:
-            if abs(tube.bearing_rad - tag.bearing_rad) > self.config.near_tag_bearing or tube.bbox[2] <= 0:
+            if abs(tube.bearing_rad - tag_bearing) > self.config.near_tag_bearing or tube.bbox[2] <= 0:
                 continue
             ahead = self.camera.forward + fx * self.config.diameter / tube.bbox[2]
             if 0.0 < board_distance - ahead <= self.config.at_tag_radius:

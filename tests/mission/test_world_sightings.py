@@ -55,6 +55,29 @@ def test_a_tube_too_near_for_its_foot_to_show_stands_short_of_a_farther_tag(para
     assert not sightings.seen_at("pink", 3, since=0.0)
 
 
+def test_a_tube_hiding_a_tag_lately_seen_stands_at_its_remembered_spot_but_never_makes_it_absent(parameters):
+    # Randomized seed 3207: the tube set down in front of tag 3 hid the marker's lower
+    # edge from every distance, so the placement was never seen and was re-done.
+    config = parameters.mission.tubes
+    sightings = WorldSightings(config, parameters.geometry.camera)
+    _look(sightings, 1, 1.0, [], [tag_detection(3, 1.2, 0.0)])
+
+    _look(sightings, config.absent_frames + 1, 5.0, [tube_detection("pink", 1.05, 0.05)])
+    assert sightings.seen_at("pink", 3, since=5.0)
+    _look(sightings, config.absent_frames + 1, 6.0, [])
+    assert not sightings.gone_from("green", 3, since=0.0)
+
+
+def test_a_tag_not_seen_for_longer_than_its_memory_judges_no_tube(parameters):
+    config = parameters.mission.tubes
+    sightings = WorldSightings(config, parameters.geometry.camera)
+    _look(sightings, 1, 1.0, [], [tag_detection(3, 1.2, 0.0)])
+
+    _look(sightings, 5, 1.1 + config.hidden_tag_memory_s, [tube_detection("pink", 1.05, 0.05)])
+
+    assert not sightings.seen_at("pink", 3, since=0.0)
+
+
 def test_a_tag_seen_clearly_without_the_tube_counts_as_gone_only_after_enough_frames(parameters):
     config = parameters.mission.tubes
     sightings = WorldSightings(config, parameters.geometry.camera)
