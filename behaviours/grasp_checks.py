@@ -199,16 +199,21 @@ class IsNotFallen(MissionBehaviour):
         name: the behaviour's name.
         parameters: the mission's parameters.
         colour: the tube's colour.
+        unconfirmed: also fail on a lying blob of the colour when its tube was never
+            seen standing (a tube knocked over before the start, or a decoy): where a
+            person is asked, they can tell which, where without one the tube would be
+            given up on for a decoy.
     """
 
-    def __init__(self, name: str, parameters: Parameters, colour: str) -> None:
+    def __init__(self, name: str, parameters: Parameters, colour: str, unconfirmed: bool = False) -> None:
         super().__init__(name=name, reads=(keys.WORLD_SIGHTINGS,))
         self.frames = parameters.mission.tubes.fallen_frames
         self.colour = colour
+        self.unconfirmed = unconfirmed
 
     def update(self) -> py_trees.common.Status:
         sightings = self.read(keys.WORLD_SIGHTINGS)
-        if sightings is not None and sightings.seen_fallen(self.colour, self.frames):
+        if sightings is not None and sightings.seen_fallen(self.colour, self.frames, self.unconfirmed):
             return self.fail(f"the {self.colour} tube lies fallen over on the floor; it cannot be grasped")
         return py_trees.common.Status.SUCCESS
 

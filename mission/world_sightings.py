@@ -48,6 +48,9 @@ class WorldSightings:
         self.absent: dict[tuple[str, int], float] = {}
         self.lying: dict[str, float] = {}
         self.lying_frames: dict[str, int] = {}
+        # Frames showing a lying blob of a colour whose tube was never seen standing:
+        # the tube knocked over before the start, or a decoy; only a person can tell.
+        self.lying_unconfirmed_frames: dict[str, int] = {}
         # Where each tube was last seen lying (the near edge of its blob on the floor),
         # for a person asked to stand it up; the tree's own steps never read it.
         self.lying_at: dict[str, Seen] = {}
@@ -68,8 +71,13 @@ class WorldSightings:
                     self.lying[tube.colour] = stamp
                     self.lying_frames[tube.colour] = self.lying_frames.get(tube.colour, 0) + 1
                     self._remember_lying(tube, detections)
+                elif ("tube", tube.colour) not in self.landmarks:
+                    frames = self.lying_unconfirmed_frames.get(tube.colour, 0) + 1
+                    self.lying_unconfirmed_frames[tube.colour] = frames
+                    self._remember_lying(tube, detections)
                 continue
             self.lying_frames[tube.colour] = 0
+            self.lying_unconfirmed_frames[tube.colour] = 0
             foot = tube_foot_position(tube, detections, self.camera)
             if foot is None:
                 near.append(tube)
@@ -128,10 +136,12 @@ class WorldSightings:
         seen = self.last_seen(target)
         return None if seen is None else math.atan2(seen.y - pose.y, seen.x - pose.x)
 
-    def seen_fallen(self, colour: str, frames: int) -> bool:
+    def seen_fallen(self, colour: str, frames: int, unconfirmed: bool = False) -> bool:
         """True when ``colour`` was seen lying in at least ``frames`` frames since it was
-        last seen standing."""
-        return self.lying_frames.get(colour, 0) >= frames
+        last seen standing, where it stood; with ``unconfirmed``, also when a lying blob
+        of the colour showed in that many frames and its tube was never seen standing."""
+        return (self.lying_frames.get(colour, 0) >= frames
+                or unconfirmed and self.lying_unconfirmed_frames.get(colour, 0) >= frames)
 
     def seen_at(self, colour: str, tag: int, since: float) -> bool:
         """True when ``colour`` was last judged standing at ``tag`` (not gone), at or after ``since``."""

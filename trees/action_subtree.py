@@ -239,7 +239,7 @@ def create_fetch_subtree(parameters: Parameters, colour: str, asks: Optional[Ope
             ]),
             _sequence(f"Find, reach and grasp the {colour} tube", [
                 stood_up_or(asks, IsNotFallen(name=f"The {colour} tube not seen fallen over?",
-                                              parameters=parameters, colour=colour)),
+                                              parameters=parameters, colour=colour, unconfirmed=asks is not None)),
                 MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
                 create_find_subtree(parameters, target),
                 _approach(parameters, target, f"Approach the {colour} tube"),

@@ -146,6 +146,19 @@ def test_a_lying_blob_away_from_where_the_tube_stood_or_never_seen_standing_is_n
     assert not sightings.seen_fallen("green", 1)
 
 
+def test_a_lying_blob_of_a_tube_never_seen_standing_is_fallen_only_for_one_who_asks(parameters):
+    # Knocked over before the start, or a decoy: a person asked can tell, the tree alone
+    # must not give the tube up for a decoy.
+    config = parameters.mission.tubes
+    sightings = WorldSightings(config, parameters.geometry.camera)
+    _look(sightings, config.fallen_frames, 1.0, [tube_detection("pink", 0.8, 0.1, standing=False)])
+
+    assert sightings.seen_fallen("pink", config.fallen_frames, unconfirmed=True)
+    assert not sightings.seen_fallen("pink", config.fallen_frames)
+    _look(sightings, 1, 2.0, [tube_detection("pink", 1.2, -0.3)])
+    assert not sightings.seen_fallen("pink", config.fallen_frames, unconfirmed=True)
+
+
 def test_the_heading_to_a_remembered_tag_is_from_where_the_robot_now_stands(parameters):
     sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
     _look(sightings, 2, 1.0, tags=[tag_detection(2, 1.0, 0.0)])
