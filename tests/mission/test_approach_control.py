@@ -157,3 +157,18 @@ def test_a_turned_robot_steers_back_onto_the_bearing_seen_in_the_last_frame(para
 
     assert step.velocity[1] < 0.0  # back to the right
     assert float(step.message.split()[-2]) == pytest.approx(-0.3, abs=0.02)
+
+
+def test_driven_on_towards_a_near_tube_off_to_one_side_it_steers_by_where_the_lidar_put_it(parameters):
+    # Randomized seed 3029: correcting a lagging frame's bearing for the turn alone, the
+    # approach steered 0.05-0.08 rad short of a tube 0.6 m off, its lidar window missed
+    # the tube and it drove on into it.
+    controller, robot = _controller(parameters), _robot(parameters, 0.7, 0.15)
+    controller.reset(0.0)
+    controller.step(_seen(parameters, robot, 0.1))
+    controller.step(_seen(parameters, robot, 0.2))
+    robot.pose = Pose2D(0.15, 0.0, 0.0)  # driven straight on since that frame
+
+    step = controller.step(_seen(parameters, robot, 0.3, seeing=False))
+
+    assert float(step.message.split()[-2]) == pytest.approx(math.atan2(0.15, 0.7 - 0.15), abs=0.015)
