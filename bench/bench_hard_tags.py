@@ -11,7 +11,6 @@ milliseconds, much less their ratio).
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
@@ -29,7 +28,7 @@ from bt_executor.common.paths import config_file  # noqa: E402
 from bt_executor.perception.aruco_tags import TagDetector  # noqa: E402
 from bt_executor.perception.image_decode import decode_compressed  # noqa: E402
 from bt_executor.perception.perception_config import load_perception_config  # noqa: E402
-from bench_perception import bare_detector  # noqa: E402  (the same bare detector as issue 3's bench)
+from bench_perception import bare_detector, on_one_core  # noqa: E402  (issue 3's bare detector and timing)
 
 
 def main() -> None:
@@ -37,9 +36,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=2026)
     parser.add_argument("--frames", type=int, default=300)
     args = parser.parse_args()
-    cv2.setNumThreads(1)
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    on_one_core()
     bare = bare_detector()
     config = load_perception_config(config_file("perception.yaml"))
     detector = TagDetector(config.tags.accepted_ids, tuning=config.tags.detector)

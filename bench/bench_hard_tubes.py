@@ -13,7 +13,6 @@ shared machine's load moves the milliseconds, much less their ratio).
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from collections import Counter
@@ -34,7 +33,7 @@ from bt_executor.mission.mission_config import load_mission_config  # noqa: E402
 from bt_executor.perception.colour_blobs import detect_tubes  # noqa: E402
 from bt_executor.perception.image_decode import decode_compressed  # noqa: E402
 from bt_executor.perception.perception_config import load_perception_config  # noqa: E402
-from bench_perception import bare_detector  # noqa: E402  (the same bare detector as issue 3's bench)
+from bench_perception import bare_detector, on_one_core  # noqa: E402  (issue 3's bare detector and timing)
 
 WIDTH_BANDS_PX = ((0.0, 8.0), (8.0, 16.0), (16.0, 32.0), (32.0, 80.0))
 
@@ -49,9 +48,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=2026)
     parser.add_argument("--frames", type=int, default=300)
     args = parser.parse_args()
-    cv2.setNumThreads(1)
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    on_one_core()
     bare = bare_detector()
     hsv = load_perception_config(config_file("perception.yaml")).hsv
     tubes_config = load_mission_config().tubes

@@ -50,6 +50,15 @@ def bare_detector():
     return lambda image: cv2.aruco.detectMarkers(image, dictionary, parameters=parameters)
 
 
+def on_one_core() -> None:
+    """Runs OpenCV on one thread and this process on one core, as every perception
+    bench times it: a shared machine's load then moves the milliseconds, much less
+    their ratio to bare detection."""
+    cv2.setNumThreads(1)
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+
+
 def time_ms(call, argument) -> float:
     start = time.perf_counter_ns()
     call(argument)
@@ -121,9 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--strict", action="store_true")
     args = parser.parse_args(argv)
-    cv2.setNumThreads(1)
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    on_one_core()
     config = load_perception_config(config_file("perception.yaml"))
     print(f"OpenCV {cv2.__version__} ({aruco_api()} API), 1 thread, {args.frames} frames x {args.repeats} repeats")
     missed = []
