@@ -82,9 +82,21 @@ def is_standing(tube: TubeDetection, config: TubeConfig, horizon_row: float) -> 
     distance its top shows near the horizon row, where the top of something low (a
     slice of a flat decoy at the frame's edge, the foot of a chair leg that a colour
     cast tints) shows far below it, much nearer its bottom row."""
-    _x, top, width, height = tube.bbox
+    _x, _top, width, height = tube.bbox
     tall = height >= config.standing_min_aspect * max(width, 1)
-    return tall and top - horizon_row <= config.standing_top_ratio * (top + height - horizon_row)
+    return tall and not is_lying(tube, config, horizon_row)
+
+
+def is_lying(tube: TubeDetection, config: TubeConfig, horizon_row: float) -> bool:
+    """True when the blob's top is far below the horizon (more than
+    ``standing_top_ratio`` of the way down to its bottom), as something low on the
+    floor shows: a tube fallen over, a flat box. A blob that reaches up near the
+    horizon but is too wide for a standing tube is neither standing nor lying: a
+    standing tube smeared sideways by a fast turn (randomized seed 3400: 21x41 px,
+    its top above the horizon, taken for a lying blob whose near edge then blocked
+    the approach to that very tube), or a poster on the wall."""
+    _x, top, _width, height = tube.bbox
+    return top - horizon_row > config.standing_top_ratio * (top + height - horizon_row)
 
 
 def standing_tube(detections: FrameDetections, colour: str, config: TubeConfig) -> TubeDetection | None:

@@ -11,7 +11,7 @@ from collections import deque
 
 import numpy as np
 
-from bt_executor.mission.detections import FrameDetections, is_standing
+from bt_executor.mission.detections import FrameDetections, is_lying
 from bt_executor.mission.mission_config import FloorObstacleConfig, TubeConfig
 from bt_executor.robot.geometry import CameraMount
 from bt_executor.robot.pose_history import Pose2D
@@ -61,7 +61,7 @@ class FloorObstacles:
         k = detections.camera_matrix
         fx, cx, fy, cy = float(k[0, 0]), float(k[0, 2]), float(k[1, 1]), float(k[1, 2])
         for blob in detections.tubes:
-            if blob.area < self.tubes.min_area_px or is_standing(blob, self.tubes, cy):
+            if blob.area < self.tubes.min_area_px or not is_lying(blob, self.tubes, detections.horizon_row):
                 continue
             left, top, width, height = blob.bbox
             foot_row = top + height

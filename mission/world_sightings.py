@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, replace
 
 from bt_executor.mission.detections import (
-    FrameDetections, Target, TubeTarget, is_standing, tag_floor_position, tube_foot_position,
+    FrameDetections, Target, TubeTarget, is_lying, is_standing, tag_floor_position, tube_foot_position,
 )
 from bt_executor.mission.mission_config import TubeConfig
 from bt_executor.mission.mission_state import MissionState
@@ -67,6 +67,8 @@ class WorldSightings:
             if tube.area < config.min_area_px:
                 continue
             if not is_standing(tube, config, detections.horizon_row):
+                if not is_lying(tube, config, detections.horizon_row):
+                    continue
                 if self._where_it_stood(tube, detections):
                     self.lying[tube.colour] = stamp
                     self.lying_frames[tube.colour] = self.lying_frames.get(tube.colour, 0) + 1

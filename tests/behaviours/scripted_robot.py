@@ -13,7 +13,7 @@ be ticked without rendering images.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import py_trees
@@ -288,6 +288,12 @@ def tube_detection(colour: str, x: float, y: float, standing: bool = True, lifte
     return TubeDetection(colour, u, top + height / 2, width * height,
                          (int(u - width / 2), int(top), max(1, int(width)), max(1, int(foot) - int(top))),
                          math.atan2(lateral, depth))
+
+
+def smeared(tube: TubeDetection, streak: int) -> TubeDetection:
+    """``tube`` as a frame taken while turning shows it: ``streak`` px wider, as tall."""
+    left, top, width, height = tube.bbox
+    return replace(tube, area=tube.area + streak * height, bbox=(left - streak // 2, top, width + streak, height))
 
 
 def tag_detection(tag_id: int, x: float, y: float) -> TagDetection | None:

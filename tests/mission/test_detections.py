@@ -4,10 +4,10 @@ import math
 import pytest
 
 from bt_executor.mission.detections import (
-    FrameDetections, TagTarget, TubeTarget, is_standing, sight_target, tag_floor_position, tube_foot_position,
+    FrameDetections, TagTarget, TubeTarget, is_lying, is_standing, sight_target, tag_floor_position, tube_foot_position,
 )
 from bt_executor.perception.colour_blobs import TubeDetection
-from scripted_robot import CAMERA_AHEAD, CAMERA_MATRIX, tag_detection, tube_detection
+from scripted_robot import CAMERA_AHEAD, CAMERA_MATRIX, smeared, tag_detection, tube_detection
 
 
 def _frame(tubes=(), tags=()):
@@ -51,6 +51,18 @@ def test_a_tall_blob_whose_top_is_far_below_the_horizon_is_not_a_standing_tube(p
     assert leg.bbox[3] >= parameters.mission.tubes.standing_min_aspect * leg.bbox[2]
     assert not is_standing(leg, parameters.mission.tubes, frame.horizon_row)
     assert sight_target(frame, TubeTarget("green"), parameters.mission.tubes) is None
+
+
+def test_a_standing_tube_smeared_wide_by_a_turn_is_neither_standing_nor_lying(parameters):
+    # Randomized seed 3400: turning fast, the green tube showed 21x41 px, its top above
+    # the horizon; taken for a lying blob, its near edge blocked the way to it.
+    tube = smeared(tube_detection("green", 1.2, 0.0), streak=30)
+    tubes, horizon = parameters.mission.tubes, _frame([tube]).horizon_row
+    assert tube.bbox[3] < tubes.standing_min_aspect * tube.bbox[2]
+
+    assert not is_standing(tube, tubes, horizon)
+    assert not is_lying(tube, tubes, horizon)
+    assert is_lying(tube_detection("green", 1.2, 0.0, standing=False), tubes, horizon)
 
 
 def test_a_tag_gives_the_spot_on_its_board(parameters):

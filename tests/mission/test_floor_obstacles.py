@@ -16,7 +16,7 @@ from bt_executor.perception.colour_blobs import TubeDetection
 from bt_executor.robot.pose_history import Pose2D
 from bt_executor.robot.types import Hazard, Hazards
 from observations import observation
-from scripted_robot import CAMERA_MATRIX, FakeClock, Scene, SceneTag, ScriptedRobot, tube_detection
+from scripted_robot import CAMERA_MATRIX, FakeClock, Scene, SceneTag, ScriptedRobot, smeared, tube_detection
 
 
 def _memory(parameters):
@@ -63,6 +63,17 @@ def test_a_flat_blob_is_remembered_along_its_near_edge_and_a_standing_tube_is_no
     assert points[:, 0] == pytest.approx(camera.forward + 0.8, abs=0.01)
     # Columns 100..160 of a 250 px frame: from a little left of the centre line to right of it.
     assert points[:, 1].max() > 0.0 > points[:, 1].min()
+
+
+def test_a_standing_tube_smeared_wide_by_a_turn_is_not_remembered_on_the_floor(parameters):
+    # Randomized seed 3400: remembered, its near edge stood 0.2 m in front of the green
+    # tube, and the approach to that tube turned to and fro before it for 10 s.
+    memory = _memory(parameters)
+    smear = smeared(tube_detection("green", 1.2, 0.0), streak=30)
+    memory.add_frame(FrameDetections(stamp=1.0, tubes=(smear,), tags=(), camera_matrix=CAMERA_MATRIX,
+                                     image_height=250, pose=Pose2D(0.0, 0.0, 0.0)))
+
+    assert memory.points(Pose2D(0.0, 0.0, 0.0), now=1.0).shape == (0, 2)
 
 
 def test_the_line_up_stops_short_of_a_remembered_floor_obstacle_the_scan_does_not_show(parameters):

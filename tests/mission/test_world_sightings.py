@@ -8,7 +8,7 @@ from bt_executor.mission.detections import FrameDetections, TagTarget
 from bt_executor.mission.mission_state import MissionState
 from bt_executor.mission.world_sightings import WorldSightings, observed_state
 from bt_executor.robot.pose_history import Pose2D
-from scripted_robot import CAMERA_MATRIX, tag_detection, tube_detection
+from scripted_robot import CAMERA_MATRIX, smeared, tag_detection, tube_detection
 
 
 def _frame(stamp, tubes=(), tags=()):
@@ -132,6 +132,15 @@ def test_a_tube_lying_where_it_stood_is_remembered_as_lying(parameters):
 
     assert sightings.lying == {"blue": 2.4}
     assert sightings.seen_fallen("blue", 5)
+
+
+def test_a_standing_tube_smeared_wide_by_a_turn_is_not_seen_lying(parameters):
+    sightings = WorldSightings(parameters.mission.tubes, parameters.geometry.camera)
+    sightings.update(_frame(1.0, [tube_detection("blue", 1.0, 0.0)]))
+
+    _look(sightings, 5, 2.0, [smeared(tube_detection("blue", 1.0, 0.0), streak=30)])
+
+    assert sightings.lying == {} and not sightings.seen_fallen("blue", 1)
 
 
 def test_a_lying_blob_away_from_where_the_tube_stood_or_never_seen_standing_is_not_the_tube(parameters):
