@@ -13,8 +13,8 @@ from bt_executor.mission.hazards import BackupLimitWatch
 from bt_executor.mission.mission_config import ApproachConfig
 from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.path_check import (
-    CorridorObstacle, Room, Surface, corridor_obstacle, detour_bearing, pass_side, room_ahead, scan_points,
-    surface_normal,
+    CorridorObstacle, Room, Surface, corridor_obstacle, detour_bearing, pass_side, passing_bearing, room_ahead,
+    scan_points, surface_normal,
 )
 from bt_executor.motion.loop_latency import LoopLatency
 from bt_executor.robot.pose_history import Pose2D, forward_travel, wrap_angle
@@ -64,6 +64,7 @@ class ApproachController:
         self._side: float | None = None
         self._passed_since_seen = False
         self._stop_scan: float | None = None
+        self._stopped_at: float | None = None
         self._obstacle: CorridorObstacle | None = None
         self._clear_since = 0.0
         self._detour_heading = 0.0
@@ -99,16 +100,25 @@ class ApproachController:
             bearing = wrap_angle(self._bearing_at_frame - (pose.yaw - self._yaw_at_frame))
         self._range = seen.range_towards(bearing, self.approach.lidar_window)
         remaining = self._range - self.approach.stop_range
-        if self._no_progress(remaining, now):
+        if self._no_progress(remaining, pose, now):
             return ControlStep.failed(f"no progress towards {what} in {self.avoidance.progress_window_s:.0f} s")
         if abs(remaining) <= self.approach.range_tolerance and abs(bearing) <= self.approach.bearing_tolerance:
             return self._arrive(seen, what)
         self._stop_scan = None
+        self._stopped_at = None
         avoidance = self.avoidance
         # What the lidar and the floor memory hold, once per tick: the corridor check and the room ahead read it.
         obstacles = seen.obstacle_points(avoidance.spike_gap)
         room = room_ahead(obstacles, avoidance.swept_radius, avoidance.min_reading_ahead)
-        heading = self._detour(bearing, seen, obstacles, room)
+        if abs(remaining) <= self.approach.range_tolerance:
+            # At the stop range only the bearing is left to close: a detour (or one
+            # kept on a while after its obstacle went) would turn the robot away from
+            # the target where it stands (seed 3400: a corridor reading for one tick
+            # at the tube turned the robot 0.1 rad past it, and the arm struck it).
+            self._obstacle, self._side = None, None
+            heading = bearing
+        else:
+            heading = self._detour(bearing, seen, obstacles, room)
         self._passed_since_seen = self._passed_since_seen or self._side is not None
         linear = self._forward_speed(heading, remaining, seen, room)
         return ControlStep.drive(
@@ -121,7 +131,13 @@ class ApproachController:
         # Over a slow link the base goes on with the commands in flight after the
         # stop, and odometry shows it late: the approach ends only once odometry
         # reports the base at rest, with the bearing and range still in tolerance.
-        if not seen.at_rest:
+        # Commands sent before the stop may still be on their way to the base, and its
+        # odometry comes back as late: at rest counts only from one loop latency (as
+        # measured) after the stop (seed 3400: a turn in flight over a 0.34 s link
+        # turned the base 0.1 rad after the approach had ended, and the arm struck the tube).
+        if self._stopped_at is None:
+            self._stopped_at = seen.now
+        if not seen.at_rest or seen.now - self._stopped_at < self.latency.value:
             self._stop_scan = None
             return ControlStep.hold(f"at {what}? waiting for the base to come to rest")
         # At rest, the next scan confirms the range: a lone scan whose window holds
@@ -251,12 +267,25 @@ class ApproachController:
             self._side = None
             return bearing
         self._clear_since = seen.now
-        if self._side is None:
-            # Keep to one side until past, or the robot dithers between the two.
+        if self._side is None or self._only_other_side_passes(bearing):
+            # Keep to one side until past, or the robot dithers between the two; but a
+            # side that passes more than max_detour off the target's bearing cannot be
+            # steered for (the detour, held within it, drives at the obstacle: seed 3417
+            # held a bag 0.3 m ahead for 10 s with the target 0.5 rad to the other
+            # side), so where the other side can be, it is taken.
             self._side = pass_side(self._obstacle, bearing, avoidance.pass_clearance)
         heading = detour_bearing(self._obstacle, self._side, bearing, avoidance.pass_clearance, avoidance.max_detour)
         self._detour_heading = wrap_angle(pose.yaw + heading)
         return heading
+
+    def _only_other_side_passes(self, bearing: float) -> bool:
+        """Whether the obstacle can be passed within ``max_detour`` of ``bearing`` on the
+        other side only. Something filling the corridor (a decoy's remembered edge)
+        passes on neither, and switching then would turn the robot to and fro."""
+        clearance, limit = self.avoidance.pass_clearance, self.avoidance.max_detour
+        def passes(side: float) -> bool:
+            return abs(passing_bearing(self._obstacle, side, clearance) - bearing) <= limit
+        return not passes(self._side) and passes(-self._side)
 
     def _target_surface(self, points: np.ndarray, pose: Pose2D) -> Surface | None:
         """The face of a tag's board (and of the wall it hangs on) fitted to the scan's
@@ -268,10 +297,19 @@ class ApproachController:
         normal = surface_normal(points, spot, line_up.fit_radius, line_up.min_points)
         return None if normal is None else Surface(spot, normal)
 
-    def _no_progress(self, remaining: float, now: float) -> bool:
+    def _no_progress(self, remaining: float, pose: Pose2D, now: float) -> bool:
+        """Whether the distance to go has not shrunk by ``progress_min`` within
+        ``progress_window_s``. It is measured to where the camera put the target, when
+        it did: the lidar's window, swept by a turn or a detour across clutter or a
+        wall, reads anything, and one short reading stood as the best for good (seed
+        3400: 0.31 m for one tick while the target was 2 m off, and the approach
+        failed 10 s later); else by the lidar's range."""
+        to_go = remaining
+        if self._target_point is not None:
+            to_go = math.hypot(self._target_point[0] - pose.x, self._target_point[1] - pose.y) - self.approach.stop_range
         best, since = self._best_remaining
-        if remaining < best - self.avoidance.progress_min or abs(remaining) <= 2.0 * self.approach.range_tolerance:
-            self._best_remaining = (remaining, now)
+        if to_go < best - self.avoidance.progress_min or abs(remaining) <= 2.0 * self.approach.range_tolerance:
+            self._best_remaining = (to_go, now)
             return False
         return now - since > self.avoidance.progress_window_s
 

@@ -114,11 +114,18 @@ def surface_normal(points: np.ndarray, spot: tuple[float, float], radius: float,
     return float(normal[0]), float(normal[1])
 
 
+def passing_bearing(obstacle: CorridorObstacle, side: float, clearance: float) -> float:
+    """Returns the bearing that passes ``obstacle`` on ``side`` (+1 left, -1 right)
+    with ``clearance``."""
+    edge = obstacle.left + clearance if side > 0 else obstacle.right - clearance
+    return math.atan2(edge, obstacle.ahead)
+
+
 def pass_side(obstacle: CorridorObstacle, target_bearing: float, clearance: float) -> float:
     """Returns +1 to pass ``obstacle`` on its left, -1 on its right: the side whose
     passing bearing is nearer the target's."""
-    left = math.atan2(obstacle.left + clearance, obstacle.ahead)
-    right = math.atan2(obstacle.right - clearance, obstacle.ahead)
+    left = passing_bearing(obstacle, 1.0, clearance)
+    right = passing_bearing(obstacle, -1.0, clearance)
     return 1.0 if abs(left - target_bearing) <= abs(right - target_bearing) else -1.0
 
 
@@ -126,6 +133,5 @@ def detour_bearing(obstacle: CorridorObstacle, side: float, target_bearing: floa
                    max_detour: float) -> float:
     """Returns the bearing that passes ``obstacle`` on ``side`` (+1 left, -1 right) with
     ``clearance``, at most ``max_detour`` off the target's bearing."""
-    edge = obstacle.left + clearance if side > 0 else obstacle.right - clearance
-    bearing = math.atan2(edge, obstacle.ahead)
+    bearing = passing_bearing(obstacle, side, clearance)
     return min(max(bearing, target_bearing - max_detour), target_bearing + max_detour)

@@ -4,6 +4,7 @@ reason when the target stays away or the base does not move."""
 import math
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from bt_executor.mission.approach_control import ApproachController
@@ -172,3 +173,81 @@ def test_driven_on_towards_a_near_tube_off_to_one_side_it_steers_by_where_the_li
     step = controller.step(_seen(parameters, robot, 0.3, seeing=False))
 
     assert float(step.message.split()[-2]) == pytest.approx(math.atan2(0.15, 0.7 - 0.15), abs=0.015)
+
+
+def test_a_side_that_cannot_be_passed_within_the_detour_limit_gives_way_to_the_other(parameters):
+    # Randomized seed 3417: the side chosen for a bag no longer passed within max_detour
+    # of the target's bearing, so the detour, held within it, drove at the bag for 10 s.
+    max_detour = parameters.mission.avoidance.max_detour
+    controller = _controller(parameters)
+    robot = ScriptedRobot(FakeClock(), parameters,
+                          Scene(tubes=[SceneTube("pink", 2.0, -0.1), SceneTube("blue", 0.5, 0.05)]))
+    controller.reset(0.0)
+    first = controller.step(_seen(parameters, robot, 0.1))
+    # The target is now well to the left, the obstacle just right of straight ahead.
+    robot.scene.tubes[:] = [SceneTube("pink", 1.7, 0.95), SceneTube("blue", 0.45, -0.05)]
+
+    later = controller.step(_seen(parameters, robot, 0.2))
+
+    assert float(first.message.split()[-2]) < 0.0, "passed on its right at first"
+    target = float(later.message.split(", ")[1].split()[1])
+    heading = float(later.message.split()[-2])
+    assert target == pytest.approx(math.atan2(0.95, 1.7), abs=0.05)
+    assert 0.3 < heading <= target + max_detour and later.velocity[1] > 0.0
+
+
+@pytest.mark.parametrize("driven", [0.0, 0.3])
+def test_one_short_lidar_reading_does_not_stand_as_the_progress_made(parameters, driven):
+    # Randomized seed 3400: a turn swept the lidar's window across clutter 0.31 m off,
+    # that reading stood as the best distance to go for good, and the approach to a
+    # tube 2 m off failed 10 s later. Progress is measured to where the camera put it.
+    approach, window = parameters.mission.approach_tube, parameters.mission.avoidance.progress_window_s
+    controller, robot = _controller(parameters), _robot(parameters, 2.0)
+    controller.reset(0.0)
+    controller.step(_seen(parameters, robot, 0.1))
+    robot.range_overrides[0.0] = approach.stop_range + 0.005
+    controller.step(_seen(parameters, robot, 0.2))
+    robot.range_overrides.clear()
+    robot.pose = Pose2D(driven, 0.0, 0.0)
+
+    step = controller.step(_seen(parameters, robot, 0.3 + window))
+
+    if driven:
+        assert step.outcome is Outcome.RUNNING
+    else:
+        assert step.outcome is Outcome.FAILED and step.message == "no progress towards the pink tube in 10 s"
+
+
+def test_at_rest_counts_only_from_one_loop_latency_after_the_stop(parameters):
+    # Seed 3400: over a 0.34 s link a turn still in flight turned the base 0.1 rad
+    # after the approach had ended at rest, and the arm moving down struck the tube.
+    approach = parameters.mission.approach_tube
+    controller = _controller(parameters)
+    controller.latency.observe(0.0, odometry_age=0.25, command_gap=0.05)
+    robot = _robot(parameters, approach.stop_range + TUBE_RADIUS)
+    controller.reset(0.0)
+
+    stopped = controller.step(_seen(parameters, robot, 0.1))
+    early = [controller.step(_seen(parameters, robot, now)) for now in (0.2, 0.3, 0.5)]
+    confirming = controller.step(_seen(parameters, robot, 0.1 + controller.latency.value + 0.01))
+    done = controller.step(_seen(parameters, robot, 0.2 + controller.latency.value + 0.01))
+
+    assert stopped.stop and stopped.message == "at the pink tube? waiting for the base to come to rest"
+    assert all(step.outcome is Outcome.RUNNING and step.message.endswith("come to rest") for step in early)
+    assert confirming.message.endswith("confirming on the next scan")
+    assert done.outcome is Outcome.SUCCEEDED
+
+
+def test_at_the_stop_range_it_turns_onto_the_target_whatever_the_corridor_holds(parameters):
+    # Seed 3400: a reading across the corridor for one tick at the tube started a
+    # detour, kept on for a second, which turned the robot away from the tube it stood at.
+    approach = parameters.mission.approach_tube
+    controller = _controller(parameters)
+    robot = _robot(parameters, approach.stop_range + TUBE_RADIUS, 0.02)
+    controller.reset(0.0)
+    across = np.array([[0.14, lateral] for lateral in (-0.15, -0.05, 0.05, 0.15)])
+
+    step = controller.step(replace(_seen(parameters, robot, 0.1), floor_points=across))
+
+    assert "passing" not in step.message
+    assert step.velocity[1] > 0.0  # towards the tube, 0.06 rad to the left
