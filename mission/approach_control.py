@@ -130,11 +130,10 @@ class ApproachController:
         """In tolerance: stop, and end once the base is at rest on two scans in a row."""
         # Over a slow link the base goes on with the commands in flight after the
         # stop, and odometry shows it late: the approach ends only once odometry
-        # reports the base at rest, with the bearing and range still in tolerance.
-        # Commands sent before the stop may still be on their way to the base, and its
-        # odometry comes back as late: at rest counts only from one loop latency (as
-        # measured) after the stop (seed 3400: a turn in flight over a 0.34 s link
-        # turned the base 0.1 rad after the approach had ended, and the arm struck the tube).
+        # reports the base at rest, with the bearing and range still in tolerance,
+        # and at rest counts only from one loop latency (as measured) after the stop
+        # (seed 3400: a turn in flight over a 0.34 s link turned the base 0.1 rad
+        # after the approach had ended, and the arm struck the tube).
         if self._stopped_at is None:
             self._stopped_at = seen.now
         if not seen.at_rest or seen.now - self._stopped_at < self.latency.value:
