@@ -23,7 +23,9 @@ def pytest_collection_modifyitems(config, items):
     module fixture (a recorded mission, a mission over DDS, a generated frame suite)
     run on one worker, which builds it once: spread over several, each worker would
     run the fixture's mission again. Every other test spreads over every worker. The
-    long ones go first."""
+    long ones go first here; pytest-xdist then hands out the groups with the most
+    tests before the single tests (its ``--loadscope-reorder``, on by default), so
+    this order holds among the single tests."""
     for item in items:
         if _shares_a_module_fixture(item):
             item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))
