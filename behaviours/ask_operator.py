@@ -76,8 +76,10 @@ class AskOperator(MissionBehaviour):
         colour = self.action[0]
         sightings = self.read(keys.WORLD_SIGHTINGS)
         # A search finds no lying tube: when the camera saw it lying, the person is
-        # asked to stand it up, not to put it in view, and told where it lay.
-        fallen = sightings is not None and sightings.seen_fallen(colour, self.parameters.mission.tubes.fallen_frames)
+        # asked to stand it up, not to put it in view, and told where it lay (also
+        # where a tube never seen standing was taken for fallen).
+        fallen = sightings is not None and (
+            self.kind == "fallen" or sightings.seen_fallen(colour, self.parameters.mission.tubes.fallen_frames))
         # Where it lay, else (too near for the floor under it to show) where it last stood.
         seen = None if sightings is None else ((sightings.lying_at.get(colour) if fallen else None)
                                                or sightings.landmarks.get(("tube", colour)))

@@ -98,7 +98,8 @@ class WorldSimNode(Node):
     ``geometry_config`` (the robot's geometry, the file the executor reads; empty for the shipped one),
     ``truth_path`` (a JSON file for the ground truth; empty for none), ``truth_period_s``,
     ``stamp_offset_s`` (the sensors' stamps ahead of ``/clock``), ``camera_raw`` (publish
-    the raw preview instead of the compressed one),
+    the raw preview instead of the compressed one), ``knocked_over`` (a comma list of
+    tubes that start lying where they stand; empty for none),
     and the arm's names ``joint_states_topic``, ``arm_trajectory_topic`` and ``gripper_action``.
 
     Args:
@@ -126,7 +127,7 @@ class WorldSimNode(Node):
                 "safety_override": defaults.safety_override, "world": defaults.world,
                 "truth_path": "", "truth_period_s": TRUTH_PERIOD_S, "joint_states_topic": names.joint_states,
                 "arm_trajectory_topic": names.arm_trajectory, "gripper_action": names.gripper_action,
-                "stamp_offset_s": 0.0, "camera_raw": False,
+                "stamp_offset_s": 0.0, "camera_raw": False, "knocked_over": "",
             }, {"seed": SEED, "real_time_factor": REAL_TIME_FACTOR, "truth_period_s": TRUTH_PERIOD,
                 "stamp_offset_s": STAMP_OFFSET})
             namespace = values["robot_namespace"] or default_robot_namespace()
@@ -161,6 +162,7 @@ class WorldSimNode(Node):
                           if world_kind == "randomized" else None)
             self.world = SimWorld(config, seed=seed, faults=faults, safety_override=safety_override,
                                   randomized=randomized)
+            self._knock_over(values["knocked_over"])
             self.namespace = namespace.strip("/")
             self._faults = faults
             self._truth_path = Path(truth_path) if truth_path else None
@@ -218,6 +220,17 @@ class WorldSimNode(Node):
                 f"world_sim: seed {seed}, world {world_kind}, faults {faults}, safety_override {safety_override}, "
                 f"real-time factor {self._rate:g}, "
                 f"robot /{namespace.strip('/')}")
+
+    def _knock_over(self, names: str) -> None:
+        """Lays the tubes named in ``names`` (a comma list; empty for none) where they
+        start, as if knocked over before the mission: what a person asked to stand one
+        up (``operator: ask``) is there for."""
+        for name in (part.strip() for part in names.split(",") if part.strip()):
+            tube = self.world.tube_states().get(name)
+            if tube is None:
+                raise ValueError(f"parameter {NODE_NAME}.knocked_over: no tube named {name!r}; tubes: "
+                                 f"{', '.join(self.world.tube_states())}")
+            self.world.set_tube(name, tube.x, tube.y, standing=False)
 
     def truth(self) -> dict:
         """Returns the world's ground truth as JSON-ready values."""

@@ -1,14 +1,13 @@
 """Operator requests over DDS: ``world_sim`` and ``bt_executor`` (``operator: ask``) as
-processes, the test's rclpy peer as the person. The executor's mission.yaml takes no
-blob for a standing tube (``tubes.standing_min_aspect`` at its bound), so every tube
-the camera sees counts as lying and each fetch asks for its tube to be stood up: the
-request arrives on the latched topic, the robot waits stopped, and the answers, one
-through the service and one through ``bt_operator``, move the mission on and end it.
+processes, the test's rclpy peer as the person. Every tube starts knocked over
+(``world_sim -p knocked_over:=pink,green,blue``), so each fetch asks for its tube to be
+stood up: the request arrives on the latched topic, the robot waits stopped, and the
+answers, one through the service and one through ``bt_operator``, move the mission on
+and end it.
 """
 from __future__ import annotations
 
 import json
-import re
 import subprocess
 
 import pytest
@@ -34,10 +33,6 @@ MISSION_RATE = 1.0
 def _asking_mission_yaml(folder):
     text = config_file("mission.yaml").read_text()
     text = text.replace("\noperator: none\n", "\noperator: ask\n")
-    # Every blob too squat to stand. The look-around keeps its shipped timeout: a full
-    # turn (search.turn_angle) ends it first, so on a busy host, where the executor
-    # turns in fewer and later ticks, the turn still passes the lying tube.
-    text = re.sub(r"\n  standing_min_aspect: [0-9.]+\n", "\n  standing_min_aspect: 20.0\n", text)
     path = folder / "mission.yaml"
     path.write_text(text)
     return path
@@ -62,8 +57,8 @@ def test_a_request_over_dds_is_answered_through_the_service_and_the_cli_and_the_
         return future.result()
 
     try:
-        processes.start("world_sim", world_sim_command(namespace, 1, FaultSet(), MISSION_RATE, tmp_path / "truth.json"),
-                        env)
+        processes.start("world_sim", world_sim_command(namespace, 1, FaultSet(), MISSION_RATE, tmp_path / "truth.json",
+                                                       ("-p", "knocked_over:=pink,green,blue")), env)
         executor = processes.start("bt_executor", executor_command(
             namespace, q_matrix_file, report_path, ("-p", f"mission_config:={_asking_mission_yaml(tmp_path)}")), env)
         assert peer.spin_until(lambda: pending(1) is not None, 400), processes.log("bt_executor")

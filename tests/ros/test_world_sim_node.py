@@ -341,6 +341,35 @@ def test_an_unknown_world_exits_2_naming_the_parameter_and_the_kinds(tmp_path):
                       "got 'moon'"], errors
 
 
+def test_an_unknown_tube_to_knock_over_exits_2_naming_the_parameter_and_the_tubes(tmp_path):
+    log = tmp_path / "world_sim.log"
+    process = _start_world_sim(next_domain(), log, "knocked_over:=pink,red")
+    assert process.wait(timeout=20) == 2
+    errors = log.read_text().strip().splitlines()
+    assert errors == ["world_sim: error: parameter world_sim.knocked_over: no tube named 'red'; tubes: pink, "
+                      "green, blue"], errors
+
+
+def test_tubes_knocked_over_start_lying_where_they_stand(tmp_path):
+    domain = next_domain()
+    log, truth_path = tmp_path / "world_sim.log", tmp_path / "truth.json"
+    process = _start_world_sim(domain, log, "knocked_over:=pink, blue", f"truth_path:={truth_path}")
+    standing = SimWorld(seed=3).tube_records()
+    peer = Peer(domain)
+    try:
+        peer.listen(LaserScan, f"/{NAMESPACE}/scan", qos_profile_sensor_data)
+        assert peer.spin_until(lambda: f"/{NAMESPACE}/scan" in peer.latest, 15), log.read_text()
+        truth = json.loads(wait_for(lambda: truth_path.exists() and truth_path.read_text(), "the truth file", 15))
+    finally:
+        peer.close()
+        code = _stop_world_sim(process)
+    assert code == 0, log.read_text()
+    assert {name: record["standing"] for name, record in truth["tubes"].items()} == \
+        {"pink": False, "green": True, "blue": False}
+    assert all((truth["tubes"][name]["x"], truth["tubes"][name]["y"]) == (standing[name]["x"], standing[name]["y"])
+               for name in standing)
+
+
 def test_a_randomized_world_sim_draws_the_world_an_in_process_mission_draws_from_the_seed(tmp_path):
     domain = next_domain()
     log, truth_path = tmp_path / "world_sim.log", tmp_path / "truth.json"
