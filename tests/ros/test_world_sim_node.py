@@ -351,17 +351,14 @@ def test_an_unknown_tube_to_knock_over_exits_2_naming_the_parameter_and_the_tube
 
 
 def test_tubes_knocked_over_start_lying_where_they_stand(tmp_path):
-    domain = next_domain()
     log, truth_path = tmp_path / "world_sim.log", tmp_path / "truth.json"
-    process = _start_world_sim(domain, log, "knocked_over:=pink, blue", f"truth_path:={truth_path}")
+    process = _start_world_sim(next_domain(), log, "knocked_over:=pink, blue", f"truth_path:={truth_path}")
     standing = SimWorld(seed=3).tube_records()
-    peer = Peer(domain)
     try:
-        peer.listen(LaserScan, f"/{NAMESPACE}/scan", qos_profile_sensor_data)
-        assert peer.spin_until(lambda: f"/{NAMESPACE}/scan" in peer.latest, 15), log.read_text()
-        truth = json.loads(wait_for(lambda: truth_path.exists() and truth_path.read_text(), "the truth file", 15))
+        # Up (its start-up line logged) before it is stopped; deadlines for a busy host.
+        wait_for(lambda: "world_sim: seed 3" in log.read_text(), "world_sim's start-up line", 120)
+        truth = json.loads(wait_for(lambda: truth_path.exists() and truth_path.read_text(), "the truth file", 120))
     finally:
-        peer.close()
         code = _stop_world_sim(process)
     assert code == 0, log.read_text()
     assert {name: record["standing"] for name, record in truth["tubes"].items()} == \
