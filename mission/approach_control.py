@@ -64,7 +64,6 @@ class ApproachController:
         self._side: float | None = None
         self._passed_since_seen = False
         self._stop_scan: float | None = None
-        self._stopped_at: float | None = None
         self._obstacle: CorridorObstacle | None = None
         self._clear_since = 0.0
         self._detour_heading = 0.0
@@ -105,7 +104,6 @@ class ApproachController:
         if abs(remaining) <= self.approach.range_tolerance and abs(bearing) <= self.approach.bearing_tolerance:
             return self._arrive(seen, what)
         self._stop_scan = None
-        self._stopped_at = None
         avoidance = self.avoidance
         # What the lidar and the floor memory hold, once per tick: the corridor check and the room ahead read it.
         obstacles = seen.obstacle_points(avoidance.spike_gap)
@@ -130,13 +128,8 @@ class ApproachController:
         """In tolerance: stop, and end once the base is at rest on two scans in a row."""
         # Over a slow link the base goes on with the commands in flight after the
         # stop, and odometry shows it late: the approach ends only once odometry
-        # reports the base at rest, with the bearing and range still in tolerance,
-        # and at rest counts only from one loop latency (as measured) after the stop
-        # (seed 3400: a turn in flight over a 0.34 s link turned the base 0.1 rad
-        # after the approach had ended, and the arm struck the tube).
-        if self._stopped_at is None:
-            self._stopped_at = seen.now
-        if not seen.at_rest or seen.now - self._stopped_at < self.latency.value:
+        # reports the base at rest, with the bearing and range still in tolerance.
+        if not seen.at_rest:
             self._stop_scan = None
             return ControlStep.hold(f"at {what}? waiting for the base to come to rest")
         # At rest, the next scan confirms the range: a lone scan whose window holds

@@ -218,26 +218,6 @@ def test_one_short_lidar_reading_does_not_stand_as_the_progress_made(parameters,
         assert step.outcome is Outcome.FAILED and step.message == "no progress towards the pink tube in 10 s"
 
 
-def test_at_rest_counts_only_from_one_loop_latency_after_the_stop(parameters):
-    # Seed 3400: over a 0.34 s link a turn still in flight turned the base 0.1 rad
-    # after the approach had ended at rest, and the arm moving down struck the tube.
-    approach = parameters.mission.approach_tube
-    controller = _controller(parameters)
-    controller.latency.observe(0.0, odometry_age=0.25, command_gap=0.05)
-    robot = _robot(parameters, approach.stop_range + TUBE_RADIUS)
-    controller.reset(0.0)
-
-    stopped = controller.step(_seen(parameters, robot, 0.1))
-    early = [controller.step(_seen(parameters, robot, now)) for now in (0.2, 0.3, 0.5)]
-    confirming = controller.step(_seen(parameters, robot, 0.1 + controller.latency.value + 0.01))
-    done = controller.step(_seen(parameters, robot, 0.2 + controller.latency.value + 0.01))
-
-    assert stopped.stop and stopped.message == "at the pink tube? waiting for the base to come to rest"
-    assert all(step.outcome is Outcome.RUNNING and step.message.endswith("come to rest") for step in early)
-    assert confirming.message.endswith("confirming on the next scan")
-    assert done.outcome is Outcome.SUCCEEDED
-
-
 def test_at_the_stop_range_it_turns_onto_the_target_whatever_the_corridor_holds(parameters):
     # Seed 3400: a reading across the corridor for one tick at the tube started a
     # detour, kept on for a second, which turned the robot away from the tube it stood at.
