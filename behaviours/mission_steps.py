@@ -110,12 +110,12 @@ class IsCarrying(_StateCondition):
 
 
 class IsSeenAtTag(MissionBehaviour):
-    """Succeeds when the camera has seen the action's tube standing at its tag since the
-    mission last placed it (someone put it there, or an earlier placement stuck after
-    all): the state records the placement, verified, and the re-plan is recorded;
-    fails quietly otherwise, and while the gripper is not open: closed on the tube in
-    a grasp not yet checked, the tube seen at the tag may be the one in the fingers,
-    which taking it as placed would carry off.
+    """Succeeds when the camera has seen the action's tube standing at its tag, in a
+    frame that showed the tag, since the mission last placed it (someone put it there,
+    or an earlier placement stuck after all): the state records the placement,
+    verified, and the re-plan is recorded; fails quietly otherwise, and while the
+    gripper is not open: closed on the tube in a grasp not yet checked, the tube seen
+    at the tag may be the one in the fingers, which taking it as placed would carry off.
 
     Args:
         name: the behaviour's name.
@@ -135,7 +135,7 @@ class IsSeenAtTag(MissionBehaviour):
         colour, tag = self.action
         if colour in (state.carrying, state.gripped) or not self._gripper_open():
             return _FAILURE
-        if not sightings.seen_at(colour, tag, state.changed_since(colour)):
+        if not sightings.seen_at(colour, tag, state.changed_since(colour), tag_in_view=True):
             return _FAILURE
         now = self.now()
         placed = state.with_position(colour, tag, now)

@@ -63,6 +63,12 @@ tubes:
   at_tag_view_min: 0.6
   at_tag_view_max: 1.8
   at_tag_view_bearing: 0.3
+  # A tube the mission did not set down at a tag is taken as standing there (someone
+  # else put it there, or a placement not seen at the time stuck after all) only from
+  # a frame showing the tag at most this far off. From 1.3-1.8 m the randomized
+  # world's camera tilt, tube height and tag side errors put a tube nudged 0.45 m short
+  # of tag 1 (seed 3705; tuned on it) within at_tag_radius, as they do a tube in the box.
+  set_down_by_others_view_max: 1.0
   present_frames: 2
   absent_frames: 5
   # A standing blob too near for its foot to show, within near_tag_bearing of a tag's

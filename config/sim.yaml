@@ -64,7 +64,9 @@ tags:
   free_standing_wall_clearance: 0.9  # free-standing board to the walls in front of it
   free_standing_facing_jitter: 0.5   # free-standing boards face the centre within this
   placement_box:             # a standing tube inside it counts as placed at the tag
-    near: 0.03               # out from the board face
+    # Out from the board face. 0: a tube standing against the face (its centre a
+    # radius out; the physics keeps it out of the board) stands in front of the tag.
+    near: 0.0
     far: 0.35
     half_width: 0.20         # along the board
 

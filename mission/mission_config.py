@@ -101,6 +101,7 @@ class TubeConfig:
     at_tag_view_min: float = bounded(_DISTANCE)
     at_tag_view_max: float = bounded(_DISTANCE)
     at_tag_view_bearing: float = bounded(_BEARING)
+    set_down_by_others_view_max: float = bounded(_DISTANCE)
     present_frames: int = bounded(_FRAMES)
     absent_frames: int = bounded(_FRAMES)
     near_tag_bearing: float = bounded(_BEARING)

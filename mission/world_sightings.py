@@ -45,6 +45,10 @@ class WorldSightings:
         self.camera = camera
         self.landmarks: dict[Landmark, Seen] = {}
         self.present: dict[tuple[str, int], float] = {}
+        # The judgements of ``present`` made in a frame that showed the tag itself, near
+        # (set_down_by_others_view_max), not only its remembered spot: what a tube the
+        # mission did not set down needs.
+        self.present_in_view: dict[tuple[str, int], float] = {}
         self.absent: dict[tuple[str, int], float] = {}
         self.lying: dict[str, float] = {}
         self.lying_frames: dict[str, int] = {}
@@ -91,10 +95,12 @@ class WorldSightings:
             self._remember(("tag", tag.tag_id), spot, detections.pose, stamp)
             here = self._colours_at(spot, standing) | self._colours_just_below(tag.bearing_rad, spot, near,
                                                                                detections)
+            distance = math.hypot(*spot)
             for colour in here:
                 self._count(self._present_streak, self._absent_streak, self.present,
                             (colour, tag.tag_id), config.present_frames, stamp)
-            distance = math.hypot(*spot)
+                if self.present.get((colour, tag.tag_id)) == stamp and distance <= config.set_down_by_others_view_max:
+                    self.present_in_view[(colour, tag.tag_id)] = stamp
             in_clear_view = (config.at_tag_view_min <= distance <= config.at_tag_view_max
                              and abs(tag.bearing_rad) <= config.at_tag_view_bearing)
             if in_clear_view:
@@ -111,7 +117,11 @@ class WorldSightings:
         lower edge from the camera at any distance (a tube taller than the camera sits
         and a tag whose lower edge is not much higher, as the randomized world draws
         them), so the tag shows only once the tube is gone. Only presence is judged:
-        a tag not seen is not seen without its tube."""
+        a tag not seen is not seen without its tube. Nor does it show that a tube the
+        mission did not set down stands at the tag (``seen_at(..., tag_in_view=True)``):
+        in randomized seed 3705 the remembered spot and a far blob's foot put a tube
+        nudged to 0.43 m beside tag 1 within ``at_tag_radius`` of it, and the tube was
+        never fetched."""
         if detections.pose is None:
             return
         k = detections.camera_matrix
@@ -145,9 +155,10 @@ class WorldSightings:
         return (self.lying_frames.get(colour, 0) >= frames
                 or unconfirmed and self.lying_unconfirmed_frames.get(colour, 0) >= frames)
 
-    def seen_at(self, colour: str, tag: int, since: float) -> bool:
-        """True when ``colour`` was last judged standing at ``tag`` (not gone), at or after ``since``."""
-        present = self.present.get((colour, tag))
+    def seen_at(self, colour: str, tag: int, since: float, tag_in_view: bool = False) -> bool:
+        """True when ``colour`` was last judged standing at ``tag`` (not gone), at or after
+        ``since``; with ``tag_in_view``, only in a frame that showed the tag near."""
+        present = (self.present_in_view if tag_in_view else self.present).get((colour, tag))
         return present is not None and present >= since and present > self.absent.get((colour, tag), -math.inf)
 
     def gone_from(self, colour: str, tag: int, since: float) -> bool:
@@ -156,12 +167,18 @@ class WorldSightings:
         return absent is not None and absent >= since and absent > self.present.get((colour, tag), -math.inf)
 
     def _colours_at(self, spot: tuple[float, float], standing: list[tuple[str, tuple[float, float]]]) -> set[str]:
+        # The foot is the near edge of the tube's base; the placement box holds its centre,
+        # a radius farther. Without it a tube set down 0.11 m out from tag 2 (randomized
+        # seed 3708) was 0.003 m too far from the tag's spot, never verified, and fetched again.
         board_distance = math.hypot(*spot)
-        return {
-            colour for colour, foot in standing
-            if math.hypot(foot[0] - spot[0], foot[1] - spot[1]) <= self.config.at_tag_radius
-            and math.hypot(*foot) < board_distance
-        }
+        radius = self.config.diameter / 2.0
+        here = set()
+        for colour, foot in standing:
+            ahead = math.hypot(*foot)
+            centre = (foot[0] * (1.0 + radius / ahead), foot[1] * (1.0 + radius / ahead))
+            if math.hypot(centre[0] - spot[0], centre[1] - spot[1]) <= self.config.at_tag_radius and ahead < board_distance:
+                here.add(colour)
+        return here
 
     def _colours_just_below(self, tag_bearing: float, spot: tuple[float, float], near: list[TubeDetection],
                             detections: FrameDetections) -> set[str]:
@@ -221,8 +238,9 @@ def observed_state(state: MissionState, sightings: WorldSightings, now: float) -
     """Corrects the believed positions with what the camera saw since each belief was formed.
 
     A tube believed at a tag whose box was then seen without it is back to 0 (moved or
-    dropped); a tube believed elsewhere but seen standing at a free tag is put there;
-    a placement seen is marked verified. A tube being carried is left alone.
+    dropped); a tube believed elsewhere but seen standing at a free tag, the tag in
+    view, is put there; a placement seen is marked verified. A tube being carried is
+    left alone.
 
     Args:
         state: the belief.
@@ -246,7 +264,8 @@ def observed_state(state: MissionState, sightings: WorldSightings, now: float) -
             corrected = _verified(corrected, colour)
         elif not tag:
             for candidate in (1, 2, 3):
-                if candidate not in corrected.positions and sightings.seen_at(colour, candidate, since):
+                if candidate not in corrected.positions and sightings.seen_at(colour, candidate, since,
+                                                                               tag_in_view=True):
                     corrected = _verified(corrected.with_position(colour, candidate, now), colour)
                     changes.append(f"{colour} is already at tag {candidate}")
                     break

@@ -74,3 +74,16 @@ def placement_tag(tube: Tube, boards: tuple[Board, ...], tags: SimTagConfig) -> 
         if tags.place_near <= out <= tags.place_far and abs(along) <= tags.place_half_width:
             return board.tag_id
     return 0
+
+
+def out_of_board(board: Board, x: float, y: float, radius: float) -> tuple[float, float]:
+    """Returns where a tube of ``radius`` moved to ``(x, y)`` ends up: there, or against
+    the board's face (or back) when that would put it inside the board. A tube slipping
+    out ahead of the fingertips in front of a tag had stood 0.004 m out from the face,
+    inside the board (randomized seed 3708)."""
+    out, along = board.face_coordinates(x, y)
+    if abs(along) >= board.width / 2.0 + radius or not -board.thickness - radius < out < radius:
+        return x, y
+    to = radius if out > -board.thickness / 2.0 else -board.thickness - radius
+    nx, ny = board.normal
+    return x + nx * (to - out), y + ny * (to - out)

@@ -35,7 +35,7 @@ from bt_executor.sim.gripper import GripperGoal, GripperModel
 from bt_executor.sim.layout import WorldLayout, generate_layout
 from bt_executor.sim.lidar import LidarScanner
 from bt_executor.sim.randomized_world import WorldDraw, draw_optics, draw_rng, draw_world, drawn_config
-from bt_executor.sim.tubes import Tube, TubeState, placement_tag
+from bt_executor.sim.tubes import Tube, TubeState, out_of_board, placement_tag
 
 _EPS = 1e-9
 _PATH_SPACING = 0.01
@@ -473,10 +473,13 @@ class SimWorld:
             self._move_tube(tube, tube.x + ux * shift, tube.y + uy * shift)
 
     def _move_tube(self, tube: Tube, x: float, y: float) -> None:
-        """Moves a tube on the floor, kept inside the walls and clear of the other tubes."""
+        """Moves a tube on the floor, kept inside the walls, out of the boards and clear
+        of the other tubes."""
         margin = self.config.tubes.radius
         tube.x = max(-self.layout.half_x + margin, min(self.layout.half_x - margin, x))
         tube.y = max(-self.layout.half_y + margin, min(self.layout.half_y - margin, y))
+        for board in self.layout.boards:
+            tube.x, tube.y = out_of_board(board, tube.x, tube.y, margin)
         if not tube.standing:
             return
         for other in self._tubes.values():

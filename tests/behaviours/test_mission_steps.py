@@ -124,7 +124,7 @@ def test_when_only_abandoned_actions_are_left_the_mission_fails_saying_which(par
 
 
 def _pink_standing_at_tag_3(parameters):
-    scene = Scene(tubes=[SceneTube("pink", 1.08, 0.0)], tags=[SceneTag(3, 1.2, 0.0)])
+    scene = Scene(tubes=[SceneTube("pink", 0.78, 0.0)], tags=[SceneTag(3, 0.9, 0.0)])
     return Harness(IsSeenAtTag(name="Pink at tag 3?", parameters=parameters, action=("pink", 3)), parameters, scene)
 
 
@@ -142,6 +142,21 @@ def test_with_the_gripper_closed_a_tube_seen_at_its_tag_may_be_the_one_in_the_fi
     # Closed on the tube, before the grasp is checked (gripped not yet recorded).
     harness = _pink_standing_at_tag_3(parameters)
     harness.robot.joints[GRIPPER_JOINT] = 0.004
+
+    harness.tick(20)
+
+    assert harness.subject.status == Status.FAILURE
+    assert harness.state.position_of("pink") == 0
+
+
+def test_a_tube_seen_only_where_a_hidden_tag_was_remembered_is_not_taken_as_placed(parameters):
+    # Randomized seed 3705: green, nudged beside tag 1, was judged at the tag's remembered spot and never fetched.
+    harness = _pink_standing_at_tag_3(parameters)
+    harness.robot.joints[GRIPPER_JOINT] = parameters.arm.gripper.open
+    scene = harness.robot.scene
+    pink, scene.tubes = scene.tubes, []
+    harness.tick(3)
+    scene.tubes, scene.tags = pink, []
 
     harness.tick(20)
 

@@ -106,7 +106,7 @@ def test_the_belief_is_corrected_from_what_was_seen(parameters):
     state = MissionState(positions=(3, 0, 0), verified=frozenset({"pink"}), changed_at=(0.5, 0.0, 0.0))
     # Tag 3 seen without pink (it was moved), green seen standing at tag 1.
     _look(sightings, config.absent_frames, 1.0, [], [tag_detection(3, 1.2, 0.0)])
-    _look(sightings, 2, 2.0, [tube_detection("green", 1.0, 0.0)], [tag_detection(1, 1.15, 0.0)])
+    _look(sightings, 2, 2.0, [tube_detection("green", 0.75, 0.0)], [tag_detection(1, 0.9, 0.0)])
 
     observation = observed_state(state, sightings, now=3.0)
 
@@ -175,3 +175,44 @@ def test_the_heading_to_a_remembered_tag_is_from_where_the_robot_now_stands(para
 
     assert sightings.heading_to(TagTarget(2), Pose2D(seen.x, seen.y - 1.0, 3.0)) == pytest.approx(math.pi / 2.0)
     assert sightings.heading_to(TagTarget(3), Pose2D(0.0, 0.0, 0.0)) is None
+
+
+def test_a_tube_at_a_hidden_tags_remembered_spot_is_not_taken_as_set_down_there_by_someone(parameters):
+    # Randomized seed 3705: a tube nudged beside tag 1, judged at its remembered spot, was never fetched.
+    config = parameters.mission.tubes
+    sightings = WorldSightings(config, parameters.geometry.camera)
+    _look(sightings, 1, 1.0, [], [tag_detection(1, 0.9, 0.0)])
+    _look(sightings, config.present_frames, 5.0, [tube_detection("green", 0.78, 0.0)])
+
+    assert sightings.seen_at("green", 1, since=0.0)
+    assert not sightings.seen_at("green", 1, since=0.0, tag_in_view=True)
+    assert observed_state(MissionState(), sightings, now=6.0).changes == ()
+
+    _look(sightings, config.present_frames, 7.0, [tube_detection("green", 0.78, 0.0)], [tag_detection(1, 0.9, 0.0)])
+    assert sightings.seen_at("green", 1, since=0.0, tag_in_view=True)
+    assert observed_state(MissionState(), sightings, now=8.0).changes == ("green is already at tag 1",)
+
+
+def test_a_tube_at_a_far_tag_is_not_taken_as_set_down_there_by_someone(parameters):
+    # Seed 3705 again: from 1.4 m a tube 0.45 m short of the tag showed within at_tag_radius of it.
+    config = parameters.mission.tubes
+    sightings = WorldSightings(config, parameters.geometry.camera)
+    far = config.set_down_by_others_view_max + 0.3
+
+    _look(sightings, config.present_frames + 3, 1.0, [tube_detection("green", far - 0.15, 0.0)],
+          [tag_detection(1, far, 0.0)])
+
+    assert sightings.seen_at("green", 1, since=0.0)
+    assert not sightings.seen_at("green", 1, since=0.0, tag_in_view=True)
+
+
+def test_a_tube_is_judged_at_a_tag_by_its_centre_not_by_the_near_edge_of_its_foot(parameters):
+    # Randomized seed 3708: set down 0.11 m out from tag 2, its near edge was seen 0.2 m
+    # short of the tag's spot; the box holds the tube's centre, a radius beyond.
+    config = parameters.mission.tubes
+    sightings = WorldSightings(config, parameters.geometry.camera)
+    near_edge = 0.57 - config.at_tag_radius - 0.01
+
+    _look(sightings, 3, 1.0, [tube_detection("blue", near_edge, 0.0)], [tag_detection(2, 0.57, 0.0)])
+
+    assert sightings.seen_at("blue", 2, since=0.0)

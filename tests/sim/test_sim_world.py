@@ -17,6 +17,7 @@ from bt_executor.sim.faults import FaultSet
 from bt_executor.sim.reward import PlacementRewards, placement_reward
 from bt_executor.sim.robot_adapter import SimRobot
 from bt_executor.sim.topdown import render_topdown
+from bt_executor.sim.tubes import out_of_board
 from bt_executor.sim.world import SimWorld
 
 
@@ -69,7 +70,8 @@ def test_some_layouts_have_free_standing_boards(sim_config):
 
 @pytest.mark.parametrize("out, along, standing, placed", [
     (0.10, 0.0, True, True), (0.04, 0.18, True, True), (0.34, -0.19, True, True),
-    (0.02, 0.0, True, False), (0.40, 0.0, True, False), (0.10, 0.25, True, False), (0.10, 0.0, False, False)])
+    (0.0225, 0.0, True, True), (-0.05, 0.0, True, False), (0.40, 0.0, True, False), (0.10, 0.25, True, False),
+    (0.10, 0.0, False, False)])
 def test_a_tube_counts_as_placed_only_standing_inside_the_box(sim_config, out, along, standing, placed):
     world = SimWorld(sim_config, seed=1)
     board = world.layout.board(2)
@@ -78,6 +80,18 @@ def test_a_tube_counts_as_placed_only_standing_inside_the_box(sim_config, out, a
     world.set_tube("green", board.x + nx * out + ax * along, board.y + ny * out + ay * along, standing=standing)
     assert world.tube_states()["green"].placed_tag == (2 if placed else 0)
     assert world.placement()[1] == (2 if placed else 0)
+
+
+@pytest.mark.parametrize("out, along, to_out, to_along", [
+    (0.004, 0.05, 0.0225, 0.05), (-0.01, -0.1, 0.0225, -0.1), (0.10, 0.0, 0.10, 0.0), (0.004, 0.30, 0.004, 0.30)])
+def test_a_tube_moved_into_a_board_stops_against_its_face(sim_config, out, along, to_out, to_along):
+    board = SimWorld(sim_config, seed=1).layout.board(2)
+    nx, ny = board.normal
+    ax, ay = board.along
+
+    x, y = out_of_board(board, board.x + nx * out + ax * along, board.y + ny * out + ay * along, radius=0.0225)
+
+    assert board.face_coordinates(x, y) == pytest.approx((to_out, to_along))
 
 
 def test_the_course_reward_is_100_only_for_the_goal_placement(sim_config):
