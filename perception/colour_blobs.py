@@ -32,6 +32,18 @@ HIGHLIGHT_GAP_SHARE = 0.3
 # pieces behind a tube do, while a tube and a flat thing of its colour beside it differ
 # in rows (a tube reaches the horizon, a thing lying on the floor stays below it).
 OCCLUDED_ROWS_SHARE = 0.5
+# A blob too wide to stand whose tallest columns, each filled over at least this share
+# of its rows, form one run at most half its width is a standing tube joined to a flat
+# thing of its colour lying behind or beside it (randomized seed 3640: a tube that had
+# slipped out of the gripper merged with the pink decoy behind it into one 65x117 px
+# blob, so the re-centre on it never saw it standing, and the next grasp struck it).
+# The run is taken as the tube and the columns either side as the rest: a tube lying
+# across the view fills every column over about as many rows, one seen along its
+# length fills none over most of the blob's rows. Only a blob under SPLIT_BELOW_ASPECT
+# times as tall as wide is split (a tube, 25 cm by 4.5 cm, shows over 5 times): a far
+# tube's blob blurred wider at its foot (about 17x37 px) is no tube and a piece apart.
+STANDING_CORE_ROWS_SHARE = 0.7
+SPLIT_BELOW_ASPECT = 2.0
 
 
 @dataclass(frozen=True)
@@ -160,7 +172,9 @@ def detect_tubes(image_bgr: np.ndarray, camera_matrix: np.ndarray, config: HsvCo
     one colour whose rows overlap (``OCCLUDED_ROWS_SHARE``) on either side of a blob
     of another colour that fills the gap between them are taken as one thing it
     hides the middle of: a tube cannot, the pieces of a folder behind it would each
-    look like a standing tube.
+    look like a standing tube. A blob too wide to stand that holds a standing tube's
+    run of full columns is split into that run and the pieces either side
+    (``STANDING_CORE_ROWS_SHARE``).
 
     Args:
         image_bgr: HxWx3 uint8 BGR image.
@@ -172,14 +186,15 @@ def detect_tubes(image_bgr: np.ndarray, camera_matrix: np.ndarray, config: HsvCo
     """
     classes = _classify(image_bgr, config)
     min_area = config.min_area_fraction * classes.shape[0] * classes.shape[1]
-    per_colour = [_joined(_blobs(classes, index, config), lambda a, b: a.beside(b, config.close_kernel_px))
-                  for index in range(len(config.ranges))]
+    masks = [_clean_mask(classes, index, config) for index in range(len(config.ranges))]
+    per_colour = [_joined(_blobs(mask), lambda a, b: a.beside(b, config.close_kernel_px)) for mask in masks]
     # An occluder's blurred edge, of neither colour, is about as wide as the closing bridges.
     slack = config.close_kernel_px
     found = []
     for index, hsv_range in enumerate(config.ranges):
         nearer = [blob for other, blobs in enumerate(per_colour) if other != index for blob in blobs]
-        for blob in _joined(per_colour[index], lambda a, b: any(a.hidden_apart_by(b, c, slack) for c in nearer)):
+        joined = _joined(per_colour[index], lambda a, b: any(a.hidden_apart_by(b, c, slack) for c in nearer))
+        for blob in (piece for whole in joined for piece in _standing_core_apart(whole, masks[index])):
             if blob.area < min_area:
                 continue
             cx, cy = blob.centroid
@@ -223,8 +238,17 @@ def _classify(image_bgr: np.ndarray, config: HsvConfig) -> np.ndarray:
     )
 
 
-def _blobs(classes: np.ndarray, index: int, config: HsvConfig) -> list[_Blob]:
-    """The cleaned blobs of colour ``index``, found within the box around its pixels.
+@dataclass(frozen=True)
+class _Mask:
+    """A colour's cleaned mask over the crop at ``offset`` (x, y) of the frame."""
+
+    pixels: np.ndarray
+    offset: tuple[int, int]
+
+
+def _clean_mask(classes: np.ndarray, index: int, config: HsvConfig) -> _Mask | None:
+    """The cleaned mask of colour ``index`` within the box around its pixels, or
+    ``None`` without any.
 
     The clean-up runs on that box grown by the larger kernel, which gives what it
     would give on the whole frame (the mask is empty outside the box) at a fraction
@@ -233,7 +257,7 @@ def _blobs(classes: np.ndarray, index: int, config: HsvConfig) -> list[_Blob]:
     mask = np.bitwise_and(classes, np.uint8(1 << index))
     x, y, w, h = cv2.boundingRect(mask)
     if w == 0:
-        return []
+        return None
     pad = max(config.open_kernel_px, config.close_kernel_px)
     x0, y0 = max(x - pad, 0), max(y - pad, 0)
     x1, y1 = min(x + w + pad, mask.shape[1]), min(y + h + pad, mask.shape[0])
@@ -242,8 +266,32 @@ def _blobs(classes: np.ndarray, index: int, config: HsvConfig) -> list[_Blob]:
         mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _kernel(config.open_kernel_px))
     if config.close_kernel_px > 1:
         mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, _kernel(config.close_kernel_px))
-    count, _labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    return [_Blob.of(stats[label], centroids[label], (x0, y0)) for label in range(1, count)]
+    return _Mask(mask, (x0, y0))
+
+
+def _blobs(mask: _Mask | None) -> list[_Blob]:
+    """The connected components of a cleaned mask."""
+    if mask is None:
+        return []
+    count, _labels, stats, centroids = cv2.connectedComponentsWithStats(mask.pixels, connectivity=8)
+    return [_Blob.of(stats[label], centroids[label], mask.offset) for label in range(1, count)]
+
+
+def _standing_core_apart(blob: _Blob, mask: _Mask | None) -> list[_Blob]:
+    """``blob``, or, when it is too wide to stand, a standing tube's run of columns and
+    the pieces either side of it (``STANDING_CORE_ROWS_SHARE``), each as its own blob."""
+    x0, y0, x1, y1 = blob.box
+    if y1 - y0 >= SPLIT_BELOW_ASPECT * (x1 - x0):
+        return [blob]
+    ox, oy = mask.offset
+    pixels = mask.pixels[y0 - oy:y1 - oy, x0 - ox:x1 - ox] > 0
+    filled = pixels.sum(axis=0)
+    tall = np.flatnonzero(filled >= STANDING_CORE_ROWS_SHARE * (y1 - y0))
+    if len(tall) == 0 or tall[-1] - tall[0] + 1 != len(tall) or 2 * len(tall) > x1 - x0:
+        return [blob]
+    first, last = int(tall[0]), int(tall[-1])
+    pieces = (slice(0, first), slice(first, last + 1), slice(last + 1, x1 - x0))
+    return [piece for columns in pieces if (piece := _Blob.of_pixels(pixels[:, columns], (x0 + columns.start, y0)))]
 
 
 @dataclass(frozen=True)
@@ -261,6 +309,17 @@ class _Blob:
         x, y = x + offset[0], y + offset[1]
         centre = (float(centroid[0]) + offset[0], float(centroid[1]) + offset[1])
         return cls(float(area), centre, (x, y, x + w, y + h))
+
+    @classmethod
+    def of_pixels(cls, pixels: np.ndarray, offset: tuple[int, int]) -> _Blob | None:
+        """The blob of a boolean crop's set pixels (at ``offset`` in the frame), or ``None``."""
+        rows, columns = np.nonzero(pixels)
+        if len(rows) == 0:
+            return None
+        x, y = offset
+        centre = (float(columns.mean()) + x, float(rows.mean()) + y)
+        return cls(float(len(rows)), centre, (int(columns.min()) + x, int(rows.min()) + y,
+                                              int(columns.max()) + x + 1, int(rows.max()) + y + 1))
 
     @property
     def bbox(self) -> tuple[int, int, int, int]:

@@ -163,6 +163,32 @@ def test_two_tubes_of_one_colour_apart_stay_two(hsv):
     assert len(tubes) == 2
 
 
+def test_a_standing_tube_joined_to_a_flat_thing_of_its_colour_behind_it_is_told_apart(hsv):
+    # Randomized seed 3640: a tube in front of the pink decoy made one 65x117 px blob.
+    image = _flat_frame()
+    image[60:177, 110:128] = ff.hsv_to_bgr(160, 200, 220)  # the tube, 18 x 117 px
+    image[125:143, 100:175] = ff.hsv_to_bgr(160, 200, 220)  # the decoy behind it, 75 x 18 px
+
+    tubes = detect_tubes(image, camera_matrix_from_fov(250, 250, CAMERA_FOV_RAD), hsv)
+
+    left, tube, right = sorted(tubes, key=lambda t: t.bbox[0])
+    assert tube.bbox == (110, 60, 18, 117)
+    # The closing rounds the corners where the decoy meets the tube by a row or so.
+    for piece, (x, width) in ((left, (100, 10)), (right, (128, 47))):
+        assert piece.bbox[0] == x and piece.bbox[2] == width and abs(piece.bbox[1] - 125) <= 2 and piece.bbox[3] <= 22
+
+
+@pytest.mark.parametrize("box", [(100, 125, 90, 20), (100, 60, 18, 117)], ids=["lying across", "standing"])
+def test_a_blob_without_a_narrow_run_of_full_columns_stays_whole(hsv, box):
+    x, y, w, h = box
+    image = _flat_frame()
+    image[y:y + h, x:x + w] = ff.hsv_to_bgr(160, 200, 220)
+
+    (tube,) = detect_tubes(image, camera_matrix_from_fov(250, 250, CAMERA_FOV_RAD), hsv)
+
+    assert tube.bbox == box
+
+
 def test_red_orange_brown_white_and_black_objects_are_not_tubes(hsv):
     rng = np.random.default_rng(3)
     for _ in range(20):
