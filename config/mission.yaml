@@ -230,6 +230,12 @@ avoidance:
   # it over (2454). Both kinds of target end farther off (stop ranges 0.30, 0.46).
   swept_radius: 0.19
   room_gain: 1.0
+  # Held still so, the robot turns away from what holds it: to max_detour past the
+  # target's bearing, and at least until that point lies behind the front of the
+  # circle, by this margin. Turning to max_detour alone, the robot already faced that
+  # way with a tube beside its front, and stood there until "no progress" (randomized
+  # seed 3731; tuned on it).
+  turn_away_margin: 0.1
 
 # What the lidar does not see (it scans above flat things on the floor): spots the
 # bumper touched and the near edges of lying blobs of a tube's colour (a folder, a

@@ -252,7 +252,7 @@ class ApproachController:
                 # A detour away from what holds it: kept on, as any, a while after it
                 # is clear, or turning back to the target would hold it again.
                 self._side = -math.copysign(1.0, room.lateral)
-                self._detour_heading = wrap_angle(pose.yaw + bearing + self._side * avoidance.max_detour)
+                self._detour_heading = wrap_angle(pose.yaw + self._side * self._turn_away(bearing, room))
                 self._clear_since = seen.now
             if self._side is not None and seen.now - self._clear_since < avoidance.clear_for_s:
                 return wrap_angle(self._detour_heading - pose.yaw)
@@ -269,6 +269,17 @@ class ApproachController:
         heading = detour_bearing(self._obstacle, self._side, bearing, avoidance.pass_clearance, avoidance.max_detour)
         self._detour_heading = wrap_angle(pose.yaw + heading)
         return heading
+
+    def _turn_away(self, bearing: float, room: Room) -> float:
+        """How far to turn towards ``self._side`` from the robot's heading, away from the
+        point holding it (``room``): to ``max_detour`` past the target's ``bearing``, and
+        at least until the point lies behind the front of the swept circle, by
+        ``turn_away_margin``."""
+        avoidance = self.avoidance
+        radius = avoidance.swept_radius
+        forward = room.ahead + math.sqrt(max(0.0, radius * radius - room.lateral * room.lateral))
+        behind_front = math.atan2(max(forward, 0.0), abs(room.lateral))
+        return max(self._side * bearing + avoidance.max_detour, behind_front + avoidance.turn_away_margin)
 
     def _only_other_side_passes(self, bearing: float) -> bool:
         """Whether the obstacle can be passed within ``max_detour`` of ``bearing`` on the

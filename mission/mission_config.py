@@ -187,6 +187,7 @@ class AvoidanceConfig:
     stuck_distance: float = bounded(_DISTANCE)
     swept_radius: float = bounded(_DISTANCE)
     room_gain: float = bounded(_GAIN)
+    turn_away_margin: float = bounded(_BEARING)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -231,3 +231,21 @@ def test_at_the_stop_range_it_turns_onto_the_target_whatever_the_corridor_holds(
 
     assert "passing" not in step.message
     assert step.velocity[1] > 0.0  # towards the tube, 0.06 rad to the left
+
+
+def test_held_still_by_something_beside_the_front_it_turns_until_that_falls_behind(parameters):
+    # Randomized seed 3731: a tube beside the front right held the robot; the turn away,
+    # to max_detour past the target 0.5 rad to the right, was the way it already faced,
+    # and it stood there until "no progress".
+    avoidance = parameters.mission.avoidance
+    controller = _controller(parameters)
+    robot = _robot(parameters, 1.4, 1.4 * math.tan(-avoidance.max_detour))
+    controller.reset(0.0)
+    beside = np.array([[0.03, -0.185], [0.05, -0.18], [0.07, -0.18]])
+
+    step = controller.step(replace(_seen(parameters, robot, 0.1), floor_points=beside))
+
+    linear, angular = step.velocity
+    heading = angular / parameters.mission.approach_tube.bearing_gain
+    # (0.03, -0.185) lies behind the front of the 0.19 m circle once turned by 0.16 rad.
+    assert linear == 0.0 and heading >= 0.16 + avoidance.turn_away_margin - 0.01
