@@ -188,6 +188,8 @@ class AvoidanceConfig:
     swept_radius: float = bounded(_DISTANCE)
     room_gain: float = bounded(_GAIN)
     turn_away_margin: float = bounded(_BEARING)
+    plan_cell: float = bounded(_DISTANCE)
+    plan_margin: float = bounded(_DISTANCE)
 
 
 @dataclasses.dataclass(frozen=True)
