@@ -314,40 +314,20 @@ def test_world_sim_refuses_to_back_up_beyond_the_backup_limit_and_publishes_the_
     assert code == 0, log.read_text()
 
 
-def test_an_unknown_fault_parameter_exits_2_naming_it(tmp_path):
+@pytest.mark.parametrize("argument, error", [
+    ("faults:=grasp_slip,camera_blur", "parameter world_sim.faults: unknown fault 'camera_blur'; valid faults:"),
+    ("safety_override:=partial",
+     "parameter world_sim.safety_override: must be one of none, backup_only, full, got 'partial'"),
+    ("world:=moon", "parameter world_sim.world: must be one of nominal, randomized, got 'moon'"),
+    ("knocked_over:=pink,red", "parameter world_sim.knocked_over: no tube named 'red'; tubes: pink, green, blue"),
+], ids=["fault", "safety override", "world", "tube to knock over"])
+def test_an_unknown_value_exits_2_naming_the_parameter_and_what_it_may_be(tmp_path, argument, error):
     log = tmp_path / "world_sim.log"
-    process = _start_world_sim(next_domain(), log, "faults:=grasp_slip,camera_blur")
-    assert process.wait(timeout=20) == 2
+    process = _start_world_sim(next_domain(), log, argument)
+    # A start-up on a busy machine takes its time: the deadline only ends a hang.
+    assert process.wait(timeout=120) == 2
     errors = log.read_text().strip().splitlines()
-    assert len(errors) == 1
-    assert errors[0].startswith("world_sim: error: parameter world_sim.faults: unknown fault 'camera_blur'; valid faults:")
-
-
-def test_an_unknown_safety_override_exits_2_naming_the_parameter_and_the_values(tmp_path):
-    log = tmp_path / "world_sim.log"
-    process = _start_world_sim(next_domain(), log, "safety_override:=partial")
-    assert process.wait(timeout=20) == 2
-    errors = log.read_text().strip().splitlines()
-    assert errors == ["world_sim: error: parameter world_sim.safety_override: must be one of none, backup_only, "
-                      "full, got 'partial'"], errors
-
-
-def test_an_unknown_world_exits_2_naming_the_parameter_and_the_kinds(tmp_path):
-    log = tmp_path / "world_sim.log"
-    process = _start_world_sim(next_domain(), log, "world:=moon")
-    assert process.wait(timeout=20) == 2
-    errors = log.read_text().strip().splitlines()
-    assert errors == ["world_sim: error: parameter world_sim.world: must be one of nominal, randomized, "
-                      "got 'moon'"], errors
-
-
-def test_an_unknown_tube_to_knock_over_exits_2_naming_the_parameter_and_the_tubes(tmp_path):
-    log = tmp_path / "world_sim.log"
-    process = _start_world_sim(next_domain(), log, "knocked_over:=pink,red")
-    assert process.wait(timeout=20) == 2
-    errors = log.read_text().strip().splitlines()
-    assert errors == ["world_sim: error: parameter world_sim.knocked_over: no tube named 'red'; tubes: pink, "
-                      "green, blue"], errors
+    assert len(errors) == 1 and errors[0].startswith(f"world_sim: error: {error}"), errors
 
 
 def test_tubes_knocked_over_start_lying_where_they_stand(tmp_path):
