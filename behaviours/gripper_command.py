@@ -17,6 +17,33 @@ def gripper_opening(parameters: Parameters, joint_states: JointStates | None) ->
     return joint_states.positions.get(parameters.arm.gripper.joint)
 
 
+def gripper_is_open(parameters: Parameters, joint_states: JointStates | None, unread: bool = True) -> bool:
+    """Whether the gripper reads open, to the mission's tolerance; ``unread`` without a reading."""
+    opening = gripper_opening(parameters, joint_states)
+    if opening is None:
+        return unread
+    return opening >= parameters.arm.gripper.open - parameters.mission.gripper.position_tolerance
+
+
+class IsGripperOpen(MissionBehaviour):
+    """Condition: succeeds when the gripper reads open, so it holds nothing, whatever
+    the mission believes; fails quietly while it is closed (on a tube or on nothing)
+    or unread.
+
+    Args:
+        name: the behaviour's name.
+        parameters: the mission's parameters.
+    """
+
+    def __init__(self, name: str, parameters: Parameters) -> None:
+        super().__init__(name=name, reads=(keys.JOINT_STATES,))
+        self.parameters = parameters
+
+    def update(self) -> py_trees.common.Status:
+        opened = gripper_is_open(self.parameters, self.read(keys.JOINT_STATES), unread=False)
+        return py_trees.common.Status.SUCCESS if opened else py_trees.common.Status.FAILURE
+
+
 class CommandGripper(MissionBehaviour):
     """Sends one gripper goal (``open`` or ``close`` of ``arm.yaml``) and waits.
 

@@ -7,7 +7,7 @@ from dataclasses import replace
 import py_trees
 
 from bt_executor.behaviours import blackboard_keys as keys
-from bt_executor.behaviours.gripper_command import gripper_opening
+from bt_executor.behaviours.gripper_command import gripper_is_open
 from bt_executor.behaviours.mission_behaviour import MissionBehaviour
 from bt_executor.mission.mission_state import MissionState, RecoveryRecord, describe_action
 from bt_executor.mission.parameters import Parameters
@@ -133,7 +133,8 @@ class IsSeenAtTag(MissionBehaviour):
         state: MissionState = self.read(keys.MISSION_STATE)
         sightings: WorldSightings = self.read(keys.WORLD_SIGHTINGS)
         colour, tag = self.action
-        if colour in (state.carrying, state.gripped) or not self._gripper_open():
+        if colour in (state.carrying, state.gripped) or not gripper_is_open(self.parameters,
+                                                                              self.read(keys.JOINT_STATES)):
             return _FAILURE
         if not sightings.seen_at(colour, tag, state.changed_since(colour), tag_in_view=True):
             return _FAILURE
@@ -145,11 +146,6 @@ class IsSeenAtTag(MissionBehaviour):
                                                                  f"{colour} is already at tag {tag}")))
         self.feedback_message = f"the {colour} tube already stands at tag {tag}"
         return _SUCCESS
-
-    def _gripper_open(self) -> bool:
-        opening = gripper_opening(self.parameters, self.read(keys.JOINT_STATES))
-        gripper = self.parameters.arm.gripper
-        return opening is None or opening >= gripper.open - self.parameters.mission.gripper.position_tolerance
 
 
 class IsReleasedAt(_StateCondition):

@@ -26,7 +26,7 @@ from bt_executor.behaviours.face_remembered import FaceWhereSeen
 from bt_executor.behaviours.grasp_checks import (
     HoldGrasp, IsGripping, IsNotFallen, NoteGraspView, RecordCarrying, ReleaseTube, StillHolding, VerifyGrasp,
 )
-from bt_executor.behaviours.gripper_command import CommandGripper
+from bt_executor.behaviours.gripper_command import CommandGripper, IsGripperOpen
 from bt_executor.behaviours.line_up import LineUpWithTag
 from bt_executor.behaviours.look_around import LookAround
 from bt_executor.behaviours.mission_steps import (
@@ -337,11 +337,41 @@ def create_check_subtree(parameters: Parameters, policy: Policy, action: Action)
     ])
 
 
+def create_set_down_subtree(parameters: Parameters, colour: str) -> Behaviour:
+    """Sets down what the gripper holds where the robot stands, before an action is
+    given up on: the ``colour`` tube it carries, or a tube the gripper closed on that
+    the camera never saw in it; nothing when it carries nothing and the gripper is open.
+
+    ::
+
+        Set the pink tube down if carrying it   Selector
+        ├── Not carrying the pink tube, the gripper open?
+        └── Set the pink tube down here         arm to place, open, stow
+    """
+    # Opened in the carry pose the gripper would drop the tube from half a metre and it
+    # would fall over. A tube the camera never saw in the fingers is set down too
+    # (randomized seed 3726: green, grasped but twice "not seen in the gripper", was
+    # given up on and carried off unknowingly, then dropped at the next tube's grasp).
+    return _selector(f"Set the {colour} tube down if carrying it", [
+        _sequence(f"Not carrying the {colour} tube, the gripper open?", [
+            py_trees.decorators.Inverter(name=f"Not carrying the {colour} tube?",
+                                         child=IsCarrying(name=f"Carrying the {colour} tube?", colour=colour)),
+            IsGripperOpen(name="The gripper open?", parameters=parameters),
+        ]),
+        _sequence(f"Set the {colour} tube down here", [
+            MoveArmToPose(name="Arm to place", parameters=parameters, pose="place"),
+            CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
+            MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
+        ]),
+    ])
+
+
 def create_action_subtree(parameters: Parameters, policy: Policy, action: Action) -> Behaviour:
     """The whole of one action, ``(colour, tag)``: skipped when already done, bounded
     by the per-action timeout, started over (gripper opened, arm stowed) once when a
-    part gives up, e.g. after the tube slipped out in transport, and given up on (a
-    carried tube set down first) when it fails again.
+    part gives up, e.g. after the tube slipped out in transport, and given up on
+    (what the gripper holds set down first, ``create_set_down_subtree``) when it fails
+    again.
 
     ::
 
@@ -355,7 +385,7 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         │       │   ├── The pink tube released at tag 3     released? Deliver
         │       │   └── Check the pink tube at tag 3
         │       └── Start the action over       empty the gripper, stow the arm
-        └── Give up on pink to tag 3            set the tube down if carrying, go on
+        └── Give up on pink to tag 3            set down what the gripper holds, go on
 
     Args:
         parameters: the mission's parameters.
@@ -397,24 +427,14 @@ def create_action_subtree(parameters: Parameters, policy: Policy, action: Action
         ]),
         MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
     ])
-    # Giving up while carrying the tube sets it down first: opened in the carry pose
-    # the gripper would drop it from half a metre and it would fall over.
-    set_down = _selector(f"Set the {colour} tube down if carrying it", [
-        py_trees.decorators.Inverter(name=f"Not carrying the {colour} tube?",
-                                     child=IsCarrying(name=f"Carrying the {colour} tube?", colour=colour)),
-        _sequence(f"Set the {colour} tube down here", [
-            MoveArmToPose(name="Arm to place", parameters=parameters, pose="place"),
-            CommandGripper(name="Open the gripper", parameters=parameters, goal="open"),
-            MoveArmToPose(name="Stow the arm", parameters=parameters, pose="stow"),
-        ]),
-    ])
     return _blackbox(_selector(label, [
         IsActionDone(name=f"The {colour} tube seen at tag {tag}?", action=action),
         ClockTimeout(name=f"{label} within {timeout:.0f} s", duration=timeout, child=asked_before_giving_up(
             asks, EscalatingRecovery(name=f"Put the {colour} tube at tag {tag}", task=body, recoveries=[start_over]),
             f"Ask for help with the {colour} tube")),
         _sequence(f"Give up on {label}", [
-            py_trees.decorators.FailureIsSuccess(name="Whether or not it can be set down", child=set_down),
+            py_trees.decorators.FailureIsSuccess(name="Whether or not it can be set down",
+                                                 child=create_set_down_subtree(parameters, colour)),
             AbandonAction(name=f"Give up on {label}, go on with the rest", policy=policy, action=action),
         ]),
     ]), BlackBoxLevel.BIG_PICTURE)

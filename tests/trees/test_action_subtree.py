@@ -14,7 +14,7 @@ from bt_executor.qtable.training import train_offline
 from bt_executor.robot.types import GRIPPER_JOINT
 from bt_executor.trees.action_subtree import (
     create_action_subtree, create_back_up_and_turn, create_check_subtree, create_deliver_subtree, create_fetch_subtree,
-    create_find_subtree, create_grasp_subtree,
+    create_find_subtree, create_grasp_subtree, create_set_down_subtree,
 )
 from scripted_robot import GRIPPER_AHEAD, Scene, SceneTag, SceneTube
 from tick_harness import Harness
@@ -469,3 +469,19 @@ def test_back_up_and_turn_ends_soon_when_the_backup_limit_refuses_to_reverse(par
     assert harness.trace(*BACK_UP) == [(R, R, I), (F, F, I)]
     assert harness.clock() <= parameters.mission.safety.backup_blocked_s + 0.1
     assert "backup limit" in harness.last_failure
+
+
+@pytest.mark.parametrize("gripper, sets_down", [("closed on the tube", True), ("open", False)])
+def test_before_giving_up_a_tube_the_gripper_closed_on_is_set_down_carried_or_not(parameters, gripper, sets_down):
+    # Randomized seed 3726: green, grasped but twice "not seen in the gripper", was given
+    # up on and carried off unknowingly, then dropped from the carry pose.
+    harness = Harness(create_set_down_subtree(parameters, "pink"), parameters,
+                      Scene(tubes=[SceneTube("pink", GRIPPER_AHEAD, 0.0)]), state=MissionState())
+    if sets_down:
+        harness.robot.holding = "pink"
+        harness.robot.joints[GRIPPER_JOINT] = 0.004
+
+    harness.tick_until(lambda: harness.subject.status == S, max_ticks=4000)
+
+    assert harness.robot.holding is None and harness.robot.scene.tube("pink").standing
+    assert bool(harness.robot.arm_trajectories) == sets_down
