@@ -276,8 +276,11 @@ gripper:
   # The camera sees the lifted tube as a large blob of its colour near the centre,
   # reaching above the horizon: a tube standing on the floor (0.25 m) is about as
   # tall as the camera is high (0.2435 m, robot_geometry.yaml), so its top is a few
-  # pixels above the horizon, while a lifted one rises well above it.
-  held_min_area_px: 1500.0
+  # pixels above the horizon, while a lifted one rises well above it. The area only
+  # keeps small blobs out (the rise tells a held tube from a standing one): at 1500 a
+  # lifted 4 cm tube in a dim room, 11-12 px by 128 (1150 px), went unseen twice and
+  # its action was given up on (randomized seed 3726; tuned on it).
+  held_min_area_px: 800.0
   held_max_bearing: 0.25
   held_min_rise_px: 15.0
   # Better, where the tube was in view as the gripper closed: the lift (arm.yaml's

@@ -64,6 +64,24 @@ def test_a_tube_whose_top_rose_with_the_lift_is_held(parameters):
     assert harness.tick() == Status.SUCCESS
 
 
+def test_a_thin_lifted_tube_in_a_dim_room_is_held(parameters):
+    # Randomized seed 3726: a 4 cm tube, its mask thinned by dim light, showed 11-12 px
+    # by 128 (1150 px) and went unseen at a 1500 px minimum, twice.
+    harness = _holding(parameters)
+    see = harness.eyes.see
+
+    def thin():
+        frame = see()
+        (tube,) = frame.tubes
+        x, y, _width, height = tube.bbox
+        return replace(frame, tubes=(replace(tube, bbox=(x, y, 11, height), area=11.0 * height),))
+
+    harness.eyes.see = thin
+    assert 11 * thin().tubes[0].bbox[3] < 1500
+
+    assert harness.tick() == Status.SUCCESS
+
+
 def test_a_tube_that_did_not_rise_with_the_lift_is_not_held_even_above_the_horizon(parameters):
     # The fingers slid up the tube: its top shows where it showed before the lift.
     harness = _holding(parameters)
