@@ -236,12 +236,6 @@ avoidance:
   # way with a tube beside its front, and stood there until "no progress" (randomized
   # seed 3731; tuned on it).
   turn_away_margin: 0.1
-  # Where neither side of what is in the corridor can be passed within max_detour, the
-  # way round is planned (mission/local_planner.py) on a grid of plan_cell squares
-  # reaching plan_margin beyond the robot and the target, free where nothing lies
-  # within swept_radius; the robot steers for the way's first corner.
-  plan_cell: 0.05
-  plan_margin: 0.8
 
 # What the lidar does not see (it scans above flat things on the floor): spots the
 # bumper touched and the near edges of lying blobs of a tube's colour (a folder, a

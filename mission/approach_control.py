@@ -10,7 +10,6 @@ from bt_executor.mission.detections import (
     TagTarget, Target, TubeTarget, sight_target, standing_tube, tag_by_id, tag_floor_position, tube_foot_position,
 )
 from bt_executor.mission.hazards import BackupLimitWatch
-from bt_executor.mission.local_planner import PlanGrid, plan_heading
 from bt_executor.mission.mission_config import ApproachConfig
 from bt_executor.mission.parameters import Parameters
 from bt_executor.mission.path_check import (
@@ -50,11 +49,6 @@ class ApproachController:
         self.approach = approach
         self.avoidance = parameters.mission.avoidance
         self.latency = latency
-        avoidance = self.avoidance
-        self._plan_grid = PlanGrid(cell=avoidance.plan_cell, margin=avoidance.plan_margin,
-                                   body_radius=avoidance.swept_radius,
-                                   goal_radius=approach.stop_range + 2.0 * avoidance.plan_cell,
-                                   keep_radius=avoidance.target_margin)
         self.reset(0.0)
 
     def reset(self, now: float) -> None:
@@ -68,7 +62,6 @@ class ApproachController:
         self._progress: tuple[float, Pose2D] | None = None
         self._backup_limit = BackupLimitWatch(self.parameters.mission.safety.backup_blocked_s)
         self._side: float | None = None
-        self._planning = False
         self._passed_since_seen = False
         self._stop_scan: float | None = None
         self._obstacle: CorridorObstacle | None = None
@@ -263,7 +256,7 @@ class ApproachController:
                 self._clear_since = seen.now
             if self._side is not None and seen.now - self._clear_since < avoidance.clear_for_s:
                 return wrap_angle(self._detour_heading - pose.yaw)
-            self._side, self._planning = None, False
+            self._side = None
             return bearing
         self._clear_since = seen.now
         if self._side is None or self._only_other_side_passes(bearing):
@@ -273,19 +266,6 @@ class ApproachController:
             # held a bag 0.3 m ahead for 10 s with the target 0.5 rad to the other
             # side), so where the other side can be, it is taken.
             self._side = pass_side(self._obstacle, bearing, avoidance.pass_clearance)
-        if self._obstacle.ahead >= avoidance.min_pass_distance and (self._planning
-                                                                     or not self._passes(self._side, bearing)):
-            # Neither side within max_detour: the way round is planned, and followed
-            # until the corridor is clear, or the two would take turns (seed 3731: a
-            # cluster of two tubes by a board across the way to tag 1 switched the side
-            # every second for 10 s, six times over). Something nearer than
-            # min_pass_distance is backed away from first (_wanted_speed).
-            planned = plan_heading(obstacles, pose.to_robot(self._target_point), self._plan_grid)
-            if planned is not None:
-                self._planning = True
-                self._side = math.copysign(1.0, planned)
-                self._detour_heading = wrap_angle(pose.yaw + planned)
-                return planned
         heading = detour_bearing(self._obstacle, self._side, bearing, avoidance.pass_clearance, avoidance.max_detour)
         self._detour_heading = wrap_angle(pose.yaw + heading)
         return heading
@@ -305,12 +285,10 @@ class ApproachController:
         """Whether the obstacle can be passed within ``max_detour`` of ``bearing`` on the
         other side only. Something filling the corridor (a decoy's remembered edge)
         passes on neither, and switching then would turn the robot to and fro."""
-        return not self._passes(self._side, bearing) and self._passes(-self._side, bearing)
-
-    def _passes(self, side: float, bearing: float) -> bool:
-        """Whether the obstacle can be passed on ``side`` within ``max_detour`` of ``bearing``."""
-        avoidance = self.avoidance
-        return abs(passing_bearing(self._obstacle, side, avoidance.pass_clearance) - bearing) <= avoidance.max_detour
+        clearance, limit = self.avoidance.pass_clearance, self.avoidance.max_detour
+        def passes(side: float) -> bool:
+            return abs(passing_bearing(self._obstacle, side, clearance) - bearing) <= limit
+        return not passes(self._side) and passes(-self._side)
 
     def _target_surface(self, points: np.ndarray, pose: Pose2D) -> Surface | None:
         """The face of a tag's board (and of the wall it hangs on) fitted to the scan's

@@ -188,8 +188,6 @@ class AvoidanceConfig:
     swept_radius: float = bounded(_DISTANCE)
     room_gain: float = bounded(_GAIN)
     turn_away_margin: float = bounded(_BEARING)
-    plan_cell: float = bounded(_DISTANCE)
-    plan_margin: float = bounded(_DISTANCE)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -168,7 +168,7 @@ def test_too_close_to_pass_it_backs_away_first_unless_the_backup_limit_is_reache
 
     harness.tick_until(lambda: False, max_ticks=4000)
 
-    assert harness.subject.status == Status.SUCCESS, harness.last_failure
+    assert harness.subject.status == Status.SUCCESS
     reversed_ = any(linear < 0.0 for _time, linear, _angular in harness.robot.velocity_commands)
     assert reversed_ == backs_away
 

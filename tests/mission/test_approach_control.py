@@ -249,20 +249,3 @@ def test_held_still_by_something_beside_the_front_it_turns_until_that_falls_behi
     heading = angular / parameters.mission.approach_tube.bearing_gain
     # (0.03, -0.185) lies behind the front of the 0.19 m circle once turned by 0.16 rad.
     assert linear == 0.0 and heading >= 0.16 + avoidance.turn_away_margin - 0.01
-
-
-def test_something_across_the_way_wider_than_the_detour_may_turn_is_passed_through_its_gap(parameters):
-    # Randomized seed 3731: two tubes and a board across the way to tag 1; the side to
-    # pass them switched every second, and the approach failed on "no progress".
-    max_detour = parameters.mission.avoidance.max_detour
-    controller, robot = _controller(parameters), _robot(parameters, 2.0)
-    controller.reset(0.0)
-    barrier = np.column_stack((np.full(64, 0.8), np.linspace(-1.0, 0.25, 64)))
-    wall = np.column_stack((np.linspace(-0.5, 2.5, 150), np.full(150, 0.9)))
-    controller.step(_seen(parameters, robot, 0.1))
-
-    step = controller.step(replace(_seen(parameters, robot, 0.2), floor_points=np.vstack((barrier, wall))))
-
-    heading = float(step.message.split()[-2])
-    assert "passing an obstacle" in step.message
-    assert heading > max_detour, "towards the gap, farther off than a detour turns"
