@@ -176,7 +176,8 @@ class WorldSightings:
         for colour, foot in standing:
             ahead = math.hypot(*foot)
             centre = (foot[0] * (1.0 + radius / ahead), foot[1] * (1.0 + radius / ahead))
-            if math.hypot(centre[0] - spot[0], centre[1] - spot[1]) <= self.config.at_tag_radius and ahead < board_distance:
+            near_spot = math.hypot(centre[0] - spot[0], centre[1] - spot[1]) <= self.config.at_tag_radius
+            if near_spot and ahead < board_distance:
                 here.add(colour)
         return here
 
