@@ -276,9 +276,7 @@ class ApproachController:
         at least until the point lies behind the front of the swept circle, by
         ``turn_away_margin``."""
         avoidance = self.avoidance
-        radius = avoidance.swept_radius
-        forward = room.ahead + math.sqrt(max(0.0, radius * radius - room.lateral * room.lateral))
-        behind_front = math.atan2(max(forward, 0.0), abs(room.lateral))
+        behind_front = math.atan2(room.forward, abs(room.lateral))
         return max(self._side * bearing + avoidance.max_detour, behind_front + avoidance.turn_away_margin)
 
     def _only_other_side_passes(self, bearing: float) -> bool:

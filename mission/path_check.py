@@ -60,11 +60,12 @@ def corridor_obstacle(points: np.ndarray, ahead_max: float, avoidance: Avoidance
 
 @dataclass(frozen=True)
 class Room:
-    """How far the robot can drive straight ahead (``room_ahead``), and the lateral
-    offset of the point that limits it (0 when nothing does)."""
+    """How far the robot can drive straight ahead (``room_ahead``), and the forward and
+    lateral offsets of the point that limits it (0 when nothing does)."""
 
     ahead: float
     lateral: float = 0.0
+    forward: float = 0.0
 
 
 def room_ahead(points: np.ndarray, radius: float, own_range: float) -> Room:
@@ -80,7 +81,7 @@ def room_ahead(points: np.ndarray, radius: float, own_range: float) -> Room:
         return Room(math.inf)
     travel = x[ahead] - np.sqrt(radius * radius - y[ahead] ** 2)
     nearest = int(np.argmin(travel))
-    return Room(float(travel[nearest]), float(y[ahead][nearest]))
+    return Room(float(travel[nearest]), float(y[ahead][nearest]), float(x[ahead][nearest]))
 
 
 def scan_points(scan: LaserScan, front_angle_rad: float, spike_gap: float) -> np.ndarray:

@@ -277,7 +277,7 @@ def _blobs(mask: _Mask | None) -> list[_Blob]:
     return [_Blob.of(stats[label], centroids[label], mask.offset) for label in range(1, count)]
 
 
-def _standing_core_apart(blob: _Blob, mask: _Mask | None) -> list[_Blob]:
+def _standing_core_apart(blob: _Blob, mask: _Mask) -> list[_Blob]:
     """``blob``, or, when it is too wide to stand, a standing tube's run of columns and
     the pieces either side of it (``STANDING_CORE_ROWS_SHARE``), each as its own blob."""
     x0, y0, x1, y1 = blob.box

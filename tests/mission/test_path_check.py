@@ -116,7 +116,8 @@ def test_the_room_ahead_is_how_far_the_swept_circle_goes_before_touching_a_point
     # with it; the one 0.25 m aside is never touched, the one behind is left behind,
     # and the reading 5 cm ahead of the centre is the robot's own.
     room = room_ahead(points, 0.19, own_range=0.12)
-    assert (room.ahead, room.lateral) == (pytest.approx(0.4 - math.sqrt(0.19 ** 2 - 0.15 ** 2)), 0.15)
+    assert (room.ahead, room.lateral, room.forward) == (pytest.approx(0.4 - math.sqrt(0.19 ** 2 - 0.15 ** 2)), 0.15,
+                                                        0.4)
     assert room_ahead(points[2:], 0.19, own_range=0.12).ahead == math.inf
     # Beside the front of the body: driving on, the body would clip it.
     assert room_ahead(np.array([[0.06, 0.15]]), 0.19, own_range=0.12).ahead < 0.0
